@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.22)
+project(dms VERSION 0.1.0
+        DESCRIPTION "Dual-Matrix Sampling for translucent materials (diffusion BSSRDFs)"
+        LANGUAGES CXX)
+
+# ---- options (all prefixed DMS_) -------------------------------------------------------------
+option(DMS_BUILD_HOST     "Build pbrt_integration (Embree/OpenEXR host) and dms_render" ON)
+option(DMS_BUILD_APPS     "Build the command-line apps (dms_render, dms_fit)" ON)
+option(DMS_BUILD_TESTS    "Build the GoogleTest suites and register them with CTest" ON)
+option(DMS_BUILD_BENCHMARKS "Build the benchmark programs under bench/" ON)
+option(DMS_BUILD_FUZZERS  "Build libFuzzer targets (needs clang)" OFF)
+option(DMS_SANITIZE       "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(DMS_WERROR         "Treat warnings in our code as errors" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(DmsWarnings)
+include(DmsSanitizers)
+
+# ---- dependencies: each one belongs to the module that needs it ------------------------------
+find_package(TBB CONFIG REQUIRED)
+find_package(CGAL CONFIG REQUIRED)
+find_package(nlohmann_json 3 CONFIG REQUIRED)
+if(DMS_BUILD_HOST)
+  find_package(embree 3 CONFIG REQUIRED)
+  find_package(OpenEXR 3 CONFIG REQUIRED)
+  find_package(PNG REQUIRED)
+endif()
+if(DMS_BUILD_APPS)
+  find_package(Ceres 2.1 CONFIG REQUIRED)
+endif()
+
+add_subdirectory(libdms)
+if(DMS_BUILD_HOST)
+  add_subdirectory(pbrt_integration)
+endif()
+if(DMS_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(DMS_BUILD_BENCHMARKS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")
+  add_subdirectory(bench)
+endif()
+if(DMS_BUILD_FUZZERS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt")
+  add_subdirectory(fuzz)
+endif()
+if(DMS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+include(DmsInstall)

@@ -1,0 +1,14 @@
+# Thin command-line front ends: argument parsing and calls into the libraries.
+if(TARGET dms_pbrt)
+  add_executable(dms_render dms_render.cpp)
+  target_link_libraries(dms_render PRIVATE dms::pbrt dms_warnings)
+  target_compile_definitions(dms_render PRIVATE DMS_CERES_VERSION="${Ceres_VERSION}")
+endif()
+
+file(GLOB DMS_FIT_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/fit/*.cpp")
+add_executable(dms_fit dms_fit.cpp ${DMS_FIT_SOURCES})
+target_include_directories(dms_fit PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fit)
+target_link_libraries(dms_fit PRIVATE dms::dms Ceres::ceres nlohmann_json::nlohmann_json dms_warnings)
+target_compile_definitions(dms_fit PRIVATE
+  DMS_CERES_VERSION="${Ceres_VERSION}" DMS_EMBREE_VERSION="${embree_VERSION}"
+  DMS_OPENEXR_VERSION="${OpenEXR_VERSION}")

@@ -1,0 +1,19 @@
+# libdms: the renderer-agnostic core. Knows nothing about Embree, OpenEXR or scene files; its
+# public headers (include/dms/) expose only the standard library.
+configure_file(include/dms/version.h.in "${CMAKE_CURRENT_BINARY_DIR}/include/dms/version.h" @ONLY)
+
+# One .cpp per concept of the paper; new files are picked up on the next configure.
+file(GLOB DMS_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+file(GLOB DMS_HEADERS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/include/dms/*.h")
+
+add_library(dms ${DMS_SOURCES} ${DMS_HEADERS})
+add_library(dms::dms ALIAS dms)
+target_compile_features(dms PUBLIC cxx_std_20)
+target_include_directories(dms
+  PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+          $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(dms PRIVATE TBB::tbb CGAL::CGAL $<BUILD_INTERFACE:dms_warnings>)
+# CGAL's kernels want strict IEEE rounding; keep -ffast-math out of this target.
+set_target_properties(dms PROPERTIES EXPORT_NAME dms OUTPUT_NAME dms)

@@ -1,0 +1,61 @@
+// dms/light_samples.h: virtual point lights (VPLs), the columns of the Light-to-Surface matrix.
+//
+// The host discretises its emitters into VPLs (paper Sec. 3; e.g. directional VPLs from an
+// environment map, oriented VPLs on area lights, indirect VPLs from photon hits). libdms treats
+// every light sample the same way, in every method, through VplIrradiance().
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+
+#include <dms/geometry.h>
+#include <dms/scene_input.h>
+#include <dms/spectrum.h>
+
+namespace dms {
+
+enum class VplType : uint8_t {
+    Directional,  ///< at infinity; `p` is the unit direction *towards* the light
+    Oriented,     ///< point with a cosine lobe around `n` (area-light samples, indirect VPLs)
+    Omni,         ///< isotropic point light
+};
+
+/// One light sample. `intensity` is radiant intensity (W/sr) for Oriented (along `n`) and Omni
+/// lights, and irradiance at normal incidence (W/m^2) for Directional ones.
+struct Vpl {
+    VplType type = VplType::Omni;
+    Vec3f p;  ///< position, or direction towards the light for Directional
+    Vec3f n;  ///< emission normal (Oriented only)
+    RGB intensity;
+};
+
+/// The unoccluded contribution of a VPL to the irradiance at a surface point (p, n), and the
+/// shadow ray that decides its visibility. `clampDistance2` is the squared distance clamp of the
+/// 1/d^2 singularity (0: no clamp). Returns black (and a zero-length ray) when the light is behind
+/// either surface; the caller then need not trace the ray. `rayEpsilon` offsets the ray's start
+/// and end to avoid self-intersection.
+inline RGB VplIrradiance(const Vpl &l, Vec3f p, Vec3f n, float clampDistance2, float rayEpsilon,
+                         ShadowRay *ray) {
+    *ray = ShadowRay{p, n, 0.f, 0.f};
+    if (l.type == VplType::Directional) {
+        float cosS = Dot(n, l.p);
+        if (cosS <= 0) return RGB();
+        *ray = ShadowRay{p, l.p, rayEpsilon, std::numeric_limits<float>::infinity()};
+        return l.intensity * cosS;
+    }
+    Vec3f toLight = l.p - p;
+    float d2 = LengthSquared(toLight);
+    if (!(d2 > 0)) return RGB();
+    float d = std::sqrt(d2);
+    Vec3f w = toLight / d;
+    float cosS = Dot(n, w);
+    if (cosS <= 0) return RGB();
+    float cosL = l.type == VplType::Oriented ? -Dot(l.n, w) : 1.f;
+    if (cosL <= 0) return RGB();
+    *ray = ShadowRay{p, w, rayEpsilon, d * (1.f - 1e-4f) - rayEpsilon};
+    if (ray->tMax <= ray->tMin) ray->tMax = ray->tMin;  // nearly touching: treat as visible
+    return l.intensity * (cosS * cosL / std::max(d2, clampDistance2));
+}
+
+}  // namespace dms

@@ -1,0 +1,81 @@
+// dms/scene_input.h: what a host renderer hands to libdms.
+//
+// The host owns all memory; libdms only reads through spans during a call. All geometry is in
+// world space, scene units. Optical coefficients of the media must be in the same units (1/scene
+// unit): the host applies pbrt's `scale` before handing them over.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <span>
+
+#include <dms/geometry.h>
+#include <dms/spectrum.h>
+
+namespace dms {
+
+/// A triangle mesh of one translucent object, in world space. Triangles are counter-clockwise seen
+/// from outside (so Cross(p1 - p0, p2 - p0) points out of the medium); `normals`, if not empty,
+/// are per-vertex shading normals (one per position) and are flipped to the geometric side.
+struct TriangleMeshView {
+    std::span<const Vec3f> positions;
+    std::span<const uint32_t> indices;  ///< 3 per triangle, into positions
+    std::span<const Vec3f> normals;     ///< optional, empty or positions.size()
+};
+
+/// One connected translucent medium. Diffusion never crosses objects: a camera sample on object k
+/// gathers only from surface samples of object k.
+struct TranslucentObject {
+    TriangleMeshView mesh;
+    uint32_t medium = 0;  ///< index into SceneInput::media
+};
+
+/// A ray for the host's occlusion query. `d` is a unit vector; the segment is o + t d,
+/// t in [tMin, tMax]; tMax may be +infinity (directional lights).
+struct ShadowRay {
+    Vec3f o;
+    Vec3f d;
+    float tMin = 0;
+    float tMax = std::numeric_limits<float>::infinity();
+};
+
+/// The one ray-tracing service libdms needs from its host: batched occlusion queries.
+/// Implementations must be thread-safe (libdms calls Occluded from several threads at once)
+/// and must not throw.
+class Visibility {
+  public:
+    virtual ~Visibility() = default;
+    /// For every ray i, sets occluded[i] to 1 if anything blocks the segment, else 0.
+    /// rays.size() == occluded.size(); batches are at most a few thousand rays.
+    virtual void Occluded(std::span<const ShadowRay> rays, std::span<uint8_t> occluded) const = 0;
+};
+
+/// A first hit of an eye ray on a translucent surface: where the multiple-scattering term is
+/// evaluated ("camera sample", paper Sec. 3).
+struct CameraSample {
+    Vec3f p;              ///< position on the surface
+    Vec3f n;              ///< shading normal, pointing out of the medium
+    Vec3f wo;             ///< unit direction towards the eye
+    uint32_t object = 0;  ///< index into SceneInput::objects
+};
+
+/// The view frustum as inward-facing planes: a point p is inside when Dot(n, p) + d >= 0 for all.
+/// Used to cull translucent objects no camera sample can see (paper Sec. 5.1).
+struct Plane {
+    Vec3f n;
+    float d = 0;
+};
+struct ViewFrustum {
+    Plane planes[6];
+    /// True if the box lies entirely outside one of the planes.
+    bool Culls(const Bounds3f &b) const {
+        for (const Plane &pl : planes) {
+            Vec3f far{pl.n.x >= 0 ? b.pMax.x : b.pMin.x, pl.n.y >= 0 ? b.pMax.y : b.pMin.y,
+                      pl.n.z >= 0 ? b.pMax.z : b.pMin.z};
+            if (Dot(pl.n, far) + pl.d < 0) return true;
+        }
+        return false;
+    }
+};
+
+}  // namespace dms

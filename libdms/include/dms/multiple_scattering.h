@@ -1,0 +1,98 @@
+// dms/multiple_scattering.h: the library's front door. A host fills a SceneInput (translucent
+// meshes, their media, light samples, camera samples, a visibility service) and gets back the
+// multiple-scattering radiance of every camera sample, computed by one of four methods on the
+// same surface samples and light samples:
+//
+//   Method::DualMatrix   Wu et al. 2015 (the paper): selective LS reconstruction + Eq. 4 gather
+//   Method::JensenBuhler Jensen & Buhler 2002 two-pass, MSA criterion (Eq. 5), as pbrt-v2
+//   Method::Arbree       Arbree et al. 2008 single-pass subsurface lightcuts (Eq. 6)
+//   Method::Reference    exact: every VPL at every surface sample, every surface sample per
+//                        camera sample (the discretised problem with no further approximation)
+//
+// Radiance convention (paper Eq. 3, discretised):
+//   L(x_o, w_o) = ExitFactor(w_o) * sum_j R_d(|x_o - x_j|) E_j A_j,
+//   E_j = sum_k Ft(eta, w_k) * VplIrradiance(k -> j) * V(k, j)
+// with ExitFactor = (1/pi) Ft(eta, w_o) (or pbrt's normalised variant, CommonOptions).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <dms/light_samples.h>
+#include <dms/profile.h>
+#include <dms/scene_input.h>
+#include <dms/spectrum.h>
+
+namespace dms {
+
+/// Everything the host provides. All spans must stay valid during the call.
+struct SceneInput {
+    std::span<const TranslucentObject> objects;
+    std::span<const DiffusionProfile> media;    ///< TranslucentObject::medium indexes this
+    std::span<const Vpl> lights;                ///< the VPLs (same set for every method)
+    std::span<const CameraSample> cameraSamples;
+    const Visibility *visibility = nullptr;     ///< required
+    const ViewFrustum *frustum = nullptr;       ///< optional: cull objects outside it
+    float sceneRadius = 1;                      ///< bounding-sphere radius of the whole scene
+    float rayEpsilon = 1e-4f;                   ///< shadow-ray offset, scene units
+};
+
+enum class Method { DualMatrix, JensenBuhler, Arbree, Reference };
+
+/// Parses "dms", "jb", "arbree", "reference"; returns false on anything else.
+bool ParseMethod(std::string_view name, Method *method);
+const char *MethodName(Method m);
+
+/// Reports progress of long stages: `stage` is a short name ("irradiance", "rendering"),
+/// `done`/`total` count work items. Called from one thread at a time; must be cheap.
+using ProgressCallback = std::function<void(const char *stage, int64_t done, int64_t total)>;
+
+/// Per-stage wall-clock seconds and work counters; field names match dms_render's stats JSON.
+struct Stats {
+    struct Seconds {
+        double surfaceSamples = 0, lsSampling = 0, scSampling = 0, irradiance = 0, rendering = 0;
+    } seconds;
+    struct Counts {
+        int64_t surfaceSamples = 0;   ///< surface samples generated (after culling)
+        int64_t culledObjects = 0;    ///< translucent objects outside the view frustum
+        int64_t irradianceFull = 0;   ///< samples whose irradiance was computed accurately
+        int64_t cameraSamples = 0;
+        int64_t shadowRays = 0;       ///< occlusion queries issued by libdms
+        int64_t gatherNodes = 0;      ///< hierarchy nodes (or triples) visited in the gathers
+        int64_t nonfinite = 0;        ///< NaN/Inf results replaced by 0 (should be 0)
+    } counts;
+};
+
+/// Options shared by every method, so that all of them run on identical surface samples, VPLs,
+/// clamping and Fresnel conventions (otherwise comparisons mean nothing).
+struct CommonOptions {
+    /// Poisson-disk radius of the surface samples, scene units. 0: derived per object from its
+    /// medium, radiusPerMfp * (smallest mean free path 1/sigma_t' over channels).
+    float sampleRadius = 0;
+    /// If > 0, a target number of surface samples per object (overrides sampleRadius).
+    int64_t surfaceSamplesPerObject = 0;
+    /// Default spacing relative to the mean free path (used when sampleRadius == 0).
+    float radiusPerMfp = 0.5f;
+    /// Upper limit on the total number of surface samples; exceeding it is an error, not a
+    /// silent truncation (protects against unit mistakes that would need billions).
+    int64_t maxSurfaceSamples = 50'000'000;
+    /// Distance clamp of the VPL 1/d^2 singularity, scene units (0: off).
+    float vplClampDistance = 0;
+    /// Directional exit factor of Eq. 3 (Jensen's as written, or pbrt's normalised).
+    ExitNormalization exitNormalization = ExitNormalization::Jensen;
+    uint64_t seed = 0;       ///< all randomness derives from this
+    int nthreads = 0;        ///< 0: all hardware threads
+    ProgressCallback progress;  ///< optional
+
+    bool IsValid(std::string *why) const;
+};
+
+struct Result {
+    std::vector<RGB> radiance;  ///< one per SceneInput::cameraSamples entry
+    Stats stats;
+};
+
+}  // namespace dms

@@ -17,3 +17,6 @@ target_include_directories(dms
 target_link_libraries(dms PRIVATE TBB::tbb CGAL::CGAL $<BUILD_INTERFACE:dms_warnings>)
 # CGAL's kernels want strict IEEE rounding; keep -ffast-math out of this target.
 set_target_properties(dms PROPERTIES EXPORT_NAME dms OUTPUT_NAME dms)
+# Header-only JSON reader of the profile files (profile_io.cpp); BUILD_INTERFACE: nothing to link
+# for consumers of the installed static library.
+target_link_libraries(dms PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)

@@ -1,0 +1,106 @@
+// Batched evaluation of VPL contributions at a receiver: the entries of the Light-to-Surface
+// matrix (one shadow ray each) and weighted sums of them.
+#include "light_clustering_internal.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dms::lightclustering {
+
+float EntryFresnelTransmittance(float eta, float cosThetaI) {
+    // Unpolarized dielectric Fresnel reflectance, light going from IOR 1 into IOR eta.
+    float cosI = std::clamp(cosThetaI, 0.f, 1.f);
+    if (eta == 1.f) return 1.f;
+    float sin2T = (1.f - cosI * cosI) / (eta * eta);
+    if (sin2T >= 1.f) return 0.f;  // total internal reflection (eta < 1 only)
+    float cosT = std::sqrt(1.f - sin2T);
+    float rs = (cosI - eta * cosT) / (cosI + eta * cosT);
+    float rp = (eta * cosI - cosT) / (eta * cosI + cosT);
+    float fr = 0.5f * (rs * rs + rp * rp);
+    return std::clamp(1.f - fr, 0.f, 1.f);
+}
+
+namespace {
+
+/// Unoccluded entry E_k (Fresnel included) and its shadow ray; black if not worth a ray.
+RGB UnoccludedEntry(const Vpl &l, Vec3f p, Vec3f n, float eta, const EvalParams &params,
+                    ShadowRay *ray) {
+    RGB e = VplIrradiance(l, p, n, params.clampDistance2, params.rayEpsilon, ray);
+    if (IsBlack(e)) return e;
+    e *= EntryFresnelTransmittance(eta, Dot(n, ray->d));
+    return IsFinite(e) ? e : RGB();
+}
+
+void Reserve(ShadowBatch *b) {
+    b->rays.clear();
+    b->values.clear();
+    b->slots.clear();
+    b->rays.reserve(ShadowBatch::kCapacity);
+    b->values.reserve(ShadowBatch::kCapacity);
+    b->slots.reserve(ShadowBatch::kCapacity);
+    b->occluded.resize(ShadowBatch::kCapacity);
+}
+
+/// Traces the pending rays; calls sink(slot, value) for each unoccluded one, in order.
+template <typename Sink>
+int64_t Flush(ShadowBatch *b, const EvalParams &params, Sink &&sink) {
+    size_t n = b->rays.size();
+    if (n == 0) return 0;
+    std::span<uint8_t> occ(b->occluded.data(), n);
+    params.visibility->Occluded(std::span<const ShadowRay>(b->rays.data(), n), occ);
+    for (size_t k = 0; k < n; ++k)
+        if (!occ[k]) sink(b->slots[k], b->values[k]);
+    b->rays.clear();
+    b->values.clear();
+    b->slots.clear();
+    return int64_t(n);
+}
+
+/// Evaluates entries (light(k), weight(k)) for k < count; sink receives the visible ones.
+template <typename Entry, typename Sink>
+int64_t EvaluateBatched(Vec3f p, Vec3f n, float eta, size_t count, Entry &&entry,
+                        const EvalParams &params, ShadowBatch *batch, Sink &&sink) {
+    Reserve(batch);
+    int64_t rays = 0;
+    for (size_t k = 0; k < count; ++k) {
+        auto [light, weight] = entry(k);
+        ShadowRay ray;
+        RGB e = UnoccludedEntry(params.lights[light], p, n, eta, params, &ray) * weight;
+        if (IsBlack(e)) continue;
+        batch->rays.push_back(ray);
+        batch->values.push_back(e);
+        batch->slots.push_back(uint32_t(k));
+        if (batch->rays.size() == ShadowBatch::kCapacity) rays += Flush(batch, params, sink);
+    }
+    return rays + Flush(batch, params, sink);
+}
+
+}  // namespace
+
+int64_t EvaluateRow(Vec3f p, Vec3f n, float eta, const EvalParams &params, std::span<RGB> row,
+                    ShadowBatch *batch) {
+    std::fill(row.begin(), row.end(), RGB());
+    auto entry = [](size_t k) { return std::pair<uint32_t, float>(uint32_t(k), 1.f); };
+    return EvaluateBatched(p, n, eta, params.lights.size(), entry, params, batch,
+                           [&](uint32_t slot, RGB v) { row[slot] = v; });
+}
+
+RGB SumWeightedLights(Vec3f p, Vec3f n, float eta, std::span<const WeightedLight> lights,
+                      const EvalParams &params, ShadowBatch *batch, int64_t *rays) {
+    RGB sum;
+    auto entry = [&](size_t k) { return std::pair<uint32_t, RGB>(lights[k].light, lights[k].weight); };
+    *rays += EvaluateBatched(p, n, eta, lights.size(), entry, params, batch,
+                             [&](uint32_t, RGB v) { sum += v; });
+    return sum;
+}
+
+RGB SumAllLights(Vec3f p, Vec3f n, float eta, const EvalParams &params, ShadowBatch *batch,
+                 int64_t *rays) {
+    RGB sum;
+    auto entry = [](size_t k) { return std::pair<uint32_t, float>(uint32_t(k), 1.f); };
+    *rays += EvaluateBatched(p, n, eta, params.lights.size(), entry, params, batch,
+                             [&](uint32_t, RGB v) { sum += v; });
+    return sum;
+}
+
+}  // namespace dms::lightclustering

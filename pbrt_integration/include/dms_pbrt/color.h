@@ -14,7 +14,11 @@
 //    lights divide their spectrum by its photometric value before applying "scale". An "rgb"
 //    illuminant is passed through unchanged (pbrt-v4's RGBIlluminantSpectrum has luminance
 //    Y(rgb) with rgb (1,1,1) -> 1 nit).
-// Blackbody spectra are normalised to peak 1 (as pbrt-v4's BlackbodySpectrum) before the above.
+// Blackbody spectra are normalised to peak 1 at Wien's wavelength (as pbrt-v4's BlackbodySpectrum)
+// before the above.
+// The computed sRGB white (D65 through the fitted CMFs and the matrix) is off (1,1,1) by ~1%
+// because the CMFs are a fit; every result is divided channel-wise by it, so a constant albedo
+// spectrum gives exactly equal RGB and a D65 illuminant gives exactly (1,1,1).
 #pragma once
 
 #include <array>
@@ -59,14 +63,15 @@ struct PiecewiseLinearSpectrum {
 
 /// Converts a spectrum to linear sRGB as described at the top of this file.
 RGB SpectrumToRgb(const PiecewiseLinearSpectrum &s, SpectrumType type);
-/// Blackbody at `temperatureK`, normalised to peak 1 over 360-830 nm, then as SpectrumToRgb.
+/// Blackbody at `temperatureK`, normalised to peak 1 (Wien's wavelength), then as SpectrumToRgb.
 /// For Illuminant the result has luminance 1. Requires temperatureK > 0.
 RGB BlackbodyToRgb(double temperatureK, SpectrumType type);
 /// An "rgb" value for `type`: returned unchanged (Albedo range checking is the caller's).
 inline RGB RgbToRgb(RGB rgb, SpectrumType) { return rgb; }
 
-/// pbrt-v4 named spectra this host knows ("stdillum-D65", "illum-acesD60"?, see color.cpp for
-/// the list); std::nullopt for any other name.
+/// pbrt-v4 named spectra this host knows: "stdillum-D65" (CIE table, 10 nm), "stdillum-A" (CIE
+/// formula), "glass-BK7" (refractive index, Schott Sellmeier formula); std::nullopt otherwise.
+/// (No scene in data/ uses named spectra; metal eta/k tables are not included.)
 std::optional<PiecewiseLinearSpectrum> NamedSpectrum(const std::string &name);
 /// Names NamedSpectrum() accepts (for error messages and docs).
 std::vector<std::string> NamedSpectrumNames();

@@ -1,0 +1,180 @@
+// dms/profile.h: radial diffusion profiles R_d(r) (classical dipole, better dipole, fitted compact
+// profiles), their totals and upper bounds, and the directional entry/exit factors of the seed
+// paper's Eq. (3): L_o = (1/pi) F_t(eta, w_o) sum_i R_d(|x_o - x_i|) E_i A_i, where E_i already
+// contains the entry transmittance F_t(eta, w_i).
+//
+// Units: coefficients in 1/scene-unit (already scaled), r in scene units, R_d in 1/scene-unit^2
+// (exitance per unit incident flux). Formulas: /work/shared/reference/diffusion.md 1.1 (Jensen et
+// al. 2001 classical dipole), 2.1 (d'Eon 2012 better dipole, with the alpha'^2 prefactor every
+// public implementation uses), 4.1/4.2 (fitted forms).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <dms/fresnel.h>
+#include <dms/spectrum.h>
+
+namespace dms {
+
+/// Which diffusion model a profile evaluates.
+enum class ProfileModel {
+    Dipole,        ///< classical dipole (Jensen et al. 2001): A = (1 + F_dr)/(1 - F_dr)
+    BetterDipole,  ///< better dipole (d'Eon 2012): Grosjean D, A = (1 + 3C2)/(1 - 2C1), C_phi/C_E
+    Fitted         ///< a compact fitted profile (FromFitted); not accepted by Create()
+};
+
+/// The directional exit factor convention, one switch shared by every method.
+enum class ExitNormalization {
+    Jensen,     ///< Eq. (3) as written: (1/pi) F_t(eta, w_o)  (default)
+    Normalized  ///< pbrt-v3/v4: (1/pi) F_t(eta, w_o) / (1 - 2C1(1/eta)); integrates to 1 over w_o
+};
+
+/// Reduced medium coefficients in float, as a renderer stores them. All per channel.
+struct MediumCoefficients {
+    RGB sigma_a;        ///< absorption coefficient, 1/scene-unit, >= 0
+    RGB sigma_s_prime;  ///< reduced scattering sigma_s (1 - g), 1/scene-unit, >= 0
+    float eta = 1.33f;  ///< n_medium / n_outside, > 0
+    bool IsValid(std::string *why) const;
+};
+
+/// The same in double: use it when inputs are known to more than float precision (tables, tests,
+/// the dms_fit tool). Create() on this type is the accurate entry point.
+struct MediumCoefficientsDouble {
+    std::array<double, 3> sigma_a{};        ///< absorption, 1/scene-unit, >= 0
+    std::array<double, 3> sigma_s_prime{};  ///< reduced scattering, 1/scene-unit, >= 0
+    double eta = 1.33;                      ///< n_medium / n_outside, > 0
+    bool IsValid(std::string *why) const;
+};
+
+/// One channel of a fitted compact profile. Weights are energies: each term integrates to w_i
+/// over the plane, so the channel's total reflectance is sum w_i (A for Burley).
+struct FittedChannel {
+    std::vector<double> weights;  ///< w_i (Burley: one weight A)
+    std::vector<double> scales;   ///< exp-sum: lengths s_i; gauss-sum: variances v_i; Burley: d
+};
+
+/// The fitted forms (r in scene units):
+///  ExpSum:   R(r) = sum w_i exp(-r/s_i) / (2 pi s_i^2)
+///  GaussSum: R(r) = sum w_i exp(-r^2/(2 v_i)) / (2 pi v_i)
+///  Burley:   R(r) = A (exp(-r/d) + exp(-r/(3d))) / (8 pi d r), r clamped to >= 1e-2 d
+enum class FittedModel { Burley, ExpSum, GaussSum };
+
+/// Parameters of a fitted profile (produced by `dms_fit fit`).
+struct FittedProfileParams {
+    FittedModel model = FittedModel::GaussSum;  ///< functional form
+    std::array<FittedChannel, 3> channels;      ///< R, G, B
+    float eta = 1.33f;                          ///< n_medium / n_outside of the fitted material
+    RGB meanFreePath{1.f};  ///< 1/sigma_t' of the medium fitted to (or an equivalent length), > 0
+    /// Scales > 0 and finite, weights finite, weights.size() == scales.size() >= 1 (exactly 1 for
+    /// Burley), eta > 0, meanFreePath > 0.
+    bool IsValid(std::string *why) const;
+};
+
+namespace detail {
+/// Float constants of one dipole channel (computed in double, stored float). Internal.
+struct DipoleChannelF {
+    float zr = 0, zv = 0;       ///< depth of the real source, |height| of the virtual source
+    float zr2 = 0, dz2 = 0;     ///< z_r^2, z_v^2 - z_r^2
+    float sigma_tr = 0;         ///< effective transport coefficient
+    float kPhi = 0, kE = 0;     ///< prefactors of the fluence and flux terms (alpha' included)
+    bool floatSafe = false;     ///< z_r, z_v in float-friendly range: the float path may be used
+};
+/// Double constants of one dipole channel. Internal.
+struct DipoleChannelD {
+    double zr = 0, zv = 0, zr2 = 0, dz2 = 0, sigma_tr = 0, kPhi = 0, kE = 0;
+};
+struct FittedData;  ///< defined in profile_fitted.cpp
+}  // namespace detail
+
+/// A radial diffusion profile for three channels. Value type, cheap to copy (fitted data is
+/// shared, immutable); all const methods are thread-safe. Dispatch is a kind tag (no virtuals).
+class DiffusionProfile {
+  public:
+    /// Builds a dipole profile. model: Dipole or BetterDipole. moments: Exact (quadrature, the
+    /// default) or Fit (d'Eon-Irving moments for the better dipole, Jensen's F_dr for the dipole).
+    /// Throws std::invalid_argument on NaN/inf/negative coefficients, sigma_t' = sigma_a +
+    /// sigma_s' outside [1e-30, 1e30] (0 included), eta <= 0 or not finite, model == Fitted, or
+    /// (Fit only) moments that make the boundary condition invalid (2C1 >= 1, e.g. eta >= ~2.9).
+    /// alpha' = 1 (sigma_a = 0) is legal; alpha' = 0 gives R_d == 0.
+    static DiffusionProfile Create(ProfileModel model, const MediumCoefficients &c,
+                                   MomentsMode moments = MomentsMode::Exact);
+    static DiffusionProfile Create(ProfileModel model, const MediumCoefficientsDouble &c,
+                                   MomentsMode moments = MomentsMode::Exact);
+    /// Builds a fitted profile. Throws std::invalid_argument if !p.IsValid().
+    static DiffusionProfile FromFitted(const FittedProfileParams &p);
+
+    /// R_d(r) for the three channels, float fast path (the gathers' inner loop). r in scene units
+    /// (|r| is used; NaN or inf give 0). Always finite and >= 0. Accuracy: ~1e-6 relative where the
+    /// value is a normal float; per channel it falls back to the double path when
+    /// sigma_tr * d_r > 80 (float exp would go denormal) or r > 1e6 z_r, or when z_r/z_v are
+    /// outside [1e-6, 1e6] (sigma_t' outside ~[1e-6, 1e6]); results below FLT_MIN round to
+    /// denormals/0.
+    RGB Rd(float r) const;
+    /// Accurate double path of R_d(r) (cancellation-free fluence difference, no 0*inf). Finite,
+    /// >= 0; underflows to 0 only where the true value is below ~1e-308.
+    std::array<double, 3> RdDouble(double r) const;
+    /// Upper bound of R_d(r) over all r >= d (paper Eq. 4 and Eq. 6 evaluate R_d at the shortest
+    /// distance between bounding volumes). Monotone profiles: R_d(d) rounded up by a relative
+    /// 2e-5 (covers float error). Fitted profiles with negative weights: a rigorous bound from a
+    /// suffix-max table over a geometric grid (positive terms at the interval start, negative at
+    /// its end) plus the positive terms as the tail. Non-increasing in d.
+    RGB RdUpperBound(float d) const;
+    /// Closed-form integral over the plane of R_d (int 2 pi r R_d dr), per channel. Dipoles: the
+    /// Jensen & Buhler / Hery closed forms (expm1 forms; finite at alpha' = 1); fitted: sum w_i.
+    RGB TotalReflectance() const;
+    /// The same in double.
+    std::array<double, 3> TotalReflectanceDouble() const;
+    /// n_medium / n_outside.
+    float Eta() const { return eta; }
+    /// 1/sigma_t' per channel (fitted: the value given in FittedProfileParams). Use it to choose
+    /// the surface-sample spacing. Scene units. +inf never (sigma_t' > 0 is enforced).
+    RGB MeanFreePath() const { return mfp; }
+    /// 1/sigma_tr per channel for dipoles (+inf where sigma_a = 0); fitted profiles: their tail
+    /// length (Burley d, the largest exp-sum s_i, sqrt of the largest variance).
+    RGB DiffuseMeanFreePath() const { return dmfp; }
+    /// Truncation radius: the smallest r_c such that, for every channel c, R_c(r) < relEps *
+    /// R_c(0) for all r >= r_c (using RdUpperBound, so it is valid for non-monotone fits too).
+    /// The max over the channels, in scene units; 0 if the profile is identically 0. Computed by
+    /// bisection in log r (relative accuracy ~1e-6). relEps in (0, 1).
+    float MaxRadius(float relEps = 1e-4f) const;
+    ProfileModel Model() const { return model; }
+    /// Moments mode the profile was built with (fitted: Exact).
+    MomentsMode Moments() const { return moments; }
+    /// The exit-side normalisation constant 1 - 2C1(1/eta) (external moment), in the profile's
+    /// moments mode. ExitFactor(..., Normalized) divides by it.
+    float ExitNormalizationConstant() const { return exitNorm; }
+
+    /// Internal constants of a dipole channel (tests / diagnostics). Undefined for fitted.
+    const detail::DipoleChannelD &DipoleChannel(int c) const { return dipoleD[c]; }
+
+  private:
+    DiffusionProfile() = default;
+    float RdChannelFloat(int c, float r) const;
+    double RdChannelDouble(int c, double r) const;
+    double UpperBoundChannel(int c, double d) const;
+
+    ProfileModel model = ProfileModel::BetterDipole;
+    MomentsMode moments = MomentsMode::Exact;
+    float eta = 1.33f;
+    float exitNorm = 1.f;
+    RGB mfp, dmfp, total;
+    std::array<double, 3> totalD{};
+    std::array<detail::DipoleChannelF, 3> dipoleF{};
+    std::array<detail::DipoleChannelD, 3> dipoleD{};
+    std::shared_ptr<const detail::FittedData> fitted;
+};
+
+/// The exit factor of Eq. (3), shared by all methods: (1/pi) F_t(eta, cosThetaO), divided by
+/// p.ExitNormalizationConstant() if norm == Normalized. cosThetaO: cosine of the outgoing direction
+/// with the surface normal (outside, |cos| is used). Units 1/sr.
+float ExitFactor(const DiffusionProfile &p, float cosThetaO, ExitNormalization norm);
+
+/// Entry transmittance F_t(eta, w_i) = 1 - F_r for light arriving from outside at cosThetaI
+/// (|cos| is used); eta = n_medium / n_outside. Dimensionless, in [0, 1].
+float EntryTransmittance(float eta, float cosThetaI);
+
+}  // namespace dms

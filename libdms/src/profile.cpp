@@ -1,0 +1,318 @@
+// Dipole diffusion profiles: construction, R_d evaluation (float fast path + accurate double
+// path), closed-form totals, bounds and truncation radius. diffusion.md 1.1, 2.1, 4.5.
+#include <dms/profile.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "profile_fitted.h"
+
+namespace dms {
+namespace {
+
+constexpr double kInvFourPi = 0.25 / std::numbers::pi;
+/// Above this optical exponent sigma_tr * d_r the float path would enter float exp's denormal
+/// range (e^-87.3); those channels are evaluated in double.
+constexpr float kFloatMaxExponent = 80.f;
+/// The float path is used only for r <= kFloatMaxRadiusInZr * z_r (keeps d^2 in float range).
+constexpr float kFloatMaxRadiusInZr = 1e6f;
+/// Relative slack added to the bound of monotone profiles (float rounding of R_d).
+constexpr float kBoundSlack = 2e-5f;
+
+std::string ChannelError(const char *what, int c, double v, const char *req) {
+    std::ostringstream s;
+    s.precision(17);
+    s << what << "[" << c << "] = " << v << " " << req;
+    return s.str();
+}
+
+/// (1 - e^{-x})/x, accurate for small x, 1 at x = 0.
+double OneMinusExpOverX(double x) { return x == 0 ? 1.0 : -std::expm1(-x) / x; }
+
+struct DipoleConstants {
+    detail::DipoleChannelD k;
+    double total = 0;
+};
+
+/// Material constants of one channel, in double (diffusion.md 1.1 and 2.1).
+DipoleConstants MakeDipoleChannel(ProfileModel model, double sigma_a, double sigma_sp,
+                                  const FresnelMoments &m, double fdr) {
+    const double sigma_tp = sigma_a + sigma_sp;
+    const double alphap = sigma_sp / sigma_tp;
+    DipoleConstants out;
+    detail::DipoleChannelD &k = out.k;
+    k.zr = 1 / sigma_tp;
+    double twoZb = 0;  // z_v - z_r = 4 A D
+    if (model == ProfileModel::Dipole) {
+        const double D = 1 / (3 * sigma_tp);
+        const double A = (1 + fdr) / (1 - fdr);
+        k.sigma_tr = std::sqrt(3 * sigma_a * sigma_tp);
+        twoZb = 4 * A * D;
+        k.kPhi = 0;
+        k.kE = alphap * kInvFourPi;
+    } else {
+        const double D = (2 * sigma_a + sigma_sp) / (3 * sigma_tp * sigma_tp);
+        const double A = (1 + m.threeC2) / (1 - m.twoC1);
+        const double cPhi = (1 - m.twoC1) / 4, cE = (1 - m.threeC2) / 2;
+        k.sigma_tr = std::sqrt(sigma_a / D);
+        twoZb = 4 * A * D;
+        k.kPhi = alphap * alphap * cPhi / D * kInvFourPi;
+        k.kE = alphap * alphap * cE * kInvFourPi;
+    }
+    k.zv = k.zr + twoZb;
+    k.zr2 = k.zr * k.zr;
+    k.dz2 = twoZb * (k.zv + k.zr);  // z_v^2 - z_r^2 without cancellation
+    // Totals: int 2 pi r R_d = 2 pi [kPhi e^{-s zr} (zv-zr) g(s (zv-zr)) + kE (e^{-s zr} + e^{-s
+    // zv})] with g(x) = (1-e^{-x})/x; this is (alpha'/2)(e^{-s zr} + e^{-s zv}) for the dipole
+    // and Hery's (alpha'^2/2)[C_phi/(D s)(...) + C_E(...)] for the better dipole.
+    const double er = std::exp(-k.sigma_tr * k.zr), ev = std::exp(-k.sigma_tr * k.zv);
+    out.total = 2 * std::numbers::pi *
+                (k.kPhi * er * twoZb * OneMinusExpOverX(k.sigma_tr * twoZb) + k.kE * (er + ev));
+    return out;
+}
+
+detail::DipoleChannelF ToFloat(const detail::DipoleChannelD &k) {
+    detail::DipoleChannelF f;
+    f.zr = float(k.zr);
+    f.zv = float(k.zv);
+    f.zr2 = float(k.zr2);
+    f.dz2 = float(k.dz2);
+    f.sigma_tr = float(k.sigma_tr);
+    f.kPhi = float(k.kPhi);
+    f.kE = float(k.kE);
+    f.floatSafe = k.zr >= 1e-6 && k.zr <= 1e6 && k.zv <= 1e8 && std::isfinite(f.kPhi) &&
+                  std::isfinite(f.kE) && std::isfinite(f.dz2);
+    return f;
+}
+
+/// The dipole kernel, cancellation-free (diffusion.md 4.5.7): with d_v - d_r = dz2/(d_v + d_r),
+/// e^{-s d_v}/d_v = (e^{-s d_r}/d_r)(1 + em) and the fluence difference
+/// e^{-s d_r}/d_r - e^{-s d_v}/d_v = (e^{-s d_r}/d_r)(-em), em = expm1(ln(d_r/d_v) - s(d_v-d_r)).
+template <typename T, typename K>
+T DipoleKernel(const K &k, T r) {
+    const T dr2 = r * r + T(k.zr2);
+    const T dv2 = dr2 + T(k.dz2);
+    const T dr = std::sqrt(dr2), dv = std::sqrt(dv2);
+    const T s = T(k.sigma_tr);
+    const T xr = s * dr;
+    const T er = std::exp(-xr) / dr;
+    if (er == T(0)) return T(0);
+    const T a = T(-0.5) * std::log1p(T(k.dz2) / dr2) - s * (T(k.dz2) / (dv + dr));
+    const T em = std::expm1(a);
+    const T ev = er * (T(1) + em);
+    const T fluence = er * -em;
+    const T flux = T(k.zr) * (T(1) + xr) * (er / dr2) + T(k.zv) * (T(1) + s * dv) * (ev / dv2);
+    const T v = T(k.kPhi) * fluence + T(k.kE) * flux;
+    return v > T(0) ? v : T(0);
+}
+
+void CheckCoefficients(const MediumCoefficientsDouble &c, const char *who) {
+    std::string why;
+    if (!c.IsValid(&why)) throw std::invalid_argument(std::string(who) + ": " + why);
+}
+
+}  // namespace
+
+bool MediumCoefficientsDouble::IsValid(std::string *why) const {
+    auto fail = [&](std::string msg) {
+        if (why) *why = std::move(msg);
+        return false;
+    };
+    for (int c = 0; c < 3; ++c) {
+        if (!std::isfinite(sigma_a[c]) || sigma_a[c] < 0)
+            return fail(ChannelError("sigma_a", c, sigma_a[c], "must be finite and >= 0"));
+        if (!std::isfinite(sigma_s_prime[c]) || sigma_s_prime[c] < 0)
+            return fail(ChannelError("sigma_s_prime", c, sigma_s_prime[c],
+                                     "must be finite and >= 0"));
+        const double st = sigma_a[c] + sigma_s_prime[c];
+        if (!(st >= 1e-30 && st <= 1e30))
+            return fail(ChannelError("sigma_t' = sigma_a + sigma_s_prime", c, st,
+                                     "must be in [1e-30, 1e30]"));
+    }
+    if (!std::isfinite(eta) || !(eta > 0)) {
+        std::ostringstream s;
+        s << "eta = " << eta << " must be finite and > 0";
+        return fail(s.str());
+    }
+    return true;
+}
+
+bool MediumCoefficients::IsValid(std::string *why) const {
+    MediumCoefficientsDouble d;
+    for (int c = 0; c < 3; ++c) {
+        d.sigma_a[c] = sigma_a[c];
+        d.sigma_s_prime[c] = sigma_s_prime[c];
+    }
+    d.eta = eta;
+    return d.IsValid(why);
+}
+
+DiffusionProfile DiffusionProfile::Create(ProfileModel model, const MediumCoefficients &c,
+                                          MomentsMode moments) {
+    MediumCoefficientsDouble d;
+    for (int i = 0; i < 3; ++i) {
+        d.sigma_a[i] = c.sigma_a[i];
+        d.sigma_s_prime[i] = c.sigma_s_prime[i];
+    }
+    d.eta = c.eta;
+    return Create(model, d, moments);
+}
+
+DiffusionProfile DiffusionProfile::Create(ProfileModel model, const MediumCoefficientsDouble &c,
+                                          MomentsMode moments) {
+    const char *who = "DiffusionProfile::Create";
+    if (model != ProfileModel::Dipole && model != ProfileModel::BetterDipole)
+        throw std::invalid_argument(std::string(who) +
+                                    ": model must be Dipole or BetterDipole (use FromFitted)");
+    CheckCoefficients(c, who);
+    const FresnelMoments m = ComputeFresnelMoments(c.eta, moments);
+    // Classical dipole: F_dr = 2C1 exactly, or Jensen's fit.
+    const double fdr = moments == MomentsMode::Exact ? m.twoC1 : JensenFdr(c.eta);
+    if (model == ProfileModel::Dipole && !(fdr < 1 && fdr > -1)) {
+        std::ostringstream s;
+        s << who << ": diffuse Fresnel reflectance F_dr(" << c.eta << ") = " << fdr
+          << " is outside (-1, 1) (Jensen's fit is invalid there; use exact moments)";
+        throw std::invalid_argument(s.str());
+    }
+    if (model == ProfileModel::BetterDipole &&
+        !(m.twoC1 < 1 && m.threeC2 <= 1 && m.threeC2 > -1 && m.twoC1 > -1)) {
+        std::ostringstream s;
+        s << who << ": Fresnel moments at eta = " << c.eta << " (2C1 = " << m.twoC1
+          << ", 3C2 = " << m.threeC2
+          << ") give an invalid boundary condition (the d'Eon-Irving fits diverge above eta ~ "
+             "2.5; use exact moments)";
+        throw std::invalid_argument(s.str());
+    }
+    DiffusionProfile p;
+    p.model = model;
+    p.moments = moments;
+    p.eta = float(c.eta);
+    for (int i = 0; i < 3; ++i) {
+        DipoleConstants k = MakeDipoleChannel(model, c.sigma_a[i], c.sigma_s_prime[i], m, fdr);
+        p.dipoleD[i] = k.k;
+        p.dipoleF[i] = ToFloat(k.k);
+        p.totalD[i] = k.total;
+        p.total[i] = float(k.total);
+        p.mfp[i] = float(k.k.zr);
+        p.dmfp[i] = k.k.sigma_tr > 0 ? float(1 / k.k.sigma_tr)
+                                     : std::numeric_limits<float>::infinity();
+    }
+    double norm = 1 - ComputeFresnelMoments(1 / c.eta, moments).twoC1;
+    if (!(norm > 0 && norm <= 1))
+        norm = 1 - ComputeFresnelMoments(1 / c.eta, MomentsMode::Exact).twoC1;
+    p.exitNorm = float(norm);
+    return p;
+}
+
+DiffusionProfile DiffusionProfile::FromFitted(const FittedProfileParams &params) {
+    std::string why;
+    if (!params.IsValid(&why))
+        throw std::invalid_argument("DiffusionProfile::FromFitted: " + why);
+    DiffusionProfile p;
+    p.model = ProfileModel::Fitted;
+    p.moments = MomentsMode::Exact;
+    p.eta = params.eta;
+    auto data = std::make_shared<detail::FittedData>(detail::MakeFittedData(params));
+    for (int i = 0; i < 3; ++i) {
+        p.totalD[i] = data->ch[i].total;
+        p.total[i] = float(data->ch[i].total);
+        p.mfp[i] = params.meanFreePath[i];
+        p.dmfp[i] = float(data->ch[i].tailLength);
+    }
+    p.exitNorm = float(1 - ComputeFresnelMoments(1 / double(params.eta), MomentsMode::Exact).twoC1);
+    p.fitted = std::move(data);
+    return p;
+}
+
+double DiffusionProfile::RdChannelDouble(int c, double r) const {
+    r = std::abs(r);
+    if (!(r < std::numeric_limits<double>::infinity())) return 0;  // NaN or inf
+    if (fitted) return detail::FittedRdDouble(*fitted, c, r);
+    const detail::DipoleChannelD &k = dipoleD[c];
+    if (k.kPhi == 0 && k.kE == 0) return 0;
+    if (!std::isfinite(r * r + k.zr2)) return 0;  // true value < 1e-300
+    return DipoleKernel<double>(k, r);
+}
+
+float DiffusionProfile::RdChannelFloat(int c, float r) const {
+    const detail::DipoleChannelF &k = dipoleF[c];
+    if (k.floatSafe && r <= kFloatMaxRadiusInZr * k.zr) {
+        const float dr = std::sqrt(r * r + k.zr2);
+        if (k.sigma_tr * dr <= kFloatMaxExponent) return DipoleKernel<float>(k, r);
+    }
+    return float(RdChannelDouble(c, r));  // fallback: large exponent / extreme scales
+}
+
+RGB DiffusionProfile::Rd(float r) const {
+    r = std::abs(r);
+    if (!(r < std::numeric_limits<float>::infinity())) return RGB(0.f);
+    if (fitted)
+        return {detail::FittedRdFloat(*fitted, 0, r), detail::FittedRdFloat(*fitted, 1, r),
+                detail::FittedRdFloat(*fitted, 2, r)};
+    return {RdChannelFloat(0, r), RdChannelFloat(1, r), RdChannelFloat(2, r)};
+}
+
+std::array<double, 3> DiffusionProfile::RdDouble(double r) const {
+    return {RdChannelDouble(0, r), RdChannelDouble(1, r), RdChannelDouble(2, r)};
+}
+
+double DiffusionProfile::UpperBoundChannel(int c, double d) const {
+    d = std::abs(d);
+    if (std::isnan(d)) d = 0;
+    if (fitted) return detail::FittedUpperBound(*fitted, c, d);
+    return RdChannelDouble(c, d);  // the dipoles are non-increasing in r
+}
+
+RGB DiffusionProfile::RdUpperBound(float d) const {
+    d = std::abs(d);
+    if (std::isnan(d)) d = 0;
+    if (fitted) {
+        RGB b;
+        for (int c = 0; c < 3; ++c)
+            b[c] = float(detail::FittedUpperBound(*fitted, c, d)) * (1 + kBoundSlack);
+        return b;
+    }
+    return Rd(d) * (1 + kBoundSlack);
+}
+
+RGB DiffusionProfile::TotalReflectance() const { return total; }
+
+std::array<double, 3> DiffusionProfile::TotalReflectanceDouble() const { return totalD; }
+
+float DiffusionProfile::MaxRadius(float relEps) const {
+    if (!(relEps > 0 && relEps < 1)) relEps = 1e-4f;
+    double result = 0;
+    for (int c = 0; c < 3; ++c) {
+        const double r0 = UpperBoundChannel(c, 0);
+        if (!(r0 > 0)) continue;
+        const double target = relEps * r0;
+        double hi = std::max(double(mfp[c]), 1e-30);
+        while (UpperBoundChannel(c, hi) >= target && hi < 1e300) hi *= 2;
+        double lo = hi * 0.5;
+        if (UpperBoundChannel(c, lo) < target) lo = 0;  // only when hi was the first guess
+        for (int it = 0; it < 200 && hi - lo > 1e-7 * hi; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            (UpperBoundChannel(c, mid) < target ? hi : lo) = mid;
+        }
+        result = std::max(result, hi);
+    }
+    return float(result);
+}
+
+float ExitFactor(const DiffusionProfile &p, float cosThetaO, ExitNormalization norm) {
+    const double ft = FtDielectric(std::abs(double(cosThetaO)), p.Eta());
+    double f = ft * std::numbers::inv_pi;
+    if (norm == ExitNormalization::Normalized) f /= p.ExitNormalizationConstant();
+    return float(f);
+}
+
+float EntryTransmittance(float eta, float cosThetaI) {
+    return float(FtDielectric(std::abs(double(cosThetaI)), eta));
+}
+
+}  // namespace dms

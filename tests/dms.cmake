@@ -1,0 +1,2 @@
+# Dual-Matrix Sampling (issue 6): camera clusters, the two passes, the JB baseline.
+dms_add_test(test_camera_clusters SOURCES test_camera_clusters.cpp LIBS dms::dms LABELS core)

@@ -41,17 +41,26 @@ json QualityToJson(const ProfileFitQuality &q) {
     throw std::runtime_error(std::string(origin) + ": " + msg);
 }
 
+/// "\"key\"<where>", built by appending (GCC 12 warns falsely on "lit" + std::string(..)).
+std::string KeyWhere(const char *key, const std::string &where) {
+    std::string s = "\"";
+    s += key;
+    s += '"';
+    s += where;
+    return s;
+}
+
 const json &Require(const json &j, const char *key, std::string_view origin,
                     const std::string &where) {
     auto it = j.find(key);
-    if (it == j.end()) Fail(origin, "missing required key \"" + std::string(key) + "\"" + where);
+    if (it == j.end()) Fail(origin, "missing required key " + KeyWhere(key, where));
     return *it;
 }
 
 double RequireNumber(const json &j, const char *key, std::string_view origin,
                      const std::string &where) {
     const json &v = Require(j, key, origin, where);
-    if (!v.is_number()) Fail(origin, "\"" + std::string(key) + "\"" + where + " must be a number");
+    if (!v.is_number()) Fail(origin, KeyWhere(key, where) + " must be a number");
     return v.get<double>();
 }
 
@@ -60,7 +69,7 @@ double OptionalNumber(const json &j, const char *key, double fallback, std::stri
     auto it = j.find(key);
     if (it == j.end() || it->is_null()) return fallback;
     if (!it->is_number())
-        Fail(origin, "\"" + std::string(key) + "\"" + where + " must be a number");
+        Fail(origin, KeyWhere(key, where) + " must be a number");
     return it->get<double>();
 }
 
@@ -68,18 +77,18 @@ std::string OptionalString(const json &j, const char *key, std::string fallback,
                            std::string_view origin) {
     auto it = j.find(key);
     if (it == j.end() || it->is_null()) return fallback;
-    if (!it->is_string()) Fail(origin, "\"" + std::string(key) + "\" must be a string");
+    if (!it->is_string()) Fail(origin, KeyWhere(key, "") + " must be a string");
     return it->get<std::string>();
 }
 
 std::vector<double> RequireNumberArray(const json &j, const char *key, std::string_view origin,
                                        const std::string &where) {
     const json &v = Require(j, key, origin, where);
-    if (!v.is_array()) Fail(origin, "\"" + std::string(key) + "\"" + where + " must be an array");
+    if (!v.is_array()) Fail(origin, KeyWhere(key, where) + " must be an array");
     std::vector<double> out;
     for (const json &e : v) {
         if (!e.is_number())
-            Fail(origin, "\"" + std::string(key) + "\"" + where + " must hold numbers only");
+            Fail(origin, KeyWhere(key, where) + " must hold numbers only");
         out.push_back(e.get<double>());
     }
     return out;

@@ -1,0 +1,129 @@
+// dms_pbrt/embree_scene.h: the host's ray-tracing geometry, an Embree 3 scene with one level of
+// instancing, closest-hit and batched occlusion queries.
+//
+// Embree stays inside embree_scene.cpp (opaque Impl): no RTC type appears here. Conventions:
+// world space (== pbrt's render space), rays o + t d with unit d and t in [tMin, tMax].
+// Normals follow pbrt-v4's rules: the geometric normal is Cross(p1 - p0, p2 - p0) of the
+// object-space triangle carried to world space by the normal transform, flipped by
+// ReverseOrientation; with per-vertex normals, the shading normal is their interpolation
+// (normal-transformed, flipped by ReverseOrientation) and the geometric normal is turned to its
+// side. All queries are thread-safe on a constructed scene.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include <dms/geometry.h>
+#include <dms/scene_input.h>
+#include <dms_pbrt/scene_description.h>
+#include <dms_pbrt/transform.h>
+
+namespace dms::pbrt {
+
+/// A ray: the same layout as dms::ShadowRay (o, unit d, tMin, tMax).
+using Ray = ShadowRay;
+
+/// One triangle mesh of the scene. `renderFromObject` takes the mesh to the space of its container
+/// (world space for top-level meshes, the instance's own space inside a prototype).
+struct EmbreeMeshDesc {
+    std::shared_ptr<const TriangleMesh> mesh;  ///< object space; must not be null
+    Transform renderFromObject;
+    bool reverseOrientation = false;  ///< pbrt's ReverseOrientation at the Shape directive
+    int32_t material = -1;            ///< opaque tag returned in hits (host material index)
+    int32_t areaLight = -1;           ///< opaque tag returned in hits (host area-light index)
+};
+
+/// The shapes of an ObjectBegin/ObjectEnd block (one shared Embree child scene).
+struct EmbreePrototype {
+    std::vector<EmbreeMeshDesc> meshes;
+};
+
+/// An ObjectInstance: a placement of a prototype.
+struct EmbreeInstanceDesc {
+    uint32_t prototype = 0;        ///< index into EmbreeSceneDesc::prototypes
+    Transform renderFromInstance;  ///< instance space -> world
+};
+
+struct EmbreeSceneDesc {
+    std::vector<EmbreeMeshDesc> meshes;         ///< top-level meshes
+    std::vector<EmbreePrototype> prototypes;
+    std::vector<EmbreeInstanceDesc> instances;
+};
+
+/// A closest hit, in world space.
+struct SurfaceHit {
+    float t = 0;          ///< ray parameter of the hit
+    Vec3f p;              ///< hit point (barycentric interpolation of the vertices)
+    Vec3f ng;             ///< unit geometric normal (pbrt orientation, see the file comment)
+    Vec3f ns;             ///< unit shading normal (== ng without per-vertex normals)
+    float b1 = 0, b2 = 0; ///< barycentrics of vertices 1 and 2 of the triangle
+    int32_t instance = -1;   ///< -1: top-level mesh; else index into EmbreeSceneDesc::instances
+    uint32_t mesh = 0;       ///< index into meshes (top level) or the prototype's meshes
+    uint32_t primitive = 0;  ///< triangle index within the mesh
+    int32_t material = -1;   ///< the mesh's EmbreeMeshDesc::material
+    int32_t areaLight = -1;  ///< the mesh's EmbreeMeshDesc::areaLight
+};
+
+/// Which packet width the batched queries use (chosen from the CPU's native support).
+enum class PacketWidth { One = 1, Four = 4, Eight = 8, Sixteen = 16 };
+
+class EmbreeScene {
+  public:
+    /// Builds the BVHs. Throws std::invalid_argument on malformed meshes (index out of range,
+    /// non-finite positions, bad prototype index) and std::runtime_error on Embree errors (the
+    /// device's error callback message is included). `packetWidth`: 0 picks the widest native
+    /// packet size; 1, 4, 8 or 16 forces one (for measurements).
+    explicit EmbreeScene(const EmbreeSceneDesc &desc, int packetWidth = 0);
+    ~EmbreeScene();
+    EmbreeScene(EmbreeScene &&) noexcept;
+    EmbreeScene &operator=(EmbreeScene &&) noexcept;
+    EmbreeScene(const EmbreeScene &) = delete;
+    EmbreeScene &operator=(const EmbreeScene &) = delete;
+
+    /// Closest hit along the ray within [tMin, tMax]; false if none.
+    bool Intersect(const Ray &ray, SurfaceHit *hit) const;
+    /// Batched closest hits (packets of PacketWidth()); found[i] = 1 and hits[i] filled if ray i
+    /// hit something, else 0. All spans have the same size.
+    void Intersect(std::span<const Ray> rays, std::span<SurfaceHit> hits,
+                   std::span<uint8_t> found) const;
+    /// True if anything lies on the segment. Rays with tMax <= tMin are never occluded.
+    bool Occluded(const Ray &ray) const;
+    /// Batched occlusion (packets of PacketWidth()); occluded[i] = 1 if blocked, else 0.
+    /// Never throws.
+    void Occluded(std::span<const Ray> rays, std::span<uint8_t> occluded) const;
+
+    /// World-space bounds of all geometry (empty box for an empty scene).
+    Bounds3f Bounds() const;
+    /// Centre and radius of the bounding sphere of Bounds() (radius 0 for an empty scene).
+    Vec3f BoundingCenter() const;
+    float BoundingRadius() const;
+    /// Triangles of the scene with instances counted once per placement.
+    int64_t TriangleCount() const;
+    PacketWidth Packets() const;
+
+    struct Impl;  ///< implementation detail (Embree handles), defined in embree_scene.cpp
+
+  private:
+    std::unique_ptr<Impl> impl_;
+};
+
+/// The visibility service handed to libdms: batched occlusion through EmbreeScene::Occluded.
+/// Thread-safe, never throws. Counts the rays it traced (for the stats).
+class EmbreeVisibility : public Visibility {
+  public:
+    /// `scene` must outlive this object.
+    explicit EmbreeVisibility(const EmbreeScene &scene) : scene_(&scene) {}
+    void Occluded(std::span<const ShadowRay> rays, std::span<uint8_t> occluded) const override;
+    /// Rays traced since construction (or the last ResetCount()).
+    int64_t RayCount() const { return count_.load(std::memory_order_relaxed); }
+    void ResetCount() { count_.store(0); }
+
+  private:
+    const EmbreeScene *scene_;
+    mutable std::atomic<int64_t> count_{0};
+};
+
+}  // namespace dms::pbrt

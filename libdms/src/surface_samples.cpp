@@ -524,7 +524,7 @@ SurfaceSampleSet GenerateSurfaceSamples(const SceneInput &scene, const CommonOpt
         msg << "GenerateSurfaceSamples: about " << int64_t(expected) << " surface samples would be needed ("
             << "~" << int64_t(expected * (sizeof(SurfaceSample) + 64) / (1 << 20))
             << " MiB for samples and hierarchy, plus ~"
-            << int64_t(expected * 7.2 * sizeof(Candidate) / (1 << 20))
+            << int64_t(expected * (15 * kAreaPerSampleFactor / M_PI) * sizeof(Candidate) / (1 << 20))
             << " MiB transient), more than CommonOptions::maxSurfaceSamples = " << options.maxSurfaceSamples
             << "; check the units of the medium coefficients or raise sampleRadius";
         throw std::invalid_argument(msg.str());

@@ -19,9 +19,9 @@
 // A_j follows the local sample density, unlike pbrt-v2's pi (r/2)^2 (biased dark by ~45%).
 //
 // Memory: 32 bytes per SurfaceSample. Generation needs, transiently, 24 bytes per candidate of the
-// largest object (candidatesPerDisk / (pi * kAreaPerSampleFactor) ~ 3.3 candidates per sample at
-// the default 15 candidates per disk, so ~80 bytes per sample of that object) plus ~40 bytes per
-// grid cell.
+// object being sampled (candidatesPerDisk * kAreaPerSampleFactor / pi ~ 8.6 candidates per sample
+// at the default 15 candidates per disk: ~210 bytes per sample of that object), plus ~30 bytes per
+// grid cell (cells of size 2r, ~0.5 per sample).
 //
 // Known limitation (documented, shared by Mitsuba's sampler): the conflict test is Euclidean, so on
 // parts thinner than r the two sides suppress each other; their area still goes to the nearest
@@ -75,10 +75,11 @@ struct SurfaceSampleSet {
 };
 
 /// Mean area per sample of a maximal Poisson-disk set of radius r is kAreaPerSampleFactor * r^2
-/// (measured for this sampler at the default candidate density; the jammed random sequential
+/// (measured for this sampler at the default 15 candidates per disk: 1.79-1.81 on spheres and
+/// planes; fewer candidates per disk give a sparser set. The jammed random sequential
 /// adsorption limit is pi/(4 * 0.547) = 1.436). Used to turn target counts into radii and to
 /// predict counts before generating; actual counts differ by a few percent.
-inline constexpr float kAreaPerSampleFactor = 1.5f;
+inline constexpr float kAreaPerSampleFactor = 1.8f;
 
 struct SurfaceSamplerOptions {
     /// Candidate density: expected number of area-uniform candidates per disk of area pi r^2

@@ -150,6 +150,49 @@ std::vector<Cluster> SamplingClustering(const ColumnMatrix &m, int numClusters, 
     return clusters;
 }
 
+/// Per-column, per-channel norms over all rows of a row-major matrix.
+std::vector<RGB> RowMajorColumnNorms(const std::vector<RGB> &matrix, size_t numRows, size_t m) {
+    std::vector<RGB> norms(m);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, m, 64), [&](const auto &r) {
+        std::vector<double> acc(3 * r.size(), 0.0);
+        for (size_t j = 0; j < numRows; ++j)
+            for (size_t i = r.begin(); i != r.end(); ++i)
+                for (int c = 0; c < 3; ++c) {
+                    double v = matrix[j * m + i][c];
+                    acc[3 * (i - r.begin()) + c] += v * v;
+                }
+        for (size_t i = r.begin(); i != r.end(); ++i)
+            for (int c = 0; c < 3; ++c)
+                norms[i][c] = float(std::sqrt(acc[3 * (i - r.begin()) + c]));
+    });
+    return norms;
+}
+
+/// Column-major copy of the given rows: channels 3 (RGB entries) or 1 (RGB length, as the
+/// authors' global clustering).
+ColumnMatrix ToColumns(const std::vector<RGB> &matrix, size_t m, std::span<const uint32_t> rowIds,
+                     int channels) {
+    ColumnMatrix cm;
+    cm.numColumns = m;
+    cm.channels = channels;
+    cm.dim = rowIds.size() * channels;
+    cm.data.resize(cm.numColumns * cm.dim);
+    for (size_t jl = 0; jl < rowIds.size(); ++jl) {
+        const RGB *row = matrix.data() + size_t(rowIds[jl]) * m;
+        for (size_t i = 0; i < m; ++i) {
+            float *dst = cm.data.data() + i * cm.dim + jl * channels;
+            if (channels == 3) {
+                dst[0] = row[i].r;
+                dst[1] = row[i].g;
+                dst[2] = row[i].b;
+            } else {
+                dst[0] = std::sqrt(row[i].r * row[i].r + row[i].g * row[i].g + row[i].b * row[i].b);
+            }
+        }
+    }
+    return cm;
+}
+
 double ClusterCost(const ColumnMatrix &m, std::span<const float> channelNorms,
                    std::span<const uint32_t> members) {
     if (members.size() < 2) return 0;

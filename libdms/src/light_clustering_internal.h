@@ -117,6 +117,14 @@ using Cluster = std::vector<uint32_t>;
 std::vector<Cluster> SamplingClustering(const ColumnMatrix &m, int numClusters, uint64_t seed,
                                         Cluster *zeroColumns);
 
+/// Per-column, per-channel norms over all rows of a row-major (numRows x m) RGB matrix.
+std::vector<RGB> RowMajorColumnNorms(const std::vector<RGB> &matrix, size_t numRows, size_t m);
+
+/// Column-major copy of the rows `rowIds` of a row-major (rows x m) RGB matrix, with channels 3
+/// (RGB entries) or 1 (the RGB length of each entry, as the LightSlice authors' global step).
+ColumnMatrix ToColumns(const std::vector<RGB> &matrix, size_t m, std::span<const uint32_t> rowIds,
+                       int channels);
+
 /// Per-column, per-channel norms of m (numColumns * channels values).
 std::vector<float> ChannelNorms(const ColumnMatrix &m);
 

@@ -67,49 +67,6 @@ std::vector<RGB> ReducedMatrix(const ReceiverSet &receivers, const ReducedRows &
     return matrix;
 }
 
-/// Per-column, per-channel norms over all rows of a row-major matrix.
-std::vector<RGB> GlobalColumnNorms(const std::vector<RGB> &matrix, size_t numRows, size_t m) {
-    std::vector<RGB> norms(m);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, m, 64), [&](const auto &r) {
-        std::vector<double> acc(3 * r.size(), 0.0);
-        for (size_t j = 0; j < numRows; ++j)
-            for (size_t i = r.begin(); i != r.end(); ++i)
-                for (int c = 0; c < 3; ++c) {
-                    double v = matrix[j * m + i][c];
-                    acc[3 * (i - r.begin()) + c] += v * v;
-                }
-        for (size_t i = r.begin(); i != r.end(); ++i)
-            for (int c = 0; c < 3; ++c)
-                norms[i][c] = float(std::sqrt(acc[3 * (i - r.begin()) + c]));
-    });
-    return norms;
-}
-
-/// Column-major copy of the given rows: channels 3 (RGB entries) or 1 (RGB length, as the
-/// authors' global clustering).
-ColumnMatrix Columns(const std::vector<RGB> &matrix, size_t m, std::span<const uint32_t> rowIds,
-                     int channels) {
-    ColumnMatrix cm;
-    cm.numColumns = m;
-    cm.channels = channels;
-    cm.dim = rowIds.size() * channels;
-    cm.data.resize(cm.numColumns * cm.dim);
-    for (size_t jl = 0; jl < rowIds.size(); ++jl) {
-        const RGB *row = matrix.data() + size_t(rowIds[jl]) * m;
-        for (size_t i = 0; i < m; ++i) {
-            float *dst = cm.data.data() + i * cm.dim + jl * channels;
-            if (channels == 3) {
-                dst[0] = row[i].r;
-                dst[1] = row[i].g;
-                dst[2] = row[i].b;
-            } else {
-                dst[0] = std::sqrt(row[i].r * row[i].r + row[i].g * row[i].g + row[i].b * row[i].b);
-            }
-        }
-    }
-    return cm;
-}
-
 /// The k nearest slices of every slice (itself first) in the authors' 6D descriptor space:
 /// (position-box centre, mean normal * s), s = average side of the receivers' box / 8.
 std::vector<std::vector<uint32_t>> SliceNeighbours(const ReceiverSet &receivers,
@@ -189,7 +146,7 @@ void LightSliceEstimator::Prepare(const ReceiverSet &receivers, std::span<const 
         std::vector<RGB> matrix = ReducedMatrix(receivers, rows, params, &st.shadowRays);
         size_t numRows = rows.receiver.size();
         st.reducedRows = int64_t(numRows);
-        std::vector<RGB> globalNorms = GlobalColumnNorms(matrix, numRows, m);
+        std::vector<RGB> globalNorms = RowMajorColumnNorms(matrix, numRows, m);
 
         // 2. Global clustering (RGB length per entry), zero columns kept apart.
         Cluster zero;
@@ -197,7 +154,7 @@ void LightSliceEstimator::Prepare(const ReceiverSet &receivers, std::span<const 
         {
             std::vector<uint32_t> allRows(numRows);
             for (size_t j = 0; j < numRows; ++j) allRows[j] = uint32_t(j);
-            ColumnMatrix scalar = Columns(matrix, m, allRows, 1);
+            ColumnMatrix scalar = ToColumns(matrix, m, allRows, 1);
             int numGlobal = std::max(1, int(std::lround(options.globalFraction * options.budget)));
             global = SamplingClustering(scalar, numGlobal,
                                         MixBits(options.seed ^ (kStreamGlobal << 56)), &zero);
@@ -213,7 +170,7 @@ void LightSliceEstimator::Prepare(const ReceiverSet &receivers, std::span<const 
                 for (uint32_t t : neighbours[s])
                     for (uint32_t j = rows.rowBegin[t]; j < rows.rowBegin[t + 1]; ++j)
                         localRows.push_back(j);
-                ColumnMatrix local = Columns(matrix, m, localRows, 3);
+                ColumnMatrix local = ToColumns(matrix, m, localRows, 3);
                 std::vector<Cluster> refined =
                     RefineClusters(local, global, size_t(options.budget), zero.empty() ? 0 : 1);
                 if (!zero.empty()) refined.push_back(zero);

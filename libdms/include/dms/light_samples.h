@@ -19,16 +19,29 @@ enum class VplType : uint8_t {
     Directional,  ///< at infinity; `p` is the unit direction *towards* the light
     Oriented,     ///< point with a cosine lobe around `n` (area-light samples, indirect VPLs)
     Omni,         ///< isotropic point light
+    Spot,         ///< point light with pbrt-v4's spot falloff about `n` (see SpotFalloff)
 };
 
-/// One light sample. `intensity` is radiant intensity (W/sr) for Oriented (along `n`) and Omni
+/// One light sample. `intensity` is radiant intensity (W/sr) for Oriented (along `n`), Spot (inside
+/// the inner cone) and Omni
 /// lights, and irradiance at normal incidence (W/m^2) for Directional ones.
 struct Vpl {
     VplType type = VplType::Omni;
     Vec3f p;  ///< position, or direction towards the light for Directional
-    Vec3f n;  ///< emission normal (Oriented only)
+    Vec3f n;  ///< emission normal (Oriented), or spot axis (Spot)
     RGB intensity;
+    /// Spot only: cosines of the angles where the falloff starts (full intensity inside) and
+    /// ends (zero outside); pbrt-v4: cos(coneangle - conedelta) and cos(coneangle).
+    float cosFalloffStart = 1, cosFalloffEnd = 1;
 };
+
+/// pbrt-v4's spot falloff: smoothstep of cosTheta from cosFalloffEnd (0) to cosFalloffStart (1).
+/// Always in [0, 1].
+inline float SpotFalloff(const Vpl &l, float cosTheta) {
+    if (l.cosFalloffStart <= l.cosFalloffEnd) return cosTheta >= l.cosFalloffStart ? 1.f : 0.f;
+    float t = std::clamp((cosTheta - l.cosFalloffEnd) / (l.cosFalloffStart - l.cosFalloffEnd), 0.f, 1.f);
+    return t * t * (3 - 2 * t);
+}
 
 /// The unoccluded contribution of a VPL to the irradiance at a surface point (p, n), and the
 /// shadow ray that decides its visibility. `clampDistance2` is the squared distance clamp of the
@@ -51,7 +64,9 @@ inline RGB VplIrradiance(const Vpl &l, Vec3f p, Vec3f n, float clampDistance2, f
     Vec3f w = toLight / d;
     float cosS = Dot(n, w);
     if (cosS <= 0) return RGB();
-    float cosL = l.type == VplType::Oriented ? -Dot(l.n, w) : 1.f;
+    float cosL = l.type == VplType::Oriented ? -Dot(l.n, w)
+                 : l.type == VplType::Spot   ? SpotFalloff(l, -Dot(l.n, w))
+                                             : 1.f;
     if (cosL <= 0) return RGB();
     *ray = ShadowRay{p, w, rayEpsilon, d * (1.f - 1e-4f) - rayEpsilon};
     if (ray->tMax <= ray->tMin) ray->tMax = ray->tMin;  // nearly touching: treat as visible

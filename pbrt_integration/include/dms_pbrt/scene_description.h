@@ -82,6 +82,11 @@ struct SceneDescription {
     std::map<std::string, InstanceDefinition> instanceDefinitions;
     std::vector<InstanceUse> instanceUses;
     std::string baseDirectory;  ///< directory of the main scene file (for relative paths)
+    // ---- added by the parser (additive) ----
+    SceneEntity filter;                 ///< PixelFilter (default "gaussian"); the host may ignore it
+    std::vector<std::string> warnings;  ///< "file:line:col: warning: ..." lines, in order
+    std::vector<std::string> files;     ///< every scene file read (main first, then Includes)
+    size_t degenerateTrianglesSkipped = 0;  ///< over all shapes (each PLY counted once)
 };
 
 }  // namespace dms::pbrt

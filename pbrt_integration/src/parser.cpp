@@ -1,0 +1,598 @@
+#include <dms_pbrt/parser.h>
+
+#include <charconv>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <filesystem>
+#include <limits>
+#include <optional>
+#include <set>
+#include <stdexcept>
+
+#include <dms_pbrt/tokenizer.h>
+
+namespace dms::pbrt {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Quote(std::string_view s) { return "\"" + std::string(s) + "\""; }
+
+std::string CanonicalPath(const std::string &p) {
+    std::error_code ec;
+    fs::path c = fs::weakly_canonical(fs::path(p.empty() ? "." : p), ec);
+    if (ec) return fs::path(p).lexically_normal().string();
+    return c.string();
+}
+
+std::string Describe(const Token &t) {
+    if (t.IsString()) return "string " + std::string(t.text.substr(0, 60));
+    return Quote(t.text.substr(0, 60));
+}
+
+struct GraphicsState {
+    Transform ctm;
+    bool reverseOrientation = false;
+    int materialIndex = 0;
+    std::string namedMaterial;
+    int areaLightIndex = -1;
+};
+
+enum class BlockKind { Attribute, Transform, Object };
+
+struct BlockEntry {
+    BlockKind kind;
+    GraphicsState saved;
+    FileLoc loc;
+};
+
+struct Source {
+    std::unique_ptr<Tokenizer> tok;
+    std::optional<Token> peeked;
+    std::string canonical;
+};
+
+class SceneParser {
+  public:
+    SceneParser(const ParseOptions &opts, const std::string &mainFile) : opts_(opts) {
+        std::string why;
+        if (!opts.IsValid(&why)) throw std::invalid_argument(why);
+        mainFile_ = mainFile;
+        FileLoc none(mainFile, 0, 0);
+        scene_.camera.name = "perspective";
+        scene_.camera.loc = none;
+        scene_.camera.parameters = ParameterDictionary({}, none);
+        auto def = [&](SceneEntity &e, const char *name) {
+            e.name = name;
+            e.loc = none;
+            e.parameters = ParameterDictionary({}, none);
+        };
+        def(scene_.film, "rgb");
+        def(scene_.sampler, "zsobol");
+        def(scene_.integrator, "dms");
+        def(scene_.filter, "gaussian");
+        SceneEntity diffuse;
+        def(diffuse, "diffuse");  // pbrt-v4's default material: diffuse, reflectance 0.5
+        scene_.materials.push_back(std::move(diffuse));
+        fs::path dir = fs::path(mainFile).parent_path();
+        scene_.baseDirectory = dir.empty() ? std::string(".") : dir.string();
+    }
+
+    SceneDescription Run(std::unique_ptr<Tokenizer> main) {
+        Source s;
+        s.canonical = CanonicalPath(main->Filename());
+        s.tok = std::move(main);
+        scene_.files.push_back(s.tok->Filename());
+        sources_.push_back(std::move(s));
+        while (!sources_.empty()) {
+            std::optional<Token> t = Next();
+            if (!t) {
+                sources_.pop_back();
+                continue;
+            }
+            Directive(*t);
+        }
+        Finish();
+        return std::move(scene_);
+    }
+
+  private:
+    // ---- tokens ----
+    Tokenizer &Cur() { return *sources_.back().tok; }
+    std::optional<Token> Next() {
+        Source &s = sources_.back();
+        if (s.peeked) {
+            std::optional<Token> t = s.peeked;
+            s.peeked.reset();
+            return t;
+        }
+        return s.tok->Next();
+    }
+    const std::optional<Token> &Peek() {
+        Source &s = sources_.back();
+        if (!s.peeked) s.peeked = s.tok->Next();
+        return s.peeked;
+    }
+    FileLoc Loc(const Token &t) { return Cur().Loc(t); }
+    [[noreturn]] void Fail(const Token &t, const std::string &msg) { throw SceneError(Loc(t), msg); }
+
+    Token Expect(const std::string &what, const std::string &directive) {
+        std::optional<Token> t = Next();
+        if (!t) throw SceneError(Cur().EndLoc(), directive + ": unexpected end of file, expected " + what);
+        return *t;
+    }
+    double ReadNumber(const std::string &directive) {
+        Token t = Expect("a number", directive);
+        std::optional<double> v = t.IsWord() ? ParseNumber(t.text) : std::nullopt;
+        if (!v) Fail(t, directive + ": expected a number, got " + Describe(t));
+        return *v;
+    }
+    std::string ReadString(const std::string &directive) {
+        Token t = Expect("a quoted string", directive);
+        if (!t.IsString()) Fail(t, directive + ": expected a quoted string, got " + Describe(t));
+        return DequoteString(t, Cur().Filename());
+    }
+    // n numbers, optionally enclosed in [ ].
+    std::vector<double> ReadNumbers(size_t n, const std::string &directive) {
+        std::vector<double> v;
+        const std::optional<Token> &p = Peek();
+        bool bracket = p && p->IsOpenBracket();
+        if (bracket) Next();
+        for (size_t i = 0; i < n; ++i) v.push_back(ReadNumber(directive));
+        if (bracket) {
+            Token t = Expect("']'", directive);
+            if (!t.IsCloseBracket())
+                Fail(t, directive + ": expected ']' after " + std::to_string(n) + " numbers, got " +
+                            Describe(t));
+        }
+        return v;
+    }
+
+    // ---- parameter lists ----
+    ParameterDictionary ReadParams(const FileLoc &entityLoc, const std::string &directive) {
+        std::vector<ParsedParameter> params;
+        while (true) {
+            const std::optional<Token> &p = Peek();
+            if (!p || !p->IsString()) break;
+            Token header = *Next();
+            ParsedParameter param;
+            param.loc = Loc(header);
+            std::string decl = DequoteString(header, Cur().Filename());
+            std::vector<std::string> words;
+            {
+                std::string w;
+                for (char c : decl) {
+                    if (c == ' ' || c == '\t') {
+                        if (!w.empty()) words.push_back(w);
+                        w.clear();
+                    } else {
+                        w += c;
+                    }
+                }
+                if (!w.empty()) words.push_back(w);
+            }
+            if (words.size() != 2)
+                Fail(header, directive + ": expected a parameter \"type name\", got " + Quote(decl));
+            if (words[0] == "texture")
+                Fail(header, directive + ": texture parameters are not supported (" + Quote(decl) +
+                                 "): textures are not implemented; give a constant value");
+            if (!IsValidParameterType(words[0]))
+                Fail(header, directive + ": unknown parameter type " + Quote(words[0]) + " in " +
+                                 Quote(decl));
+            param.type = CanonicalParameterType(words[0]);
+            param.name = words[1];
+            ReadValues(param, header, directive);
+            params.push_back(std::move(param));
+        }
+        return ParameterDictionary(std::move(params), entityLoc);
+    }
+
+    void ReadValues(ParsedParameter &param, const Token &header, const std::string &directive) {
+        const std::string what = directive + ": parameter " + Quote(param.type + " " + param.name);
+        std::optional<Token> first = Next();
+        if (!first) throw SceneError(Cur().EndLoc(), what + ": unexpected end of file, expected a value");
+        bool list = first->IsOpenBracket();
+        size_t count = 0;
+        auto one = [&](const Token &t) {
+            if (++count > opts_.maxParameterValues) {
+                size_t bytes = (param.type == "integer" ? 4 : 8);
+                double gb = double(count) * bytes / 1e9;
+                Fail(header, what + " has more than " + std::to_string(opts_.maxParameterValues) +
+                                 " values (at least " + std::to_string(gb).substr(0, 6) +
+                                 " GB of memory); refusing");
+            }
+            const std::string &ty = param.type;
+            if (ty == "string") {
+                if (!t.IsString()) Fail(t, what + ": expected a quoted string, got " + Describe(t));
+                param.strings.push_back(DequoteString(t, Cur().Filename()));
+            } else if (ty == "bool") {
+                std::string v = t.IsString() ? DequoteString(t, Cur().Filename()) : std::string(t.text);
+                if (v == "true") param.bools.push_back(1);
+                else if (v == "false") param.bools.push_back(0);
+                else Fail(t, what + ": expected true or false, got " + Describe(t));
+            } else if (ty == "spectrum" && t.IsString()) {
+                if (!param.floats.empty() || !param.strings.empty())
+                    Fail(t, what + ": a spectrum is either (wavelength value) pairs or one name");
+                param.strings.push_back(DequoteString(t, Cur().Filename()));
+            } else {
+                std::optional<double> v = t.IsWord() ? ParseNumber(t.text) : std::nullopt;
+                if (!v) Fail(t, what + ": expected a number, got " + Describe(t));
+                if (!param.strings.empty())
+                    Fail(t, what + ": a spectrum is either (wavelength value) pairs or one name");
+                if (ty == "integer") {
+                    if (*v != std::floor(*v)) Fail(t, what + ": " + Describe(t) + " is not an integer");
+                    if (*v < double(std::numeric_limits<int>::min()) ||
+                        *v > double(std::numeric_limits<int>::max()))
+                        Fail(t, what + ": " + Describe(t) + " is out of the integer range");
+                    param.ints.push_back(int(*v));
+                } else {
+                    param.floats.push_back(*v);
+                }
+            }
+        };
+        if (!list) {
+            if (first->IsCloseBracket() || (first->IsWord() && !ParseNumber(first->text) &&
+                                            first->text != "true" && first->text != "false"))
+                Fail(*first, what + ": expected a value, got " + Describe(*first));
+            one(*first);
+            return;
+        }
+        while (true) {
+            std::optional<Token> t = Next();
+            if (!t) throw SceneError(Loc(*first), what + ": '[' without matching ']'");
+            if (t->IsCloseBracket()) break;
+            if (t->IsOpenBracket()) Fail(*t, what + ": unexpected '[' inside a value list");
+            one(*t);
+        }
+    }
+
+    // ---- state checks ----
+    void VerifyOptions(const Token &t) {
+        if (inWorld_) Fail(t, std::string(t.text) + " is not allowed after WorldBegin");
+    }
+    void VerifyWorld(const Token &t) {
+        if (!inWorld_) Fail(t, std::string(t.text) + " is not allowed before WorldBegin");
+    }
+    void Once(const Token &t) {
+        std::string d(t.text);
+        auto it = seen_.find(d);
+        if (it != seen_.end())
+            Fail(t, d + " given twice (first at " + it->second.ToString() + ")");
+        seen_[d] = Loc(t);
+    }
+    void Warn(const std::string &line) {
+        scene_.warnings.push_back(line);
+        if (opts_.warning) opts_.warning(line);
+    }
+    void Apply(const Token &t, const std::function<Transform()> &make) {
+        try {
+            gs_.ctm = gs_.ctm * make();
+        } catch (const std::invalid_argument &e) {
+            Fail(t, std::string(t.text) + ": " + e.what());
+        }
+    }
+    static Transform FromColumnMajor(const std::vector<double> &v) {
+        double m[4][4];
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j) m[j][i] = v[size_t(4 * i + j)];  // pbrt: transposed
+        return Transform(m);
+    }
+
+    // ---- directives ----
+    void Directive(const Token &t) {
+        if (!t.IsWord()) Fail(t, "expected a directive, got " + Describe(t));
+        const std::string d(t.text);
+        const FileLoc loc = Loc(t);
+        if (ParseNumber(t.text)) Fail(t, "unexpected number " + Quote(d) + " (expected a directive)");
+
+        if (d == "Translate") {
+            auto v = ReadNumbers(3, d);
+            Apply(t, [&] { return Transform::Translate(Vec3f(float(v[0]), float(v[1]), float(v[2]))); });
+        } else if (d == "Scale") {
+            auto v = ReadNumbers(3, d);
+            Apply(t, [&] { return Transform::Scale(float(v[0]), float(v[1]), float(v[2])); });
+        } else if (d == "Rotate") {
+            auto v = ReadNumbers(4, d);
+            Apply(t, [&] {
+                return Transform::Rotate(float(v[0]), Vec3f(float(v[1]), float(v[2]), float(v[3])));
+            });
+        } else if (d == "LookAt") {
+            auto v = ReadNumbers(9, d);
+            Apply(t, [&] {
+                return Transform::LookAt(Vec3f(float(v[0]), float(v[1]), float(v[2])),
+                                         Vec3f(float(v[3]), float(v[4]), float(v[5])),
+                                         Vec3f(float(v[6]), float(v[7]), float(v[8])));
+            });
+        } else if (d == "Transform" || d == "ConcatTransform") {
+            auto v = ReadNumbers(16, d);
+            Transform m;
+            try {
+                m = FromColumnMajor(v);
+            } catch (const std::invalid_argument &e) {
+                Fail(t, d + ": " + e.what());
+            }
+            gs_.ctm = d == "Transform" ? m : gs_.ctm * m;
+        } else if (d == "Identity") {
+            gs_.ctm = Transform();
+        } else if (d == "CoordinateSystem") {
+            namedCoordSys_[ReadString(d)] = gs_.ctm;
+        } else if (d == "CoordSysTransform") {
+            Token nt = Expect("a quoted string", d);
+            if (!nt.IsString()) Fail(nt, d + ": expected a quoted string, got " + Describe(nt));
+            std::string name = DequoteString(nt, Cur().Filename());
+            auto it = namedCoordSys_.find(name);
+            if (it == namedCoordSys_.end())
+                Fail(nt, d + ": unknown coordinate system " + Quote(name));
+            gs_.ctm = it->second;
+        } else if (d == "AttributeBegin" || d == "TransformBegin") {
+            if (d == "AttributeBegin") VerifyWorld(t);
+            blocks_.push_back({d == "AttributeBegin" ? BlockKind::Attribute : BlockKind::Transform, gs_, loc});
+        } else if (d == "AttributeEnd" || d == "TransformEnd") {
+            BlockKind want = d == "AttributeEnd" ? BlockKind::Attribute : BlockKind::Transform;
+            const char *begin = d == "AttributeEnd" ? "AttributeBegin" : "TransformBegin";
+            if (blocks_.empty()) Fail(t, d + " without matching " + begin);
+            if (blocks_.back().kind != want)
+                Fail(t, d + " does not match the " + KindName(blocks_.back().kind) + " at " +
+                            blocks_.back().loc.ToString());
+            if (want == BlockKind::Attribute) gs_ = blocks_.back().saved;
+            else gs_.ctm = blocks_.back().saved.ctm;
+            blocks_.pop_back();
+        } else if (d == "ReverseOrientation") {
+            VerifyWorld(t);
+            gs_.reverseOrientation = !gs_.reverseOrientation;
+        } else if (d == "WorldBegin") {
+            if (inWorld_) Fail(t, "WorldBegin given twice (first at " + worldLoc_.ToString() + ")");
+            if (!blocks_.empty())
+                Fail(t, "WorldBegin inside the " + KindName(blocks_.back().kind) + " at " +
+                            blocks_.back().loc.ToString());
+            inWorld_ = true;
+            worldLoc_ = loc;
+            gs_.ctm = Transform();
+            namedCoordSys_["world"] = Transform();
+        } else if (d == "Camera") {
+            VerifyOptions(t);
+            Once(t);
+            std::string name = ReadString(d);
+            scene_.camera.name = name;
+            scene_.camera.loc = loc;
+            scene_.camera.parameters = ReadParams(loc, d + " " + Quote(name));
+            scene_.camera.cameraFromWorld = gs_.ctm;
+            namedCoordSys_["camera"] = gs_.ctm.Inverse();
+        } else if (d == "Film" || d == "Sampler" || d == "Integrator" || d == "PixelFilter") {
+            VerifyOptions(t);
+            Once(t);
+            SceneEntity &e = d == "Film" ? scene_.film
+                             : d == "Sampler" ? scene_.sampler
+                             : d == "Integrator" ? scene_.integrator : scene_.filter;
+            e.name = ReadString(d);
+            e.loc = loc;
+            e.parameters = ReadParams(loc, d + " " + Quote(e.name));
+        } else if (d == "ColorSpace") {
+            std::string cs = ReadString(d);
+            if (cs != "srgb")
+                Fail(t, "ColorSpace " + Quote(cs) + " is not supported (only \"srgb\")");
+        } else if (d == "Material") {
+            VerifyWorld(t);
+            SceneEntity e;
+            e.name = ReadString(d);
+            e.loc = loc;
+            e.parameters = ReadParams(loc, d + " " + Quote(e.name));
+            scene_.materials.push_back(std::move(e));
+            gs_.materialIndex = int(scene_.materials.size() - 1);
+            gs_.namedMaterial.clear();
+        } else if (d == "MakeNamedMaterial") {
+            VerifyWorld(t);
+            SceneEntity e;
+            e.name = ReadString(d);
+            e.loc = loc;
+            e.parameters = ReadParams(loc, d + " " + Quote(e.name));
+            if (e.parameters.TypeOf("type") != "string")
+                Fail(t, d + " " + Quote(e.name) + ": \"string type\" is required");
+            auto it = scene_.namedMaterials.find(e.name);
+            if (it != scene_.namedMaterials.end())
+                Fail(t, d + ": named material " + Quote(e.name) + " already defined at " +
+                            it->second.loc.ToString());
+            std::string key = e.name;
+            scene_.namedMaterials.emplace(key, std::move(e));
+        } else if (d == "NamedMaterial") {
+            VerifyWorld(t);
+            Token nt = Expect("a quoted string", d);
+            if (!nt.IsString()) Fail(nt, d + ": expected a quoted string, got " + Describe(nt));
+            std::string name = DequoteString(nt, Cur().Filename());
+            if (!scene_.namedMaterials.count(name))
+                Fail(nt, d + ": unknown named material " + Quote(name) +
+                             " (define it with MakeNamedMaterial first)");
+            gs_.namedMaterial = name;
+            gs_.materialIndex = -1;
+        } else if (d == "LightSource") {
+            VerifyWorld(t);
+            if (currentObject_) Fail(t, "LightSource inside ObjectBegin is not supported");
+            TransformedSceneEntity e;
+            e.name = ReadString(d);
+            e.loc = loc;
+            e.parameters = ReadParams(loc, d + " " + Quote(e.name));
+            e.renderFromObject = gs_.ctm;
+            scene_.lights.push_back(std::move(e));
+        } else if (d == "AreaLightSource") {
+            VerifyWorld(t);
+            TransformedSceneEntity e;
+            e.name = ReadString(d);
+            e.loc = loc;
+            e.parameters = ReadParams(loc, d + " " + Quote(e.name));
+            e.renderFromObject = gs_.ctm;
+            scene_.areaLights.push_back(std::move(e));
+            gs_.areaLightIndex = int(scene_.areaLights.size() - 1);
+        } else if (d == "Shape") {
+            VerifyWorld(t);
+            DoShape(t);
+        } else if (d == "ObjectBegin") {
+            VerifyWorld(t);
+            Token nt = Expect("a quoted string", d);
+            if (!nt.IsString()) Fail(nt, d + ": expected a quoted string, got " + Describe(nt));
+            std::string name = DequoteString(nt, Cur().Filename());
+            if (currentObject_)
+                Fail(t, "ObjectBegin inside ObjectBegin " + Quote(currentObject_->name) + " (at " +
+                            currentObject_->loc.ToString() + ")");
+            auto it = scene_.instanceDefinitions.find(name);
+            if (it != scene_.instanceDefinitions.end())
+                Fail(nt, "object " + Quote(name) + " already defined at " + it->second.loc.ToString());
+            blocks_.push_back({BlockKind::Object, gs_, loc});
+            InstanceDefinition def;
+            def.name = name;
+            def.loc = loc;
+            currentObject_ = &scene_.instanceDefinitions.emplace(name, std::move(def)).first->second;
+        } else if (d == "ObjectEnd") {
+            VerifyWorld(t);
+            if (!currentObject_) Fail(t, "ObjectEnd without matching ObjectBegin");
+            if (blocks_.empty()) Fail(t, "ObjectEnd without matching ObjectBegin");
+            if (blocks_.back().kind != BlockKind::Object)
+                Fail(t, "ObjectEnd does not match the " + KindName(blocks_.back().kind) + " at " +
+                            blocks_.back().loc.ToString());
+            gs_ = blocks_.back().saved;
+            blocks_.pop_back();
+            currentObject_ = nullptr;
+        } else if (d == "ObjectInstance") {
+            VerifyWorld(t);
+            if (currentObject_) Fail(t, "ObjectInstance inside ObjectBegin is not supported");
+            InstanceUse use;
+            use.name = ReadString(d);
+            use.loc = loc;
+            use.renderFromInstance = gs_.ctm;
+            scene_.instanceUses.push_back(std::move(use));
+        } else if (d == "Include" || d == "Import") {
+            DoInclude(t);
+        } else if (d == "Texture" || d == "MakeNamedMedium" || d == "MediumInterface" ||
+                   d == "Option" || d == "Attribute" || d == "Accelerator" ||
+                   d == "TransformTimes" || d == "ActiveTransform" || d == "CoordSys") {
+            Fail(t, d + " is not supported by this renderer" + RefusedHint(d));
+        } else {
+            Fail(t, "unknown directive " + Quote(d));
+        }
+    }
+
+    static std::string RefusedHint(const std::string &d) {
+        if (d == "Texture") return " (textures are not implemented; use constant parameters)";
+        if (d == "MakeNamedMedium" || d == "MediumInterface")
+            return " (participating media are not implemented; use Material \"subsurface\")";
+        return "";
+    }
+    static std::string KindName(BlockKind k) {
+        return k == BlockKind::Attribute ? "AttributeBegin"
+               : k == BlockKind::Transform ? "TransformBegin" : "ObjectBegin";
+    }
+
+    void DoShape(const Token &t) {
+        const FileLoc loc = Loc(t);
+        std::string name = ReadString("Shape");
+        ParameterDictionary params = ReadParams(loc, "Shape " + Quote(name));
+        ShapeMeshResult r =
+            CreateShapeMesh(name, params, loc, Cur().Filename(), opts_.shapes, &plyCache_);
+        for (const auto &w : r.warnings) Warn(w);
+        if (!r.fromCache) scene_.degenerateTrianglesSkipped += r.degenerateSkipped;
+        for (const auto &w : params.ReportUnused(opts_.permissive, "Shape " + Quote(name))) Warn(w);
+        ShapeSceneEntity s;
+        s.name = name;
+        s.loc = loc;
+        s.mesh = r.mesh;
+        s.renderFromObject = gs_.ctm;
+        s.reverseOrientation = gs_.reverseOrientation;
+        s.materialIndex = gs_.materialIndex;
+        s.namedMaterial = gs_.namedMaterial;
+        s.areaLightIndex = gs_.areaLightIndex;
+        if (currentObject_) {
+            if (s.areaLightIndex >= 0)
+                Fail(t, "area lights inside ObjectBegin are not supported (AreaLightSource at " +
+                            scene_.areaLights[size_t(s.areaLightIndex)].loc.ToString() + ")");
+            currentObject_->shapes.push_back(std::move(s));
+        } else {
+            scene_.shapes.push_back(std::move(s));
+        }
+    }
+
+    void DoInclude(const Token &t) {
+        const std::string d(t.text);
+        Token nt = Expect("a quoted file name", d);
+        if (!nt.IsString()) Fail(nt, d + ": expected a quoted file name, got " + Describe(nt));
+        std::string rel = DequoteString(nt, Cur().Filename());
+        if (rel.empty()) Fail(nt, d + ": empty file name");
+        fs::path p(rel);
+        std::string path = p.is_absolute()
+                               ? p.lexically_normal().string()
+                               : (fs::path(Cur().Filename()).parent_path() / p).lexically_normal().string();
+        std::string canon = CanonicalPath(path);
+        for (const Source &s : sources_)
+            if (s.canonical == canon)
+                Fail(nt, d + " cycle: " + Quote(path) + " is already being read (" +
+                             IncludeChain() + ")");
+        if (int(sources_.size()) >= opts_.maxIncludeDepth)
+            Fail(nt, d + ": nesting deeper than " + std::to_string(opts_.maxIncludeDepth) + " files");
+        std::unique_ptr<Tokenizer> tok;
+        try {
+            tok = Tokenizer::FromFile(path, opts_.maxFileBytes);
+        } catch (const SceneError &e) {
+            Fail(nt, d + " " + Quote(path) + ": " + e.Message());
+        }
+        // The remaining tokens of the including file stay in its tokenizer (and peek slot).
+        Source s;
+        s.tok = std::move(tok);
+        s.canonical = canon;
+        scene_.files.push_back(path);
+        sources_.push_back(std::move(s));
+    }
+
+    std::string IncludeChain() const {
+        std::string c;
+        for (const Source &s : sources_) c += (c.empty() ? "" : " -> ") + s.tok->Filename();
+        return c;
+    }
+
+    void Finish() {
+        if (!blocks_.empty()) {
+            const BlockEntry &b = blocks_.back();
+            throw SceneError(b.loc, KindName(b.kind) + " without matching " +
+                                        (b.kind == BlockKind::Attribute ? "AttributeEnd"
+                                         : b.kind == BlockKind::Transform ? "TransformEnd"
+                                                                           : "ObjectEnd"));
+        }
+        if (!inWorld_)
+            throw SceneError(FileLoc(mainFile_, 0, 0), "the scene has no WorldBegin");
+        for (const InstanceUse &u : scene_.instanceUses)
+            if (!scene_.instanceDefinitions.count(u.name))
+                throw SceneError(u.loc, "ObjectInstance of undefined object " + Quote(u.name));
+    }
+
+    const ParseOptions &opts_;
+    std::string mainFile_;
+    SceneDescription scene_;
+    std::vector<Source> sources_;
+    GraphicsState gs_;
+    std::vector<BlockEntry> blocks_;
+    std::map<std::string, Transform> namedCoordSys_;
+    std::map<std::string, FileLoc> seen_;
+    bool inWorld_ = false;
+    FileLoc worldLoc_;
+    InstanceDefinition *currentObject_ = nullptr;
+    PlyMeshCache plyCache_;
+};
+
+}  // namespace
+
+SceneDescription ParseSceneFile(const std::string &path, const ParseOptions &opts) {
+    std::string why;
+    if (!opts.IsValid(&why)) throw std::invalid_argument(why);
+    SceneParser parser(opts, path);
+    return parser.Run(Tokenizer::FromFile(path, opts.maxFileBytes));
+}
+
+SceneDescription ParseSceneString(std::string_view text, const std::string &pseudoFilename,
+                                  const ParseOptions &opts) {
+    std::string why;
+    if (!opts.IsValid(&why)) throw std::invalid_argument(why);
+    if (text.size() > opts.maxFileBytes)
+        throw SceneError(FileLoc(pseudoFilename, 0, 0), "scene text is larger than the limit");
+    SceneParser parser(opts, pseudoFilename);
+    return parser.Run(std::make_unique<Tokenizer>(std::string(text), pseudoFilename));
+}
+
+}  // namespace dms::pbrt

@@ -154,6 +154,7 @@ double FrDielectric(double cosTheta_i, double eta) {
         eta = 1 / eta;
         cosTheta_i = -cosTheta_i;
     }
+    if (eta == 1) return cosTheta_i == 0 ? 1 : 0;  // index matched (grazing: TIR limit)
     double sin2_i = std::max(0.0, 1 - cosTheta_i * cosTheta_i);
     double sin2_t = sin2_i / (eta * eta);
     if (sin2_t >= 1) return 1;

@@ -21,6 +21,8 @@ constexpr double kInvFourPi = 0.25 / std::numbers::pi;
 constexpr float kFloatMaxExponent = 80.f;
 /// The float path is used only for r <= kFloatMaxRadiusInZr * z_r (keeps d^2 in float range).
 constexpr float kFloatMaxRadiusInZr = 1e6f;
+/// Float results below this are recomputed in double (intermediates near FLT_MIN lose digits).
+constexpr float kFloatMinAccurate = 1e-30f;
 /// Relative slack added to the bound of monotone profiles (float rounding of R_d).
 constexpr float kBoundSlack = 2e-5f;
 
@@ -29,6 +31,13 @@ std::string ChannelError(const char *what, int c, double v, const char *req) {
     s.precision(17);
     s << what << "[" << c << "] = " << v << " " << req;
     return s.str();
+}
+
+/// The smallest float >= v (v >= 0 finite).
+float RoundUpToFloat(double v) {
+    float f = float(v);
+    if (double(f) < v) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+    return f;
 }
 
 /// (1 - e^{-x})/x, accurate for small x, 1 at x = 0.
@@ -73,6 +82,9 @@ DipoleConstants MakeDipoleChannel(ProfileModel model, double sigma_a, double sig
     const double er = std::exp(-k.sigma_tr * k.zr), ev = std::exp(-k.sigma_tr * k.zv);
     out.total = 2 * std::numbers::pi *
                 (k.kPhi * er * twoZb * OneMinusExpOverX(k.sigma_tr * twoZb) + k.kE * (er + ev));
+    // Both totals are exactly 1 at alpha' = 1 and increase with alpha' (diffusion.md 2.1);
+    // clamp the last-ulp rounding above 1.
+    out.total = std::min(out.total, 1.0);
     return out;
 }
 
@@ -243,7 +255,11 @@ float DiffusionProfile::RdChannelFloat(int c, float r) const {
     const detail::DipoleChannelF &k = dipoleF[c];
     if (k.floatSafe && r <= kFloatMaxRadiusInZr * k.zr) {
         const float dr = std::sqrt(r * r + k.zr2);
-        if (k.sigma_tr * dr <= kFloatMaxExponent) return DipoleKernel<float>(k, r);
+        if (k.sigma_tr * dr <= kFloatMaxExponent) {
+            const float v = DipoleKernel<float>(k, r);
+            // Near FLT_MIN the float intermediates lose digits (denormals): redo in double.
+            if (v >= kFloatMinAccurate) return v;
+        }
     }
     return float(RdChannelDouble(c, r));  // fallback: large exponent / extreme scales
 }
@@ -271,13 +287,18 @@ double DiffusionProfile::UpperBoundChannel(int c, double d) const {
 RGB DiffusionProfile::RdUpperBound(float d) const {
     d = std::abs(d);
     if (std::isnan(d)) d = 0;
+    RGB b;
     if (fitted) {
-        RGB b;
         for (int c = 0; c < 3; ++c)
             b[c] = float(detail::FittedUpperBound(*fitted, c, d)) * (1 + kBoundSlack);
-        return b;
+    } else {
+        b = Rd(d) * (1 + kBoundSlack);
     }
-    return Rd(d) * (1 + kBoundSlack);
+    // Below FLT_MIN float rounding (or underflow to 0) could fall under the true value: round the
+    // double bound up to the next float instead.
+    for (int c = 0; c < 3; ++c)
+        if (b[c] < std::numeric_limits<float>::min()) b[c] = RoundUpToFloat(UpperBoundChannel(c, d));
+    return b;
 }
 
 RGB DiffusionProfile::TotalReflectance() const { return total; }

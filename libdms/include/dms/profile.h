@@ -110,9 +110,10 @@ class DiffusionProfile {
     /// R_d(r) for the three channels, float fast path (the gathers' inner loop). r in scene units
     /// (|r| is used; NaN or inf give 0). Always finite and >= 0. Accuracy: ~1e-6 relative where the
     /// value is a normal float; per channel it falls back to the double path when
-    /// sigma_tr * d_r > 80 (float exp would go denormal) or r > 1e6 z_r, or when z_r/z_v are
-    /// outside [1e-6, 1e6] (sigma_t' outside ~[1e-6, 1e6]); results below FLT_MIN round to
-    /// denormals/0.
+    /// sigma_tr * d_r > 80 (float exp would go denormal), r > 1e6 z_r, a float result below
+    /// 1e-30 (intermediates near FLT_MIN), or z_r outside [1e-6, 1e6] (sigma_t' outside ~[1e-6,
+    /// 1e6]); values below FLT_MIN round to denormals/0. Fitted profiles: float unless every
+    /// term's exponent exceeds 80 or the constants are outside float range.
     RGB Rd(float r) const;
     /// Accurate double path of R_d(r) (cancellation-free fluence difference, no 0*inf). Finite,
     /// >= 0; underflows to 0 only where the true value is below ~1e-308.

@@ -207,6 +207,7 @@ class PoissonDiskSampler {
         if (cands_.empty()) return {};
         tbb::parallel_sort(cands_.begin(), cands_.end(), CandidateLess);
         BuildCells();
+        FindNeighbours();
         ThrowDarts();
         return Emit();
     }
@@ -299,36 +300,56 @@ class PoissonDiskSampler {
         table_ = std::make_unique<CellTable>(keys);
     }
 
-    /// Calls f(cellIndex) for every existing cell in the 3x3x3 block around cell c (incl. c).
-    template <typename F>
-    void ForNeighbourCells(const Cell &c, F &&f) const {
-        for (int dz = -1; dz <= 1; ++dz)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) {
-                    int64_t x = int64_t(c.x) + dx, y = int64_t(c.y) + dy, z = int64_t(c.z) + dz;
-                    if (x < 0 || y < 0 || z < 0 || x >= int64_t(grid_.dims[0]) || y >= int64_t(grid_.dims[1]) ||
-                        z >= int64_t(grid_.dims[2]))
-                        continue;
-                    int64_t n = table_->Find(Morton3(uint32_t(x), uint32_t(y), uint32_t(z)));
-                    if (n >= 0) f(uint32_t(n));
-                }
+    /// Fills neighbours_: for every cell, the existing cells of the 3x3x3 block around it
+    /// (itself first). Cells of size 2r: every point within r of a point of the cell is in it.
+    void FindNeighbours() {
+        neighbours_.resize(cells_.size());
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, cells_.size(), 1024), [&](auto range) {
+            for (size_t ci = range.begin(); ci < range.end(); ++ci) {
+                const Cell &c = cells_[ci];
+                Neighbours &nb = neighbours_[ci];
+                nb.cell[nb.count++] = uint32_t(ci);
+                for (int dz = -1; dz <= 1; ++dz)
+                    for (int dy = -1; dy <= 1; ++dy)
+                        for (int dx = -1; dx <= 1; ++dx) {
+                            if (dx == 0 && dy == 0 && dz == 0) continue;
+                            int64_t x = int64_t(c.x) + dx, y = int64_t(c.y) + dy, z = int64_t(c.z) + dz;
+                            if (x < 0 || y < 0 || z < 0 || x >= int64_t(grid_.dims[0]) ||
+                                y >= int64_t(grid_.dims[1]) || z >= int64_t(grid_.dims[2]))
+                                continue;
+                            int64_t n = table_->Find(Morton3(uint32_t(x), uint32_t(y), uint32_t(z)));
+                            if (n >= 0) nb.cell[nb.count++] = uint32_t(n);
+                        }
+            }
+        });
+        table_.reset();
+    }
+
+    /// Squared distance from p to the box of cell c.
+    float CellDistance2(Vec3f p, const Cell &c) const {
+        Vec3f lo = grid_.origin + Vec3f(float(c.x), float(c.y), float(c.z)) * grid_.cellSize;
+        return DistanceSquared(p, Bounds3f(lo, lo + Vec3f(grid_.cellSize, grid_.cellSize, grid_.cellSize)));
+    }
+
+    /// True if an accepted sample lies closer than r to p (p belongs to cell ci).
+    bool Conflicts(Vec3f p, uint32_t ci) const {
+        const float r2 = r_ * r_;
+        const Neighbours &nb = neighbours_[ci];
+        for (uint32_t k = 0; k < nb.count; ++k) {
+            const Cell &c = cells_[nb.cell[k]];
+            if (c.accepted == 0 || (k > 0 && CellDistance2(p, c) >= r2)) continue;
+            for (uint32_t i = c.begin; i < c.begin + c.accepted; ++i)
+                if (DistanceSquared(p, cands_[i].p) < r2) return true;
+        }
+        return false;
     }
 
     /// One dart-throwing step of cell ci: tries its untried candidates in priority order and accepts
     /// the first one at distance >= r from every accepted sample; at most one per call.
-    void TryAccept(uint32_t ci, std::vector<Vec3f> &near) {
+    void TryAccept(uint32_t ci) {
         Cell &c = cells_[ci];
-        near.clear();
-        ForNeighbourCells(c, [&](uint32_t n) {
-            const Cell &nc = cells_[n];
-            for (uint32_t i = nc.begin; i < nc.begin + nc.accepted; ++i) near.push_back(cands_[i].p);
-        });
-        const float r2 = r_ * r_;
         while (c.next < c.end) {
-            Vec3f p = cands_[c.next].p;
-            bool ok = true;
-            for (const Vec3f &q : near)
-                if (DistanceSquared(p, q) < r2) { ok = false; break; }
+            bool ok = !Conflicts(cands_[c.next].p, ci);
             if (ok) {
                 std::swap(cands_[c.begin + c.accepted], cands_[c.next]);
                 ++c.accepted;
@@ -349,8 +370,7 @@ class PoissonDiskSampler {
                 // Cells of one parity group are >= 2 cells (>= 4r) apart: no two of them read or
                 // write a common cell, so the order inside the group does not matter.
                 tbb::parallel_for(tbb::blocked_range<size_t>(0, group.size(), 256), [&](auto range) {
-                    thread_local std::vector<Vec3f> near;
-                    for (size_t i = range.begin(); i < range.end(); ++i) TryAccept(group[i], near);
+                    for (size_t i = range.begin(); i < range.end(); ++i) TryAccept(group[i]);
                 });
                 std::erase_if(group, [&](uint32_t ci) { return cells_[ci].next >= cells_[ci].end; });
                 any |= !group.empty();
@@ -366,20 +386,20 @@ class PoissonDiskSampler {
         // Voronoi areas: every candidate goes to its nearest sample (ties: lower sample index).
         std::vector<uint32_t> owner(cands_.size(), ~0u);
         tbb::parallel_for(tbb::blocked_range<size_t>(0, cells_.size(), 256), [&](auto range) {
-            std::vector<std::pair<Vec3f, uint32_t>> near;
             for (size_t ci = range.begin(); ci < range.end(); ++ci) {
-                near.clear();
-                ForNeighbourCells(cells_[ci], [&](uint32_t nb) {
-                    const Cell &nc = cells_[nb];
-                    for (uint32_t q = 0; q < nc.accepted; ++q)
-                        near.push_back({cands_[nc.begin + q].p, base[nb] + q});
-                });
+                const Neighbours &nb = neighbours_[ci];
                 for (uint32_t i = cells_[ci].begin; i < cells_[ci].end; ++i) {
+                    const Vec3f p = cands_[i].p;
                     float best = std::numeric_limits<float>::infinity();
                     uint32_t who = ~0u;
-                    for (const auto &[q, s] : near) {
-                        float d2 = DistanceSquared(cands_[i].p, q);
-                        if (d2 < best || (d2 == best && s < who)) { best = d2; who = s; }
+                    for (uint32_t k = 0; k < nb.count; ++k) {  // own cell first: prunes the rest
+                        const Cell &c = cells_[nb.cell[k]];
+                        if (c.accepted == 0 || (k > 0 && CellDistance2(p, c) > best)) continue;
+                        for (uint32_t q = 0; q < c.accepted; ++q) {
+                            float d2 = DistanceSquared(p, cands_[c.begin + q].p);
+                            uint32_t sample = base[nb.cell[k]] + q;
+                            if (d2 < best || (d2 == best && sample < who)) { best = d2; who = sample; }
+                        }
                     }
                     owner[i] = who;
                 }
@@ -417,6 +437,11 @@ class PoissonDiskSampler {
     std::vector<Candidate> cands_;
     std::vector<Cell> cells_;
     std::unique_ptr<CellTable> table_;
+    struct Neighbours {
+        uint32_t cell[27];
+        uint32_t count = 0;
+    };
+    std::vector<Neighbours> neighbours_;
 };
 
 double ExpectedSampleCount(double area, float radius) {

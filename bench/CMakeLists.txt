@@ -1,0 +1,13 @@
+# Benchmarks: programs that print timings and write CSV (never timed unit tests).
+add_executable(bench_surface_samples bench_surface_samples.cpp)
+target_link_libraries(bench_surface_samples PRIVATE dms::dms TBB::tbb dms_warnings)
+target_include_directories(bench_surface_samples PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+
+# Light clustering (LightSlice, MRCS) at DMS scale; reuses the test scene header.
+add_executable(bench_light_clusters bench_light_clusters.cpp)
+target_link_libraries(bench_light_clusters PRIVATE dms::dms dms_warnings)
+target_include_directories(bench_light_clusters PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+
+# Diffusion profile evaluation cost (float fast path, double path, upper bound), ns/evaluation.
+add_executable(bench_profiles bench_profiles.cpp)
+target_link_libraries(bench_profiles PRIVATE dms::dms dms_warnings)

@@ -1,0 +1,46 @@
+// dms/jensen_buhler.h: the baseline of the paper's comparisons, Jensen & Buhler 2002's two-pass
+// hierarchical method as pbrt-v2 implements it (algorithms.md 5), on the library's shared
+// surface samples and hierarchy:
+//   pass 1: irradiance at EVERY surface sample through an IrradianceEstimator (LightSlice with
+//           `lightClusters` clusters per slice, slices = a cut of `slices` surface clusters, as
+//           the paper's experiments did - "matrix sampling approaches [8], [9] were employed" -
+//           or every light exactly);
+//   pass 2: per camera sample the hierarchy is refined with the maximum-solid-angle criterion
+//           (paper Eq. 5): a node is used as one source when A_C / |x - P_C|^2 < maxError and x
+//           lies outside its box; leaves are summed exactly.
+// Differences from pbrt-v2, deliberately shared with the other methods: a BVH instead of an
+// octree, flux Phi = sum E_j A_j per node (pbrt-v2's unweighted mean of child irradiance is
+// wrong), Fresnel at entry per light (Eq. 3), one hierarchy per object.
+#pragma once
+
+#include <string>
+
+#include <dms/multiple_scattering.h>
+#include <dms/surface_samples.h>
+
+namespace dms {
+
+struct JensenBuhlerOptions {
+    /// MSA threshold of Eq. 5 (pbrt-v2 `maxerror`; the paper's JB runs use 0.05). >= 0; 0
+    /// refines every node to its leaves (exact gather).
+    float maxError = 0.05f;
+    /// LightSlice light clusters per slice (the paper's JB runs: 50-400). > 0.
+    int lightClusters = 300;
+    /// LightSlice slices: a cut of this many surface clusters of the hierarchy. > 0.
+    int slices = 4096;
+    /// true: every light at every sample exactly instead of LightSlice.
+    bool exactLights = false;
+    bool IsValid(std::string *why) const;
+};
+
+/// Renders with the JB baseline. Stats: seconds.surfaceSamples (sampling + hierarchy),
+/// lsSampling (LightSlice preparation), irradiance (every sample), rendering (pass 2);
+/// counts.irradianceFull = number of surface samples (all are computed), gatherNodes, shadowRays.
+/// Throws std::invalid_argument on invalid options or input.
+Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,
+                          const JensenBuhlerOptions &options);
+/// The same on prebuilt surface samples.
+Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,
+                          const JensenBuhlerOptions &options, const SurfaceSampleSet &samples);
+
+}  // namespace dms

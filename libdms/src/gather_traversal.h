@@ -1,0 +1,125 @@
+// Internal: the adaptive diffusion gather shared by DMS pass 2 (Eq. 4) and the Jensen-Buhler
+// baseline (MSA, Eq. 5). One traversal, generic over the tree accessor and the acceptance
+// criterion.
+//
+// The cut is refined from the root with a max-heap on the criterion's error score: pop the node
+// with the largest score; if it is at most the criterion's threshold (which may depend on the
+// running estimate of the gather, lightcuts-style), stop - every node left in the cut is then
+// accepted; else replace it by its children (a leaf: sum its samples exactly). The result is the
+// sum of the exact leaf sums and the representative estimates Rd(|x - P_C|) Phi_C of the
+// accepted nodes. With a constant threshold the heap order does not change which nodes are
+// accepted, so this equals the usual depth-first recursion (up to float summation order).
+//
+// Tree concept (all const, by node index):
+//   uint32_t Root() ; bool IsLeaf(n) ; uint32_t Child(n, 0|1) ; const Bounds3f &Bounds(n) ;
+//   float Area(n) ; RGB Phi(n) ; Vec3f Rep(n) ; uint32_t Begin(n), End(n) (leaf sample range) ;
+//   Vec3f SampleP(j) ; RGB SampleFlux(j) (= E_j A_j)
+// Criterion concept:
+//   float Score(const Tree &, uint32_t n, Vec3f x) ; float Threshold(const RGB &estimate)
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include <dms/geometry.h>
+#include <dms/profile.h>
+#include <dms/spectrum.h>
+
+namespace dms::detail {
+
+/// Eq. 4: score = max channel of Rd_ub(dist(x, box_C)) * Phi_C. Threshold: `absolute` (in the
+/// units of the gather sum Mo, i.e. radiance / exit factor) or `relative` * max channel of the
+/// running estimate.
+struct Eq4Criterion {
+    const DiffusionProfile *profile = nullptr;
+    bool relativeMode = true;
+    float delta = 0;  ///< relative fraction, or absolute threshold already divided by the exit factor
+    template <class Tree> float Score(const Tree &t, uint32_t n, Vec3f x) const {
+        float d = std::sqrt(DistanceSquared(x, t.Bounds(n)));
+        return MaxComponent(profile->RdUpperBound(d) * t.Phi(n));
+    }
+    float Threshold(const RGB &estimate) const {
+        return relativeMode ? delta * MaxComponent(estimate) : delta;
+    }
+};
+
+/// Eq. 5 (Jensen & Buhler / pbrt-v2): accept when A_C / |x - P_C|^2 < maxError and x is outside
+/// the node's box. Score = +inf inside the box, else the solid-angle proxy; accepted when
+/// score < maxError (strict, as pbrt-v2), i.e. refined when score >= maxError.
+struct MsaCriterion {
+    float maxError = 0.05f;
+    template <class Tree> float Score(const Tree &t, uint32_t n, Vec3f x) const {
+        if (t.Bounds(n).Inside(x)) return std::numeric_limits<float>::infinity();
+        float d2 = DistanceSquared(x, t.Rep(n));
+        if (!(d2 > 0)) return std::numeric_limits<float>::infinity();
+        return t.Area(n) / d2;
+    }
+    // Refine while score >= maxError  <=>  accept while score < maxError: expressed as
+    // "score <= threshold" with the next float below maxError.
+    float Threshold(const RGB &) const {
+        return std::nextafter(maxError, -std::numeric_limits<float>::infinity());
+    }
+};
+
+struct GatherWork {
+    struct Entry {
+        float score;
+        uint32_t node;
+        RGB estimate;
+    };
+    std::vector<Entry> heap;
+};
+
+/// The gather sum Mo = sum_C (accepted) Rd(|x - P_C|) Phi_C + sum_leaves sum_j Rd(|x - x_j|) E_j A_j
+/// for camera point x. `nodes` (optional) accumulates the number of nodes visited and samples
+/// summed exactly.
+template <class Tree, class Criterion>
+RGB Gather(const Tree &tree, const DiffusionProfile &profile, Vec3f x, const Criterion &crit,
+           GatherWork &work, int64_t *visited) {
+    auto &heap = work.heap;
+    heap.clear();
+    auto less = [](const GatherWork::Entry &a, const GatherWork::Entry &b) {
+        return a.score < b.score || (a.score == b.score && a.node > b.node);
+    };
+    int64_t count = 0;
+    auto push = [&](uint32_t n, RGB &total) {
+        GatherWork::Entry e;
+        e.node = n;
+        e.score = crit.Score(tree, n, x);
+        e.estimate = profile.Rd(Distance(x, tree.Rep(n))) * tree.Phi(n);
+        total += e.estimate;
+        heap.push_back(e);
+        std::push_heap(heap.begin(), heap.end(), less);
+        ++count;
+    };
+    RGB total, exact;
+    push(tree.Root(), total);
+    while (!heap.empty()) {
+        const GatherWork::Entry &top = heap.front();
+        if (top.score <= crit.Threshold(total)) break;
+        std::pop_heap(heap.begin(), heap.end(), less);
+        GatherWork::Entry e = heap.back();
+        heap.pop_back();
+        total = total - e.estimate;
+        if (tree.IsLeaf(e.node)) {
+            RGB sum;
+            for (uint32_t j = tree.Begin(e.node); j < tree.End(e.node); ++j)
+                sum += profile.Rd(Distance(x, tree.SampleP(j))) * tree.SampleFlux(j);
+            count += tree.End(e.node) - tree.Begin(e.node);
+            exact += sum;
+            total += sum;
+        } else {
+            push(tree.Child(e.node, 0), total);
+            push(tree.Child(e.node, 1), total);
+        }
+    }
+    // Recompute the sum from the final cut (the running total drifts by the subtractions).
+    RGB result = exact;
+    for (const GatherWork::Entry &e : heap) result += e.estimate;
+    if (visited) *visited += count;
+    return result;
+}
+
+}  // namespace dms::detail

@@ -1,0 +1,112 @@
+// Internal helpers shared by the DMS and JB drivers: validation, timers, receivers, estimators.
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <dms/light_clusters.h>
+#include <dms/multiple_scattering.h>
+
+#include <dms/sample_hierarchy.h>
+#include <dms/surface_samples.h>
+
+namespace dms::detail {
+
+class StageTimer {
+  public:
+    StageTimer() : t0(std::chrono::steady_clock::now()) {}
+    double Seconds() const {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+  private:
+    std::chrono::steady_clock::time_point t0;
+};
+
+inline void ValidateSceneForGather(const SceneInput &scene, const CommonOptions &common,
+                                   const char *who) {
+    std::string why;
+    if (!common.IsValid(&why)) throw std::invalid_argument(std::string(who) + ": " + why);
+    if (!scene.visibility) throw std::invalid_argument(std::string(who) + ": scene.visibility is null");
+    for (const TranslucentObject &o : scene.objects)
+        if (o.medium >= scene.media.size())
+            throw std::invalid_argument(std::string(who) + ": object with an unknown medium");
+    for (const CameraSample &c : scene.cameraSamples)
+        if (c.object >= scene.objects.size())
+            throw std::invalid_argument(std::string(who) + ": camera sample on an unknown object");
+}
+
+/// Receivers (SoA copy of the samples, hierarchy order) with the Fresnel entry factor of each
+/// sample's medium.
+struct Receivers {
+    std::vector<Vec3f> p, n;
+    std::vector<float> eta;
+    ReceiverSet set;
+    Receivers(std::span<const SurfaceSample> samples, const SceneInput &scene) {
+        p.resize(samples.size());
+        n.resize(samples.size());
+        eta.resize(samples.size());
+        for (size_t k = 0; k < samples.size(); ++k) {
+            if (samples[k].object >= scene.objects.size())
+                throw std::invalid_argument("surface sample on an unknown object");
+            p[k] = samples[k].p;
+            n[k] = samples[k].n;
+            eta[k] = scene.media[scene.objects[samples[k].object].medium].Eta();
+        }
+        set.p = p;
+        set.n = n;
+        set.eta = eta;
+    }
+};
+
+/// A private copy of the samples, reordered by the hierarchy built over it.
+struct SamplesAndHierarchy {
+    SurfaceSampleSet set;
+    SampleHierarchy hierarchy;
+    explicit SamplesAndHierarchy(const SurfaceSampleSet &s) : set(s) {
+        hierarchy = SampleHierarchy::Build(&set);
+    }
+};
+
+inline std::unique_ptr<IrradianceEstimator> MakeEstimator(bool exact, int budget, int neighbours,
+                                                          float globalFraction, uint64_t seed,
+                                                          const SceneInput &scene,
+                                                          const CommonOptions &common) {
+    const float clamp2 = common.vplClampDistance * common.vplClampDistance;
+    if (exact || scene.lights.empty()) {
+        ExactIrradianceOptions o;
+        o.clampDistance2 = clamp2;
+        o.rayEpsilon = scene.rayEpsilon;
+        return std::make_unique<ExactIrradianceEstimator>(o);
+    }
+    LightSliceOptions o;
+    o.budget = budget;
+    o.neighbours = neighbours;
+    o.globalFraction = globalFraction;
+    o.seed = seed;
+    o.clampDistance2 = clamp2;
+    o.rayEpsilon = scene.rayEpsilon;
+    return std::make_unique<LightSliceEstimator>(o);
+}
+
+inline uint64_t MixSeed(uint64_t seed, uint64_t salt) {
+    uint64_t z = seed + 0x9E3779B97F4A7C15ull * (salt + 1);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+/// Irradiance-ordered results back to camera order is not needed (pass 2 writes per camera
+/// sample); this runs `f` in an arena with common.nthreads threads.
+template <class F> auto RunInArena(const CommonOptions &common, F &&f);
+
+}  // namespace dms::detail
+
+#include <tbb/task_arena.h>
+
+template <class F> auto dms::detail::RunInArena(const CommonOptions &common, F &&f) {
+    tbb::task_arena arena(common.nthreads > 0 ? common.nthreads : tbb::task_arena::automatic);
+    return arena.execute(std::forward<F>(f));
+}

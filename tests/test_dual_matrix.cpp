@@ -1,0 +1,379 @@
+// Dual-Matrix Sampling (issue 6): exactness with every approximation off, the error trend as
+// epsilon and delta fall, determinism across thread counts, selective reconstruction savings,
+// stats, and the pass-1 building blocks.
+#include <dms/dual_matrix.h>
+#include <dms/light_clusters.h>
+#include <dms/ls_pass.h>
+#include <dms/sample_hierarchy.h>
+#include <dms/surface_samples.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "dms_test_scene.h"
+
+using namespace dms;
+using namespace dms_test;
+
+namespace {
+
+CommonOptions Common(int64_t samplesPerObject = 3000, int threads = 2) {
+    CommonOptions c;
+    c.surfaceSamplesPerObject = samplesPerObject;
+    c.nthreads = threads;
+    c.seed = 5;
+    return c;
+}
+
+// Independent brute force on the same samples: E_j = sum_k Ft * VplIrradiance * V (double),
+// L = ExitFactor * sum_j Rd E_j A_j over the camera sample's object.
+std::vector<RGB> BruteForce(const SceneInput &scene, const CommonOptions &common,
+                            const SurfaceSampleSet &set) {
+    std::vector<std::array<double, 3>> E(set.size(), {0, 0, 0});
+    const float clamp2 = common.vplClampDistance * common.vplClampDistance;
+    for (size_t j = 0; j < set.size(); ++j) {
+        const SurfaceSample &s = set.samples[j];
+        const DiffusionProfile &prof = scene.media[scene.objects[s.object].medium];
+        for (const Vpl &l : scene.lights) {
+            ShadowRay ray;
+            RGB e = VplIrradiance(l, s.p, s.n, clamp2, scene.rayEpsilon, &ray);
+            if (IsBlack(e)) continue;
+            uint8_t occ = 0;
+            scene.visibility->Occluded(std::span<const ShadowRay>(&ray, 1), std::span<uint8_t>(&occ, 1));
+            if (occ) continue;
+            float ft = EntryTransmittance(prof.Eta(), Dot(s.n, ray.d));
+            for (int c = 0; c < 3; ++c) E[j][c] += double(ft) * e[c];
+        }
+    }
+    std::vector<RGB> out(scene.cameraSamples.size());
+    for (size_t i = 0; i < out.size(); ++i) {
+        const CameraSample &cs = scene.cameraSamples[i];
+        const DiffusionProfile &prof = scene.media[scene.objects[cs.object].medium];
+        double acc[3] = {0, 0, 0};
+        for (size_t j = 0; j < set.size(); ++j) {
+            const SurfaceSample &s = set.samples[j];
+            if (s.object != cs.object) continue;
+            RGB rd = prof.Rd(Distance(cs.p, s.p));
+            for (int c = 0; c < 3; ++c) acc[c] += double(rd[c]) * E[j][c] * s.area;
+        }
+        float k = ExitFactor(prof, Dot(cs.n, cs.wo), common.exitNormalization);
+        out[i] = RGB(float(acc[0] * k), float(acc[1] * k), float(acc[2] * k));
+    }
+    return out;
+}
+
+TestScene DefaultScene(bool occluder = true) {
+    return MakeSphereScene(3, 0.08f, 150, 50, 0.3f, 1500, Normalize(Vec3f(0.3f, 0, 1)), 0.2f,
+                           occluder);
+}
+
+DualMatrixOptions ExactOptions() {
+    DualMatrixOptions o;
+    o.epsilon = 0;
+    o.delta = 0;
+    o.exactLights = true;
+    o.surfaceClusters = 256;
+    o.cameraClusters = 256;
+    return o;
+}
+
+}  // namespace
+
+TEST(DualMatrix, AllApproximationsOffEqualsBruteForce) {
+    TestScene ts = DefaultScene();
+    SceneInput scene = ts.Input();
+    CommonOptions common = Common();
+    SurfaceSampleSet set = GenerateSurfaceSamples(scene, common);
+    ASSERT_GT(set.size(), 2000u);
+    std::vector<RGB> ref = BruteForce(scene, common, set);
+    ASSERT_GT(Mean(ref), 0);
+    Result r = RenderDualMatrix(scene, common, ExactOptions(), set);
+    ASSERT_EQ(r.radiance.size(), ref.size());
+    EXPECT_LT(MaxRelDiff(r.radiance, ref), 1e-4);
+    EXPECT_LT(Rmse(r.radiance, ref) / Mean(ref), 1e-5);
+    EXPECT_EQ(r.stats.counts.irradianceFull, int64_t(set.size()));
+    EXPECT_EQ(r.stats.counts.nonfinite, 0);
+}
+
+TEST(DualMatrix, ErrorFallsAsEpsilonAndDeltaFall) {
+    TestScene ts = DefaultScene();
+    SceneInput scene = ts.Input();
+    CommonOptions common = Common();
+    SurfaceSampleSet set = GenerateSurfaceSamples(scene, common);
+    std::vector<RGB> ref = BruteForce(scene, common, set);
+    const double mean = Mean(ref);
+    DualMatrixOptions o = ExactOptions();
+    std::vector<double> errs;
+    std::vector<int64_t> nodes, full;
+    for (float t : {1.f, 0.3f, 0.1f, 0.01f}) {
+        o.epsilon = t;
+        o.delta = t;
+        Result r = RenderDualMatrix(scene, common, o, set);
+        errs.push_back(Rmse(r.radiance, ref) / mean);
+        nodes.push_back(r.stats.counts.gatherNodes);
+        full.push_back(r.stats.counts.irradianceFull);
+    }
+    for (size_t i = 1; i < errs.size(); ++i) {
+        EXPECT_LE(errs[i], errs[i - 1] * 1.05 + 1e-7) << "step " << i;
+        EXPECT_GE(nodes[i], nodes[i - 1]);
+        EXPECT_GE(full[i], full[i - 1]);
+    }
+    EXPECT_LT(errs.back(), 0.5 * errs.front());
+    EXPECT_LT(errs.back(), 0.01);
+    EXPECT_GT(errs.front(), 0);  // the loosest setting does approximate something
+}
+
+TEST(DualMatrix, DeltaAloneAndEpsilonAloneConverge) {
+    TestScene ts = DefaultScene();
+    SceneInput scene = ts.Input();
+    CommonOptions common = Common();
+    SurfaceSampleSet set = GenerateSurfaceSamples(scene, common);
+    std::vector<RGB> ref = BruteForce(scene, common, set);
+    const double mean = Mean(ref);
+    DualMatrixOptions o = ExactOptions();
+    double prev = 1e30;
+    for (float d : {0.5f, 0.05f, 0.005f}) {
+        o.delta = d;
+        double e = Rmse(RenderDualMatrix(scene, common, o, set).radiance, ref) / mean;
+        EXPECT_LT(e, prev);
+        prev = e;
+    }
+    o.delta = 0;
+    prev = 1e30;
+    for (float eps : {1.f, 0.1f, 0.f}) {
+        o.epsilon = eps;
+        double e = Rmse(RenderDualMatrix(scene, common, o, set).radiance, ref) / mean;
+        EXPECT_LE(e, prev);
+        prev = e;
+    }
+    EXPECT_LT(prev, 1e-5);
+}
+
+TEST(DualMatrix, AbsoluteThresholds) {
+    TestScene ts = DefaultScene();
+    SceneInput scene = ts.Input();
+    CommonOptions common = Common();
+    SurfaceSampleSet set = GenerateSurfaceSamples(scene, common);
+    std::vector<RGB> ref = BruteForce(scene, common, set);
+    const double mean = Mean(ref);
+    DualMatrixOptions o = ExactOptions();
+    o.relativeThresholds = false;
+    double prev = 1e30;
+    for (double f : {0.1, 0.01, 0.0}) {
+        o.epsilon = float(f * mean);
+        o.delta = float(f * mean);
+        double e = Rmse(RenderDualMatrix(scene, common, o, set).radiance, ref) / mean;
+        EXPECT_LE(e, prev);
+        prev = e;
+    }
+    EXPECT_LT(prev, 1e-5);
+}
+
+TEST(DualMatrix, DefaultsAreAccurateAndDeterministicAcrossThreads) {
+    TestScene ts = DefaultScene();
+    SceneInput scene = ts.Input();
+    CommonOptions c1 = Common(3000, 1), c2 = Common(3000, 2);
+    SurfaceSampleSet set = GenerateSurfaceSamples(scene, c2);
+    DualMatrixOptions o;  // LightSlice, relative thresholds, selective
+    o.surfaceClusters = 256;
+    o.cameraClusters = 256;
+    o.lightClusters = 60;
+    Result a = RenderDualMatrix(scene, c1, o, set);
+    Result b = RenderDualMatrix(scene, c2, o, set);
+    ASSERT_EQ(a.radiance.size(), b.radiance.size());
+    for (size_t i = 0; i < a.radiance.size(); ++i) ASSERT_EQ(a.radiance[i], b.radiance[i]) << i;
+    EXPECT_EQ(a.stats.counts.irradianceFull, b.stats.counts.irradianceFull);
+    EXPECT_EQ(a.stats.counts.gatherNodes, b.stats.counts.gatherNodes);
+    EXPECT_EQ(a.stats.counts.shadowRays, b.stats.counts.shadowRays);
+    std::vector<RGB> ref = BruteForce(scene, c2, set);
+    EXPECT_LT(Rmse(a.radiance, ref) / Mean(ref), 0.05);
+    // Also the whole pipeline including sample generation.
+    Result g1 = RenderDualMatrix(scene, c1, o), g2 = RenderDualMatrix(scene, c2, o);
+    for (size_t i = 0; i < g1.radiance.size(); ++i) ASSERT_EQ(g1.radiance[i], g2.radiance[i]) << i;
+}
+
+TEST(DualMatrix, SelectiveSkipsTheDarkUnseenHalf) {
+    // Lights only from a narrow cone around +z, camera samples only where n.z >= 0.5: the
+    // lower half is dark and far from every camera sample.
+    TestScene ts = MakeSphereScene(3, 0.05f, 150, 0, 0.85f, 1500, Vec3f(0, 0, 1), 0.5f, false);
+    SceneInput scene = ts.Input();
+    CommonOptions common = Common(4000);
+    SurfaceSampleSet set = GenerateSurfaceSamples(scene, common);
+    DualMatrixOptions o;
+    o.exactLights = true;
+    o.surfaceClusters = 512;
+    o.cameraClusters = 512;
+    Result sel = RenderDualMatrix(scene, common, o, set);
+    o.selective = false;
+    Result all = RenderDualMatrix(scene, common, o, set);
+    EXPECT_EQ(all.stats.counts.irradianceFull, int64_t(set.size()));
+    EXPECT_LT(sel.stats.counts.irradianceFull, int64_t(0.6 * double(set.size())));
+    EXPECT_GT(sel.stats.counts.irradianceFull, 0);
+    EXPECT_LT(sel.stats.counts.shadowRays, all.stats.counts.shadowRays);
+    std::vector<RGB> ref = BruteForce(scene, common, set);
+    EXPECT_LT(Rmse(sel.radiance, ref) / Mean(ref), 0.01);
+    EXPECT_LT(Rmse(all.radiance, ref) / Mean(ref), 0.01);
+}
+
+TEST(DualMatrix, ObjectsWithoutCameraSamplesCostNothing) {
+    TestScene ts = DefaultScene(false);
+    // A second sphere far away, same medium, no camera samples on it.
+    Mesh m2 = Icosphere(3, 1.f, Vec3f(5, 0, 0));
+    TranslucentObject o2;
+    o2.mesh.positions = m2.positions;
+    o2.mesh.indices = m2.indices;
+    ts.objects.push_back(o2);
+    SceneInput scene = ts.Input();
+    CommonOptions common = Common();
+    SurfaceSampleSet set = GenerateSurfaceSamples(scene, common);
+    ASSERT_EQ(set.objects.size(), 2u);
+    ASSERT_GT(set.objects[1].count, 0u);
+    DualMatrixOptions o = ExactOptions();
+    Result r = RenderDualMatrix(scene, common, o, set);
+    EXPECT_EQ(r.stats.counts.irradianceFull, int64_t(set.objects[0].count));
+    std::vector<RGB> ref = BruteForce(scene, common, set);
+    EXPECT_LT(MaxRelDiff(r.radiance, ref), 1e-4);
+}
+
+TEST(DualMatrix, StatsAreFilled) {
+    TestScene ts = DefaultScene();
+    SceneInput scene = ts.Input();
+    CommonOptions common = Common();
+    DualMatrixOptions o;
+    o.surfaceClusters = 256;
+    o.cameraClusters = 256;
+    o.lightClusters = 60;
+    Result r = RenderDualMatrix(scene, common, o);
+    const Stats &s = r.stats;
+    EXPECT_GT(s.seconds.surfaceSamples, 0);
+    EXPECT_GT(s.seconds.lsSampling, 0);
+    EXPECT_GT(s.seconds.scSampling, 0);
+    EXPECT_GT(s.seconds.irradiance, 0);
+    EXPECT_GT(s.seconds.rendering, 0);
+    EXPECT_GT(s.counts.surfaceSamples, 2000);
+    EXPECT_EQ(s.counts.cameraSamples, int64_t(scene.cameraSamples.size()));
+    EXPECT_GT(s.counts.irradianceFull, 0);
+    EXPECT_LE(s.counts.irradianceFull, s.counts.surfaceSamples);
+    EXPECT_GT(s.counts.shadowRays, 0);
+    EXPECT_GT(s.counts.gatherNodes, int64_t(scene.cameraSamples.size()));
+    EXPECT_EQ(s.counts.nonfinite, 0);
+    EXPECT_EQ(s.counts.culledObjects, 0);
+}
+
+TEST(DualMatrix, OptionsAndInputValidation) {
+    std::string why;
+    EXPECT_TRUE(DualMatrixOptions{}.IsValid(&why));
+    auto bad = [](auto f) {
+        DualMatrixOptions o;
+        f(o);
+        std::string w;
+        return !o.IsValid(&w) && !w.empty();
+    };
+    EXPECT_TRUE(bad([](DualMatrixOptions &o) { o.surfaceClusters = 0; }));
+    EXPECT_TRUE(bad([](DualMatrixOptions &o) { o.cameraClusters = -1; }));
+    EXPECT_TRUE(bad([](DualMatrixOptions &o) { o.sparseSamples = 0; }));
+    EXPECT_TRUE(bad([](DualMatrixOptions &o) { o.knn = 0; }));
+    EXPECT_TRUE(bad([](DualMatrixOptions &o) { o.lightClusters = 0; }));
+    EXPECT_TRUE(bad([](DualMatrixOptions &o) { o.epsilon = -1; }));
+    EXPECT_TRUE(bad([](DualMatrixOptions &o) { o.delta = NAN; }));
+    TestScene ts = DefaultScene();
+    SceneInput scene = ts.Input();
+    CommonOptions common = Common(500);
+    DualMatrixOptions o;
+    o.knn = 0;
+    EXPECT_THROW(RenderDualMatrix(scene, common, o), std::invalid_argument);
+    SceneInput noVis = scene;
+    noVis.visibility = nullptr;
+    EXPECT_THROW(RenderDualMatrix(noVis, common, DualMatrixOptions{}), std::invalid_argument);
+    ts.cameraSamples[0].object = 7;
+    SceneInput badCam = ts.Input();
+    EXPECT_THROW(RenderDualMatrix(badCam, common, DualMatrixOptions{}), std::invalid_argument);
+}
+
+TEST(DualMatrix, EmptyInputs) {
+    TestScene ts = DefaultScene();
+    ts.lights.clear();
+    SceneInput scene = ts.Input();
+    Result r = RenderDualMatrix(scene, Common(500), DualMatrixOptions{});
+    ASSERT_EQ(r.radiance.size(), scene.cameraSamples.size());
+    for (const RGB &c : r.radiance) EXPECT_TRUE(IsBlack(c));
+    ts = DefaultScene();
+    ts.cameraSamples.clear();
+    scene = ts.Input();
+    r = RenderDualMatrix(scene, Common(500), DualMatrixOptions{});
+    EXPECT_TRUE(r.radiance.empty());
+    EXPECT_EQ(r.stats.counts.irradianceFull, 0);
+}
+
+// ---- pass-1 building blocks ----
+
+TEST(LsPass, MaxBssrdfUsesNearestBoxesAndObjects) {
+    TestScene ts = DefaultScene(false);
+    ts.objects.push_back(ts.objects[0]);  // object 1: same mesh, no camera samples
+    SceneInput scene = ts.Input();
+    std::vector<CameraSample> cams = {CameraSample{Vec3f(0, 0, 1), Vec3f(0, 0, 1), Vec3f(0, 0, 1), 0}};
+    CameraClusters cc = BuildCameraClusters(cams);
+    std::vector<Slice> range = {{0, 1}, {1, 2}, {2, 3}};
+    const Bounds3f top(Vec3f(-0.1f, -0.1f, 0.9f), Vec3f(0.1f, 0.1f, 1.1f));
+    std::vector<Bounds3f> boxes = {top, Bounds3f(Vec3f(0, 0, -1.f), Vec3f(0.1f, 0.1f, -0.9f)), top};
+    std::vector<uint32_t> obj = {0, 0, 1};
+    std::vector<float> area = {1, 1, 1};
+    SurfaceClusterView v{range, boxes, obj, area};
+    std::vector<RGB> mb = MaxBssrdf(v, cc, scene, 10);
+    const DiffusionProfile &p = ts.media[0];
+    EXPECT_EQ(mb[0], p.RdUpperBound(0));
+    EXPECT_EQ(mb[1], p.RdUpperBound(1.9f));
+    EXPECT_TRUE(IsBlack(mb[2]));  // no camera samples on object 1
+    EXPECT_THROW(MaxBssrdf(v, cc, scene, 0), std::invalid_argument);
+}
+
+TEST(LsPass, SparseSamplingPicksDistinctMembersAndMaxMean) {
+    TestScene ts = DefaultScene();
+    SceneInput scene = ts.Input();
+    SurfaceSampleSet set = GenerateSurfaceSamples(scene, Common(2000));
+    SampleHierarchy h = SampleHierarchy::Build(&set);
+    std::vector<Vec3f> p, n;
+    for (auto &s : set.samples) {
+        p.push_back(s.p);
+        n.push_back(s.n);
+    }
+    ReceiverSet rs;
+    rs.p = p;
+    rs.n = n;
+    std::vector<Slice> range;
+    std::vector<Bounds3f> b;
+    std::vector<uint32_t> obj;
+    std::vector<float> area;
+    for (uint32_t node : h.SurfaceClusters(64)) {
+        range.push_back({h.Node(node).first, h.Node(node).first + h.Node(node).count});
+        b.push_back(h.Node(node).bounds);
+        obj.push_back(0);
+        area.push_back(h.Node(node).area);
+    }
+    SurfaceClusterView v{range, b, obj, area};
+    ExactIrradianceEstimator est;
+    est.Prepare(rs, range, scene.lights, *scene.visibility);
+    SparseLsResult r = SparseLsSampling(est, rs, v, {}, 8, 3);
+    SparseLsResult r2 = SparseLsSampling(est, rs, v, {}, 8, 3);
+    EXPECT_EQ(r.samples, r2.samples);
+    for (size_t c = 0; c < v.size(); ++c) {
+        uint32_t k = r.offsets[c + 1] - r.offsets[c];
+        EXPECT_EQ(k, std::min<uint32_t>(8, range[c].size()));
+        RGB mx, sum;
+        for (uint32_t i = r.offsets[c]; i < r.offsets[c + 1]; ++i) {
+            EXPECT_GE(r.samples[i], range[c].begin);
+            EXPECT_LT(r.samples[i], range[c].end);
+            if (i > r.offsets[c]) {
+                EXPECT_LT(r.samples[i - 1], r.samples[i]);
+            }
+            RGB e = est.EstimateIrradiance(p[r.samples[i]], n[r.samples[i]], 1.f, uint32_t(c));
+            EXPECT_EQ(e, r.values[i]);
+            mx = Max(mx, e);
+            sum += e;
+        }
+        EXPECT_EQ(mx, r.maxIrradiance[c]);
+        EXPECT_NEAR(r.meanIrradiance[c].g, sum.g / float(k), 1e-5f * (1 + sum.g));
+    }
+}

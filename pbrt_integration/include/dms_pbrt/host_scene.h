@@ -1,0 +1,119 @@
+// dms_pbrt/host_scene.h: a parsed scene turned into everything the renderer needs: the film and
+// camera, the Embree scene (with the visibility service libdms calls), lights, materials and
+// the translucent objects in libdms's form (dms::TranslucentObject over world-space meshes).
+//
+// Typical use (the dms_render flow):
+//   SceneDescription desc = ParseSceneFile(path, opts);          // parser.h
+//   auto scene = HostScene::Build(desc, {.permissive = ...});   // this file
+//   VplSet vpls = GenerateVpls(*scene, VplOptionsFromParameters(desc.integrator.parameters));
+//   dms::SceneInput in = scene->MakeSceneInput(vpls, cameraSamples);   // inside the MS callback
+//   RenderOutput out = RenderImage(*scene, vpls, settings, msCallback); // render.h
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <dms/light_samples.h>
+#include <dms/multiple_scattering.h>
+#include <dms/profile.h>
+#include <dms/scene_input.h>
+#include <dms_pbrt/camera.h>
+#include <dms_pbrt/embree_scene.h>
+#include <dms_pbrt/lights.h>
+#include <dms_pbrt/materials.h>
+#include <dms_pbrt/scene_description.h>
+
+namespace dms::pbrt {
+
+struct HostSceneOptions {
+    /// Unknown entity parameters become warnings (dms_render --permissive) instead of errors.
+    bool permissive = false;
+    /// Embree packet width for batched queries (0: widest native; 1, 4, 8, 16 to force).
+    int packetWidth = 0;
+    /// If set, replaces the film's "cropwindow" ([x0 x1 y0 y1], dms_render --cropwindow).
+    std::optional<std::array<float, 4>> cropWindow;
+    bool IsValid(std::string *why) const;
+};
+
+/// The world-space copy of one translucent (shape, instance): what TranslucentObject views.
+/// Triangles are counter-clockwise seen from outside (indices reordered when the shape's
+/// orientation is reversed), normals are world-space unit vectors (or empty).
+struct TranslucentMesh {
+    std::vector<Vec3f> positions;
+    std::vector<uint32_t> indices;
+    std::vector<Vec3f> normals;
+    int32_t instance = -1;  ///< -1 for a top-level shape
+    uint32_t mesh = 0;      ///< as SurfaceHit::mesh
+};
+
+class HostScene {
+  public:
+    /// Builds every part; the description may be discarded afterwards. Entity parameters are
+    /// checked with ReportUnused (warnings collected in `warnings` when permissive). The
+    /// sampler's "pixelsamples" is read (default 16); the integrator entity is left to the
+    /// caller (VplOptionsFromParameters and the method's own parameters).
+    /// Throws SceneError for anything the host does not support (area lights on instanced
+    /// shapes, unsupported materials/lights/cameras, bad parameters), std::runtime_error for
+    /// Embree failures.
+    static std::unique_ptr<HostScene> Build(const SceneDescription &desc,
+                                            const HostSceneOptions &options = {});
+
+    HostScene(const HostScene &) = delete;
+    HostScene &operator=(const HostScene &) = delete;
+
+    const Film &GetFilm() const { return *film_; }
+    const PerspectiveCamera &Camera() const { return *camera_; }
+    const EmbreeScene &Geometry() const { return *geometry_; }
+    /// The visibility service to hand to libdms (counts its rays).
+    const EmbreeVisibility &VisibilityService() const { return *visibility_; }
+    EmbreeVisibility &VisibilityService() { return *visibility_; }
+    /// The camera's view frustum (pointed to by MakeSceneInput).
+    const ViewFrustum &Frustum() const { return frustum_; }
+    const LightSet &Lights() const { return lights_; }
+    const MaterialSet &Materials() const { return materials_; }
+    /// Material of a hit (SurfaceHit::material indexes Materials().materials).
+    const Material &MaterialOf(const SurfaceHit &hit) const { return materials_.materials[hit.material]; }
+
+    /// libdms's translucent objects (views into TranslucentMeshes()) and their media.
+    std::span<const TranslucentObject> Objects() const { return objects_; }
+    std::span<const DiffusionProfile> Media() const { return materials_.media; }
+    const std::vector<TranslucentMesh> &TranslucentMeshes() const { return translucentMeshes_; }
+    /// Index into Objects() of the translucent object a hit lies on, or -1.
+    int ObjectIndex(const SurfaceHit &hit) const;
+
+    /// A SceneInput for libdms over this scene: objects, media, the given VPLs and camera
+    /// samples, the visibility service, the camera frustum, the scene radius and RayEpsilon().
+    /// The spans must stay alive during the libdms call.
+    SceneInput MakeSceneInput(std::span<const Vpl> vpls, std::span<const CameraSample> cameraSamples) const;
+
+    int PixelSamples() const { return pixelSamples_; }
+    Vec3f SceneCenter() const { return geometry_->BoundingCenter(); }
+    float SceneRadius() const { return sceneRadius_; }
+    /// Shadow/secondary-ray offset, scene units: 1e-4 of the scene radius (at least 1e-6).
+    float RayEpsilon() const { return rayEpsilon_; }
+    /// Warning lines (permissive unknown parameters, ignored directives).
+    const std::vector<std::string> &Warnings() const { return warnings_; }
+
+  private:
+    HostScene() = default;
+    void BuildGeometry(const SceneDescription &desc);
+
+    std::optional<Film> film_;
+    std::optional<PerspectiveCamera> camera_;
+    ViewFrustum frustum_;
+    std::unique_ptr<EmbreeScene> geometry_;
+    std::unique_ptr<EmbreeVisibility> visibility_;
+    LightSet lights_;
+    MaterialSet materials_;
+    std::vector<TranslucentMesh> translucentMeshes_;
+    std::vector<TranslucentObject> objects_;
+    std::vector<int32_t> objectOfMesh_;                    ///< top-level mesh -> object or -1
+    std::vector<std::vector<int32_t>> objectOfInstance_;   ///< [instance][mesh] -> object or -1
+    int pixelSamples_ = 16;
+    float sceneRadius_ = 1, rayEpsilon_ = 1e-4f;
+    std::vector<std::string> warnings_;
+};
+
+}  // namespace dms::pbrt

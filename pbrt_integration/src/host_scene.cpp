@@ -1,0 +1,191 @@
+// SceneDescription -> film, camera, Embree scene, lights, materials, translucent objects.
+#include <dms_pbrt/host_scene.h>
+
+#include <algorithm>
+#include <stdexcept>
+
+#include <dms_pbrt/file_loc.h>
+
+namespace dms::pbrt {
+
+bool HostSceneOptions::IsValid(std::string *why) const {
+    if (packetWidth != 0 && packetWidth != 1 && packetWidth != 4 && packetWidth != 8 && packetWidth != 16) {
+        if (why) *why = "packetWidth must be 0, 1, 4, 8 or 16";
+        return false;
+    }
+    return true;
+}
+
+namespace {
+
+Vec3f SafeNormalize(Vec3f v, Vec3f fallback) {
+    float l2 = LengthSquared(v);
+    return l2 > 0 && std::isfinite(l2) ? v / std::sqrt(l2) : fallback;
+}
+
+/// World-space, outward-oriented copy of a translucent shape.
+TranslucentMesh MakeTranslucentMesh(const TriangleMesh &m, const Transform &worldFromObject,
+                                    bool reverseOrientation) {
+    TranslucentMesh t;
+    t.positions.reserve(m.p.size());
+    for (Vec3f p : m.p) t.positions.push_back(worldFromObject.ApplyPoint(p));
+    bool flip = reverseOrientation != worldFromObject.SwapsHandedness();
+    t.indices = m.indices;
+    if (flip)
+        for (size_t i = 0; i + 2 < t.indices.size(); i += 3) std::swap(t.indices[i + 1], t.indices[i + 2]);
+    t.normals.reserve(m.n.size());
+    for (Vec3f n : m.n) {
+        Vec3f w = SafeNormalize(worldFromObject.ApplyNormal(n), Vec3f(0, 0, 1));
+        t.normals.push_back(reverseOrientation ? -w : w);
+    }
+    return t;
+}
+
+}  // namespace
+
+std::unique_ptr<HostScene> HostScene::Build(const SceneDescription &desc, const HostSceneOptions &options) {
+    std::string why;
+    if (!options.IsValid(&why)) throw std::invalid_argument(why);
+    std::unique_ptr<HostScene> s(new HostScene);
+    auto report = [&](const SceneEntity &e, const std::string &ctx) {
+        std::vector<std::string> w = e.parameters.ReportUnused(options.permissive, ctx);
+        s->warnings_.insert(s->warnings_.end(), w.begin(), w.end());
+    };
+
+    // Film and camera.
+    Film film = Film::Create(desc.film);
+    if (options.cropWindow) {
+        FilmOptions fo = film.options;
+        fo.cropWindow = *options.cropWindow;
+        if (!fo.IsValid(&why)) throw SceneError(FileLoc("--cropwindow", 0, 0), why);
+        film = Film(fo);
+    }
+    report(desc.film, "Film \"" + desc.film.name + "\"");
+    s->film_.emplace(film);
+    s->camera_.emplace(PerspectiveCamera::Create(desc.camera, film));
+    report(desc.camera, "Camera \"" + desc.camera.name + "\"");
+    s->frustum_ = s->camera_->Frustum();
+    s->pixelSamples_ = desc.sampler.parameters.GetOneInt("pixelsamples", 16);
+    if (s->pixelSamples_ < 1 || s->pixelSamples_ > 65536)
+        throw SceneError(desc.sampler.parameters.Loc("pixelsamples"), "\"pixelsamples\" must be in [1, 65536]");
+
+    s->materials_ = CreateMaterials(desc, options.permissive, &s->warnings_);
+    for (const TransformedSceneEntity &l : desc.lights) {
+        AddLight(l, desc.baseDirectory, &s->lights_);
+        report(l, "LightSource \"" + l.name + "\"");
+    }
+    s->BuildGeometry(desc);
+    for (const TransformedSceneEntity &a : desc.areaLights) report(a, "AreaLightSource \"" + a.name + "\"");
+    return s;
+}
+
+void HostScene::BuildGeometry(const SceneDescription &desc) {
+    EmbreeSceneDesc ed;
+    // Top-level shapes.
+    for (const ShapeSceneEntity &sh : desc.shapes) {
+        if (!sh.mesh) throw SceneError(sh.loc, "shape has no mesh");
+        int mat = materials_.Resolve(sh);
+        const Material &m = materials_.materials[mat];
+        int area = -1;
+        if (sh.areaLightIndex >= 0) {
+            if (size_t(sh.areaLightIndex) >= desc.areaLights.size())
+                throw SceneError(sh.loc, "area light index out of range");
+            if (m.kind == MaterialKind::Interface)
+                throw SceneError(sh.loc, "an area light on an \"interface\" shape is not supported");
+            area = int(lights_.areas.size());
+            lights_.areas.push_back(CreateAreaLight(desc.areaLights[sh.areaLightIndex],
+                                                    MakeEmitterTriangles(*sh.mesh, sh.renderFromObject, sh.reverseOrientation)));
+        }
+        if (m.kind == MaterialKind::Interface) continue;  // invisible
+        uint32_t meshIndex = uint32_t(ed.meshes.size());
+        ed.meshes.push_back({sh.mesh, sh.renderFromObject, sh.reverseOrientation, mat, area});
+        objectOfMesh_.push_back(-1);
+        if (m.kind == MaterialKind::Subsurface && sh.mesh->TriangleCount() > 0) {
+            TranslucentMesh t = MakeTranslucentMesh(*sh.mesh, sh.renderFromObject, sh.reverseOrientation);
+            t.instance = -1;
+            t.mesh = meshIndex;
+            objectOfMesh_.back() = int32_t(translucentMeshes_.size());
+            translucentMeshes_.push_back(std::move(t));
+        }
+    }
+    // Instance definitions -> prototypes.
+    std::map<std::string, uint32_t> protoIndex;
+    std::vector<const InstanceDefinition *> defs;
+    std::vector<std::vector<const ShapeSceneEntity *>> protoShapes;
+    for (const auto &[name, def] : desc.instanceDefinitions) {
+        EmbreePrototype proto;
+        std::vector<const ShapeSceneEntity *> kept;
+        for (const ShapeSceneEntity &sh : def.shapes) {
+            if (!sh.mesh) throw SceneError(sh.loc, "shape has no mesh");
+            if (sh.areaLightIndex >= 0)
+                throw SceneError(sh.loc, "area lights inside ObjectBegin/ObjectEnd are not supported");
+            int mat = materials_.Resolve(sh);
+            if (materials_.materials[mat].kind == MaterialKind::Interface) continue;
+            proto.meshes.push_back({sh.mesh, sh.renderFromObject, sh.reverseOrientation, mat, -1});
+            kept.push_back(&sh);
+        }
+        protoIndex[name] = uint32_t(ed.prototypes.size());
+        ed.prototypes.push_back(std::move(proto));
+        protoShapes.push_back(std::move(kept));
+    }
+    for (const InstanceUse &use : desc.instanceUses) {
+        auto it = protoIndex.find(use.name);
+        if (it == protoIndex.end())
+            throw SceneError(use.loc, "ObjectInstance of undefined object \"" + use.name + "\"");
+        int32_t instance = int32_t(ed.instances.size());
+        ed.instances.push_back({it->second, use.renderFromInstance});
+        const auto &shapes = protoShapes[it->second];
+        std::vector<int32_t> objs(shapes.size(), -1);
+        for (size_t k = 0; k < shapes.size(); ++k) {
+            const ShapeSceneEntity &sh = *shapes[k];
+            const Material &m = materials_.materials[ed.prototypes[it->second].meshes[k].material];
+            if (m.kind != MaterialKind::Subsurface || sh.mesh->TriangleCount() == 0) continue;
+            TranslucentMesh t = MakeTranslucentMesh(*sh.mesh, use.renderFromInstance * sh.renderFromObject,
+                                                    sh.reverseOrientation);
+            t.instance = instance;
+            t.mesh = uint32_t(k);
+            objs[k] = int32_t(translucentMeshes_.size());
+            translucentMeshes_.push_back(std::move(t));
+        }
+        objectOfInstance_.push_back(std::move(objs));
+    }
+    geometry_ = std::make_unique<EmbreeScene>(ed);
+    visibility_ = std::make_unique<EmbreeVisibility>(*geometry_);
+    sceneRadius_ = std::max(geometry_->BoundingRadius(), 1e-6f);
+    rayEpsilon_ = std::max(1e-4f * sceneRadius_, 1e-6f);
+    // Spans last: translucentMeshes_ no longer reallocates.
+    for (size_t i = 0; i < translucentMeshes_.size(); ++i) {
+        const TranslucentMesh &t = translucentMeshes_[i];
+        TranslucentObject o;
+        o.mesh.positions = t.positions;
+        o.mesh.indices = t.indices;
+        o.mesh.normals = t.normals;
+        const Material &m = t.instance < 0
+            ? materials_.materials[ed.meshes[t.mesh].material]
+            : materials_.materials[ed.prototypes[ed.instances[t.instance].prototype].meshes[t.mesh].material];
+        o.medium = uint32_t(m.medium);
+        objects_.push_back(o);
+    }
+}
+
+int HostScene::ObjectIndex(const SurfaceHit &hit) const {
+    if (hit.instance < 0) return hit.mesh < objectOfMesh_.size() ? objectOfMesh_[hit.mesh] : -1;
+    if (size_t(hit.instance) >= objectOfInstance_.size()) return -1;
+    const auto &v = objectOfInstance_[hit.instance];
+    return hit.mesh < v.size() ? v[hit.mesh] : -1;
+}
+
+SceneInput HostScene::MakeSceneInput(std::span<const Vpl> vpls, std::span<const CameraSample> cs) const {
+    SceneInput in;
+    in.objects = objects_;
+    in.media = materials_.media;
+    in.lights = vpls;
+    in.cameraSamples = cs;
+    in.visibility = visibility_.get();
+    in.frustum = &frustum_;
+    in.sceneRadius = sceneRadius_;
+    in.rayEpsilon = rayEpsilon_;
+    return in;
+}
+
+}  // namespace dms::pbrt

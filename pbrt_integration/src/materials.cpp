@@ -1,0 +1,170 @@
+// Materials from scene entities (see materials.h).
+#include <dms_pbrt/materials.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include <dms/media.h>
+#include <dms/profile_io.h>
+#include <dms_pbrt/file_loc.h>
+
+namespace dms::pbrt {
+
+namespace {
+
+bool FiniteNonNegative(RGB c) { return IsFinite(c) && c.r >= 0 && c.g >= 0 && c.b >= 0; }
+
+std::array<double, 3> ToArray(RGB c) { return {double(c.r), double(c.g), double(c.b)}; }
+
+void CreateSubsurface(const SceneEntity &e, const std::string &baseDirectory, Material *m,
+                      MaterialSet *set) {
+    const ParameterDictionary &pd = e.parameters;
+    for (const char *r : {"roughness", "uroughness", "vroughness"}) {
+        float v = pd.GetOneFloat(r, 0.f);
+        if (v != 0)
+            throw SceneError(pd.Loc(r), "subsurface: \"" + std::string(r) +
+                                            "\" must be 0 (only a smooth boundary is modelled)");
+    }
+    pd.GetOneBool("remaproughness", true);  // meaningless without roughness
+    SubsurfaceParameters sp;
+    sp.eta = pd.GetOneFloat("eta", 1.33f);
+    if (!std::isfinite(sp.eta) || !(sp.eta > 0))
+        throw SceneError(pd.Loc("eta"), "subsurface: \"eta\" must be positive and finite");
+    sp.scale = pd.GetOneFloat("scale", 1.f);
+    if (!std::isfinite(sp.scale) || !(sp.scale > 0))
+        throw SceneError(pd.Loc("scale"), "subsurface: \"scale\" must be positive and finite");
+    std::string profile = pd.GetOneString("profile", "better-dipole");
+    if (profile == "better-dipole") sp.model = ProfileModel::BetterDipole;
+    else if (profile == "dipole") sp.model = ProfileModel::Dipole;
+    else sp.profileFile = profile;
+
+    sp.mediumName = pd.GetOneString("name", "");
+    float g = pd.GetOneFloat("g", 0.f);
+    if (!(g > -1 && g < 1)) throw SceneError(pd.Loc("g"), "subsurface: \"g\" must be in (-1, 1)");
+    MediumCoefficientsDouble c;
+    try {
+        if (!sp.mediumName.empty()) {
+            if (pd.Has("sigma_a") || pd.Has("sigma_s") || pd.Has("reflectance"))
+                throw SceneError(pd.Loc("name"), "subsurface: give either \"name\", \"reflectance\" or \"sigma_a\"/\"sigma_s\"");
+            if (g != 0)
+                throw SceneError(pd.Loc("g"), "subsurface: \"g\" with \"name\" is not supported (the measured values are reduced coefficients)");
+            std::optional<MeasuredMedium> mm = FindMeasuredMedium(sp.mediumName);
+            if (!mm) throw SceneError(pd.Loc("name"), "subsurface: unknown measured medium \"" + sp.mediumName + "\"");
+            c = ScaleCoefficientsDouble(*mm, sp.scale);
+        } else if (pd.Has("reflectance")) {
+            if (pd.Has("sigma_a") || pd.Has("sigma_s"))
+                throw SceneError(pd.Loc("reflectance"), "subsurface: give either \"reflectance\" or \"sigma_a\"/\"sigma_s\"");
+            RGB refl = pd.GetOneRGB("reflectance", RGB(1.f), SpectrumType::Albedo);
+            float mfp = pd.GetOneFloat("mfp", 1.f);
+            if (!std::isfinite(mfp) || !(mfp > 0))
+                throw SceneError(pd.Loc("mfp"), "subsurface: \"mfp\" must be positive and finite");
+            DiffuseInversionOptions inv;
+            inv.model = sp.model == ProfileModel::Dipole ? ProfileModel::Dipole : ProfileModel::BetterDipole;
+            c = CoefficientsFromDiffuse(ToArray(refl), {mfp, mfp, mfp}, sp.eta, inv);
+            sp.fromReflectance = true;
+        } else {
+            RGB sa = pd.GetOneRGB("sigma_a", RGB(.0011f, .0024f, .014f), SpectrumType::Unbounded);
+            RGB ss = pd.GetOneRGB("sigma_s", RGB(2.55f, 3.21f, 3.77f), SpectrumType::Unbounded);
+            if (!FiniteNonNegative(sa)) throw SceneError(pd.Loc("sigma_a"), "subsurface: \"sigma_a\" must be finite and >= 0");
+            if (!FiniteNonNegative(ss)) throw SceneError(pd.Loc("sigma_s"), "subsurface: \"sigma_s\" must be finite and >= 0");
+            for (int k = 0; k < 3; ++k) {
+                c.sigma_a[k] = double(sa[k]) * sp.scale;
+                c.sigma_s_prime[k] = double(ss[k]) * (1.0 - g) * sp.scale;
+            }
+        }
+        c.eta = sp.eta;
+        for (int k = 0; k < 3; ++k) {
+            sp.sigma_a[k] = float(c.sigma_a[k]);
+            sp.sigma_s_prime[k] = float(c.sigma_s_prime[k]);
+        }
+        DiffusionProfile prof = [&] {
+            if (sp.profileFile.empty()) return DiffusionProfile::Create(sp.model, c);
+            sp.model = ProfileModel::Fitted;
+            std::filesystem::path path(sp.profileFile);
+            if (path.is_relative() && !baseDirectory.empty()) path = std::filesystem::path(baseDirectory) / path;
+            return DiffusionProfile::FromFitted(LoadFittedProfile(path.string()));
+        }();
+        m->medium = int(set->media.size());
+        set->media.push_back(std::move(prof));
+        set->mediumParameters.push_back(sp);
+    } catch (const SceneError &) {
+        throw;
+    } catch (const std::exception &ex) {
+        throw SceneError(pd.Has("profile") && !sp.profileFile.empty() ? pd.Loc("profile") : e.loc,
+                         std::string("subsurface: ") + ex.what());
+    }
+}
+
+}  // namespace
+
+Material CreateMaterial(const std::string &type, const SceneEntity &e,
+                        const std::string &baseDirectory, MaterialSet *set) {
+    Material m;
+    m.type = type;
+    m.loc = e.loc;
+    const ParameterDictionary &pd = e.parameters;
+    if (type == "diffuse") {
+        m.kind = MaterialKind::Diffuse;
+        m.reflectance = pd.GetOneRGB("reflectance", RGB(0.5f), SpectrumType::Albedo);
+        if (!FiniteNonNegative(m.reflectance) || MaxComponent(m.reflectance) > 1)
+            throw SceneError(pd.Loc("reflectance"), "diffuse: \"reflectance\" must be in [0, 1]");
+    } else if (type == "subsurface") {
+        m.kind = MaterialKind::Subsurface;
+        m.reflectance = RGB(0.f);
+        CreateSubsurface(e, baseDirectory, &m, set);
+    } else if (type == "interface") {
+        m.kind = MaterialKind::Interface;
+        m.reflectance = RGB(0.f);
+    } else if (type.empty()) {
+        throw SceneError(e.loc, "material has no type");
+    } else {
+        throw SceneError(e.loc, "material \"" + type +
+                                    "\" is not supported (diffuse, subsurface, interface)");
+    }
+    // Parameters every pbrt-v4 material accepts but this renderer does not model.
+    for (const char *p : {"displacement", "normalmap"})
+        if (pd.Has(p)) throw SceneError(pd.Loc(p), "material parameter \"" + std::string(p) + "\" is not supported");
+    return m;
+}
+
+int MaterialSet::Resolve(const ShapeSceneEntity &shape) const {
+    if (!shape.namedMaterial.empty()) {
+        auto it = named.find(shape.namedMaterial);
+        if (it == named.end())
+            throw SceneError(shape.loc, "named material \"" + shape.namedMaterial + "\" is not defined");
+        return it->second;
+    }
+    if (shape.materialIndex >= 0) {
+        if (size_t(shape.materialIndex) >= materials.size())
+            throw SceneError(shape.loc, "material index out of range");
+        return shape.materialIndex;
+    }
+    return defaultMaterial;
+}
+
+MaterialSet CreateMaterials(const SceneDescription &scene, bool permissive,
+                            std::vector<std::string> *warnings) {
+    MaterialSet set;
+    auto report = [&](const SceneEntity &e, const std::string &ctx) {
+        std::vector<std::string> w = e.parameters.ReportUnused(permissive, ctx);
+        if (warnings) warnings->insert(warnings->end(), w.begin(), w.end());
+    };
+    for (const SceneEntity &e : scene.materials) {
+        set.materials.push_back(CreateMaterial(e.name, e, scene.baseDirectory, &set));
+        report(e, "Material \"" + e.name + "\"");
+    }
+    for (const auto &[name, e] : scene.namedMaterials) {
+        std::string type = e.parameters.GetOneString("type", "");
+        if (type.empty()) throw SceneError(e.loc, "named material \"" + name + "\" has no \"type\"");
+        set.named[name] = int(set.materials.size());
+        set.materials.push_back(CreateMaterial(type, e, scene.baseDirectory, &set));
+        report(e, "MakeNamedMaterial \"" + name + "\"");
+    }
+    set.defaultMaterial = int(set.materials.size());
+    Material def;
+    def.type = "diffuse";
+    set.materials.push_back(def);
+    return set;
+}
+
+}  // namespace dms::pbrt

@@ -1,0 +1,241 @@
+// The image loop: eye rays, diffuse shading bands, one multiple-scattering call (render.h).
+#include <dms_pbrt/render.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <dms/fresnel.h>
+#include <dms_pbrt/sampling.h>
+
+#include "host_rng.h"
+
+namespace dms::pbrt {
+
+namespace {
+using detail::HostRng;
+using detail::RngStream;
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+}
+
+/// A diffuse point to shade and how much of its radiance goes to its pixel.
+struct WeightedPoint {
+    ShadingPoint sp;
+    float weight;
+};
+
+/// One (pixel, translucent object) pair: the camera sample and the object's coverage count.
+struct PixelCameraSample {
+    CameraSample cs;
+    int count = 0;
+};
+
+struct PixelWork {
+    RGB direct;  ///< emitted + environment + specular-to-environment/emitter, already weighted
+    std::vector<WeightedPoint> points;
+    std::vector<PixelCameraSample> cameraSamples;
+    int64_t mirrorRays = 0;
+};
+
+Vec3f FaceForward(Vec3f n, Vec3f w) { return Dot(n, w) < 0 ? -n : n; }
+
+/// Radiance along a secondary (mirror) ray, weight w: environment/emitter go to `direct`, a
+/// diffuse hit becomes a weighted shading point, translucent hits are black (one bounce).
+void ShadeMirror(const HostScene &scene, const Ray &ray, float w, PixelWork *pw) {
+    SurfaceHit hit;
+    if (!scene.Geometry().Intersect(ray, &hit)) {
+        pw->direct += scene.Lights().EscapedRadiance(ray.d) * w;
+        return;
+    }
+    Vec3f wo = -ray.d;
+    if (hit.areaLight >= 0) pw->direct += scene.Lights().areas[size_t(hit.areaLight)].Le(hit.ng, wo) * w;
+    const Material &m = scene.MaterialOf(hit);
+    if (m.kind == MaterialKind::Diffuse && !IsBlack(m.reflectance))
+        pw->points.push_back({ShadingPoint{hit.p, FaceForward(hit.ns, wo), m.reflectance}, w});
+}
+
+void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, PixelWork *pw) {
+    const PerspectiveCamera &cam = scene.Camera();
+    const Film &film = scene.GetFilm();
+    HostRng rng(seed, RngStream::Pixel, uint64_t(y) * uint64_t(film.FullWidth()) + uint64_t(x));
+    float rot = rng.Uniform();
+    const float invSpp = 1.f / float(spp);
+    const float eps = scene.RayEpsilon();
+    for (int s = 0; s < spp; ++s) {
+        float ox = Stratified1D(s, spp, rng.Uniform());
+        float oy = RadicalInverse2(uint32_t(s)) + rot;
+        oy = std::min(oy - std::floor(oy), kOneMinusEpsilon);
+        Ray ray = cam.GenerateRay(float(x) + ox, float(y) + oy);
+        SurfaceHit hit;
+        if (!scene.Geometry().Intersect(ray, &hit)) {
+            pw->direct += scene.Lights().EscapedRadiance(ray.d) * invSpp;
+            continue;
+        }
+        Vec3f wo = -ray.d;
+        if (hit.areaLight >= 0)
+            pw->direct += scene.Lights().areas[size_t(hit.areaLight)].Le(hit.ng, wo) * invSpp;
+        const Material &m = scene.MaterialOf(hit);
+        if (m.kind == MaterialKind::Diffuse) {
+            if (!IsBlack(m.reflectance))
+                pw->points.push_back({ShadingPoint{hit.p, FaceForward(hit.ns, wo), m.reflectance}, invSpp});
+            continue;
+        }
+        if (m.kind != MaterialKind::Subsurface) continue;
+        // Smooth dielectric boundary: Fresnel-weighted mirror bounce.
+        float eta = scene.Media()[size_t(m.medium)].Eta();
+        float cosO = Dot(hit.ns, wo);
+        float F = float(FrDielectric(double(cosO), double(eta)));
+        Vec3f n = FaceForward(hit.ns, wo);
+        Vec3f r = n * (2 * Dot(wo, n)) - wo;
+        Vec3f ng = FaceForward(hit.ng, r);
+        if (F > 0 && Dot(ng, r) > 0) {
+            ShadeMirror(scene, Ray{hit.p + ng * eps, Normalize(r), 0.f, INFINITY}, F * invSpp, pw);
+            pw->mirrorRays++;
+        }
+        // Multiple scattering: one camera sample per (pixel, object), coverage counted.
+        int obj = scene.ObjectIndex(hit);
+        if (obj < 0) continue;
+        auto it = std::find_if(pw->cameraSamples.begin(), pw->cameraSamples.end(),
+                               [&](const PixelCameraSample &c) { return c.cs.object == uint32_t(obj); });
+        if (it == pw->cameraSamples.end())
+            pw->cameraSamples.push_back({CameraSample{hit.p, hit.ns, wo, uint32_t(obj)}, 1});
+        else
+            it->count++;
+    }
+}
+
+struct GlobalCameraSample {
+    size_t pixel;
+    float weight;
+};
+
+}  // namespace
+
+bool RenderSettings::IsValid(std::string *why) const {
+    auto fail = [&](const char *m) {
+        if (why) *why = m;
+        return false;
+    };
+    if (spp < 0 || spp > 65536) return fail("spp must be in [0, 65536] (0: the scene's pixelsamples)");
+    if (nthreads < 0) return fail("nthreads must be >= 0");
+    if (bandRows < 1) return fail("bandRows must be >= 1");
+    return true;
+}
+
+DiffuseShadingFn ExactDiffuseShading(const HostScene &scene, std::span<const Vpl> vpls, float clampDistance) {
+    MrcsOptions o;
+    o.clampDistance2 = clampDistance * clampDistance;
+    o.rayEpsilon = scene.RayEpsilon();
+    const HostScene *s = &scene;
+    return [s, vpls, o](std::span<const ShadingPoint> pts) {
+        return ShadeDiffuseExact(pts, vpls, s->VisibilityService(), o);
+    };
+}
+
+DiffuseShadingFn MrcsDiffuseShading(const HostScene &scene, std::span<const Vpl> vpls,
+                                    float clampDistance, const MrcsOptions &options) {
+    MrcsOptions o = options;
+    o.clampDistance2 = clampDistance * clampDistance;
+    o.rayEpsilon = scene.RayEpsilon();
+    const HostScene *s = &scene;
+    auto calls = std::make_shared<uint64_t>(0);
+    return [s, vpls, o, calls](std::span<const ShadingPoint> pts) {
+        MrcsOptions oc = o;
+        oc.seed = detail::MixBits(o.seed + 0x9e3779b97f4a7c15ull * ++*calls);
+        return ShadeDiffuseMrcs(pts, vpls, s->VisibilityService(), oc);
+    };
+}
+
+RenderOutput RenderImage(const HostScene &scene, std::span<const Vpl> vpls, float clampDistance,
+                         const RenderSettings &settings, const MultipleScatteringFn &ms,
+                         const DiffuseShadingFn &diffuseIn) {
+    std::string why;
+    if (!settings.IsValid(&why)) throw std::invalid_argument("RenderSettings: " + why);
+    const auto t0 = Clock::now();
+    const Film &film = scene.GetFilm();
+    const int W = film.Width(), H = film.Height();
+    const int spp = settings.spp > 0 ? settings.spp : scene.PixelSamples();
+    DiffuseShadingFn diffuse = diffuseIn ? diffuseIn : ExactDiffuseShading(scene, vpls, clampDistance);
+
+    RenderOutput out;
+    out.image = Image(W, H);
+    out.counts.pixels = int64_t(W) * H;
+    out.counts.eyeRays = out.counts.pixels * spp;
+    std::vector<CameraSample> cameraSamples;
+    std::vector<GlobalCameraSample> cameraTargets;
+
+    tbb::task_arena arena(settings.nthreads > 0 ? settings.nthreads : tbb::task_arena::automatic);
+    arena.execute([&] {
+        for (int band = 0; band < H; band += settings.bandRows) {
+            const int rows = std::min(settings.bandRows, H - band);
+            const size_t n = size_t(rows) * size_t(W);
+            std::vector<PixelWork> work(n);
+            auto ta = Clock::now();
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 64), [&](const tbb::blocked_range<size_t> &r) {
+                for (size_t i = r.begin(); i < r.end(); ++i) {
+                    int x = film.x0 + int(i % size_t(W)), y = film.y0 + band + int(i / size_t(W));
+                    ShadePixel(scene, x, y, spp, settings.seed, &work[i]);
+                }
+            });
+            // Gather in pixel order (deterministic).
+            std::vector<ShadingPoint> pts;
+            std::vector<std::pair<size_t, float>> targets;
+            for (size_t i = 0; i < n; ++i) {
+                size_t pix = size_t(band) * size_t(W) + i;
+                out.image.pixels[pix] += work[i].direct;
+                out.counts.mirrorRays += work[i].mirrorRays;
+                for (const WeightedPoint &wp : work[i].points) {
+                    pts.push_back(wp.sp);
+                    targets.push_back({pix, wp.weight});
+                }
+                for (const PixelCameraSample &c : work[i].cameraSamples) {
+                    cameraSamples.push_back(c.cs);
+                    cameraTargets.push_back({pix, float(c.count) / float(spp)});
+                }
+            }
+            work.clear();
+            work.shrink_to_fit();
+            auto tb = Clock::now();
+            out.seconds.tracing += Seconds(ta, tb);
+            if (!pts.empty()) {
+                int64_t before = scene.VisibilityService().RayCount();
+                std::vector<RGB> L = diffuse(pts);
+                out.counts.diffuseShadowRays += scene.VisibilityService().RayCount() - before;
+                if (L.size() != pts.size())
+                    throw std::runtime_error("DiffuseShadingFn returned " + std::to_string(L.size()) +
+                                             " results for " + std::to_string(pts.size()) + " points");
+                for (size_t k = 0; k < pts.size(); ++k)
+                    out.image.pixels[targets[k].first] += L[k] * targets[k].second;
+                out.counts.diffusePoints += int64_t(pts.size());
+            }
+            out.seconds.diffuse += Seconds(tb, Clock::now());
+            if (settings.progress) settings.progress("rendering", band + rows, H);
+        }
+        out.counts.cameraSamples = int64_t(cameraSamples.size());
+        if (ms && !cameraSamples.empty()) {
+            auto tm = Clock::now();
+            std::vector<RGB> L = ms(cameraSamples);
+            if (L.size() != cameraSamples.size())
+                throw std::runtime_error("MultipleScatteringFn returned " + std::to_string(L.size()) +
+                                         " results for " + std::to_string(cameraSamples.size()) +
+                                         " camera samples");
+            for (size_t k = 0; k < L.size(); ++k)
+                out.image.pixels[cameraTargets[k].pixel] += L[k] * cameraTargets[k].weight;
+            out.seconds.multipleScattering = Seconds(tm, Clock::now());
+        }
+    });
+    out.counts.nonfinite = ReplaceNonFinite(out.image, 0.f);
+    out.seconds.total = Seconds(t0, Clock::now());
+    return out;
+}
+
+}  // namespace dms::pbrt

@@ -1,0 +1,316 @@
+// VPL generation: direct samples of every emitter and instant-radiosity photon paths (vpls.h).
+#include <dms_pbrt/vpls.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include <tbb/parallel_for.h>
+
+#include <dms_pbrt/file_loc.h>
+#include <dms_pbrt/host_scene.h>
+#include <dms_pbrt/sampling.h>
+
+#include "host_rng.h"
+
+namespace dms::pbrt {
+
+namespace {
+using detail::HostRng;
+using detail::RngStream;
+constexpr float kPi = std::numbers::pi_v<float>;
+
+/// Orthonormal basis with `n` as z (Duff et al. 2017).
+void Frame(Vec3f n, Vec3f *s, Vec3f *t) {
+    float sign = std::copysign(1.f, n.z);
+    float a = -1 / (sign + n.z), b = n.x * n.y * a;
+    *s = Vec3f(1 + sign * n.x * n.x * a, sign * b, -sign * n.x);
+    *t = Vec3f(b, sign + n.y * n.y * a, -n.y);
+}
+Vec3f ToWorld(Vec3f local, Vec3f n) {
+    Vec3f s, t;
+    Frame(n, &s, &t);
+    return s * local.x + t * local.y + n * local.z;
+}
+
+/// Point i of an n-point Hammersley set rotated (Cranley-Patterson) by (r0, r1).
+std::array<float, 2> RotatedHammersley(uint32_t i, uint32_t n, float r0, float r1) {
+    std::array<float, 2> h = Hammersley2D(i, n);
+    float a = h[0] + r0, b = h[1] + r1;
+    a -= std::floor(a);
+    b -= std::floor(b);
+    return {std::min(a, kOneMinusEpsilon), std::min(b, kOneMinusEpsilon)};
+}
+
+/// Splits `total` over weights (largest remainder), at least one each when total >= count.
+std::vector<int> Apportion(int total, const std::vector<float> &w) {
+    std::vector<int> out(w.size(), 0);
+    if (w.empty() || total <= 0) return out;
+    double sum = 0;
+    for (float x : w) sum += std::max(x, 0.f);
+    int base = total >= int(w.size()) ? 1 : 0;
+    int rest = total - base * int(w.size());
+    std::vector<std::pair<double, size_t>> rem;
+    int given = 0;
+    for (size_t i = 0; i < w.size(); ++i) {
+        double share = sum > 0 ? rest * std::max(w[i], 0.f) / sum : double(rest) / w.size();
+        int fl = int(std::floor(share));
+        out[i] = base + fl;
+        given += fl;
+        rem.push_back({share - fl, i});
+    }
+    std::stable_sort(rem.begin(), rem.end(), [](auto &a, auto &b) { return a.first > b.first; });
+    for (int k = 0; k < rest - given && k < int(rem.size()); ++k) out[rem[k].second]++;
+    return out;
+}
+
+/// A photon leaving a light: ray and flux weight alpha (before division by N_paths).
+struct Photon {
+    Ray ray;
+    RGB alpha;
+    bool valid = false;
+};
+
+Photon EmitPhoton(const LightSet &L, const std::vector<float> &lum, Vec3f center, float radius,
+                  float eps, HostRng &rng) {
+    Photon ph;
+    float pmf = 0, u = rng.Uniform();
+    int k = SampleDiscrete(lum, u, &pmf);
+    if (k < 0 || !(pmf > 0)) return ph;
+    float u0 = rng.Uniform(), u1 = rng.Uniform(), u2 = rng.Uniform(), u3 = rng.Uniform();
+    size_t i = size_t(k);
+    auto diskOrigin = [&](Vec3f w) {  // a point on the bounding disk facing w, outside the scene
+        std::array<float, 2> d = SampleUniformDiskConcentric(u2, u3);
+        Vec3f s, t;
+        Frame(w, &s, &t);
+        return center + w * (2 * radius) + (s * d[0] + t * d[1]) * radius;
+    };
+    float diskArea = kPi * radius * radius;
+    if (i < L.points.size()) {
+        const PointLight &l = L.points[i];
+        ph.ray = Ray{l.p, SampleUniformSphere(u0, u1), 0.f, INFINITY};
+        ph.alpha = l.I * (4 * kPi / pmf);
+    } else if ((i -= L.points.size()) < L.spots.size()) {
+        const SpotLight &l = L.spots[i];
+        Vec3f wl = SampleUniformCone(u0, u1, l.cosFalloffEnd);
+        Vec3f w = ToWorld(wl, l.axis);
+        ph.ray = Ray{l.p, w, 0.f, INFINITY};
+        ph.alpha = l.Intensity(w) / (UniformConePdf(l.cosFalloffEnd) * pmf);
+    } else if ((i -= L.spots.size()) < L.distant.size()) {
+        const DistantLight &l = L.distant[i];
+        ph.ray = Ray{diskOrigin(l.w), -l.w, 0.f, INFINITY};
+        ph.alpha = l.E * (diskArea / pmf);
+    } else if ((i -= L.distant.size()) < L.infinite.size()) {
+        const InfiniteLight &l = L.infinite[i];
+        float pdf = 0;
+        Vec3f w = l.Sample(u0, u1, &pdf);
+        if (!(pdf > 0)) return ph;
+        ph.ray = Ray{diskOrigin(w), -w, 0.f, INFINITY};
+        ph.alpha = l.Le(w) * (diskArea / (pdf * pmf));
+    } else {
+        i -= L.infinite.size();
+        const DiffuseAreaLight &l = L.areas[i];
+        float uSide = rng.Uniform();
+        const EmitterTriangle &t = l.triangles[size_t(l.SampleTriangle(u0))];
+        std::array<float, 3> b = SampleUniformTriangle(u2, u3);
+        Vec3f p = t.p0 * b[0] + t.p1 * b[1] + t.p2 * b[2];
+        Vec3f n = (l.twoSided && uSide < 0.5f) ? -t.n : t.n;
+        Vec3f w = ToWorld(SampleCosineHemisphere(u1, rng.Uniform()), n);
+        ph.ray = Ray{p, w, eps, INFINITY};
+        // L cos / (pdf_area * cos/pi * side pdf) = L pi A (x2 two-sided)
+        ph.alpha = l.L * (kPi * l.area * (l.twoSided ? 2.f : 1.f) / pmf);
+    }
+    ph.valid = !IsBlack(ph.alpha) && IsFinite(ph.alpha);
+    return ph;
+}
+
+/// Traces one photon path; appends unnormalised VPLs (intensity alpha * rho / pi).
+void TracePhotonPath(const HostScene &scene, const std::vector<float> &lum, int maxDepth,
+                     HostRng &rng, std::vector<Vpl> *out) {
+    const float eps = scene.RayEpsilon();
+    Photon ph = EmitPhoton(scene.Lights(), lum, scene.SceneCenter(), scene.SceneRadius(), eps, rng);
+    if (!ph.valid) return;
+    Ray ray = ph.ray;
+    RGB alpha = ph.alpha;
+    for (int depth = 0; depth < maxDepth; ++depth) {
+        SurfaceHit hit;
+        if (!scene.Geometry().Intersect(ray, &hit)) return;
+        const Material &m = scene.MaterialOf(hit);
+        if (m.kind != MaterialKind::Diffuse) return;  // translucent: the dipole's job
+        RGB rho = m.reflectance;
+        if (IsBlack(rho)) return;
+        Vec3f n = Dot(hit.ns, ray.d) > 0 ? -hit.ns : hit.ns;  // side the photon arrives from
+        Vpl v;
+        v.type = VplType::Oriented;
+        v.p = hit.p;
+        v.n = n;
+        v.intensity = alpha * rho / kPi;
+        out->push_back(v);
+        // Continue: cosine sampling about n, throughput rho, Russian roulette.
+        float q = std::min(1.f, Luminance(rho));
+        if (rng.Uniform() >= q) return;
+        alpha = alpha * rho / q;
+        Vec3f w = ToWorld(SampleCosineHemisphere(rng.Uniform(), rng.Uniform()), n);
+        Vec3f ng = Dot(hit.ng, w) > 0 ? hit.ng : -hit.ng;
+        if (Dot(ng, w) <= 0) return;
+        ray = Ray{hit.p + ng * eps, w, 0.f, INFINITY};
+    }
+}
+
+void IndirectVpls(const HostScene &scene, const VplOptions &o, VplSet *set) {
+    const LightSet &L = scene.Lights();
+    float r = scene.SceneRadius();
+    std::vector<float> lum;
+    for (const auto &l : L.points) lum.push_back(Luminance(l.Power()));
+    for (const auto &l : L.spots) lum.push_back(Luminance(l.Power()));
+    for (const auto &l : L.distant) lum.push_back(Luminance(l.Power(r)));
+    for (const auto &l : L.infinite) lum.push_back(Luminance(l.Power(r)));
+    for (const auto &l : L.areas) lum.push_back(Luminance(l.Power()));
+    double total = 0;
+    for (float x : lum) total += x;
+    if (!(total > 0)) return;
+    const int64_t batch = 1024;
+    const int64_t maxPaths = 64 * int64_t(o.indirectVpls) + 100000;
+    std::vector<Vpl> result;
+    int64_t paths = 0;
+    while (int64_t(result.size()) < o.indirectVpls && paths < maxPaths) {
+        std::vector<std::vector<Vpl>> per(static_cast<size_t>(batch));
+        tbb::parallel_for(int64_t(0), batch, [&](int64_t k) {
+            HostRng rng(o.seed, RngStream::Photon, uint64_t(paths + k));
+            TracePhotonPath(scene, lum, o.maxDepth, rng, &per[size_t(k)]);
+        });
+        for (int64_t k = 0; k < batch && int64_t(result.size()) < o.indirectVpls; ++k) {
+            result.insert(result.end(), per[size_t(k)].begin(), per[size_t(k)].end());
+            ++paths;
+        }
+    }
+    for (Vpl &v : result) v.intensity = v.intensity / float(paths);
+    set->counts.indirect = int64_t(result.size());
+    set->counts.photonPaths = paths;
+    set->vpls.insert(set->vpls.end(), result.begin(), result.end());
+}
+
+void AreaVpls(const HostScene &scene, const VplOptions &o, VplSet *set) {
+    const auto &areas = scene.Lights().areas;
+    std::vector<float> w;
+    for (const auto &a : areas) w.push_back(Luminance(a.Power()));
+    std::vector<int> n = Apportion(o.areaVpls, w);
+    for (size_t li = 0; li < areas.size(); ++li) {
+        const DiffuseAreaLight &l = areas[li];
+        int samples = l.twoSided ? std::max(n[li] / 2, n[li] > 0 ? 1 : 0) : n[li];
+        if (samples <= 0) continue;
+        HostRng rng(o.seed, RngStream::AreaVpl, li);
+        float r0 = rng.Uniform(), r1 = rng.Uniform();
+        RGB I = l.L * (l.area / float(samples));
+        for (int i = 0; i < samples; ++i) {
+            std::array<float, 2> u = RotatedHammersley(uint32_t(i), uint32_t(samples), r0, r1);
+            // Pick the triangle with u[0] and reuse its remapped position inside the interval.
+            int t = l.SampleTriangle(u[0]);
+            float lo = l.triangleCdf[size_t(t)], hi = l.triangleCdf[size_t(t) + 1];
+            float ur = hi > lo ? std::clamp((u[0] - lo) / (hi - lo), 0.f, kOneMinusEpsilon) : 0.5f;
+            const EmitterTriangle &tri = l.triangles[size_t(t)];
+            std::array<float, 3> b = SampleUniformTriangle(ur, u[1]);
+            Vec3f p = tri.p0 * b[0] + tri.p1 * b[1] + tri.p2 * b[2];
+            set->vpls.push_back(Vpl{VplType::Oriented, p, tri.n, I});
+            if (l.twoSided) set->vpls.push_back(Vpl{VplType::Oriented, p, -tri.n, I});
+            set->counts.area += l.twoSided ? 2 : 1;
+        }
+    }
+}
+
+void EnvironmentVpls(const HostScene &scene, const VplOptions &o, VplSet *set) {
+    const auto &env = scene.Lights().infinite;
+    int n = o.envVpls;
+    if (n <= 0) return;
+    for (size_t li = 0; li < env.size(); ++li) {
+        HostRng rng(o.seed, RngStream::EnvVpl, li);
+        float r0 = rng.Uniform(), r1 = rng.Uniform();
+        for (int i = 0; i < n; ++i) {
+            std::array<float, 2> u = RotatedHammersley(uint32_t(i), uint32_t(n), r0, r1);
+            Vec3f w;
+            RGB E;
+            if (o.envImportance && !env[li].IsConstant()) {
+                float pdf = 0;
+                w = env[li].Sample(u[0], u[1], &pdf);
+                if (!(pdf > 0)) continue;
+                E = env[li].Le(w) / (pdf * float(n));
+            } else {
+                w = SampleUniformSphere(u[0], u[1]);
+                E = env[li].Le(w) * (4 * kPi / float(n));
+            }
+            if (IsBlack(E)) continue;
+            set->vpls.push_back(Vpl{VplType::Directional, w, Vec3f(), E});
+            set->counts.environment++;
+        }
+    }
+}
+
+}  // namespace
+
+bool VplOptions::IsValid(std::string *why) const {
+    auto fail = [&](const char *m) {
+        if (why) *why = m;
+        return false;
+    };
+    if (envVpls < 0 || areaVpls < 0 || indirectVpls < 0) return fail("VPL counts must be >= 0");
+    if (envVpls > 10'000'000 || areaVpls > 10'000'000 || indirectVpls > 10'000'000)
+        return fail("VPL counts above 1e7 are refused");
+    if (maxDepth < 1 || maxDepth > 100) return fail("vpldepth must be in [1, 100]");
+    if (!std::isfinite(vplClamp) || vplClamp < 0 || vplClamp > 1) return fail("vplclamp must be in [0, 1]");
+    return true;
+}
+
+VplOptions VplOptionsFromParameters(const ParameterDictionary &pd) {
+    VplOptions o;
+    o.envVpls = pd.GetIntInRange("envvpls", o.envVpls, 0, 10'000'000);
+    o.areaVpls = pd.GetIntInRange("areavpls", o.areaVpls, 0, 10'000'000);
+    o.indirectVpls = pd.GetIntInRange("indirectvpls", o.indirectVpls, 0, 10'000'000);
+    o.maxDepth = pd.GetIntInRange("vpldepth", o.maxDepth, 1, 100);
+    o.vplClamp = pd.GetFloatInRange("vplclamp", o.vplClamp, 0.f, 1.f);
+    std::string s = pd.GetOneString("envsampling", "uniform");
+    if (s == "importance") o.envImportance = true;
+    else if (s != "uniform")
+        throw SceneError(pd.Loc("envsampling"), "\"envsampling\" must be \"uniform\" or \"importance\"");
+    return o;
+}
+
+VplSet GenerateVpls(const HostScene &scene, const VplOptions &o) {
+    std::string why;
+    if (!o.IsValid(&why)) throw std::invalid_argument("VplOptions: " + why);
+    VplSet set;
+    set.clampDistance = o.vplClamp * scene.SceneRadius();
+    const LightSet &L = scene.Lights();
+    EnvironmentVpls(scene, o, &set);
+    for (const DistantLight &l : L.distant) {
+        set.vpls.push_back(Vpl{VplType::Directional, l.w, Vec3f(), l.E});
+        set.counts.distant++;
+    }
+    for (const PointLight &l : L.points) {
+        set.vpls.push_back(Vpl{VplType::Omni, l.p, Vec3f(), l.I});
+        set.counts.point++;
+    }
+    for (const SpotLight &l : L.spots) {
+        Vpl v{VplType::Spot, l.p, l.axis, l.I};
+        v.cosFalloffStart = l.cosFalloffStart;
+        v.cosFalloffEnd = l.cosFalloffEnd;
+        set.vpls.push_back(v);
+        set.counts.spot++;
+    }
+    AreaVpls(scene, o, &set);
+    if (o.indirectVpls > 0) IndirectVpls(scene, o, &set);
+    return set;
+}
+
+RGB VplPower(const Vpl &v) {
+    switch (v.type) {
+    case VplType::Omni: return v.intensity * (4 * kPi);
+    case VplType::Oriented: return v.intensity * kPi;
+    case VplType::Spot:
+        return v.intensity * (2 * kPi * ((1 - v.cosFalloffStart) + (v.cosFalloffStart - v.cosFalloffEnd) / 2));
+    case VplType::Directional: return v.intensity;
+    }
+    return RGB();
+}
+
+}  // namespace dms::pbrt

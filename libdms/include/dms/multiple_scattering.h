@@ -63,6 +63,7 @@ struct Stats {
         int64_t shadowRays = 0;       ///< occlusion queries issued by libdms
         int64_t gatherNodes = 0;      ///< hierarchy nodes (or triples) visited in the gathers
         int64_t nonfinite = 0;        ///< NaN/Inf results replaced by 0 (should be 0)
+        int64_t skippedObjects = 0;   ///< objects with samples but no camera sample (not evaluated)
     } counts;
 };
 

@@ -11,3 +11,8 @@ target_include_directories(bench_light_clusters PRIVATE ${PROJECT_SOURCE_DIR}/te
 # Diffusion profile evaluation cost (float fast path, double path, upper bound), ns/evaluation.
 add_executable(bench_profiles bench_profiles.cpp)
 target_link_libraries(bench_profiles PRIVATE dms::dms dms_warnings)
+
+# Dual-Matrix Sampling vs the reference vs Jensen-Buhler on a close-up scene (issue 6).
+add_executable(bench_dms bench_dms.cpp)
+target_link_libraries(bench_dms PRIVATE dms::dms dms_warnings)
+target_include_directories(bench_dms PRIVATE ${PROJECT_SOURCE_DIR}/tests)

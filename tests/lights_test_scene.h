@@ -78,8 +78,8 @@ inline Receivers MakeFloor(int g, int k, float eta, uint64_t seed) {
     return r;
 }
 
-/// `count` random VPLs: 50% oriented (above the floor, facing down-ish), 25% omni, 25%
-/// directional (some below the horizon: they light nothing). Grey if !coloured.
+/// `count` random VPLs: 50% oriented (above the floor, facing down-ish), 12.5% omni, 12.5% spot,
+/// 25% directional (some below the horizon: they light nothing). Grey if !coloured.
 inline std::vector<Vpl> MakeLights(int count, bool coloured, uint64_t seed) {
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<float> u(0.f, 1.f);
@@ -94,10 +94,17 @@ inline std::vector<Vpl> MakeLights(int count, bool coloured, uint64_t seed) {
             l.p = {-0.5f + 2 * u(rng), -0.5f + 2 * u(rng), 0.3f + 1.2f * u(rng)};
             l.n = Normalize(Vec3f(u(rng) - 0.5f, u(rng) - 0.5f, -1.f));
             l.intensity = c * 0.05f;
-        } else if (t < 0.75f) {
+        } else if (t < 0.625f) {
             l.type = VplType::Omni;
             l.p = {-0.5f + 2 * u(rng), -0.5f + 2 * u(rng), 0.3f + 1.2f * u(rng)};
             l.intensity = c * 0.05f;
+        } else if (t < 0.75f) {
+            l.type = VplType::Spot;  // 30-40 degree cone, pointing down-ish
+            l.p = {-0.5f + 2 * u(rng), -0.5f + 2 * u(rng), 0.3f + 1.2f * u(rng)};
+            l.n = Normalize(Vec3f(u(rng) - 0.5f, u(rng) - 0.5f, -1.f));
+            l.cosFalloffStart = 0.866f;
+            l.cosFalloffEnd = 0.766f;
+            l.intensity = c * 0.1f;
         } else {
             l.type = VplType::Directional;
             float z = 2 * u(rng) - 0.8f, phi = 6.2831853f * u(rng);

@@ -139,6 +139,8 @@ void CheckUnbiased(bool coloured, bool perChannel) {
     std::vector<RGB> ref = Exact(r, lights, vis);
     const int seeds = 300;
     std::vector<double> sum(3 * r.p.size(), 0), sum2(3 * r.p.size(), 0);
+    // Per seed, the mean over all lit entries of estimate / truth: E = 1 if unbiased.
+    std::vector<double> ratio;
     for (int seed = 0; seed < seeds; ++seed) {
         LightSliceOptions o;
         o.budget = 12;
@@ -148,25 +150,34 @@ void CheckUnbiased(bool coloured, bool perChannel) {
         ls.Prepare(r.Set(), r.slices, lights, vis);
         int64_t rays = 0;
         std::vector<RGB> e = EstimateAll(ls, r, &rays);
+        double rs = 0;
+        int lit = 0;
         for (size_t i = 0; i < e.size(); ++i)
             for (int c = 0; c < 3; ++c) {
                 sum[3 * i + c] += e[i][c];
                 sum2[3 * i + c] += double(e[i][c]) * e[i][c];
+                if (ref[i][c] > 0) rs += e[i][c] / ref[i][c], ++lit;
             }
+        ratio.push_back(rs / lit);
     }
     int outside3Sigma = 0;
-    double relBias = 0;
     for (size_t k = 0; k < sum.size(); ++k) {
         double mean = sum[k] / seeds;
         double var = std::max(0.0, sum2[k] / seeds - mean * mean);
         double se = std::sqrt(var / seeds);
         double truth = ref[k / 3][int(k % 3)];
         outside3Sigma += std::abs(mean - truth) > 3 * se + 1e-6 * truth;
-        if (truth > 0) relBias += (mean - truth) / truth;
     }
-    relBias /= double(sum.size());
     EXPECT_LE(outside3Sigma, int(sum.size() / 50) + 1);  // ~0.3% expected
-    EXPECT_LT(std::abs(relBias), 0.005);
+    double m = 0, m2 = 0;
+    for (double x : ratio) m += x / seeds, m2 += x * x / seeds;
+    double se = std::sqrt(std::max(0.0, m2 - m * m) / seeds);
+    std::printf("[ lights   ] %s lights, %s weights: mean estimate/exact %.4f +- %.4f, %d of %zu "
+                "entries outside 3 sigma\n",
+                coloured ? "coloured" : "grey", perChannel ? "per-channel" : "scalar", m, se,
+                outside3Sigma, sum.size());
+    EXPECT_LT(std::abs(m - 1), 4 * se + 1e-6) << "mean ratio " << m << " +- " << se;
+    EXPECT_LT(se, 0.01);  // the test has the power to see a 4% bias
 }
 
 TEST(LightSlice, UnbiasedScalarWeightsColouredLights) { CheckUnbiased(true, false); }

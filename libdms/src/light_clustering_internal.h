@@ -58,8 +58,9 @@ class Rng {
 
 // ---- physics --------------------------------------------------------------------------------
 
-/// 1 - unpolarized dielectric Fresnel reflectance for light arriving at cosine cosThetaI > 0
-/// from outside a medium of relative IOR eta. Exactly 1 for eta == 1.
+/// dms::EntryTransmittance (dms/profile.h: 1 - unpolarized dielectric Fresnel reflectance for
+/// light arriving at cosine cosThetaI from outside a medium of relative IOR eta), exactly 1 for
+/// eta == 1 (no interface: plain irradiance).
 float EntryFresnelTransmittance(float eta, float cosThetaI);
 
 // ---- batched evaluation ----------------------------------------------------------------------

@@ -5,19 +5,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include <dms/profile.h>
+
 namespace dms::lightclustering {
 
 float EntryFresnelTransmittance(float eta, float cosThetaI) {
-    // Unpolarized dielectric Fresnel reflectance, light going from IOR 1 into IOR eta.
-    float cosI = std::clamp(cosThetaI, 0.f, 1.f);
-    if (eta == 1.f) return 1.f;
-    float sin2T = (1.f - cosI * cosI) / (eta * eta);
-    if (sin2T >= 1.f) return 0.f;  // total internal reflection (eta < 1 only)
-    float cosT = std::sqrt(1.f - sin2T);
-    float rs = (cosI - eta * cosT) / (cosI + eta * cosT);
-    float rp = (eta * cosI - cosT) / (eta * cosI + cosT);
-    float fr = 0.5f * (rs * rs + rp * rp);
-    return std::clamp(1.f - fr, 0.f, 1.f);
+    // eta == 1: no interface (plain irradiance), skip the Fresnel arithmetic.
+    return eta == 1.f ? 1.f : EntryTransmittance(eta, cosThetaI);
 }
 
 namespace {

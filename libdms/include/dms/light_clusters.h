@@ -63,6 +63,12 @@ struct IrradiancePrepareStats {
     int64_t reducedRows = 0;     ///< rows of the reduced matrix (representative receivers)
     int64_t globalClusters = 0;  ///< clusters of the global clustering (incl. the zero cluster)
     int64_t lightClusters = 0;   ///< light clusters summed over all slices
+    /// Wall-clock seconds of the stages (LightSlice; 0 for estimators without them).
+    struct Seconds {
+        double reducedMatrix = 0;     ///< representative receivers x all lights (shadow rays)
+        double globalClustering = 0;  ///< column norms + sampling clustering
+        double refinement = 0;        ///< slice neighbours + per-slice splitting + representatives
+    } seconds;
 };
 
 /// Per-scene light sampler for irradiance at receivers. Prepare once, then Estimate from any

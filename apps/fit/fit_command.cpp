@@ -1,13 +1,144 @@
-// Placeholder until the 'fit' command lands (its owner replaces this file).
+// dms_fit fit: fits a compact profile (burley, exp-sum, gauss-sum) to the better dipole of a
+// medium, per channel, with Ceres (fitting.h), checks the result through the library's fitted
+// profile, and writes a versioned profile file (dms/profile_io.h).
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include <dms/media.h>
+#include <dms/profile.h>
+#include <dms/profile_io.h>
+#include <dms/version.h>
 
 #include "commands.h"
+#include "fit_args.h"
+#include "fitting.h"
+#include "profile_fit_job.h"
 
 namespace dms::fit {
+namespace {
 
-int RunFit(std::span<const std::string>) {
-    std::fprintf(stderr, "dms_fit fit: error: not implemented yet\n");
-    return 1;
+void PrintFitUsage(std::FILE *f) {
+    std::fprintf(
+        f,
+        "usage: dms_fit fit (--medium NAME | --sigma-a r,g,b --sigma-s-prime r,g,b) [--eta E]\n"
+        "                   [--scale S] --model burley|exp-sum|gauss-sum [--terms N]\n"
+        "                   --out PROFILE.json [--plot PROFILE.png] [--energy-range LO,HI]\n"
+        "                   [--max-rel-error T] [--max-energy-error T]\n"
+        "Fits, per channel, a compact profile to the better dipole (d'Eon 2012, exact Fresnel\n"
+        "moments) of the medium, with Ceres, and writes it as a profile file.\n"
+        "  --medium      a measured medium by its pbrt-v4 name (e.g. Marble, Skin1, 'Regular Milk';\n"
+        "                coefficients in mm^-1, eta of the table row)\n"
+        "  --sigma-a, --sigma-s-prime  reduced coefficients, 1/scene-unit (one value = all)\n"
+        "  --eta         n_medium / n_outside (default: the medium's, else 1.33)\n"
+        "  --scale       multiplies the coefficients (pbrt 'scale'; 1000 for a table medium in a\n"
+        "                scene modelled in metres). Default 1\n"
+        "  --model       burley:    R = A (e^{-r/d} + e^{-r/(3d)}) / (8 pi d r), A = total\n"
+        "                exp-sum:   R = sum w_i e^{-r/s_i} / (2 pi s_i^2)\n"
+        "                gauss-sum: R = sum w_i e^{-r^2/(2 v_i)} / (2 pi v_i)\n"
+        "  --terms       number of terms of exp-sum / gauss-sum, 1..8 (default: gauss-sum 8,\n"
+        "                exp-sum 6; burley: 1)\n"
+        "  --energy-range LO,HI  fit radii span the radii enclosing the fractions LO and HI of\n"
+        "                each channel's total diffuse reflectance (default 0.001,0.999)\n"
+        "  --max-rel-error T  fail if the max relative error of r R_d(r) over that range exceeds\n"
+        "                T (default: gauss-sum 0.05; exp-sum 0.25, as positive exponentials cannot\n"
+        "                follow the dipole's flat core; burley 20, its 1/r core makes the max\n"
+        "                error meaningless, judge it by RMS and energy)\n"
+        "  --max-energy-error T  fail if |sum w - total| / total exceeds T (default 0.01)\n"
+        "  --out         the profile file to write (JSON; see docs/profile_format.md)\n"
+        "  --plot        also draw r R_d(r) of reference and fit per channel (log-log) to a PNG\n"
+        "                (python3 + matplotlib, scripts/plot_profile.py or $DMS_PLOT_SCRIPT)\n"
+        "The fit works in optical units (rho = sigma_t' r), where the relative error of r R_d(r)\n"
+        "at log-spaced radii is minimised and the total is kept exactly (weights on a sphere\n"
+        "manifold). Exit status 0 on success; 1 on bad input or a fit outside the tolerances (the\n"
+        "file is then not written).\n");
+}
+
+/// Quotes a path for /bin/sh.
+std::string ShellQuote(const std::string &s) {
+    std::string out = "'";
+    for (char ch : s) {
+        if (ch == '\'') out += "'\\''";
+        else out += ch;
+    }
+    return out + "'";
+}
+
+std::string PlotScriptPath() {
+    if (const char *env = std::getenv("DMS_PLOT_SCRIPT")) return env;
+    // This source file lives in <repo>/apps/fit/; the script in <repo>/scripts/.
+    std::filesystem::path src(__FILE__);
+    return (src.parent_path().parent_path().parent_path() / "scripts" / "plot_profile.py")
+        .string();
+}
+
+/// $DMS_PYTHON, else the system interpreter (which has python3-matplotlib on Debian), else
+/// whatever python3 is on PATH.
+std::string PythonInterpreter() {
+    if (const char *env = std::getenv("DMS_PYTHON")) return env;
+    if (std::filesystem::exists("/usr/bin/python3")) return "/usr/bin/python3";
+    return "python3";
+}
+
+void Plot(const FitJobResult &job, const std::string &png) {
+    const std::string data = PlotData(job);
+    std::filesystem::path tmp = std::filesystem::path(png).string() + ".plotdata.json";
+    {
+        std::ofstream out(tmp);
+        out << data;
+        if (!out) throw std::runtime_error(tmp.string() + ": cannot write plot data");
+    }
+    const std::string cmd = ShellQuote(PythonInterpreter()) + " " + ShellQuote(PlotScriptPath()) + " " +
+                            ShellQuote(tmp.string()) + " " + ShellQuote(png);
+    const int rc = std::system(cmd.c_str());
+    std::filesystem::remove(tmp);
+    if (rc != 0) throw std::runtime_error("plotting failed (needs python3 with matplotlib; set DMS_PYTHON "
+                                 "to choose the interpreter): " + cmd);
+}
+
+int Fit(std::span<const std::string> args) {
+    ParsedArgs a(args,
+                 {"medium", "sigma-a", "sigma-s-prime", "eta", "scale", "model", "terms", "out",
+                  "plot", "energy-range", "max-rel-error", "max-energy-error"},
+                 {"help"});
+    if (a.Has("help")) {
+        PrintFitUsage(stdout);
+        return 0;
+    }
+    FitJob job = FitJobFromArgs(a);
+    const auto out = a.Get("out");
+    if (!out) throw ArgError("--out PROFILE.json is required");
+
+    FitJobResult r = RunFitJob(job);
+    std::printf("%s", DescribeFitJob(r).c_str());
+    if (!r.ok) {
+        std::fprintf(stderr, "dms_fit fit: error: %s\n", r.message.c_str());
+        return 1;
+    }
+    WriteProfileFile(*out, r.file);
+    std::printf("wrote %s\n", out->c_str());
+    if (auto png = a.Get("plot")) {
+        Plot(r, *png);
+        std::printf("wrote %s\n", png->c_str());
+    }
+    return 0;
+}
+
+}  // namespace
+
+int RunFit(std::span<const std::string> args) {
+    try {
+        return Fit(args);
+    } catch (const std::exception &e) {
+        std::fprintf(stderr, "dms_fit fit: error: %s\n", e.what());
+        return 1;
+    }
 }
 
 }  // namespace dms::fit

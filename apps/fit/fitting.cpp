@@ -38,14 +38,17 @@ T ModelValue(FitModel model, int n, const T *w, const T *s, double rho) {
     return sum;
 }
 
-/// Residuals (R_fit(rho_j) / R_ref(rho_j) - 1) / sqrt(M) for the M fit radii; the reference is
-/// normalised to unit total, so the weights are q_i^2 / |q|^2 (sum 1).
+/// Residuals sqrt(lambda_j) (R_fit(rho_j) / R_ref(rho_j) - 1) for the M fit radii, with point
+/// weights lambda_j summing to 1 (uniform: the mean square relative error; Lawson's reweighting
+/// moves them toward the minimax fit). The reference is normalised to unit total, so the term
+/// weights are q_i^2 / |q|^2 (sum 1).
 /// Parameter blocks: [0] log scales (n); [1] q (n, on the unit sphere) when n >= 2.
 struct RelativeErrorResidual {
     FitModel model;
     int n;
     const std::vector<double> *rho;
     const std::vector<double> *ref;
+    const std::vector<double> *sqrtLambda;
 
     template <typename T>
     bool operator()(T const *const *p, T *residuals) const {
@@ -58,10 +61,9 @@ struct RelativeErrorResidual {
             norm += w[i];
         }
         for (int i = 0; i < n; ++i) w[i] /= norm;
-        const double invSqrtM = 1.0 / std::sqrt(double(rho->size()));
         for (size_t j = 0; j < rho->size(); ++j)
             residuals[j] = (ModelValue(model, n, w.data(), s.data(), (*rho)[j]) / (*ref)[j] - 1.0) *
-                           invSqrtM;
+                           (*sqrtLambda)[j];
         return true;
     }
 };
@@ -114,18 +116,18 @@ struct Solve {
     bool usable = false;
 };
 
-/// One Ceres solve from the given start (log scales; q = equal weights).
-Solve SolveFrom(FitModel model, int n, std::vector<double> logScales,
-                const std::vector<double> &rho, const std::vector<double> &ref, double logLo,
-                double logHi, int maxIterations) {
+/// One Ceres solve from `start` (log scales and q), point weights sqrtLambda^2.
+Solve SolveFrom(FitModel model, int n, const Solve &start, const std::vector<double> &rho,
+                const std::vector<double> &ref, const std::vector<double> &sqrtLambda,
+                double logLo, double logHi, int maxIterations) {
     Solve out;
-    out.logScales = std::move(logScales);
-    out.q.assign(n, 1.0 / std::sqrt(double(n)));
+    out.logScales = start.logScales;
+    out.q = start.q;
 
     // The Problem owns the cost function and the manifold (default ownership).
     ceres::Problem problem;
     auto *cost = new ceres::DynamicAutoDiffCostFunction<RelativeErrorResidual, 4>(
-        new RelativeErrorResidual{model, n, &rho, &ref});
+        new RelativeErrorResidual{model, n, &rho, &ref, &sqrtLambda});
     cost->AddParameterBlock(n);
     if (n >= 2) cost->AddParameterBlock(n);
     cost->SetNumResiduals(int(rho.size()));
@@ -207,8 +209,9 @@ bool FitOptions::IsValid(std::string *why) const {
         return fail("the energy range must satisfy 0 < low < high < 1");
     if (radii < 8 || radii > 100000) return fail("radii must be in [8, 100000]");
     if (checkRadii < 8 || checkRadii > 1000000) return fail("checkRadii must be in [8, 1e6]");
-    if (maxIterations < 1) return fail("maxIterations must be >= 1");
+    if (maxIterations < 1 || maxRoundIterations < 1) return fail("iteration limits must be >= 1");
     if (starts < 1 || starts > 4) return fail("starts must be in [1, 4]");
+    if (minimaxRounds < 0 || minimaxRounds > 100) return fail("minimaxRounds must be in [0, 100]");
     return true;
 }
 
@@ -230,11 +233,22 @@ std::vector<double> ScalesToSceneUnits(FitModel model, const std::vector<double>
     return out;
 }
 
-double DefaultMaxRelErrorTolerance(FitModel model, int terms) {
-    if (model == FitModel::Burley) return 10.0;
-    if (terms >= 4) return 0.05;
-    if (terms >= 2) return 0.25;
-    return 1.0;
+double DefaultMaxRelErrorTolerance(FitModel model) {
+    switch (model) {
+    case FitModel::GaussSum: return 0.05;
+    case FitModel::ExpSum: return 0.25;
+    case FitModel::Burley: return 20;
+    }
+    return 0.05;
+}
+
+int DefaultTerms(FitModel model) {
+    switch (model) {
+    case FitModel::GaussSum: return 8;
+    case FitModel::ExpSum: return 6;
+    case FitModel::Burley: return 1;
+    }
+    return 1;
 }
 
 ChannelFit FitChannel(const ChannelTarget &target, const FitOptions &options) {
@@ -276,18 +290,72 @@ ChannelFit FitChannel(const ChannelTarget &target, const FitOptions &options) {
 
     double logLo = std::log(fit.rhoMin * 1e-2), logHi = std::log(fit.rhoMax * 1e2);
     if (model == FitModel::GaussSum) logLo *= 2, logHi *= 2;  // variances: squared lengths
+    std::vector<double> sqrtLambda(rho.size(), 1 / std::sqrt(double(rho.size())));
     Solve best;
     best.cost = HUGE_VAL;
+    std::string lastTermination = "NO_USABLE_SOLUTION";
     for (int k = 0; k < options.starts; ++k) {
-        std::vector<double> ls = InitialLogScales(model, n, fit.rhoMin, fit.rhoMax, k);
-        for (double &v : ls) v = std::clamp(v, logLo, logHi);
-        Solve s = SolveFrom(model, n, ls, rho, ref, logLo, logHi, options.maxIterations);
+        Solve start;
+        start.logScales = InitialLogScales(model, n, fit.rhoMin, fit.rhoMax, k);
+        for (double &v : start.logScales) v = std::clamp(v, logLo, logHi);
+        start.q.assign(n, 1 / std::sqrt(double(n)));
+        Solve s = SolveFrom(model, n, start, rho, ref, sqrtLambda, logLo, logHi,
+                            options.maxIterations);
+        lastTermination = s.termination;
         if (s.usable && s.cost < best.cost) best = s;
     }
     if (!best.usable) {
-        fit.termination = best.termination.empty() ? "NO_USABLE_SOLUTION" : best.termination;
+        fit.termination = lastTermination;
         return fit;
     }
+    // Lawson's iteratively reweighted least squares toward the minimax fit: lambda_j *= |e_j|.
+    // Keep whichever iterate has the smallest max error on the fit radii.
+    auto maxError = [&](const Solve &s) {
+        double qq = 0, mx = 0;
+        for (double v : s.q) qq += v * v;
+        std::vector<double> w(n), sc(n);
+        for (int i = 0; i < n; ++i) {
+            sc[i] = std::exp(s.logScales[i]);
+            w[i] = n >= 2 ? s.q[i] * s.q[i] / qq : 1.0;
+        }
+        for (size_t j = 0; j < rho.size(); ++j)
+            mx = std::max(mx, std::abs(EvaluateModel(model, w, sc, rho[j]) / ref[j] - 1));
+        return mx;
+    };
+    double bestMax = maxError(best);
+    int totalIterations = best.iterations;
+    const std::string leastSquaresTermination = best.termination;
+    Solve current = best;
+    std::vector<double> lambda(rho.size(), 1 / double(rho.size()));
+    for (int round = 0; round < options.minimaxRounds; ++round) {
+        double qq = 0, sum = 0;
+        for (double v : current.q) qq += v * v;
+        std::vector<double> w(n), sc(n);
+        for (int i = 0; i < n; ++i) {
+            sc[i] = std::exp(current.logScales[i]);
+            w[i] = n >= 2 ? current.q[i] * current.q[i] / qq : 1.0;
+        }
+        for (size_t j = 0; j < rho.size(); ++j) {
+            lambda[j] *= std::abs(EvaluateModel(model, w, sc, rho[j]) / ref[j] - 1) + 1e-12;
+            sum += lambda[j];
+        }
+        for (size_t j = 0; j < rho.size(); ++j) {
+            lambda[j] = std::max(lambda[j] / sum, 1e-6 / double(rho.size()));
+            sqrtLambda[j] = std::sqrt(lambda[j]);
+        }
+        Solve s = SolveFrom(model, n, current, rho, ref, sqrtLambda, logLo, logHi,
+                            options.maxRoundIterations);
+        if (!s.usable) break;
+        totalIterations += s.iterations;
+        current = s;
+        const double mx = maxError(s);
+        if (mx < bestMax) {
+            bestMax = mx;
+            best = s;
+        }
+    }
+    best.iterations = totalIterations;
+    best.termination = leastSquaresTermination;
 
     // Weights from q, sorted by scale.
     std::vector<int> order(n);

@@ -15,7 +15,8 @@
 //
 // Objective: the relative error of rho R(rho) (= relative error of R) at log-spaced radii
 // spanning the profile's energy, from the radius that encloses FitOptions::energyLow of the total
-// diffuse reflectance to the one that encloses energyHigh. The total is kept exactly: the weights
+// diffuse reflectance to the one that encloses energyHigh: first its mean square (from several
+// starts), then a few rounds of Lawson's reweighting toward the smallest max error. The total is kept exactly: the weights
 // are w_i = total * q_i^2 with q on the unit sphere (a Ceres SphereManifold), so sum w_i = total
 // and w_i >= 0 by construction; Burley's A and a single term's weight are fixed to the total.
 #pragma once
@@ -50,6 +51,8 @@ struct FitOptions {
     int checkRadii = 641;         ///< log-spaced radii of the quality check (denser than the fit)
     int maxIterations = 1000;     ///< Ceres iteration limit per solve
     int starts = 3;               ///< initial guesses tried (the best fit is kept)
+    int minimaxRounds = 10;       ///< Lawson reweighting rounds after the least-squares fit
+    int maxRoundIterations = 100; ///< Ceres iteration limit of each reweighting round
     bool IsValid(std::string *why) const;
 };
 
@@ -63,8 +66,9 @@ struct ChannelFit {
     double rmsRelError = 0;       ///< RMS of the same over the (log-spaced) check radii
     double energyRelError = 0;    ///< (sum w_i - total) / total (0 if total == 0)
     double numericTotalRelError = 0;  ///< quadrature of the target vs its closed-form total
-    int iterations = 0;           ///< Ceres iterations of the kept solve
-    std::string termination;      ///< Ceres termination type of the kept solve ("CONVERGENCE", ...)
+    int iterations = 0;           ///< Ceres iterations: best start plus the reweighting rounds
+    std::string termination;      ///< Ceres termination type of the least-squares solve
+                                  ///< ("CONVERGENCE", ...); the rounds are capped, not converged
     bool usable = false;          ///< Ceres reported a usable solution and everything is finite
     bool zero = false;            ///< the target is identically 0 (alpha' = 0): exact, no solve
 };
@@ -87,7 +91,13 @@ double EnclosingRadius(const ChannelTarget &target, double fraction);
 std::vector<double> ScalesToSceneUnits(FitModel model, const std::vector<double> &scales,
                                        double sigma_t_prime);
 
-/// Default acceptance threshold on maxRelError for a model, stated in --help and the docs.
-double DefaultMaxRelErrorTolerance(FitModel model, int terms);
+/// Default acceptance threshold on maxRelError for a model, stated in --help and the docs:
+/// gauss-sum 0.05; exp-sum 0.25 (positive exponentials are convex, so they cannot follow the
+/// dipole's flat core: measured floor ~7% at high albedo, ~20% at low albedo); burley 20 (its 1/r
+/// core against the finite dipole makes the max error meaningless; this only catches broken
+/// solves - judge Burley by its RMS error and energy).
+double DefaultMaxRelErrorTolerance(FitModel model);
+/// Default number of terms: gauss-sum 8, exp-sum 6 (more terms do not lower its floor), burley 1.
+int DefaultTerms(FitModel model);
 
 }  // namespace dms::fit

@@ -7,6 +7,7 @@
 
 #include <oneapi/tbb/task_arena.h>
 
+#include <dms/irradiance.h>
 #include <dms/light_clusters.h>
 
 #include "lights_test_scene.h"
@@ -72,6 +73,22 @@ TEST(ExactIrradianceEstimator, MatchesDirectLoopWithFresnelAndOcclusion) {
         for (int c = 0; c < 3; ++c) EXPECT_NEAR(est[i][c], ref[c], 5e-5 * ref[c] + 1e-9) << i;
     }
     EXPECT_GT(occludedSomewhere, 10);  // the occluder matters in this scene
+}
+
+TEST(ExactIrradianceEstimator, BitIdenticalToComputeIrradianceExact) {
+    // The DMS "exactlights" switch must reproduce the reference method's irradiance exactly.
+    Receivers r = MakeFloor(3, 4, 1.3f, 21);
+    std::vector<Vpl> lights = MakeLights(250, true, 22);
+    SphereVisibility vis = MakeOccluder();
+    std::vector<SurfaceSample> samples;
+    for (size_t i = 0; i < r.p.size(); ++i) samples.push_back({r.p[i], r.n[i], 1.f, 0});
+    std::vector<float> eta{1.3f};
+    IrradianceOptions io;
+    io.vplClampDistance = 0.2f;
+    std::vector<RGB> ref = ComputeIrradianceExact(samples, {}, eta, lights, vis, io);
+    std::vector<RGB> est = Exact(r, lights, vis, 0.2f * 0.2f);
+    ASSERT_EQ(ref.size(), est.size());
+    for (size_t i = 0; i < est.size(); ++i) EXPECT_EQ(est[i], ref[i]) << i;
 }
 
 TEST(ExactIrradianceEstimator, EtaOneIsPlainIrradianceAndFresnelDims) {

@@ -69,6 +69,15 @@ int64_t EvaluateBatched(Vec3f p, Vec3f n, float eta, size_t count, Entry &&entry
     return rays + Flush(batch, params, sink);
 }
 
+/// Sums in double, in call order (as ComputeIrradianceExact, so exact sums agree bit for bit).
+struct DoubleSum {
+    double c[3] = {0, 0, 0};
+    void Add(RGB v) {
+        for (int i = 0; i < 3; ++i) c[i] += v[i];
+    }
+    RGB Value() const { return RGB(float(c[0]), float(c[1]), float(c[2])); }
+};
+
 }  // namespace
 
 int64_t EvaluateRow(Vec3f p, Vec3f n, float eta, const EvalParams &params, std::span<RGB> row,
@@ -81,20 +90,20 @@ int64_t EvaluateRow(Vec3f p, Vec3f n, float eta, const EvalParams &params, std::
 
 RGB SumWeightedLights(Vec3f p, Vec3f n, float eta, std::span<const WeightedLight> lights,
                       const EvalParams &params, ShadowBatch *batch, int64_t *rays) {
-    RGB sum;
+    DoubleSum sum;
     auto entry = [&](size_t k) { return std::pair<uint32_t, RGB>(lights[k].light, lights[k].weight); };
     *rays += EvaluateBatched(p, n, eta, lights.size(), entry, params, batch,
-                             [&](uint32_t, RGB v) { sum += v; });
-    return sum;
+                             [&](uint32_t, RGB v) { sum.Add(v); });
+    return sum.Value();
 }
 
 RGB SumAllLights(Vec3f p, Vec3f n, float eta, const EvalParams &params, ShadowBatch *batch,
                  int64_t *rays) {
-    RGB sum;
+    DoubleSum sum;
     auto entry = [](size_t k) { return std::pair<uint32_t, float>(uint32_t(k), 1.f); };
     *rays += EvaluateBatched(p, n, eta, params.lights.size(), entry, params, batch,
-                             [&](uint32_t, RGB v) { sum += v; });
-    return sum;
+                             [&](uint32_t, RGB v) { sum.Add(v); });
+    return sum.Value();
 }
 
 }  // namespace dms::lightclustering

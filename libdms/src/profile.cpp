@@ -123,6 +123,42 @@ T DipoleKernel(const K &k, T r) {
     return v > T(0) ? v : T(0);
 }
 
+/// The float kernel: same value as DipoleKernel, cheaper. The log1p/expm1 of the cancellation-
+/// free form are replaced by short series where their arguments are small (|q| <= 0.25 and
+/// |a| <= 0.25, truncation < 3e-9 relative); for q > 0.25 (r < ~2 |z_v|) the difference
+/// e_r - e_v is computed directly, where it is well conditioned (e_v/e_r <= 0.9). The classical
+/// dipole (kPhi = 0) needs no difference at all.
+float DipoleKernelFloat(const detail::DipoleChannelF &k, float dr2, float dr) {
+    const float dv2 = dr2 + k.dz2;
+    const float dv = std::sqrt(dv2);
+    const float s = k.sigma_tr;
+    const float xr = s * dr;
+    const float er = std::exp(-xr) / dr;
+    const float q = k.dz2 / dr2;
+    float ev, fluence = 0;
+    if (k.kPhi == 0 || q > 0.25f) {
+        ev = std::exp(-s * dv) / dv;
+        fluence = er - ev;
+    } else {
+        // ln(d_r/d_v) = -0.5 log1p(q) = -atanh(y), y = q/(2+q) <= 1/9
+        const float y = q / (2 + q), y2 = y * y;
+        const float lnRatio = -y * (1 + y2 * (1.f / 3 + y2 * (1.f / 5 + y2 * (1.f / 7 + y2 / 9))));
+        const float a = lnRatio - s * (k.dz2 / (dv + dr));
+        float em;
+        if (a >= -0.25f) {
+            em = a * (1 + a * (1.f / 2 + a * (1.f / 6 + a * (1.f / 24 +
+                 a * (1.f / 120 + a * (1.f / 720 + a * (1.f / 5040)))))));
+        } else {
+            em = std::exp(a) - 1;
+        }
+        ev = er * (1 + em);
+        fluence = er * -em;
+    }
+    const float flux = k.zr * (1 + xr) * (er / dr2) + k.zv * (1 + s * dv) * (ev / dv2);
+    const float v = k.kPhi * fluence + k.kE * flux;
+    return v > 0 ? v : 0;
+}
+
 void CheckCoefficients(const MediumCoefficientsDouble &c, const char *who) {
     std::string why;
     if (!c.IsValid(&why)) throw std::invalid_argument(std::string(who) + ": " + why);
@@ -254,9 +290,10 @@ double DiffusionProfile::RdChannelDouble(int c, double r) const {
 float DiffusionProfile::RdChannelFloat(int c, float r) const {
     const detail::DipoleChannelF &k = dipoleF[c];
     if (k.floatSafe && r <= kFloatMaxRadiusInZr * k.zr) {
-        const float dr = std::sqrt(r * r + k.zr2);
+        const float dr2 = r * r + k.zr2;
+        const float dr = std::sqrt(dr2);
         if (k.sigma_tr * dr <= kFloatMaxExponent) {
-            const float v = DipoleKernel<float>(k, r);
+            const float v = DipoleKernelFloat(k, dr2, dr);
             // Near FLT_MIN the float intermediates lose digits (denormals): redo in double.
             if (v >= kFloatMinAccurate) return v;
         }

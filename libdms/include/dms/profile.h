@@ -108,8 +108,8 @@ class DiffusionProfile {
     static DiffusionProfile FromFitted(const FittedProfileParams &p);
 
     /// R_d(r) for the three channels, float fast path (the gathers' inner loop). r in scene units
-    /// (|r| is used; NaN or inf give 0). Always finite and >= 0. Accuracy: ~1e-6 relative where the
-    /// value is a normal float; per channel it falls back to the double path when
+    /// (|r| is used; NaN or inf give 0). Always finite and >= 0. Accuracy vs RdDouble: < 1e-5
+    /// relative (~1e-7 + 6e-8 sigma_tr d_r) where the value is a normal float; per channel it falls back to the double path when
     /// sigma_tr * d_r > 80 (float exp would go denormal), r > 1e6 z_r, a float result below
     /// 1e-30 (intermediates near FLT_MIN), or z_r outside [1e-6, 1e6] (sigma_t' outside ~[1e-6,
     /// 1e6]); values below FLT_MIN round to denormals/0. Fitted profiles: float unless every

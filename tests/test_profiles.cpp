@@ -534,6 +534,42 @@ TEST(Fitted, NonMonotoneFitKeepsAValidNonIncreasingBound) {
     EXPECT_LT(p.RdDouble(rmax * 1.001)[0], 1e-4 * p.RdUpperBound(0).r);
 }
 
+TEST(Fitted, FloatAgreesWithDoubleAndIsSafeEverywhere) {
+    std::vector<FittedProfileParams> all = {SkinGaussians()};
+    FittedProfileParams e;
+    e.model = FittedModel::ExpSum;
+    for (int c = 0; c < 3; ++c) e.channels[c] = {{1.5, -0.5, 0.2}, {1.0, 0.5, 1e-3}};
+    all.push_back(e);
+    FittedProfileParams b;
+    b.model = FittedModel::Burley;
+    for (int c = 0; c < 3; ++c) b.channels[c] = {{c == 2 ? -0.1 : 0.9}, {1e-3 * (c + 1)}};
+    all.push_back(b);
+    for (const FittedProfileParams &params : all) {
+        DiffusionProfile p = DiffusionProfile::FromFitted(params);
+        ASSERT_NE(p.FittedParams(), nullptr);
+        EXPECT_EQ(p.FittedParams()->model, params.model);
+        for (double r = 0; r < 1e6; r = r * 1.07 + 1e-7) {
+            RGB f = p.Rd(float(r));
+            auto d = p.RdDouble(double(float(r)));
+            for (int c = 0; c < 3; ++c) {
+                ASSERT_TRUE(std::isfinite(f[c]) && f[c] >= 0);
+                ASSERT_TRUE(std::isfinite(d[c]) && d[c] >= 0);
+                if (d[c] > 1e-28) {
+                    EXPECT_LT(RelErr(f[c], d[c]), 1e-5) << int(params.model) << " r " << r;
+                } else {
+                    EXPECT_LE(std::abs(double(f[c]) - d[c]), 1e-5 * d[c] + 1e-33);
+                }
+                EXPECT_GE(double(p.RdUpperBound(float(r))[c]), d[c]) << r;
+            }
+        }
+        EXPECT_EQ(p.Rd(INFINITY), RGB(0.f));
+        EXPECT_EQ(p.Rd(NAN), RGB(0.f));
+    }
+    DiffusionProfile dip =
+        DiffusionProfile::Create(ProfileModel::Dipole, RefCoefficients(kRefMaterials[0]));
+    EXPECT_EQ(dip.FittedParams(), nullptr);
+}
+
 TEST(Fitted, InvalidParamsThrow) {
     FittedProfileParams p = SkinGaussians();
     p.channels[1].scales[2] = 0;

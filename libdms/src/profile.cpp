@@ -340,6 +340,10 @@ RGB DiffusionProfile::RdUpperBound(float d) const {
 
 RGB DiffusionProfile::TotalReflectance() const { return total; }
 
+const FittedProfileParams *DiffusionProfile::FittedParams() const {
+    return fitted ? &fitted->params : nullptr;
+}
+
 std::array<double, 3> DiffusionProfile::TotalReflectanceDouble() const { return totalD; }
 
 float DiffusionProfile::MaxRadius(float relEps) const {

@@ -15,6 +15,7 @@ namespace {
 constexpr double kTwoPi = 2 * std::numbers::pi;
 constexpr double kBurleyClamp = 1e-2;  // r >= 1e-2 d
 constexpr float kFloatMaxExponent = 80.f;
+constexpr float kFloatMinAccurate = 1e-30f;  // float results below are redone in double
 constexpr int kBoundGridSize = 192;
 
 /// Length scale of a term (for grids and the tail length): s, sqrt(v) or d.
@@ -141,24 +142,28 @@ float FittedRdFloat(const FittedData &f, int c, float r) {
     const FittedChannelData &ch = f.ch[c];
     if (!ch.floatSafe) return float(FittedRdDouble(f, c, r));
     const FittedModel m = f.params.model;
-    const size_t n = ch.coefF.size();
-    float sum = 0;
+    float sum = 0, pos = 0;
     if (m == FittedModel::Burley) {
         const float rr = std::max(r, float(ch.rMin));
         const float x = rr * ch.rateF[0];
         if (x / 3 > kFloatMaxExponent) return float(FittedRdDouble(f, c, r));
-        sum = ch.coefF[0] * (std::exp(-x) + std::exp(-x / 3)) / rr;
+        sum = pos = ch.coefF[0] * (std::exp(-x) + std::exp(-x / 3)) / rr;
     } else {
         float minX = std::numeric_limits<float>::infinity();
         const float rv = m == FittedModel::GaussSum ? r * r : r;
-        for (size_t i = 0; i < n; ++i) {
+        for (size_t i = 0; i < ch.coefF.size(); ++i) {
             const float x = rv * ch.rateF[i];
+            const float term = ch.coefF[i] * std::exp(-x);
             minX = std::min(minX, x);
-            sum += ch.coefF[i] * std::exp(-x);
+            sum += term;
+            pos += std::max(term, 0.f);
         }
         if (minX > kFloatMaxExponent) return float(FittedRdDouble(f, c, r));
     }
-    return std::isfinite(sum) && sum > 0 ? sum : 0.f;
+    // Redo in double near FLT_MIN (denormal intermediates), for sums <= 0 (clamped there) and
+    // where negative weights cancel more than 4 bits of the positive part.
+    if (!(sum >= kFloatMinAccurate) || pos > 16 * sum) return float(FittedRdDouble(f, c, r));
+    return sum;
 }
 
 double FittedUpperBound(const FittedData &f, int c, double d) {

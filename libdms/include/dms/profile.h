@@ -138,7 +138,8 @@ class DiffusionProfile {
     /// length (Burley d, the largest exp-sum s_i, sqrt of the largest variance).
     RGB DiffuseMeanFreePath() const { return dmfp; }
     /// Truncation radius: the smallest r_c such that, for every channel c, R_c(r) < relEps *
-    /// R_c(0) for all r >= r_c (using RdUpperBound, so it is valid for non-monotone fits too).
+    /// R_c(0) for all r >= r_c (using the upper bound, so it is valid for non-monotone fits too,
+    /// where R_c(0) is replaced by the bound at 0, i.e. the channel's peak).
     /// The max over the channels, in scene units; 0 if the profile is identically 0. Computed by
     /// bisection in log r (relative accuracy ~1e-6). relEps in (0, 1).
     float MaxRadius(float relEps = 1e-4f) const;
@@ -148,6 +149,9 @@ class DiffusionProfile {
     /// The exit-side normalisation constant 1 - 2C1(1/eta) (external moment), in the profile's
     /// moments mode. ExitFactor(..., Normalized) divides by it.
     float ExitNormalizationConstant() const { return exitNorm; }
+
+    /// The parameters a fitted profile was built from; nullptr for dipoles.
+    const FittedProfileParams *FittedParams() const;
 
     /// Internal constants of a dipole channel (tests / diagnostics). Undefined for fitted.
     const detail::DipoleChannelD &DipoleChannel(int c) const { return dipoleD[c]; }

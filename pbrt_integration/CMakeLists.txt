@@ -12,4 +12,5 @@ target_link_libraries(dms_pbrt
   PUBLIC  dms::dms
   PRIVATE embree OpenEXR::OpenEXR PNG::PNG TBB::tbb nlohmann_json::nlohmann_json dms_warnings)
 target_compile_definitions(dms_pbrt PRIVATE
-  DMS_EMBREE_VERSION="${embree_VERSION}" DMS_OPENEXR_VERSION="${OpenEXR_VERSION}")
+  DMS_EMBREE_VERSION="${embree_VERSION}" DMS_OPENEXR_VERSION="${OpenEXR_VERSION}"
+  DMS_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

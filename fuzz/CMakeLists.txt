@@ -1,0 +1,16 @@
+# libFuzzer targets for the inputs a user hands us: scene text and PLY files.
+# Configure with clang: -DCMAKE_CXX_COMPILER=clang++ -DDMS_BUILD_FUZZERS=ON -DDMS_SANITIZE=ON
+# (scripts/fuzz.sh does this and runs each target for a given time).
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "DMS_BUILD_FUZZERS needs clang (libFuzzer); set CMAKE_CXX_COMPILER=clang++")
+endif()
+if(NOT TARGET dms_pbrt)
+  message(FATAL_ERROR "DMS_BUILD_FUZZERS needs DMS_BUILD_HOST=ON")
+endif()
+
+foreach(target fuzz_scene_parser fuzz_ply)
+  add_executable(${target} ${target}.cpp)
+  target_link_libraries(${target} PRIVATE dms::pbrt dms_warnings)
+  target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+endforeach()

@@ -1,0 +1,82 @@
+// dms_pbrt/integrator.h: the integrator adapter, shaped like a pbrt-v4 Integrator: created from
+// the scene's `Integrator "dms" | "jb" | "arbree" | "reference"` entity in a static Create()
+// that turns its parameters into libdms's typed options, then renders a HostScene with libdms
+// plugged into the image loop.
+//
+// Parameters (all optional; defaults in docs/scene-format.md):
+//   shared by every method (so comparisons run on identical samples and lights):
+//     integer envvpls, areavpls, indirectvpls, vpldepth; string envsampling; float vplclamp
+//     float sampleradius; integer surfacesamples; float radiuspermfp;
+//     string exitnormalization ("jensen" | "normalized"); string diffuseshading ("mrcs" |
+//     "exact"); integer mrcsrows, mrcsclusters
+//   dms:       integer surfaceclusters, cameraclusters, sparsesamples, knn, lightclusters;
+//              float epsilon, delta; bool relativethresholds, selective, exactlights
+//   jb:        float maxerror; integer lightclusters, slices; bool exactlights
+// Parameters of another method are accepted (and ignored), so `--method` can switch the method
+// of a scene file; a name no method knows is an error (a warning with --permissive).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <dms/dual_matrix.h>
+#include <dms/jensen_buhler.h>
+#include <dms/multiple_scattering.h>
+#include <dms/row_column_sampling.h>
+#include <dms_pbrt/host_scene.h>
+#include <dms_pbrt/render.h>
+#include <dms_pbrt/scene_description.h>
+#include <dms_pbrt/vpls.h>
+
+namespace dms::pbrt {
+
+/// Every integrator parameter, typed.
+struct IntegratorSettings {
+    Method method = Method::DualMatrix;
+    CommonOptions common;
+    DualMatrixOptions dualMatrix;
+    JensenBuhlerOptions jensenBuhler;
+    VplOptions vpl;
+    bool mrcsDiffuse = true;  ///< shade non-translucent surfaces with MRCS (else every VPL)
+    MrcsOptions mrcs;
+};
+
+/// What a render produced besides the image.
+struct IntegratorStats {
+    Stats libdms;            ///< from the multiple-scattering call (zeros if none was made)
+    VplSet::Counts vplCounts;
+    int64_t vpls = 0;
+    double vplSeconds = 0;
+    float clampDistance = 0;  ///< absolute VPL distance clamp used, scene units
+    RenderOutput render;     ///< image, counters and seconds of the image loop
+    int64_t shadowRays = 0;  ///< all occlusion queries (libdms + diffuse shading)
+};
+
+class SubsurfaceIntegrator {
+  public:
+    /// The names every method knows (for `--set` validation and docs).
+    static const std::vector<std::string> &ParameterNames();
+
+    /// Reads the entity's parameters (the entity name picks the method unless `methodOverride`
+    /// is non-empty). Throws SceneError at the parameter's location for bad values, unknown
+    /// methods and (unless permissive) unknown parameters; warnings go to `warnings`.
+    static std::unique_ptr<SubsurfaceIntegrator> Create(const SceneEntity &entity,
+                                                        const std::string &methodOverride,
+                                                        bool permissive,
+                                                        std::vector<std::string> *warnings);
+
+    explicit SubsurfaceIntegrator(IntegratorSettings settings) : settings_(std::move(settings)) {}
+
+    const IntegratorSettings &Settings() const { return settings_; }
+    IntegratorSettings &MutableSettings() { return settings_; }
+
+    /// Generates the VPLs, renders the image with libdms for the translucent surfaces.
+    IntegratorStats Render(HostScene &scene, const RenderSettings &render) const;
+
+  private:
+    Result RunMultipleScattering(const SceneInput &in) const;
+    IntegratorSettings settings_;
+};
+
+}  // namespace dms::pbrt

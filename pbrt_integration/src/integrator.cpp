@@ -1,0 +1,150 @@
+#include <dms_pbrt/integrator.h>
+
+#include <chrono>
+#include <set>
+
+#include <dms/reference.h>
+
+namespace dms::pbrt {
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+[[noreturn]] void Fail(const ParameterDictionary &p, const std::string &name, const std::string &msg) {
+    throw SceneError(p.Loc(name), msg);
+}
+
+void ReadCommon(const ParameterDictionary &p, IntegratorSettings *s) {
+    CommonOptions &c = s->common;
+    c.sampleRadius = p.GetNonNegativeFloat("sampleradius", c.sampleRadius);
+    c.surfaceSamplesPerObject = p.GetNonNegativeInt("surfacesamples", int(c.surfaceSamplesPerObject));
+    c.radiusPerMfp = p.GetPositiveFloat("radiuspermfp", c.radiusPerMfp);
+    std::string norm = p.GetOneString("exitnormalization", "jensen");
+    if (norm == "jensen") c.exitNormalization = ExitNormalization::Jensen;
+    else if (norm == "normalized") c.exitNormalization = ExitNormalization::Normalized;
+    else Fail(p, "exitnormalization", "\"exitnormalization\" must be \"jensen\" or \"normalized\", not \"" + norm + "\"");
+    std::string shading = p.GetOneString("diffuseshading", "mrcs");
+    if (shading == "mrcs") s->mrcsDiffuse = true;
+    else if (shading == "exact") s->mrcsDiffuse = false;
+    else Fail(p, "diffuseshading", "\"diffuseshading\" must be \"mrcs\" or \"exact\", not \"" + shading + "\"");
+    s->mrcs.rows = p.GetPositiveInt("mrcsrows", s->mrcs.rows);
+    s->mrcs.columns = p.GetPositiveInt("mrcsclusters", s->mrcs.columns);
+}
+
+void ReadDualMatrix(const ParameterDictionary &p, DualMatrixOptions *o) {
+    o->surfaceClusters = p.GetPositiveInt("surfaceclusters", o->surfaceClusters);
+    o->cameraClusters = p.GetPositiveInt("cameraclusters", o->cameraClusters);
+    o->sparseSamples = p.GetPositiveInt("sparsesamples", o->sparseSamples);
+    o->knn = p.GetPositiveInt("knn", o->knn);
+    o->lightClusters = p.GetPositiveInt("lightclusters", o->lightClusters);
+    o->epsilon = p.GetNonNegativeFloat("epsilon", o->epsilon);
+    o->delta = p.GetNonNegativeFloat("delta", o->delta);
+    o->relativeThresholds = p.GetOneBool("relativethresholds", o->relativeThresholds);
+    o->selective = p.GetOneBool("selective", o->selective);
+    o->exactLights = p.GetOneBool("exactlights", o->exactLights);
+}
+
+void ReadJensenBuhler(const ParameterDictionary &p, JensenBuhlerOptions *o) {
+    o->maxError = p.GetNonNegativeFloat("maxerror", o->maxError);
+    o->lightClusters = p.GetPositiveInt("lightclusters", o->lightClusters);
+    o->slices = p.GetPositiveInt("slices", o->slices);
+    o->exactLights = p.GetOneBool("exactlights", o->exactLights);
+}
+
+template <typename Options>
+void Validate(const Options &o, const ParameterDictionary &p, const FileLoc &loc) {
+    std::string why;
+    if (!o.IsValid(&why)) throw SceneError(loc, "Integrator: " + why);
+    (void)p;
+}
+
+}  // namespace
+
+const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
+    static const std::vector<std::string> names = {
+        "envvpls", "envsampling", "areavpls", "indirectvpls", "vpldepth", "vplclamp",
+        "sampleradius", "surfacesamples", "radiuspermfp", "exitnormalization", "diffuseshading",
+        "mrcsrows", "mrcsclusters", "surfaceclusters", "cameraclusters", "sparsesamples", "knn",
+        "lightclusters", "epsilon", "delta", "relativethresholds", "selective", "exactlights",
+        "maxerror", "slices"};
+    return names;
+}
+
+std::unique_ptr<SubsurfaceIntegrator> SubsurfaceIntegrator::Create(
+    const SceneEntity &entity, const std::string &methodOverride, bool permissive,
+    std::vector<std::string> *warnings) {
+    const ParameterDictionary &p = entity.parameters;
+    IntegratorSettings s;
+    std::string methodName = methodOverride.empty() ? entity.name : methodOverride;
+    if (!ParseMethod(methodName, &s.method))
+        throw SceneError(entity.loc, "unknown integrator \"" + methodName +
+                                         "\" (supported: \"dms\", \"jb\", \"reference\")");
+    if (s.method == Method::Arbree)
+        throw SceneError(entity.loc, "integrator \"arbree\" (Arbree et al. subsurface lightcuts) "
+                                     "is not available in this build yet");
+    s.vpl = VplOptionsFromParameters(p);
+    ReadCommon(p, &s);
+    // Every method's parameters are read, so that a scene written for one method renders with
+    // another (--method); only names no method knows are reported.
+    ReadDualMatrix(p, &s.dualMatrix);
+    ReadJensenBuhler(p, &s.jensenBuhler);
+    // "lightclusters" and "exactlights" are shared by dms and jb: same value for both.
+    std::vector<std::string> unused = p.ReportUnused(permissive, "Integrator \"" + entity.name + "\"");
+    if (warnings) warnings->insert(warnings->end(), unused.begin(), unused.end());
+    Validate(s.common, p, entity.loc);
+    Validate(s.dualMatrix, p, entity.loc);
+    Validate(s.jensenBuhler, p, entity.loc);
+    Validate(s.vpl, p, entity.loc);
+    return std::make_unique<SubsurfaceIntegrator>(std::move(s));
+}
+
+Result SubsurfaceIntegrator::RunMultipleScattering(const SceneInput &in) const {
+    switch (settings_.method) {
+    case Method::DualMatrix: return RenderDualMatrix(in, settings_.common, settings_.dualMatrix);
+    case Method::JensenBuhler: return RenderJensenBuhler(in, settings_.common, settings_.jensenBuhler);
+    case Method::Reference: return RenderReference(in, settings_.common);
+    case Method::Arbree: break;
+    }
+    throw std::invalid_argument("SubsurfaceIntegrator: method not available");
+}
+
+IntegratorStats SubsurfaceIntegrator::Render(HostScene &scene, const RenderSettings &render) const {
+    IntegratorStats stats;
+    auto t0 = std::chrono::steady_clock::now();
+    VplOptions vplOptions = settings_.vpl;
+    vplOptions.seed = render.seed;
+    VplSet vpls = GenerateVpls(scene, vplOptions);
+    stats.vplSeconds = SecondsSince(t0);
+    stats.vpls = int64_t(vpls.vpls.size());
+    stats.vplCounts = vpls.counts;
+    stats.clampDistance = vpls.clampDistance;
+
+    CommonOptions common = settings_.common;
+    common.seed = render.seed;
+    common.nthreads = render.nthreads;
+    common.progress = render.progress;
+    common.vplClampDistance = vpls.clampDistance;
+
+    scene.VisibilityService().ResetCount();
+    MultipleScatteringFn ms = [&](std::span<const CameraSample> samples) {
+        SceneInput in = scene.MakeSceneInput(vpls.vpls, samples);
+        IntegratorSettings local = settings_;
+        local.common = common;
+        Result r = SubsurfaceIntegrator(std::move(local)).RunMultipleScattering(in);
+        stats.libdms = r.stats;
+        return std::move(r.radiance);
+    };
+    DiffuseShadingFn diffuse;
+    RenderSettings rs = render;
+    if (settings_.mrcsDiffuse) {
+        diffuse = MrcsDiffuseShading(scene, vpls.vpls, vpls.clampDistance, settings_.mrcs);
+        rs.bandRows = scene.GetFilm().Height();  // one matrix over the whole image
+    }
+    stats.render = RenderImage(scene, vpls, rs, ms, diffuse);
+    stats.shadowRays = scene.VisibilityService().RayCount();
+    return stats;
+}
+
+}  // namespace dms::pbrt

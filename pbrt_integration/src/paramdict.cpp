@@ -116,6 +116,7 @@ const ParsedParameter *ParameterDictionary::FindTyped(const std::string &name,
                                                       const char *type) const {
     const ParsedParameter *p = Find(name);
     if (!p) return nullptr;
+    p->lookedUp = true;  // looked up, even if it turns out to be invalid
     if (p->type != type)
         throw SceneError(p->loc, "parameter " + Quote(name) + " must be of type \"" + type +
                                      "\", not \"" + p->type + "\"");
@@ -179,6 +180,7 @@ std::optional<RGB> ParameterDictionary::GetOptionalRGB(const std::string &name,
                                                        SpectrumType type) const {
     const ParsedParameter *p = Find(name);
     if (!p) return std::nullopt;
+    p->lookedUp = true;
     RGB rgb;
     if (p->type == "rgb") {
         FindOne(name, "rgb", 3);

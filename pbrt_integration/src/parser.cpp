@@ -1,6 +1,7 @@
 #include <dms_pbrt/parser.h>
 
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -18,6 +19,19 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string Quote(std::string_view s) { return "\"" + std::string(s) + "\""; }
+
+// "123 bytes", "4.5 MB", "12.3 GB".
+std::string FormatBytes(double b) {
+    const char *units[] = {"bytes", "KB", "MB", "GB", "TB"};
+    int u = 0;
+    while (b >= 1000 && u < 4) {
+        b /= 1000;
+        ++u;
+    }
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), u == 0 ? "%.0f %s" : "%.1f %s", b, units[u]);
+    return buf;
+}
 
 std::string CanonicalPath(const std::string &p) {
     std::error_code ec;
@@ -196,11 +210,11 @@ class SceneParser {
         size_t count = 0;
         auto one = [&](const Token &t) {
             if (++count > opts_.maxParameterValues) {
-                size_t bytes = (param.type == "integer" ? 4 : 8);
-                double gb = double(count) * bytes / 1e9;
+                // Stored as int32 or double, then copied into the mesh: at least this much.
+                double bytes = double(count) * (param.type == "integer" ? 4 : 8);
                 Fail(header, what + " has more than " + std::to_string(opts_.maxParameterValues) +
-                                 " values (at least " + std::to_string(gb).substr(0, 6) +
-                                 " GB of memory); refusing");
+                                 " values (it would need more than " + FormatBytes(bytes) +
+                                 " of memory); refusing");
             }
             const std::string &ty = param.type;
             if (ty == "string") {

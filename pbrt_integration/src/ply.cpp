@@ -148,6 +148,7 @@ PlyMesh ParsePly(std::string_view data, const std::string &filename, const PlyOp
     };
     if (data.size() >= 2 && (unsigned char)data[0] == 0x1f && (unsigned char)data[1] == 0x8b)
         throw fail(0, "gzip-compressed PLY is not supported (decompress it first)");
+    if (data.empty()) throw fail(0, "not a PLY file (empty file)");
     // ---- header ----
     size_t pos = 0;
     int line = 0;
@@ -314,7 +315,8 @@ PlyMesh ParsePly(std::string_view data, const std::string &filename, const PlyOp
                 size_t m = size_t(cnt);
                 size_t minItem = fmt == Format::Ascii ? 2 : TypeSize(p.type);
                 if (m > rd.Remaining() / minItem + 1)
-                    rd.Fail("list length " + std::to_string(m) + " exceeds the file size");
+                    rd.Fail("a list of " + std::to_string(m) +
+                            " items runs past the end of the file (truncated or corrupt)");
                 if (isF && int(j) == ifi) {
                     uint32_t idx[4];
                     bool ok = m == 3 || m == 4;

@@ -145,7 +145,7 @@ std::string DequoteString(const Token &t, const std::string &filename) {
         case '\'': out += '\''; break;
         case '"': out += '"'; break;
         default:
-            throw SceneError(FileLoc(filename, t.line, t.column + 1 + int(i)),
+            throw SceneError(FileLoc(filename, t.line, t.column + int(i)),
                              std::string("unknown escape sequence \"\\") + s[i] + "\" in string");
         }
     }

@@ -62,7 +62,7 @@ TEST(Embree, ClosestHitOnQuadMatchesAnalytic) {
     EXPECT_EQ(h.instance, -1);
     EXPECT_EQ(h.mesh, 0u);
     // Oblique ray onto the second triangle.
-    Vec3f d = Normalize(Vec3f(0.1f, 0.6f, 1));
+    Vec3f d = Normalize(Vec3f(0.1f, 0.3f, 1));
     ASSERT_TRUE(scene.Intersect(Ray{{0.2f, 0.1f, 0}, d}, &h));
     double t = RayTriangle({0.2f, 0.1f, 0}, d, {0, 0, 2}, {1, 1, 2}, {0, 1, 2});
     EXPECT_NEAR(h.t, t, 1e-5);

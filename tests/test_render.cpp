@@ -1,0 +1,270 @@
+// Images of simple scenes against closed forms: a diffuse plane under a constant environment
+// (radiance = reflectance x L), a diffuse plane under a point light (reflectance/pi * I cos/d^2,
+// with an occluder's exact shadow), emitters and the environment seen directly, the translucent
+// path (Fresnel mirror term + one multiple-scattering call per pixel and object, weighted by
+// coverage), crop windows and determinism across thread counts.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <dms/fresnel.h>
+#include <dms_pbrt/host_scene.h>
+#include <dms_pbrt/parser.h>
+#include <dms_pbrt/render.h>
+#include <dms_pbrt/vpls.h>
+
+using namespace dms;
+using namespace dms::pbrt;
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+
+std::string Header(int res, float fov) {
+    return "LookAt 0 0 3  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" " + std::to_string(fov) +
+           "\nFilm \"rgb\" \"integer xresolution\" " + std::to_string(res) + " \"integer yresolution\" " +
+           std::to_string(res) + "\nSampler \"zsobol\" \"integer pixelsamples\" 4\nWorldBegin\n";
+}
+std::string QuadZ0(float h) {
+    std::string s = std::to_string(h);
+    return "Shape \"trianglemesh\" \"point3 P\" [-" + s + " -" + s + " 0 " + s + " -" + s + " 0 " + s + " " + s +
+           " 0 -" + s + " " + s + " 0] \"integer indices\" [0 1 2 0 2 3]\n";
+}
+VplOptions Only(int env, int area, int indirect) {
+    VplOptions o;
+    o.envVpls = env;
+    o.areaVpls = area;
+    o.indirectVpls = indirect;
+    o.vplClamp = 0;
+    return o;
+}
+/// Where the eye ray through raster (x, y) meets the plane z = z0 (camera looks down -z).
+Vec3f OnPlane(const PerspectiveCamera &cam, float x, float y, float z0) {
+    ShadowRay r = cam.GenerateRay(x, y);
+    float t = (z0 - r.o.z) / r.d.z;
+    return r.o + r.d * t;
+}
+}  // namespace
+
+TEST(Render, DiffusePlaneUnderConstantEnvironment) {
+    auto s = HostScene::Build(ParseSceneString(
+        Header(12, 30) + "LightSource \"infinite\" \"rgb L\" [0.5 1 2]\n"
+                         "Material \"diffuse\" \"rgb reflectance\" [0.8 0.5 0.25]\n" + QuadZ0(100),
+        "env.pbrt"));
+    VplSet v = GenerateVpls(*s, Only(4096, 0, 0));
+    RenderSettings rs;
+    rs.spp = 2;
+    RenderOutput out = RenderImage(*s, v, rs, {});
+    ASSERT_EQ(out.image.width, 12);
+    RGB want(0.4f, 0.5f, 0.5f);  // reflectance x L
+    double maxRel = 0;
+    for (const RGB &p : out.image.pixels)
+        for (int c = 0; c < 3; ++c) maxRel = std::max(maxRel, std::abs(double(p[c]) / want[c] - 1));
+    // The rotated Hammersley set is stratified in z = cos(theta): the cosine-weighted sum is a
+    // midpoint rule, far more accurate than Monte Carlo.
+    EXPECT_LT(maxRel, 2e-3) << "stratified env VPLs: relative error " << maxRel;
+    EXPECT_EQ(out.counts.nonfinite, 0);
+    EXPECT_EQ(out.counts.diffusePoints, 12 * 12 * 2);
+    EXPECT_GT(out.counts.diffuseShadowRays, 0);
+    RecordProperty("max_relative_error", std::to_string(maxRel));
+}
+
+TEST(Render, DiffusePlaneUnderPointLightWithShadow) {
+    // Light at (0.3, -0.2, 1), I = 10; occluder [0.2,0.4]x[-0.3,-0.1] at z = 0.5 casts the shadow
+    // [0.1,0.5]x[-0.4,0] on the floor.
+    const Vec3f light(0.3f, -0.2f, 1);
+    const float I = 10, rho = 0.6f;
+    auto s = HostScene::Build(ParseSceneString(
+        Header(32, 40) + "LightSource \"point\" \"rgb I\" [10 10 10] \"point3 from\" [0.3 -0.2 1]\n"
+                         "Material \"diffuse\" \"rgb reflectance\" [0.6 0.6 0.6]\n" + QuadZ0(2) +
+            "Shape \"trianglemesh\" \"point3 P\" [0.2 -0.3 0.5 0.4 -0.3 0.5 0.4 -0.1 0.5 0.2 -0.1 0.5] "
+            "\"integer indices\" [0 1 2 0 2 3]\n",
+        "point.pbrt"));
+    VplSet v = GenerateVpls(*s, Only(0, 0, 0));
+    RenderSettings rs;
+    rs.spp = 4;
+    RenderOutput out = RenderImage(*s, v, rs, {});
+    const PerspectiveCamera &cam = s->Camera();
+    auto inOcc = [](Vec3f p) { return p.x >= 0.2f && p.x <= 0.4f && p.y >= -0.3f && p.y <= -0.1f; };
+    int lit = 0, shadowed = 0;
+    double maxRel = 0;
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) {
+            bool anyOcc = false, allShadow = true, anyShadow = false;
+            double lo = 1e30, hi = -1e30;
+            for (int j = 0; j <= 4; ++j)
+                for (int i = 0; i <= 4; ++i) {
+                    float fx = x + i / 4.f, fy = y + j / 4.f;
+                    if (inOcc(OnPlane(cam, fx, fy, 0.5f))) anyOcc = true;
+                    Vec3f q = OnPlane(cam, fx, fy, 0);
+                    bool sh = inOcc((q + light) * 0.5f);
+                    allShadow &= sh;
+                    anyShadow |= sh;
+                    double d2 = DistanceSquared(q, light), d = std::sqrt(d2);
+                    double L = rho / kPi * I * (light.z / d) / d2;
+                    lo = std::min(lo, L);
+                    hi = std::max(hi, L);
+                }
+            if (anyOcc) continue;  // the occluder itself is in the pixel
+            float got = out.image.At(x, y).g;
+            if (allShadow) {
+                EXPECT_EQ(got, 0.f) << x << "," << y;
+                ++shadowed;
+            } else if (!anyShadow) {
+                EXPECT_GE(got, lo * (1 - 1e-4)) << x << "," << y;
+                EXPECT_LE(got, hi * (1 + 1e-4)) << x << "," << y;
+                maxRel = std::max(maxRel, std::abs(got / (0.5 * (lo + hi)) - 1));
+                ++lit;
+            }
+        }
+    EXPECT_GT(lit, 700);
+    EXPECT_GT(shadowed, 4);
+    RecordProperty("max_relative_deviation_from_pixel_mid", std::to_string(maxRel));
+}
+
+TEST(Render, EmittersAndEnvironmentSeenDirectly) {
+    // Emitter quad [-0.5,0.5]^2 facing the camera; environment elsewhere; no VPLs at all.
+    auto s = HostScene::Build(ParseSceneString(
+        Header(16, 40) + "LightSource \"infinite\" \"rgb L\" [0.1 0.2 0.3]\n"
+                         "AttributeBegin\nAreaLightSource \"diffuse\" \"rgb L\" [3 2 1]\n" + QuadZ0(0.5f) +
+            "AttributeEnd\n",
+        "emit.pbrt"));
+    VplSet v = GenerateVpls(*s, Only(0, 0, 0));
+    RenderSettings rs;
+    rs.spp = 4;
+    RenderOutput out = RenderImage(*s, v, rs, {});
+    // Centre pixels see the emitter only; corner pixels see the environment only.
+    EXPECT_EQ(out.image.At(8, 8), RGB(3, 2, 1));
+    EXPECT_EQ(out.image.At(7, 7), RGB(3, 2, 1));
+    EXPECT_NEAR(out.image.At(0, 0).r, 0.1f, 1e-7);
+    EXPECT_NEAR(out.image.At(15, 0).b, 0.3f, 1e-7);
+}
+
+TEST(Render, TranslucentFresnelTermAndOneMsCallPerPixelAndObject) {
+    const float L = 2, eta = 1.5f;
+    auto s = HostScene::Build(ParseSceneString(
+        Header(10, 20) + "LightSource \"infinite\" \"rgb L\" [2 2 2]\n"
+                         "Material \"subsurface\" \"rgb reflectance\" [0.5 0.5 0.5] \"float mfp\" 0.2 \"float eta\" 1.5\n" +
+            QuadZ0(3),
+        "sss.pbrt"));
+    ASSERT_EQ(s->Objects().size(), 1u);
+    VplSet v = GenerateVpls(*s, Only(0, 0, 0));
+    int calls = 0;
+    size_t nSamples = 0;
+    MultipleScatteringFn ms = [&](std::span<const CameraSample> cs) {
+        ++calls;
+        nSamples = cs.size();
+        for (const CameraSample &c : cs) {
+            EXPECT_EQ(c.object, 0u);
+            EXPECT_NEAR(c.n.z, 1, 1e-6);
+            EXPECT_GT(Dot(c.wo, c.n), 0.9f);
+            EXPECT_NEAR(c.p.z, 0, 1e-6);
+        }
+        return std::vector<RGB>(cs.size(), RGB(1, 2, 3));
+    };
+    RenderSettings rs;
+    rs.spp = 9;
+    RenderOutput out = RenderImage(*s, v, rs, ms);
+    EXPECT_EQ(calls, 1);
+    EXPECT_EQ(nSamples, 100u);
+    EXPECT_EQ(out.counts.cameraSamples, 100);
+    EXPECT_EQ(out.counts.mirrorRays, 900);
+    const PerspectiveCamera &cam = s->Camera();
+    for (int y = 0; y < 10; ++y)
+        for (int x = 0; x < 10; ++x) {
+            double lo = 1e30, hi = -1e30;
+            for (int j = 0; j <= 4; ++j)
+                for (int i = 0; i <= 4; ++i) {
+                    ShadowRay r = cam.GenerateRay(x + i / 4.f, y + j / 4.f);
+                    double F = FrDielectric(-r.d.z, eta) * L;
+                    lo = std::min(lo, F);
+                    hi = std::max(hi, F);
+                }
+            RGB p = out.image.At(x, y);
+            EXPECT_GE(p.r - 1, lo - 1e-6);
+            EXPECT_LE(p.r - 1, hi + 1e-6);
+            EXPECT_NEAR(p.g - p.r, 1, 1e-5);  // the MS term, coverage 1
+            EXPECT_NEAR(p.b - p.r, 2, 1e-5);
+        }
+}
+
+TEST(Render, CoverageWeightsPartialPixels) {
+    // A translucent quad covering part of the image: pixels straddling its edge get the
+    // MS term times the fraction of their samples on it.
+    auto s = HostScene::Build(ParseSceneString(
+        Header(8, 30) + "Material \"subsurface\" \"rgb reflectance\" [0.5 0.5 0.5] \"float mfp\" 0.2 \"float eta\" 1.0\n"
+                        "Shape \"trianglemesh\" \"point3 P\" [-3 -3 0 0.05 -3 0 0.05 3 0 -3 3 0] \"integer indices\" [0 1 2 0 2 3]\n",
+        "cover.pbrt"));
+    VplSet v = GenerateVpls(*s, Only(0, 0, 0));
+    MultipleScatteringFn ms = [](std::span<const CameraSample> cs) { return std::vector<RGB>(cs.size(), RGB(1)); };
+    RenderSettings rs;
+    rs.spp = 16;
+    RenderOutput out = RenderImage(*s, v, rs, ms);
+    // eta = 1: no Fresnel reflection; pixel value = coverage in multiples of 1/16.
+    bool partial = false;
+    for (int y = 0; y < 8; ++y) {
+        // pbrt's left-handed camera: looking down -z with +y up, image right is world -x.
+        EXPECT_EQ(out.image.At(7, y).r, 1.f);
+        EXPECT_EQ(out.image.At(0, y).r, 0.f);
+        for (int x = 0; x < 8; ++x) {
+            float c = out.image.At(x, y).r * 16;
+            EXPECT_NEAR(c, std::round(c), 1e-4);
+            partial |= c > 0.5f && c < 15.5f;
+        }
+    }
+    EXPECT_TRUE(partial);
+}
+
+TEST(Render, DeterministicAcrossThreadsAndCropConsistent) {
+    auto s = HostScene::Build(ParseSceneString(
+        Header(16, 40) + "LightSource \"infinite\" \"rgb L\" [1 1 1]\n"
+                         "LightSource \"point\" \"rgb I\" [3 3 3] \"point3 from\" [0 0 1]\n" + QuadZ0(2) +
+            "Shape \"trianglemesh\" \"point3 P\" [0.2 -0.3 0.5 0.4 -0.3 0.5 0.4 -0.1 0.5] \"integer indices\" [0 1 2]\n",
+        "det.pbrt"));
+    VplOptions o = Only(64, 0, 200);
+    o.seed = 3;
+    VplSet v = GenerateVpls(*s, o);
+    RenderSettings rs;
+    rs.spp = 3;
+    rs.seed = 11;
+    rs.nthreads = 1;
+    RenderOutput a = RenderImage(*s, v, rs, {});
+    rs.nthreads = 2;
+    RenderOutput b = RenderImage(*s, v, rs, {});
+    EXPECT_EQ(a.image.pixels, b.image.pixels);
+    // A crop renders the same pixels as the full image.
+    SceneDescription d = ParseSceneString(
+        Header(16, 40) + "LightSource \"infinite\" \"rgb L\" [1 1 1]\n"
+                         "LightSource \"point\" \"rgb I\" [3 3 3] \"point3 from\" [0 0 1]\n" + QuadZ0(2) +
+            "Shape \"trianglemesh\" \"point3 P\" [0.2 -0.3 0.5 0.4 -0.3 0.5 0.4 -0.1 0.5] \"integer indices\" [0 1 2]\n",
+        "det.pbrt");
+    HostSceneOptions ho;
+    ho.cropWindow = std::array<float, 4>{0.25f, 0.75f, 0.5f, 1.f};
+    auto sc = HostScene::Build(d, ho);
+    ASSERT_EQ(sc->GetFilm().Width(), 8);
+    ASSERT_EQ(sc->GetFilm().Height(), 8);
+    int64_t lastDone = 0, lastTotal = 0;
+    rs.progress = [&](const char *, int64_t done, int64_t total) { lastDone = done; lastTotal = total; };
+    RenderOutput c = RenderImage(*sc, v, rs, {});
+    EXPECT_EQ(lastDone, 8);
+    EXPECT_EQ(lastTotal, 8);
+    for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 8; ++x) EXPECT_EQ(c.image.At(x, y), a.image.At(x + 4, y + 8)) << x << "," << y;
+}
+
+TEST(Render, RejectsBadSettingsAndCallbackResults) {
+    auto s = HostScene::Build(ParseSceneString(
+        Header(4, 40) + "Material \"subsurface\" \"rgb reflectance\" [0.5 0.5 0.5]\n" + QuadZ0(3), "bad.pbrt"));
+    VplSet v = GenerateVpls(*s, Only(0, 0, 0));
+    RenderSettings rs;
+    rs.spp = -1;
+    EXPECT_THROW(RenderImage(*s, v, rs, {}), std::invalid_argument);
+    rs.spp = 1;
+    MultipleScatteringFn wrong = [](std::span<const CameraSample>) { return std::vector<RGB>(1); };
+    EXPECT_THROW(RenderImage(*s, v, rs, wrong), std::runtime_error);
+    MultipleScatteringFn nan = [](std::span<const CameraSample> cs) { return std::vector<RGB>(cs.size(), RGB(NAN)); };
+    RenderOutput out = RenderImage(*s, v, rs, nan);
+    EXPECT_EQ(out.counts.nonfinite, 16);
+    EXPECT_EQ(out.image.At(0, 0), RGB(0));
+}

@@ -16,3 +16,10 @@ target_link_libraries(bench_profiles PRIVATE dms::dms dms_warnings)
 add_executable(bench_dms bench_dms.cpp)
 target_link_libraries(bench_dms PRIVATE dms::dms dms_warnings)
 target_include_directories(bench_dms PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+
+# Embree host throughput (occlusion / closest hit, packet widths 1-16), Mrays/s.
+if(TARGET dms_pbrt)
+  add_executable(bench_embree bench_embree.cpp)
+  target_link_libraries(bench_embree PRIVATE dms::pbrt dms::dms TBB::tbb dms_warnings)
+  target_compile_definitions(bench_embree PRIVATE DMS_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+endif()

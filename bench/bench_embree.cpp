@@ -1,0 +1,112 @@
+// Embree host throughput: occlusion (rtcOccluded1/4/8/16) and closest-hit queries on the
+// Cornell box + dragon scene (shared data), 1 and all threads. Prints rays/s, writes CSV.
+//   bench_embree [scene.pbrt] [out.csv]
+#include <chrono>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <dms_pbrt/embree_scene.h>
+#include <dms_pbrt/host_scene.h>
+#include <dms_pbrt/parser.h>
+#include <dms_pbrt/vpls.h>
+
+using namespace dms;
+using namespace dms::pbrt;
+using Clock = std::chrono::steady_clock;
+
+int main(int argc, char **argv) {
+    std::string path = argc > 1 ? argv[1] : std::string(DMS_SHARED_DATA_DIR) + "/scenes/cornell_box_sss_dragon.pbrt";
+    std::string csv = argc > 2 ? argv[2] : "bench_embree.csv";
+    SceneDescription desc;
+    try {
+        desc = ParseSceneFile(path);
+    } catch (const std::exception &e) {
+        std::fprintf(stderr, "bench_embree: %s\n", e.what());
+        return 1;
+    }
+    HostSceneOptions ho;
+    ho.permissive = true;
+    auto t0 = Clock::now();
+    auto scene = HostScene::Build(desc, ho);
+    double build = std::chrono::duration<double>(Clock::now() - t0).count();
+    std::printf("scene: %s, %lld triangles, build %.3f s\n", path.c_str(),
+                (long long)scene->Geometry().TriangleCount(), build);
+
+    // Shadow rays: from eye-ray hits (a 512x512 grid) to area-light VPLs.
+    VplOptions vo;
+    vo.envVpls = 0;
+    vo.indirectVpls = 0;
+    vo.areaVpls = 256;
+    VplSet vpls = GenerateVpls(*scene, vo);
+    const Film &film = scene->GetFilm();
+    std::vector<Ray> eye, shadow;
+    for (int y = 0; y < 512; ++y)
+        for (int x = 0; x < 512; ++x)
+            eye.push_back(scene->Camera().GenerateRay((x + 0.5f) * film.FullWidth() / 512.f, (y + 0.5f) * film.FullHeight() / 512.f));
+    std::mt19937 rng(1);
+    for (const Ray &r : eye) {
+        SurfaceHit h;
+        if (!scene->Geometry().Intersect(r, &h) || vpls.vpls.empty()) continue;
+        for (int k = 0; k < 4; ++k) {
+            const Vpl &l = vpls.vpls[rng() % vpls.vpls.size()];
+            Vec3f d = l.p - h.p;
+            float len = Length(d);
+            shadow.push_back(Ray{h.p, d / len, scene->RayEpsilon(), len * 0.999f});
+        }
+    }
+    FILE *f = std::fopen(csv.c_str(), "w");
+    if (f) std::fprintf(f, "query,packet,threads,rays,seconds,mrays_per_s\n");
+    int hw = tbb::this_task_arena::max_concurrency();
+    for (int threads : {1, hw}) {
+        tbb::task_arena arena(threads);
+        // One HostScene per forced packet width, built from the same description.
+        for (int width : {1, 4, 8, 16}) {
+            HostSceneOptions wo = ho;
+            wo.packetWidth = width;
+            auto s = HostScene::Build(desc, wo);
+            std::vector<uint8_t> occ(shadow.size());
+            auto run = [&] {
+                arena.execute([&] {
+                    tbb::parallel_for(size_t(0), (shadow.size() + 1023) / 1024, [&](size_t b) {
+                        size_t lo = b * 1024, hi = std::min(shadow.size(), lo + 1024);
+                        s->Geometry().Occluded(std::span<const Ray>(shadow).subspan(lo, hi - lo),
+                                               std::span<uint8_t>(occ).subspan(lo, hi - lo));
+                    });
+                });
+            };
+            run();  // warm up
+            auto a = Clock::now();
+            for (int rep = 0; rep < 3; ++rep) run();
+            double sec = std::chrono::duration<double>(Clock::now() - a).count() / 3;
+            std::printf("occluded  packet %2d threads %d: %.2f Mrays/s (%zu rays)\n", width, threads,
+                        shadow.size() / sec * 1e-6, shadow.size());
+            if (f) std::fprintf(f, "occluded,%d,%d,%zu,%.6f,%.3f\n", width, threads, shadow.size(), sec, shadow.size() / sec * 1e-6);
+            std::vector<SurfaceHit> hits(eye.size());
+            std::vector<uint8_t> found(eye.size());
+            auto runI = [&] {
+                arena.execute([&] {
+                    tbb::parallel_for(size_t(0), (eye.size() + 1023) / 1024, [&](size_t b) {
+                        size_t lo = b * 1024, hi = std::min(eye.size(), lo + 1024);
+                        s->Geometry().Intersect(std::span<const Ray>(eye).subspan(lo, hi - lo),
+                                                std::span<SurfaceHit>(hits).subspan(lo, hi - lo),
+                                                std::span<uint8_t>(found).subspan(lo, hi - lo));
+                    });
+                });
+            };
+            runI();
+            a = Clock::now();
+            for (int rep = 0; rep < 3; ++rep) runI();
+            sec = std::chrono::duration<double>(Clock::now() - a).count() / 3;
+            std::printf("intersect packet %2d threads %d: %.2f Mrays/s (%zu rays)\n", width, threads,
+                        eye.size() / sec * 1e-6, eye.size());
+            if (f) std::fprintf(f, "intersect,%d,%d,%zu,%.6f,%.3f\n", width, threads, eye.size(), sec, eye.size() / sec * 1e-6);
+        }
+    }
+    if (f) std::fclose(f);
+    return 0;
+}

@@ -222,9 +222,9 @@ TEST_F(ImagesTest, PfmRoundtripIsExact) {
     ASSERT_EQ(back.width, 9);
     ASSERT_EQ(back.height, 4);
     EXPECT_EQ(back.pixels, img.pixels);
-    auto bytes = ReadBytes(P("a.pfm"));
-    bytes.resize(bytes.size() - 5);
-    WriteBytes(P("t.pfm"), bytes);
+    const auto bytes = ReadBytes(P("a.pfm"));
+    ASSERT_GT(bytes.size(), 5u);
+    WriteBytes(P("t.pfm"), std::vector<uint8_t>(bytes.begin(), bytes.end() - 5));
     ExpectImageError(P("t.pfm"), "truncated");
 }
 

@@ -96,11 +96,18 @@ EnvMapping EnvironmentMap::DetectMapping(const Image &img, const std::string &na
                                "(equirectangular)");
 }
 
+// image_ is declared (so initialised) before mapping_.
 EnvironmentMap::EnvironmentMap(Image img, const std::string &name)
-    : EnvironmentMap(img, DetectMapping(img, name), name) {}
+    : image_(std::move(img)), mapping_(DetectMapping(image_, name)) {
+    Init(name);
+}
 
 EnvironmentMap::EnvironmentMap(Image img, EnvMapping mapping, const std::string &name)
     : image_(std::move(img)), mapping_(mapping) {
+    Init(name);
+}
+
+void EnvironmentMap::Init(const std::string &name) {
     const int w = image_.width, h = image_.height;
     if (w <= 0 || h <= 0 || image_.pixels.size() != size_t(w) * size_t(h))
         throw ImageError(name, "empty or inconsistent environment map image");

@@ -45,6 +45,7 @@ enum class EnvMapping { EqualAreaOctahedral, Equirectangular };
 /// "equal-area octahedral" / "equirectangular".
 const char *ToString(EnvMapping m);
 
+/// An immutable environment map: all methods are const and safe to call from many threads.
 class EnvironmentMap {
   public:
     /// Takes the image (linear RGB radiance). Throws ImageError(name, ...) if it is empty, if
@@ -76,7 +77,9 @@ class EnvironmentMap {
     /// (1 / 4 pi) * integral of Lookup over the sphere: the mean radiance (exact for the bilinear
     /// reconstruction, with the equirectangular rows' exact solid angles).
     RGB AverageRadiance() const { return average_; }
-    /// Integral of Lookup over the sphere, 4 pi * AverageRadiance() (W/m^2, the irradiance sum).
+    /// Integral of Lookup over the sphere, 4 pi * AverageRadiance() (W/m^2). The power of the
+    /// infinite light around a scene of bounding radius r is (as pbrt-v4's
+    /// ImageInfiniteLight::Phi) pi r^2 * IntegralOverSphere() (times the light's scale).
     RGB IntegralOverSphere() const { return average_ * 12.5663706143591730f; }
 
     EnvMapping Mapping() const { return mapping_; }
@@ -89,6 +92,7 @@ class EnvironmentMap {
     Vec3f UVToDirection(float u, float v) const;
 
   private:
+    void Init(const std::string &name);  ///< validation, clamping, distribution, average
     RGB Texel(int x, int y) const;      ///< with the mapping's wrapping of out-of-range indices
     RGB CellAverage(int x, int y) const;  ///< mean of the bilinear reconstruction over pixel (x,y)
     /// dOmega / (du dv) at v (4 pi, or 2 pi^2 sin(pi v)).

@@ -74,7 +74,8 @@ struct WriteOptions {
 
 /// Writes `img` by extension: .exr (linear float RGB, ZIP compression), .pfm (linear float RGB),
 /// .png (tonemapped 8-bit sRGB preview, see WriteOptions). Atomic: written to a temporary file in
-/// the same directory, flushed, then renamed over `path`. Refuses (ImageError, nothing written)
+/// the same directory, flushed (fsync), then renamed over `path`; the new file has mode 0644.
+/// Refuses (ImageError, nothing written)
 /// empty images, pixels.size() != width*height, invalid options and any non-finite pixel (the
 /// renderer counts and replaces them first: CountNonFinite / ReplaceNonFinite).
 void WriteImage(const Image &img, const std::string &path, const WriteOptions &opts = {});

@@ -6,8 +6,10 @@
 
 #include <dms/multiple_scattering.h>
 #include <dms/profile.h>
+#include <dms/surface_samples.h>
 #include <dms/scene_input.h>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <map>
@@ -222,6 +224,43 @@ inline double MaxRelDiff(const std::vector<RGB> &a, const std::vector<RGB> &b) {
             mx = std::max(mx, d / den);
         }
     return mx;
+}
+
+// Independent brute force on the same samples: E_j = sum_k Ft * VplIrradiance * V (double),
+// L = ExitFactor * sum_j Rd E_j A_j over the camera sample's object.
+inline std::vector<RGB> BruteForce(const SceneInput &scene, const CommonOptions &common,
+                            const SurfaceSampleSet &set) {
+    std::vector<std::array<double, 3>> E(set.size(), {0, 0, 0});
+    const float clamp2 = common.vplClampDistance * common.vplClampDistance;
+    for (size_t j = 0; j < set.size(); ++j) {
+        const SurfaceSample &s = set.samples[j];
+        const DiffusionProfile &prof = scene.media[scene.objects[s.object].medium];
+        for (const Vpl &l : scene.lights) {
+            ShadowRay ray;
+            RGB e = VplIrradiance(l, s.p, s.n, clamp2, scene.rayEpsilon, &ray);
+            if (IsBlack(e)) continue;
+            uint8_t occ = 0;
+            scene.visibility->Occluded(std::span<const ShadowRay>(&ray, 1), std::span<uint8_t>(&occ, 1));
+            if (occ) continue;
+            float ft = EntryTransmittance(prof.Eta(), Dot(s.n, ray.d));
+            for (int c = 0; c < 3; ++c) E[j][c] += double(ft) * e[c];
+        }
+    }
+    std::vector<RGB> out(scene.cameraSamples.size());
+    for (size_t i = 0; i < out.size(); ++i) {
+        const CameraSample &cs = scene.cameraSamples[i];
+        const DiffusionProfile &prof = scene.media[scene.objects[cs.object].medium];
+        double acc[3] = {0, 0, 0};
+        for (size_t j = 0; j < set.size(); ++j) {
+            const SurfaceSample &s = set.samples[j];
+            if (s.object != cs.object) continue;
+            RGB rd = prof.Rd(Distance(cs.p, s.p));
+            for (int c = 0; c < 3; ++c) acc[c] += double(rd[c]) * E[j][c] * s.area;
+        }
+        float k = ExitFactor(prof, Dot(cs.n, cs.wo), common.exitNormalization);
+        out[i] = RGB(float(acc[0] * k), float(acc[1] * k), float(acc[2] * k));
+    }
+    return out;
 }
 
 }  // namespace dms_test

@@ -4,6 +4,7 @@
 #include <dms/dual_matrix.h>
 #include <dms/light_clusters.h>
 #include <dms/ls_pass.h>
+#include <dms/reference.h>
 #include <dms/sample_hierarchy.h>
 #include <dms/surface_samples.h>
 
@@ -19,7 +20,7 @@ using namespace dms_test;
 
 namespace {
 
-CommonOptions Common(int64_t samplesPerObject = 3000, int threads = 2) {
+CommonOptions Common(int64_t samplesPerObject = 2500, int threads = 2) {
     CommonOptions c;
     c.surfaceSamplesPerObject = samplesPerObject;
     c.nthreads = threads;
@@ -27,46 +28,30 @@ CommonOptions Common(int64_t samplesPerObject = 3000, int threads = 2) {
     return c;
 }
 
-// Independent brute force on the same samples: E_j = sum_k Ft * VplIrradiance * V (double),
-// L = ExitFactor * sum_j Rd E_j A_j over the camera sample's object.
-std::vector<RGB> BruteForce(const SceneInput &scene, const CommonOptions &common,
-                            const SurfaceSampleSet &set) {
-    std::vector<std::array<double, 3>> E(set.size(), {0, 0, 0});
-    const float clamp2 = common.vplClampDistance * common.vplClampDistance;
-    for (size_t j = 0; j < set.size(); ++j) {
-        const SurfaceSample &s = set.samples[j];
-        const DiffusionProfile &prof = scene.media[scene.objects[s.object].medium];
-        for (const Vpl &l : scene.lights) {
-            ShadowRay ray;
-            RGB e = VplIrradiance(l, s.p, s.n, clamp2, scene.rayEpsilon, &ray);
-            if (IsBlack(e)) continue;
-            uint8_t occ = 0;
-            scene.visibility->Occluded(std::span<const ShadowRay>(&ray, 1), std::span<uint8_t>(&occ, 1));
-            if (occ) continue;
-            float ft = EntryTransmittance(prof.Eta(), Dot(s.n, ray.d));
-            for (int c = 0; c < 3; ++c) E[j][c] += double(ft) * e[c];
-        }
-    }
-    std::vector<RGB> out(scene.cameraSamples.size());
-    for (size_t i = 0; i < out.size(); ++i) {
-        const CameraSample &cs = scene.cameraSamples[i];
-        const DiffusionProfile &prof = scene.media[scene.objects[cs.object].medium];
-        double acc[3] = {0, 0, 0};
-        for (size_t j = 0; j < set.size(); ++j) {
-            const SurfaceSample &s = set.samples[j];
-            if (s.object != cs.object) continue;
-            RGB rd = prof.Rd(Distance(cs.p, s.p));
-            for (int c = 0; c < 3; ++c) acc[c] += double(rd[c]) * E[j][c] * s.area;
-        }
-        float k = ExitFactor(prof, Dot(cs.n, cs.wo), common.exitNormalization);
-        out[i] = RGB(float(acc[0] * k), float(acc[1] * k), float(acc[2] * k));
-    }
-    return out;
+TestScene DefaultScene(bool occluder = true) {
+    return MakeSphereScene(3, 0.08f, 150, 50, 0.3f, 1000, Normalize(Vec3f(0.3f, 0, 1)), 0.2f,
+                           occluder);
 }
 
-TestScene DefaultScene(bool occluder = true) {
-    return MakeSphereScene(3, 0.08f, 150, 50, 0.3f, 1500, Normalize(Vec3f(0.3f, 0, 1)), 0.2f,
-                           occluder);
+// The default scene, its samples and the brute-force image, computed once.
+struct Fixture {
+    TestScene ts;
+    SceneInput scene;
+    SurfaceSampleSet set;
+    std::vector<RGB> ref;
+    double mean = 0;
+};
+const Fixture &Default() {
+    static const Fixture *f = [] {
+        auto *x = new Fixture;
+        x->ts = DefaultScene();
+        x->scene = x->ts.Input();
+        x->set = GenerateSurfaceSamples(x->scene, Common());
+        x->ref = BruteForce(x->scene, Common(), x->set);
+        x->mean = Mean(x->ref);
+        return x;
+    }();
+    return *f;
 }
 
 DualMatrixOptions ExactOptions() {
@@ -82,12 +67,12 @@ DualMatrixOptions ExactOptions() {
 }  // namespace
 
 TEST(DualMatrix, AllApproximationsOffEqualsBruteForce) {
-    TestScene ts = DefaultScene();
-    SceneInput scene = ts.Input();
+    const Fixture &f = Default();
+    const SceneInput &scene = f.scene;
     CommonOptions common = Common();
-    SurfaceSampleSet set = GenerateSurfaceSamples(scene, common);
+    const SurfaceSampleSet &set = f.set;
     ASSERT_GT(set.size(), 2000u);
-    std::vector<RGB> ref = BruteForce(scene, common, set);
+    const std::vector<RGB> &ref = f.ref;
     ASSERT_GT(Mean(ref), 0);
     Result r = RenderDualMatrix(scene, common, ExactOptions(), set);
     ASSERT_EQ(r.radiance.size(), ref.size());
@@ -95,15 +80,20 @@ TEST(DualMatrix, AllApproximationsOffEqualsBruteForce) {
     EXPECT_LT(Rmse(r.radiance, ref) / Mean(ref), 1e-5);
     EXPECT_EQ(r.stats.counts.irradianceFull, int64_t(set.size()));
     EXPECT_EQ(r.stats.counts.nonfinite, 0);
+    // And the library's reference method on the same samples.
+    Result rr = RenderReference(scene, common, set);
+    EXPECT_LT(MaxRelDiff(r.radiance, rr.radiance), 1e-4);
+    EXPECT_LT(Rmse(r.radiance, rr.radiance) / Mean(rr.radiance), 1e-5);
+    EXPECT_LT(MaxRelDiff(rr.radiance, ref), 1e-4);
 }
 
 TEST(DualMatrix, ErrorFallsAsEpsilonAndDeltaFall) {
-    TestScene ts = DefaultScene();
-    SceneInput scene = ts.Input();
+    const Fixture &f = Default();
+    const SceneInput &scene = f.scene;
     CommonOptions common = Common();
-    SurfaceSampleSet set = GenerateSurfaceSamples(scene, common);
-    std::vector<RGB> ref = BruteForce(scene, common, set);
-    const double mean = Mean(ref);
+    const SurfaceSampleSet &set = f.set;
+    const std::vector<RGB> &ref = f.ref;
+    const double mean = f.mean;
     DualMatrixOptions o = ExactOptions();
     std::vector<double> errs;
     std::vector<int64_t> nodes, full;
@@ -126,12 +116,12 @@ TEST(DualMatrix, ErrorFallsAsEpsilonAndDeltaFall) {
 }
 
 TEST(DualMatrix, DeltaAloneAndEpsilonAloneConverge) {
-    TestScene ts = DefaultScene();
-    SceneInput scene = ts.Input();
+    const Fixture &f = Default();
+    const SceneInput &scene = f.scene;
     CommonOptions common = Common();
-    SurfaceSampleSet set = GenerateSurfaceSamples(scene, common);
-    std::vector<RGB> ref = BruteForce(scene, common, set);
-    const double mean = Mean(ref);
+    const SurfaceSampleSet &set = f.set;
+    const std::vector<RGB> &ref = f.ref;
+    const double mean = f.mean;
     DualMatrixOptions o = ExactOptions();
     double prev = 1e30;
     for (float d : {0.5f, 0.05f, 0.005f}) {
@@ -152,18 +142,18 @@ TEST(DualMatrix, DeltaAloneAndEpsilonAloneConverge) {
 }
 
 TEST(DualMatrix, AbsoluteThresholds) {
-    TestScene ts = DefaultScene();
-    SceneInput scene = ts.Input();
+    const Fixture &f = Default();
+    const SceneInput &scene = f.scene;
     CommonOptions common = Common();
-    SurfaceSampleSet set = GenerateSurfaceSamples(scene, common);
-    std::vector<RGB> ref = BruteForce(scene, common, set);
-    const double mean = Mean(ref);
+    const SurfaceSampleSet &set = f.set;
+    const std::vector<RGB> &ref = f.ref;
+    const double mean = f.mean;
     DualMatrixOptions o = ExactOptions();
     o.relativeThresholds = false;
     double prev = 1e30;
-    for (double f : {0.1, 0.01, 0.0}) {
-        o.epsilon = float(f * mean);
-        o.delta = float(f * mean);
+    for (double frac : {0.1, 0.01, 0.0}) {
+        o.epsilon = float(frac * mean);
+        o.delta = float(frac * mean);
         double e = Rmse(RenderDualMatrix(scene, common, o, set).radiance, ref) / mean;
         EXPECT_LE(e, prev);
         prev = e;
@@ -172,10 +162,10 @@ TEST(DualMatrix, AbsoluteThresholds) {
 }
 
 TEST(DualMatrix, DefaultsAreAccurateAndDeterministicAcrossThreads) {
-    TestScene ts = DefaultScene();
-    SceneInput scene = ts.Input();
-    CommonOptions c1 = Common(3000, 1), c2 = Common(3000, 2);
-    SurfaceSampleSet set = GenerateSurfaceSamples(scene, c2);
+    const Fixture &f = Default();
+    const SceneInput &scene = f.scene;
+    CommonOptions c1 = Common(2500, 1), c2 = Common(2500, 2);
+    const SurfaceSampleSet &set = f.set;
     DualMatrixOptions o;  // LightSlice, relative thresholds, selective
     o.surfaceClusters = 256;
     o.cameraClusters = 256;
@@ -187,8 +177,7 @@ TEST(DualMatrix, DefaultsAreAccurateAndDeterministicAcrossThreads) {
     EXPECT_EQ(a.stats.counts.irradianceFull, b.stats.counts.irradianceFull);
     EXPECT_EQ(a.stats.counts.gatherNodes, b.stats.counts.gatherNodes);
     EXPECT_EQ(a.stats.counts.shadowRays, b.stats.counts.shadowRays);
-    std::vector<RGB> ref = BruteForce(scene, c2, set);
-    EXPECT_LT(Rmse(a.radiance, ref) / Mean(ref), 0.05);
+    EXPECT_LT(Rmse(a.radiance, f.ref) / f.mean, 0.05);
     // Also the whole pipeline including sample generation.
     Result g1 = RenderDualMatrix(scene, c1, o), g2 = RenderDualMatrix(scene, c2, o);
     for (size_t i = 0; i < g1.radiance.size(); ++i) ASSERT_EQ(g1.radiance[i], g2.radiance[i]) << i;
@@ -233,13 +222,13 @@ TEST(DualMatrix, ObjectsWithoutCameraSamplesCostNothing) {
     DualMatrixOptions o = ExactOptions();
     Result r = RenderDualMatrix(scene, common, o, set);
     EXPECT_EQ(r.stats.counts.irradianceFull, int64_t(set.objects[0].count));
+    EXPECT_EQ(r.stats.counts.skippedObjects, 1);
     std::vector<RGB> ref = BruteForce(scene, common, set);
     EXPECT_LT(MaxRelDiff(r.radiance, ref), 1e-4);
 }
 
 TEST(DualMatrix, StatsAreFilled) {
-    TestScene ts = DefaultScene();
-    SceneInput scene = ts.Input();
+    const SceneInput &scene = Default().scene;
     CommonOptions common = Common();
     DualMatrixOptions o;
     o.surfaceClusters = 256;
@@ -253,6 +242,7 @@ TEST(DualMatrix, StatsAreFilled) {
     EXPECT_GT(s.seconds.irradiance, 0);
     EXPECT_GT(s.seconds.rendering, 0);
     EXPECT_GT(s.counts.surfaceSamples, 2000);
+    EXPECT_LT(s.counts.surfaceSamples, 3000);
     EXPECT_EQ(s.counts.cameraSamples, int64_t(scene.cameraSamples.size()));
     EXPECT_GT(s.counts.irradianceFull, 0);
     EXPECT_LE(s.counts.irradianceFull, s.counts.surfaceSamples);

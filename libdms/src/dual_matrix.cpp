@@ -73,6 +73,9 @@ Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
         detail::StageTimer tLs;
         std::vector<uint8_t> objectSeen(scene.objects.size(), 0);
         for (const CameraSample &c : scene.cameraSamples) objectSeen[c.object] = 1;
+        for (uint32_t o = 0; o < scene.objects.size(); ++o)
+            if (!objectSeen[o] && o < sh.set.objects.size() && sh.set.objects[o].count > 0)
+                ++st.counts.skippedObjects;
         // Surface clusters of objects without camera samples can reach no camera sample
         // (MaxBssrdf 0): they are dropped before anything is computed for them.
         std::vector<Slice> range;

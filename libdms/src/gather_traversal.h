@@ -15,7 +15,8 @@
 //   float Area(n) ; RGB Phi(n) ; Vec3f Rep(n) ; uint32_t Begin(n), End(n) (leaf sample range) ;
 //   Vec3f SampleP(j) ; RGB SampleFlux(j) (= E_j A_j)
 // Criterion concept:
-//   float Score(const Tree &, uint32_t n, Vec3f x) ; float Threshold(const RGB &estimate)
+//   float Score(const Tree &, uint32_t n, Vec3f x) ; float Threshold(const RGB &estimate) ;
+//   bool DependsOnEstimate() (false: constant threshold, a plain depth-first stack is used)
 #pragma once
 
 #include <algorithm>
@@ -43,6 +44,7 @@ struct Eq4Criterion {
     float Threshold(const RGB &estimate) const {
         return relativeMode ? delta * MaxComponent(estimate) : delta;
     }
+    bool DependsOnEstimate() const { return relativeMode && delta > 0; }
 };
 
 /// Eq. 5 (Jensen & Buhler / pbrt-v2): accept when A_C / |x - P_C|^2 < maxError and x is outside
@@ -61,6 +63,7 @@ struct MsaCriterion {
     float Threshold(const RGB &) const {
         return std::nextafter(maxError, -std::numeric_limits<float>::infinity());
     }
+    bool DependsOnEstimate() const { return false; }
 };
 
 struct GatherWork {
@@ -95,6 +98,31 @@ RGB Gather(const Tree &tree, const DiffusionProfile &profile, Vec3f x, const Cri
         ++count;
     };
     RGB total, exact;
+    if (!crit.DependsOnEstimate()) {
+        // Constant threshold: the accepted set does not depend on the order, so a depth-first
+        // stack does the same work without heap operations.
+        const float thr = crit.Threshold(RGB());
+        RGB result;
+        auto &stack = work.heap;
+        stack.push_back({0.f, tree.Root(), RGB()});
+        while (!stack.empty()) {
+            uint32_t n = stack.back().node;
+            stack.pop_back();
+            ++count;
+            if (crit.Score(tree, n, x) <= thr) {
+                result += profile.Rd(Distance(x, tree.Rep(n))) * tree.Phi(n);
+            } else if (tree.IsLeaf(n)) {
+                for (uint32_t j = tree.Begin(n); j < tree.End(n); ++j)
+                    result += profile.Rd(Distance(x, tree.SampleP(j))) * tree.SampleFlux(j);
+                count += tree.End(n) - tree.Begin(n);
+            } else {
+                stack.push_back({0.f, tree.Child(n, 1), RGB()});
+                stack.push_back({0.f, tree.Child(n, 0), RGB()});
+            }
+        }
+        if (visited) *visited += count;
+        return result;
+    }
     push(tree.Root(), total);
     while (!heap.empty()) {
         const GatherWork::Entry &top = heap.front();

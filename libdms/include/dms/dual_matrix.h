@@ -73,7 +73,8 @@ struct DualMatrixOptions {
 /// Stats: seconds.surfaceSamples (sampling + hierarchy), lsSampling (camera-independent part of
 /// pass 1: surface clusters, LightSlice preparation, sparse sampling), scSampling (camera
 /// clusters + MaxBssrdf), irradiance (selective reconstruction + refit), rendering (pass 2);
-/// counts: surfaceSamples, culledObjects, irradianceFull (samples with accurate irradiance),
+/// counts: surfaceSamples, culledObjects, skippedObjects (objects with samples but no camera
+/// sample: nothing is computed for them), irradianceFull (samples with accurate irradiance),
 /// cameraSamples, shadowRays, gatherNodes (nodes visited plus samples summed in pass 2),
 /// nonfinite. Throws std::invalid_argument on invalid options or input (missing visibility,
 /// camera sample on an unknown object, ...).

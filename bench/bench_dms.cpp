@@ -1,0 +1,150 @@
+// bench_dms: the paper's Sculpture situation on a synthetic scene - a close-up where most of a
+// translucent object is off screen. An icosphere with ~100k surface samples, camera samples only
+// on a small patch of it, a few thousand VPLs (directional + omni, from one side) and a sphere
+// occluder. Compares DMS (defaults), DMS without selective reconstruction, the Jensen-Buhler
+// baseline (MSA 0.05, same LightSlice budget) and the exact reference: wall time, RMSE and
+// RMSE/mean against the reference, the fraction of surface samples given accurate irradiance,
+// and Table 2's breakdown. Prints a table and writes CSV (argv[1], default bench_dms.csv).
+//
+// Usage: bench_dms [out.csv] [surfaceSamples=100000] [threads=0]
+#include <dms/dual_matrix.h>
+#include <dms/jensen_buhler.h>
+#include <dms/surface_samples.h>
+#if __has_include(<dms/reference.h>)
+#include <dms/reference.h>
+#define DMS_HAVE_REFERENCE 1
+#endif
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include "dms_test_scene.h"
+
+using namespace dms;
+using namespace dms_test;
+
+namespace {
+
+struct Row {
+    std::string method;
+    double seconds = 0;
+    Result result;
+};
+
+double Now() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+    const std::string csv = argc > 1 ? argv[1] : "bench_dms.csv";
+    const int64_t nSamples = argc > 2 ? std::atoll(argv[2]) : 100000;
+    const int threads = argc > 3 ? std::atoi(argv[3]) : 0;
+
+    // Close-up: camera samples on the cap with Dot(n, camDir) >= 0.95 (~2.5% of the sphere);
+    // 2000 directional + 1000 omni VPLs from the +z cone; occluder between lights and object.
+    const Vec3f camDir = Normalize(Vec3f(0.5f, 0.f, 0.85f));
+    TestScene ts = MakeSphereScene(5, 0.02f, 2000, 1000, 0.2f, 6000, camDir, 0.95f, true, 3);
+    SceneInput scene = ts.Input();
+    CommonOptions common;
+    common.surfaceSamplesPerObject = nSamples;
+    common.nthreads = threads;
+    common.seed = 11;
+
+    double t0 = Now();
+    SurfaceSampleSet set = GenerateSurfaceSamples(scene, common);
+    const double tSamples = Now() - t0;
+    std::printf("scene: %zu surface samples (%.2f s), %zu VPLs, %zu camera samples, %zu triangles\n",
+                set.size(), tSamples, scene.lights.size(), scene.cameraSamples.size(),
+                ts.mesh.indices.size() / 3);
+
+    // Raw visibility throughput on this scene (the irradiance stage is shadow-ray bound).
+    {
+        std::vector<ShadowRay> rays;
+        std::vector<uint8_t> occ;
+        for (size_t j = 0; j < set.size(); j += 7)
+            for (size_t k = 0; k < scene.lights.size(); k += 97) {
+                ShadowRay r;
+                VplIrradiance(scene.lights[k], set.samples[j].p, set.samples[j].n, 0, 1e-4f, &r);
+                rays.push_back(r);
+            }
+        occ.resize(rays.size());
+        double a = Now();
+        for (size_t b = 0; b < rays.size(); b += 4096) {
+            size_t e = std::min(rays.size(), b + 4096);
+            ts.visibility.Occluded(std::span<const ShadowRay>(rays.data() + b, e - b),
+                                   std::span<uint8_t>(occ.data() + b, e - b));
+        }
+        double dt = Now() - a;
+        std::printf("raw visibility (1 thread, test sphere occluder): %.1f Mrays/s\n",
+                    double(rays.size()) / dt / 1e6);
+    }
+
+    std::vector<Row> rows;
+    auto run = [&](const std::string &name, auto f) {
+        double a = Now();
+        Result r = f();
+        rows.push_back({name, Now() - a, std::move(r)});
+        std::printf("  ran %-22s %.2f s\n", name.c_str(), rows.back().seconds);
+        std::fflush(stdout);
+    };
+#ifdef DMS_HAVE_REFERENCE
+    run("reference", [&] { return RenderReference(scene, common, set); });
+#else
+    run("reference(dms-exact)", [&] {
+        DualMatrixOptions o;
+        o.epsilon = 0;
+        o.delta = 0;
+        o.exactLights = true;
+        o.selective = false;
+        return RenderDualMatrix(scene, common, o, set);
+    });
+#endif
+    DualMatrixOptions dmsDefaults;
+    run("dms", [&] { return RenderDualMatrix(scene, common, dmsDefaults, set); });
+    {
+        DualMatrixOptions o = dmsDefaults;
+        o.selective = false;
+        run("dms-noselective", [&] { return RenderDualMatrix(scene, common, o, set); });
+    }
+    JensenBuhlerOptions jbo;
+    jbo.lightClusters = dmsDefaults.lightClusters;
+    run("jb", [&] { return RenderJensenBuhler(scene, common, jbo, set); });
+    {
+        DualMatrixOptions o = dmsDefaults;
+        o.exactLights = true;
+        run("dms-exactlights", [&] { return RenderDualMatrix(scene, common, o, set); });
+    }
+
+    const std::vector<RGB> &ref = rows[0].result.radiance;
+    const double mean = Mean(ref);
+    std::ofstream out(csv);
+    out << "method,seconds,rmse,rmse_over_mean,accurate_fraction,surface_samples,irradiance_full,"
+           "ls_sampling_s,sc_sampling_s,irradiance_s,rendering_s,hierarchy_s,shadow_rays,"
+           "gather_nodes,gather_nodes_per_camera_sample,irradiance_mrays_per_s\n";
+    std::printf("\n%-22s %8s %10s %9s %8s | %7s %7s %8s %8s | %10s %9s\n", "method", "time[s]",
+                "RMSE", "RMSE/mean", "accur.%", "LS[s]", "SC[s]", "irr[s]", "rend[s]",
+                "shadowrays", "nodes/cs");
+    for (const Row &r : rows) {
+        const Stats &s = r.result.stats;
+        double rmse = Rmse(r.result.radiance, ref);
+        double frac = s.counts.surfaceSamples ? double(s.counts.irradianceFull) / double(s.counts.surfaceSamples) : 0;
+        double npc = double(s.counts.gatherNodes) / double(std::max<int64_t>(1, s.counts.cameraSamples));
+        double mrs = s.seconds.irradiance > 0 ? double(s.counts.shadowRays) / (s.seconds.irradiance + s.seconds.lsSampling) / 1e6 : 0;
+        std::printf("%-22s %8.3f %10.3e %9.4f %8.1f | %7.3f %7.3f %8.3f %8.3f | %10lld %9.1f\n",
+                    r.method.c_str(), r.seconds, rmse, rmse / mean, 100 * frac, s.seconds.lsSampling,
+                    s.seconds.scSampling, s.seconds.irradiance, s.seconds.rendering,
+                    (long long)s.counts.shadowRays, npc);
+        out << r.method << ',' << r.seconds << ',' << rmse << ',' << rmse / mean << ',' << frac << ','
+            << s.counts.surfaceSamples << ',' << s.counts.irradianceFull << ',' << s.seconds.lsSampling
+            << ',' << s.seconds.scSampling << ',' << s.seconds.irradiance << ','
+            << s.seconds.rendering << ',' << s.seconds.surfaceSamples << ',' << s.counts.shadowRays
+            << ',' << s.counts.gatherNodes << ',' << npc << ',' << mrs << '\n';
+    }
+    std::printf("\nmean radiance of the reference: %.4e; CSV written to %s\n", mean, csv.c_str());
+    return 0;
+}

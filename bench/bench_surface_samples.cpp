@@ -1,7 +1,9 @@
 // bench_surface_samples: time to generate ~100k and ~1M Poisson-disk surface samples on an
 // icosphere (327,680 triangles), with 1 and all threads. Prints wall and process CPU seconds
 // (the CPU time tells the cost when the machine is shared) and writes CSV.
-//   usage: bench_surface_samples [out.csv] [--quick]
+// Also times the sample hierarchy (build, refit) on the 1M set and the exact reference method for a
+// few sample / VPL / camera-sample counts (all-visible visibility: the host's ray tracing is not
+// part of libdms). usage: bench_surface_samples [out.csv] [--quick]
 #include <chrono>
 #include <ctime>
 #include <cmath>
@@ -12,9 +14,84 @@
 
 #include <tbb/task_arena.h>
 
+#include <dms/profile.h>
+#include <dms/reference.h>
+#include <dms/sample_hierarchy.h>
 #include <dms/surface_samples.h>
 
 #include "samples_test_meshes.h"
+
+namespace {
+
+double Seconds(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+double Cpu(std::clock_t c0) { return double(std::clock() - c0) / CLOCKS_PER_SEC; }
+
+class AllVisible final : public dms::Visibility {
+  public:
+    void Occluded(std::span<const dms::ShadowRay> rays, std::span<uint8_t> occ) const override {
+        for (size_t i = 0; i < rays.size(); ++i) occ[i] = 0;
+    }
+};
+
+void BenchHierarchy(const dms::test::OwnedMesh &mesh, float r, std::ofstream &csv) {
+    dms::SurfaceSampleSet set;
+    set.samples = dms::SampleMeshPoissonDisk(mesh.View(), r, 0, {});
+    set.objects = {{0, uint32_t(set.size()), r, 0, false}};
+    std::clock_t c0 = std::clock();
+    auto t0 = std::chrono::steady_clock::now();
+    dms::SampleHierarchy h = dms::SampleHierarchy::Build(&set);
+    double build = Seconds(t0), buildCpu = Cpu(c0);
+    std::vector<dms::RGB> e(set.size(), dms::RGB(1.f));
+    c0 = std::clock();
+    t0 = std::chrono::steady_clock::now();
+    h.Refit(set.samples, e);
+    double refit = Seconds(t0), refitCpu = Cpu(c0);
+    std::printf("hierarchy: %zu samples, %zu nodes: build %.3f s (cpu %.3f), refit %.3f s (cpu %.3f)\n",
+                set.size(), h.Nodes().size(), build, buildCpu, refit, refitCpu);
+    csv << "hierarchy_build," << set.size() << ',' << build << ',' << buildCpu << '\n';
+    csv << "hierarchy_refit," << set.size() << ',' << refit << ',' << refitCpu << '\n';
+}
+
+void BenchReference(const dms::test::OwnedMesh &mesh, double samples, int nVpl, int nCam, std::ofstream &csv) {
+    dms::MediumCoefficients mc{dms::RGB(0.05f, 0.1f, 0.2f), dms::RGB(5.f), 1.3f};
+    std::vector<dms::DiffusionProfile> media{dms::DiffusionProfile::Create(dms::ProfileModel::BetterDipole, mc)};
+    std::vector<dms::TranslucentObject> objects{{mesh.View(), 0}};
+    std::vector<dms::Vpl> lights;
+    for (int i = 0; i < nVpl; ++i) {
+        float phi = 2.f * float(M_PI) * (i + 0.5f) / nVpl, z = 1.f - 2.f * (i + 0.5f) / nVpl;
+        float s = std::sqrt(1 - z * z);
+        lights.push_back({dms::VplType::Directional, {s * std::cos(phi), s * std::sin(phi), z}, {}, dms::RGB(1.f / nVpl)});
+    }
+    std::vector<dms::CameraSample> cams;
+    for (int i = 0; i < nCam; ++i) {
+        float phi = 2.4f * i, z = 1.f - 2.f * (i + 0.5f) / nCam, s = std::sqrt(1 - z * z);
+        dms::Vec3f n{s * std::cos(phi), s * std::sin(phi), z};
+        cams.push_back({n, n, n, 0});
+    }
+    AllVisible vis;
+    dms::SceneInput scene;
+    scene.objects = objects;
+    scene.media = media;
+    scene.lights = lights;
+    scene.cameraSamples = cams;
+    scene.visibility = &vis;
+    dms::CommonOptions o;
+    o.surfaceSamplesPerObject = int64_t(samples);
+    std::clock_t c0 = std::clock();
+    dms::Result r = dms::RenderReference(scene, o);
+    double cpu = Cpu(c0);
+    const dms::Stats &st = r.stats;
+    std::printf("reference: %lld samples, %d VPLs, %d camera samples: samples %.3f s, irradiance %.3f s, "
+                "rendering %.3f s (process cpu %.2f s), %lld rays, %lld terms\n",
+                (long long)st.counts.surfaceSamples, nVpl, nCam, st.seconds.surfaceSamples, st.seconds.irradiance,
+                st.seconds.rendering, cpu, (long long)st.counts.shadowRays, (long long)st.counts.gatherNodes);
+    csv << "reference," << st.counts.surfaceSamples << ',' << nVpl << ',' << nCam << ',' << st.seconds.surfaceSamples
+        << ',' << st.seconds.irradiance << ',' << st.seconds.rendering << ',' << cpu << '\n';
+}
+
+}  // namespace
 
 int main(int argc, char **argv) {
     std::string csvPath = "bench_surface_samples.csv";
@@ -53,6 +130,10 @@ int main(int argc, char **argv) {
             if (hw == 1) break;
         }
     }
+    csv << "# stage,samples,[vpls,cameras,]seconds...,cpu_seconds\n";
+    BenchHierarchy(mesh, float(std::sqrt(area / (dms::kAreaPerSampleFactor * (quick ? 1e5 : 1e6)))), csv);
+    BenchReference(mesh, 1e5, 64, 1000, csv);
+    if (!quick) BenchReference(mesh, 1e5, 1024, 10000, csv);
     std::printf("CSV: %s\n", csvPath.c_str());
     return 0;
 }

@@ -102,7 +102,7 @@ Bounds3f MeshBounds(const TriangleMeshView &mesh);
 /// `object` as their object index. Deterministic for (mesh, radius, object, options), independent
 /// of the number of threads (runs in the caller's TBB arena). Throws std::invalid_argument on a
 /// non-positive or non-finite radius, invalid options, bad indices, or a grid too fine to index
-/// (extent / r > 2^17).
+/// (an object extent of more than ~5e5 r along one axis).
 std::vector<SurfaceSample> SampleMeshPoissonDisk(const TriangleMeshView &mesh, float radius,
                                                  uint32_t object,
                                                  const SurfaceSamplerOptions &options);

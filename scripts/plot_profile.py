@@ -50,11 +50,14 @@ def main(argv):
     bottom.set_ylabel("fit / reference - 1")
     bottom.axhline(0, color="k", lw=0.5)
     bottom.grid(True, which="both", alpha=0.3)
-    lims = [e for ch in data["channels"] if ch.get("r") for e in
-            [(b / a - 1) for a, b in zip(ch["reference"], ch["fit"]) if a > 0]]
+    # y range of the error panel: the errors inside the fitted ranges (outside, a fit may fall
+    # to 0, i.e. -100%, which would hide the in-range error).
+    lims = [b / a - 1 for ch in data["channels"] if ch.get("r")
+            for x, a, b in zip(ch["r"], ch["reference"], ch["fit"])
+            if a > 0 and ch["range"][0] <= x <= ch["range"][1]]
     if lims:
-        m = min(max(abs(x) for x in lims), 2.0)
-        bottom.set_ylim(-1.1 * m, 1.1 * m)
+        m = max(min(max(abs(x) for x in lims), 2.0), 1e-6)
+        bottom.set_ylim(-1.5 * m, 1.5 * m)
     fig.tight_layout()
     fig.savefig(argv[2], dpi=110)
     return 0

@@ -486,6 +486,20 @@ TEST(Parser, RefusesAbsurdParameterSizes) {
     EXPECT_EQ(ParseOptions().maxParameterValues, 100000000u);
 }
 
+TEST(Parser, SharedMeshesAndTotalTriangleLimit) {
+    SceneDescription s = Parse("WorldBegin\nShape \"sphere\"\nShape \"sphere\" \"float radius\" 1\n"
+                               "Shape \"sphere\" \"float radius\" 2\n");
+    ASSERT_EQ(s.shapes.size(), 3u);
+    EXPECT_EQ(s.shapes[0].mesh, s.shapes[1].mesh);  // same radius: one shared mesh
+    EXPECT_NE(s.shapes[0].mesh, s.shapes[2].mesh);
+    ParseOptions o;
+    o.maxTotalTriangles = 20000;  // one sphere (16128) fits, two distinct ones do not
+    EXPECT_NO_THROW(Parse("WorldBegin\nShape \"sphere\"\nShape \"sphere\"\n", o));
+    std::string e = ParseError("WorldBegin\nShape \"sphere\"\nShape \"sphere\" \"float radius\" 3\n", o);
+    EXPECT_EQ(e.rfind("test.pbrt:3:1: error: the scene's meshes have more than 20000 triangles (32256 with "
+                      "this Shape; about 1.2 MB of memory); refusing", 0), 0u) << e;
+}
+
 TEST(Parser, IncludeRelativePathsAndPlyRelativeToIncludingFile) {
     SceneDescription s = ParseSceneFile(kTestDir + "/scenes/include_main.pbrt");
     ASSERT_EQ(s.shapes.size(), 2u);
@@ -587,6 +601,12 @@ TEST(BadInput, MissingAndUnreadableFiles) {
         FAIL();
     } catch (const SceneError &e) {
         EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos);
+    }
+    try {
+        ParseSceneFile("/dev/zero");
+        FAIL();
+    } catch (const SceneError &e) {
+        EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos);
     }
     ParseOptions o;
     o.maxFileBytes = 10;

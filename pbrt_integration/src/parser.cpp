@@ -503,7 +503,18 @@ class SceneParser {
         ShapeMeshResult r =
             CreateShapeMesh(name, params, loc, Cur().Filename(), opts_.shapes, &plyCache_);
         for (const auto &w : r.warnings) Warn(w);
-        if (!r.fromCache) scene_.degenerateTrianglesSkipped += r.degenerateSkipped;
+        if (!r.fromCache) {
+            scene_.degenerateTrianglesSkipped += r.degenerateSkipped;
+            totalTriangles_ += r.mesh->TriangleCount();
+            if (totalTriangles_ > opts_.maxTotalTriangles) {
+                // Per triangle: 3 indices, about one vertex (position + normal) of 24 bytes.
+                double bytes = double(totalTriangles_) * (12 + 24);
+                Fail(t, "the scene's meshes have more than " +
+                            std::to_string(opts_.maxTotalTriangles) + " triangles (" +
+                            std::to_string(totalTriangles_) + " with this Shape; about " +
+                            FormatBytes(bytes) + " of memory); refusing");
+            }
+        }
         for (const auto &w : params.ReportUnused(opts_.permissive, "Shape " + Quote(name))) Warn(w);
         ShapeSceneEntity s;
         s.name = name;
@@ -588,6 +599,7 @@ class SceneParser {
     FileLoc worldLoc_;
     InstanceDefinition *currentObject_ = nullptr;
     PlyMeshCache plyCache_;
+    size_t totalTriangles_ = 0;
 };
 
 }  // namespace

@@ -1,6 +1,8 @@
 #include <dms_pbrt/shapes.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <numbers>
 
@@ -174,7 +176,20 @@ ShapeMeshResult CreateShapeMesh(const std::string &name, const ParameterDictiona
     }
     if (name == "sphere") {
         float radius = params.GetPositiveFloat("radius", 1.f);
-        return finish(MakeSphereMesh(radius, opts.sphereRings, opts.sphereSegments));
+        const std::string key = "sphere:" + std::to_string(std::bit_cast<uint32_t>(radius)) + ":" +
+                                std::to_string(opts.sphereRings) + ":" +
+                                std::to_string(opts.sphereSegments);
+        if (plyCache) {
+            auto it = plyCache->find(key);
+            if (it != plyCache->end()) {
+                ShapeMeshResult r = it->second;
+                r.fromCache = true;
+                return r;
+            }
+        }
+        finish(MakeSphereMesh(radius, opts.sphereRings, opts.sphereSegments));
+        if (plyCache) (*plyCache)[key] = res;
+        return res;
     }
     if (name == "plymesh") {
         std::string file = params.GetOneString("filename", "");

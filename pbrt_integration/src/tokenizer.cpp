@@ -20,6 +20,8 @@ std::string ReadFileLimited(const std::string &path, size_t maxBytes, const char
         throw SceneError(loc, std::string("cannot open ") + what + ": no such file");
     if (fs::is_directory(st))
         throw SceneError(loc, std::string("cannot read ") + what + ": is a directory");
+    if (!fs::is_regular_file(st))  // devices, FIFOs: could block or never end
+        throw SceneError(loc, std::string("cannot read ") + what + ": not a regular file");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw SceneError(loc, std::string("cannot open ") + what + ": " + std::strerror(errno));
     if (fs::is_regular_file(st)) {

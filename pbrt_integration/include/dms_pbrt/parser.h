@@ -32,13 +32,17 @@ struct ParseOptions {
     /// A parameter list with more values than this is refused with the memory it would need
     /// (e.g. a trianglemesh with more than 1e8 indices).
     size_t maxParameterValues = 100'000'000;
+    /// The total number of triangles of all distinct meshes (shared PLY/sphere meshes and
+    /// instances count once) above which the scene is refused with the memory it would need.
+    size_t maxTotalTriangles = 500'000'000;
     /// Nested Include/Import deeper than this is refused (cycles are detected regardless).
     int maxIncludeDepth = 32;
     /// Tessellation and PLY limits.
     ShapeOptions shapes;
 
     bool IsValid(std::string *why) const {
-        if (maxFileBytes == 0 || maxParameterValues == 0 || maxIncludeDepth < 1) {
+        if (maxFileBytes == 0 || maxParameterValues == 0 || maxTotalTriangles == 0 ||
+            maxIncludeDepth < 1) {
             if (why) *why = "ParseOptions: limits must be positive";
             return false;
         }

@@ -8,6 +8,7 @@
 //  - "sphere": float radius (default 1), centred at the object-space origin, tessellated as a UV
 //    sphere with ShapeOptions::sphereRings x sphereSegments (default 64 x 128: 8066 vertices,
 //    16128 triangles), with exact per-vertex normals p / radius. zmin/zmax/phimax are refused.
+//    Spheres of equal radius share one mesh.
 //  - "bilinearmesh": point3 P, integer indices (4 per patch, pbrt-v4 vertex order p00 p10 p01
 //    p11; may be omitted iff P has exactly 4 points), normal N, point2 uv. Each patch becomes
 //    the triangles (p00 p10 p11) and (p00 p11 p01) (exact for planar patches).
@@ -46,10 +47,11 @@ struct ShapeMeshResult {
     std::shared_ptr<const TriangleMesh> mesh;
     size_t degenerateSkipped = 0;       ///< zero-area / repeated-index triangles removed
     std::vector<std::string> warnings;  ///< "file:line:col: warning: ..." lines
-    bool fromCache = false;             ///< a PLY already loaded by an earlier Shape
+    bool fromCache = false;             ///< a mesh (PLY, sphere) created by an earlier Shape
 };
 
-/// Loaded PLY meshes by resolved path (shared between Shape directives of one parse).
+/// Meshes already created in one parse, shared between Shape directives: PLY files by resolved
+/// path, spheres by radius and tessellation (key "sphere:..."). Shared meshes are immutable.
 using PlyMeshCache = std::map<std::string, ShapeMeshResult>;
 
 /// Creates the mesh of Shape `name` from its parameters (reads and marks them; the caller calls

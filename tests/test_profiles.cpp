@@ -268,12 +268,12 @@ TEST_P(HardCases, FiniteNonNegativeMonotoneAndIntegratesToTheClosedForm) {
                     EXPECT_LE(f, prevF * (1 + 1e-6f) + 1e-44f) << where << " r " << r;
                     prevD = d;
                     prevF = f;
-                    if (d > 1e-28) {
+                    if (d >= FLT_MIN) {  // float can represent it: agree to 1e-5
                         double e = RelErr(f, d);
                         worstFloat = std::max(worstFloat, e);
                         EXPECT_LT(e, 1e-5) << where << " r " << r;
-                    } else {
-                        EXPECT_LE(std::abs(double(f) - d), 1e-5 * d + 1e-33) << where;
+                    } else {  // denormal / zero: within one denormal step
+                        EXPECT_LE(std::abs(double(f) - d), 1.5e-45) << where;
                     }
                     EXPECT_GE(double(p.RdUpperBound(rf).r), d) << where << " r " << r;
                 }
@@ -554,10 +554,10 @@ TEST(Fitted, FloatAgreesWithDoubleAndIsSafeEverywhere) {
             for (int c = 0; c < 3; ++c) {
                 ASSERT_TRUE(std::isfinite(f[c]) && f[c] >= 0);
                 ASSERT_TRUE(std::isfinite(d[c]) && d[c] >= 0);
-                if (d[c] > 1e-28) {
+                if (d[c] >= FLT_MIN) {
                     EXPECT_LT(RelErr(f[c], d[c]), 1e-5) << int(params.model) << " r " << r;
                 } else {
-                    EXPECT_LE(std::abs(double(f[c]) - d[c]), 1e-5 * d[c] + 1e-33);
+                    EXPECT_LE(std::abs(double(f[c]) - d[c]), 1.5e-45);
                 }
                 EXPECT_GE(double(p.RdUpperBound(float(r))[c]), d[c]) << r;
             }

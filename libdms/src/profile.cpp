@@ -16,9 +16,10 @@ namespace dms {
 namespace {
 
 constexpr double kInvFourPi = 0.25 / std::numbers::pi;
-/// Above this optical exponent sigma_tr * d_r the float path would enter float exp's denormal
-/// range (e^-87.3); those channels are evaluated in double.
-constexpr float kFloatMaxExponent = 80.f;
+/// Above this optical exponent sigma_tr * d_r the float path loses accuracy (exp's argument error
+/// ~1e-7 x) and approaches float exp's denormal range (e^-87.3); those channels are evaluated in
+/// double. R_d there is below e^-40 ~ 4e-18 of its peak, far outside any gather radius.
+constexpr float kFloatMaxExponent = 40.f;
 /// The float path is used only for r <= kFloatMaxRadiusInZr * z_r (keeps d^2 in float range).
 constexpr float kFloatMaxRadiusInZr = 1e6f;
 /// Float results below this are recomputed in double (intermediates near FLT_MIN lose digits).

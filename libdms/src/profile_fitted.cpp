@@ -14,7 +14,7 @@ namespace {
 
 constexpr double kTwoPi = 2 * std::numbers::pi;
 constexpr double kBurleyClamp = 1e-2;  // r >= 1e-2 d
-constexpr float kFloatMaxExponent = 80.f;
+constexpr float kFloatMaxExponent = 40.f;
 constexpr float kFloatMinAccurate = 1e-30f;  // float results below are redone in double
 constexpr int kBoundGridSize = 192;
 

@@ -109,11 +109,12 @@ class DiffusionProfile {
 
     /// R_d(r) for the three channels, float fast path (the gathers' inner loop). r in scene units
     /// (|r| is used; NaN or inf give 0). Always finite and >= 0. Accuracy vs RdDouble: < 1e-5
-    /// relative (~1e-7 + 6e-8 sigma_tr d_r) where the value is a normal float; per channel it falls back to the double path when
-    /// sigma_tr * d_r > 80 (float exp would go denormal), r > 1e6 z_r, a float result below
-    /// 1e-30 (intermediates near FLT_MIN), or z_r outside [1e-6, 1e6] (sigma_t' outside ~[1e-6,
-    /// 1e6]); values below FLT_MIN round to denormals/0. Fitted profiles: float unless every
-    /// term's exponent exceeds 80 or the constants are outside float range.
+    /// relative (about 1e-7 (1 + sigma_tr d_r)) wherever the value is a normal float. Per channel
+    /// it falls back to the double path when sigma_tr d_r > 40 (R_d < ~1e-17 of its peak), when
+    /// r > 1e6 z_r, when the float result is below 1e-30 (intermediates near FLT_MIN), or for
+    /// z_r outside [1e-6, 1e6] (sigma_t' outside ~[1e-6, 1e6]); values below FLT_MIN round to
+    /// denormals/0. Fitted profiles: float unless every term's exponent exceeds 40, the result is
+    /// below 1e-30, negative weights cancel (> 4 bits), or the constants are outside float range.
     RGB Rd(float r) const;
     /// Accurate double path of R_d(r) (cancellation-free fluence difference, no 0*inf). Finite,
     /// >= 0; underflows to 0 only where the true value is below ~1e-308.
@@ -122,10 +123,13 @@ class DiffusionProfile {
     /// distance between bounding volumes). Monotone profiles: R_d(d) rounded up by a relative
     /// 2e-5 (covers float error). Fitted profiles with negative weights: a rigorous bound from a
     /// suffix-max table over a geometric grid (positive terms at the interval start, negative at
-    /// its end) plus the positive terms as the tail. Non-increasing in d.
+    /// its end) plus the positive terms as the tail. Values below FLT_MIN are the double bound
+    /// rounded up. Non-increasing in d up to float rounding (~1e-6 relative).
     RGB RdUpperBound(float d) const;
     /// Closed-form integral over the plane of R_d (int 2 pi r R_d dr), per channel. Dipoles: the
-    /// Jensen & Buhler / Hery closed forms (expm1 forms; finite at alpha' = 1); fitted: sum w_i.
+    /// Jensen & Buhler / Hery closed forms (expm1 forms; finite at alpha' = 1, where both equal 1;
+    /// clamped to <= 1 against rounding); fitted: sum w_i (Burley: A, the integral without the
+    /// r >= 1e-2 d clamp, which removes ~0.25%).
     RGB TotalReflectance() const;
     /// The same in double.
     std::array<double, 3> TotalReflectanceDouble() const;

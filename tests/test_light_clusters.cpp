@@ -268,7 +268,9 @@ TEST(LightSlice, DeterministicAcrossThreadCounts) {
         tbb::task_arena arena(threads);
         arena.execute([&] {
             LightSliceEstimator ls(o);
-            ls.Prepare(r.Set(), r.slices, lights, vis);
+            IrradiancePrepareStats st;
+            ls.Prepare(r.Set(), r.slices, lights, vis, &st);
+            EXPECT_EQ(st.reducedRows, 2 * int64_t(r.slices.size()));  // repsPerSlice = 2
             int64_t rays = 0;
             out = EstimateAll(ls, r, &rays);
             for (uint32_t s = 0; s < r.slices.size(); ++s)

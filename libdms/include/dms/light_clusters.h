@@ -43,8 +43,9 @@ struct ReceiverSet {
 };
 
 /// A slice: the receivers with indices [begin, end) of a ReceiverSet. Slices must be non-empty
-/// and must not overlap; they need not cover every receiver. (A BVH cut of surface samples
-/// stored in tree order gives contiguous ranges directly.)
+/// and should not overlap; they need not cover every receiver. (A BVH cut of surface samples
+/// stored in tree order gives contiguous ranges directly; clusters given as ranges of a
+/// permutation `order` become slices of a ReceiverSet gathered in that order.)
 struct Slice {
     uint32_t begin = 0, end = 0;
     uint32_t size() const { return end - begin; }
@@ -143,10 +144,11 @@ struct LightSliceOptions {
     float globalFraction = 0.3f;
     /// Representative receivers (reduced-matrix rows) per slice, drawn at random in the slice.
     int repsPerSlice = 1;
-    /// true (the authors' code): a representative's weight is (sum of the cluster's column
-    /// norms) / (norm of the representative) per RGB channel - low variance, but biased where a
-    /// cluster mixes light colours. false: the same luminance-free scalar weight on all
-    /// channels, which is exactly unbiased over the choice of representatives.
+    /// Representatives are drawn with probability proportional to their scalar column norm.
+    /// true (the authors' code): the weight is (sum of the cluster's column norms) / (norm of
+    /// the representative) per RGB channel - low variance, but biased where a cluster mixes
+    /// light colours. false: the scalar-norm ratio on all channels, exactly unbiased over the
+    /// random choices (identical to true for grey lights).
     bool perChannelWeights = true;
     /// All randomness (representative receivers, global clustering, representative lights).
     uint64_t seed = 0;

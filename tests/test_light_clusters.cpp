@@ -254,6 +254,38 @@ TEST(LightSlice, ZeroColumnsAndLightsBehindGiveFiniteResults) {
     }
 }
 
+TEST(LightSlice, LightsNoReducedRowSeesAreStratifiedNotDropped) {
+    // The slices hold only receivers facing down (they see none of the lights above); the
+    // estimates are made for upward-facing points with those slices' clusters. All columns are
+    // zero, so the leftover budget stratifies them: unbiased, and the error falls with budget.
+    Receivers down = MakeFloor(2, 3, 1.3f, 31);
+    for (Vec3f &n : down.n) n = Vec3f(0, 0, -1);
+    Receivers up = MakeFloor(2, 3, 1.3f, 32);
+    std::vector<Vpl> lights = MakeLights(240, true, 33);
+    for (Vpl &l : lights)
+        if (l.type == VplType::Directional) l.p.z = std::abs(l.p.z) + 0.1f, l.p = Normalize(l.p);
+    SphereVisibility vis = MakeOccluder();
+    std::vector<RGB> ref = Exact(up, lights, vis);
+    double previous = 1e30;
+    for (int budget : {1, 16, 120}) {
+        LightSliceOptions o;
+        o.budget = budget;
+        o.perChannelWeights = false;
+        double err = 0;
+        for (uint64_t seed = 0; seed < 8; ++seed) {
+            o.seed = seed;
+            LightSliceEstimator ls(o);
+            IrradiancePrepareStats st;
+            ls.Prepare(down.Set(), down.slices, lights, vis, &st);
+            EXPECT_EQ(ls.SliceLights(0).size(), size_t(budget));
+            int64_t rays = 0;
+            err += RelativeRmse(EstimateAll(ls, up, &rays), ref) / 8;
+        }
+        EXPECT_LT(err, 0.75 * previous) << budget;
+        previous = err;
+    }
+}
+
 TEST(LightSlice, DeterministicAcrossThreadCounts) {
     Receivers r = MakeFloor(6, 5, 1.3f, 13);
     std::vector<Vpl> lights = MakeLights(500, true, 14);

@@ -301,6 +301,16 @@ std::vector<Cluster> RefineClusters(const ColumnMatrix &m, std::vector<Cluster> 
     return done;
 }
 
+std::vector<Cluster> SplitZeroColumns(const Cluster &zero, size_t chunks) {
+    std::vector<Cluster> out;
+    if (zero.empty()) return out;
+    chunks = std::clamp<size_t>(chunks, 1, zero.size());
+    for (size_t c = 0; c < chunks; ++c)
+        out.emplace_back(zero.begin() + c * zero.size() / chunks,
+                         zero.begin() + (c + 1) * zero.size() / chunks);
+    return out;
+}
+
 WeightedLight PickRepresentative(std::span<const uint32_t> members,
                                  std::span<const RGB> globalNorms, bool perChannelWeights,
                                  Rng &rng) {

@@ -140,6 +140,11 @@ double ClusterCost(const ColumnMatrix &m, std::span<const float> channelNorms,
 std::vector<Cluster> RefineClusters(const ColumnMatrix &m, std::vector<Cluster> clusters,
                                     size_t budget, size_t fixedClusters);
 
+/// Splits the zero-norm columns (no reduced row sees them) into `chunks` (>= 1) contiguous
+/// groups of light indices: a representative drawn uniformly per group keeps the estimate
+/// unbiased and spends otherwise unused budget on stratification. Empty input: no clusters.
+std::vector<Cluster> SplitZeroColumns(const Cluster &zero, size_t chunks);
+
 /// One representative of a cluster, drawn with probability proportional to the scalar norm
 /// |globalNorms[i]| (uniformly if all are zero), weighted so that the estimate is the cluster
 /// sum (per channel or scalar, see LightSliceOptions::perChannelWeights).

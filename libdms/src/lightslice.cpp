@@ -183,7 +183,8 @@ void LightSliceEstimator::Prepare(const ReceiverSet &receivers, std::span<const 
                 ColumnMatrix local = ToColumns(matrix, m, localRows, 3);
                 std::vector<Cluster> refined =
                     RefineClusters(local, global, size_t(options.budget), zero.empty() ? 0 : 1);
-                if (!zero.empty()) refined.push_back(zero);
+                size_t spare = size_t(options.budget) - std::min(size_t(options.budget), refined.size());
+                for (Cluster &z : SplitZeroColumns(zero, spare)) refined.push_back(std::move(z));
                 Rng rng(options.seed, s, kStreamReps);
                 for (const Cluster &c : refined)
                     perSlice[s].push_back(

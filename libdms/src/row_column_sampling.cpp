@@ -75,7 +75,8 @@ std::vector<WeightedLight> RepresentativeColumns(const std::vector<RGB> &matrix,
     }
     ColumnMatrix rgb = ToColumns(matrix, m, allRows, 3);
     clusters = RefineClusters(rgb, std::move(clusters), size_t(o.columns), zero.empty() ? 0 : 1);
-    if (!zero.empty()) clusters.push_back(std::move(zero));
+    size_t spare = size_t(o.columns) - std::min(size_t(o.columns), clusters.size());
+    for (Cluster &z : SplitZeroColumns(zero, spare)) clusters.push_back(std::move(z));
     std::vector<RGB> norms = RowMajorColumnNorms(matrix, numRows, m);
     Rng rng(o.seed, 0, kStreamReps);
     std::vector<WeightedLight> reps;

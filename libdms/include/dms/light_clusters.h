@@ -165,12 +165,14 @@ struct LightSliceOptions {
 ///  1. `repsPerSlice` random receivers per slice form the rows of a reduced matrix
 ///     (rows x lights, one shadow ray per entry, Fresnel entry factor included);
 ///  2. a global MRCS sampling clustering of its columns into globalFraction * budget clusters
-///     (columns that are zero in every row form one extra cluster);
+///     (columns that are zero in every row are kept apart: after step 3 they fill the unused
+///     budget as groups of consecutive light indices, at least one group);
 ///  3. per slice, the clusters are split (max-heap on the cost over the rows of the slice's
 ///     `neighbours` nearest slices; split by projection on the line through the two
 ///     largest-norm columns, at the midpoint of the projected range) until `budget` clusters;
 ///  4. per cluster one representative light, drawn with probability proportional to its global
-///     column norm (uniformly in a zero cluster) and weighted as in LightSliceOptions.
+///     column norm (uniformly in a zero group, weight = group size) and weighted as in
+///     LightSliceOptions.
 /// Estimate then sums weight * E(rep) with one shadow ray per cluster.
 ///
 /// Cost: Prepare traces rows x lights shadow rays and holds the reduced matrix (16 bytes per

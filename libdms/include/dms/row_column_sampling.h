@@ -7,7 +7,9 @@
 // its columns into c clusters (2/3 by sampling clustering, 1/3 by top-down splitting), picks one
 // representative light per cluster (probability proportional to its reduced column norm,
 // weighted by sum of norms / norm of the representative) and evaluates those representatives at
-// every shading point: c shadow rays per point instead of one per VPL.
+// every shading point: c shadow rays per point instead of one per VPL. Columns that are zero in
+// every sampled row fill the clusters left over as groups of consecutive VPL indices, each with
+// a uniformly drawn representative (weight = group size), so no VPL is ever dropped.
 #pragma once
 
 #include <cstdint>

@@ -23,3 +23,11 @@ if(TARGET dms_pbrt)
   target_link_libraries(bench_embree PRIVATE dms::pbrt dms::dms TBB::tbb dms_warnings)
   target_compile_definitions(bench_embree PRIVATE DMS_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 endif()
+
+# Scene parser / PLY reader speed (parser helper, issue 4).
+if(TARGET dms_pbrt)
+  add_executable(bench_parser bench_parser.cpp)
+  target_link_libraries(bench_parser PRIVATE dms::pbrt dms::dms dms_warnings)
+  target_compile_definitions(bench_parser PRIVATE
+    DMS_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+endif()

@@ -56,6 +56,9 @@ constexpr float Bits24ToFloat(uint64_t bits) { return float(bits & 0xFFFFFF) * 0
 constexpr int kAxisBits = 18;            // cells per axis < 2^18
 constexpr int kPriorityBits = 10;        // random priority inside a cell, below the Morton code
 constexpr uint32_t kMaxCellsPerAxis = 1u << kAxisBits;
+/// Neighbour cells are skipped only if their box is farther than the search radius by this
+/// factor (squared distances): absorbs float rounding of the cell assignment.
+constexpr float kBoxMargin = 1.0001f;
 
 constexpr uint64_t SpreadBits3(uint64_t v) {  // insert two zero bits between the low 21 bits
     v &= 0x1FFFFF;
@@ -308,6 +311,7 @@ class PoissonDiskSampler {
             for (size_t ci = range.begin(); ci < range.end(); ++ci) {
                 const Cell &c = cells_[ci];
                 Neighbours &nb = neighbours_[ci];
+                nb.offset[nb.count] = 13;
                 nb.cell[nb.count++] = uint32_t(ci);
                 for (int dz = -1; dz <= 1; ++dz)
                     for (int dy = -1; dy <= 1; ++dy)
@@ -318,26 +322,43 @@ class PoissonDiskSampler {
                                 y >= int64_t(grid_.dims[1]) || z >= int64_t(grid_.dims[2]))
                                 continue;
                             int64_t n = table_->Find(Morton3(uint32_t(x), uint32_t(y), uint32_t(z)));
-                            if (n >= 0) nb.cell[nb.count++] = uint32_t(n);
+                            if (n < 0) continue;
+                            nb.offset[nb.count] = uint8_t((dx + 1) + 3 * (dy + 1) + 9 * (dz + 1));
+                            nb.cell[nb.count++] = uint32_t(n);
                         }
             }
         });
         table_.reset();
     }
 
-    /// Squared distance from p to the box of cell c.
-    float CellDistance2(Vec3f p, const Cell &c) const {
-        Vec3f lo = grid_.origin + Vec3f(float(c.x), float(c.y), float(c.z)) * grid_.cellSize;
-        return DistanceSquared(p, Bounds3f(lo, lo + Vec3f(grid_.cellSize, grid_.cellSize, grid_.cellSize)));
+    /// Squared distances from p (in cell c) to the boxes of the 27 cells around c, per axis:
+    /// t[a][o] for offset o - 1 along axis a; the distance to neighbour `code` is
+    /// t[0][code % 3] + t[1][code / 3 % 3] + t[2][code / 9].
+    struct OffsetDistances {
+        float t[3][3];
+        float operator()(uint8_t code) const { return t[0][code % 3] + t[1][code / 3 % 3] + t[2][code / 9]; }
+    };
+    OffsetDistances CellOffsets(Vec3f p, const Cell &c) const {
+        OffsetDistances d;
+        const uint32_t coord[3] = {c.x, c.y, c.z};
+        for (int a = 0; a < 3; ++a) {
+            float u = std::max(0.f, p[a] - (grid_.origin[a] + float(coord[a]) * grid_.cellSize));
+            float v = std::max(0.f, grid_.cellSize - u);
+            d.t[a][0] = u * u;
+            d.t[a][1] = 0;
+            d.t[a][2] = v * v;
+        }
+        return d;
     }
 
     /// True if an accepted sample lies closer than r to p (p belongs to cell ci).
     bool Conflicts(Vec3f p, uint32_t ci) const {
         const float r2 = r_ * r_;
         const Neighbours &nb = neighbours_[ci];
+        const OffsetDistances box = CellOffsets(p, cells_[ci]);
         for (uint32_t k = 0; k < nb.count; ++k) {
             const Cell &c = cells_[nb.cell[k]];
-            if (c.accepted == 0 || (k > 0 && CellDistance2(p, c) >= r2)) continue;
+            if (c.accepted == 0 || box(nb.offset[k]) >= r2 * kBoxMargin) continue;
             for (uint32_t i = c.begin; i < c.begin + c.accepted; ++i)
                 if (DistanceSquared(p, cands_[i].p) < r2) return true;
         }
@@ -390,11 +411,12 @@ class PoissonDiskSampler {
                 const Neighbours &nb = neighbours_[ci];
                 for (uint32_t i = cells_[ci].begin; i < cells_[ci].end; ++i) {
                     const Vec3f p = cands_[i].p;
+                    const OffsetDistances box = CellOffsets(p, cells_[ci]);
                     float best = std::numeric_limits<float>::infinity();
                     uint32_t who = ~0u;
                     for (uint32_t k = 0; k < nb.count; ++k) {  // own cell first: prunes the rest
                         const Cell &c = cells_[nb.cell[k]];
-                        if (c.accepted == 0 || (k > 0 && CellDistance2(p, c) > best)) continue;
+                        if (c.accepted == 0 || box(nb.offset[k]) > best * kBoxMargin) continue;
                         for (uint32_t q = 0; q < c.accepted; ++q) {
                             float d2 = DistanceSquared(p, cands_[c.begin + q].p);
                             uint32_t sample = base[nb.cell[k]] + q;
@@ -439,7 +461,8 @@ class PoissonDiskSampler {
     std::unique_ptr<CellTable> table_;
     struct Neighbours {
         uint32_t cell[27];
-        uint32_t count = 0;
+        uint8_t offset[27];  ///< (dx + 1) + 3 (dy + 1) + 9 (dz + 1)
+        uint8_t count = 0;
     };
     std::vector<Neighbours> neighbours_;
 };

@@ -8,6 +8,9 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <set>
+
+#include <dms/media.h>
 
 #include <dms/fresnel.h>
 #include <dms_pbrt/host_scene.h>
@@ -267,4 +270,110 @@ TEST(Render, RejectsBadSettingsAndCallbackResults) {
     RenderOutput out = RenderImage(*s, v, rs, nan);
     EXPECT_EQ(out.counts.nonfinite, 16);
     EXPECT_EQ(out.image.At(0, 0), RGB(0));
+}
+
+// ---- HostScene: materials, translucent objects, instancing ----
+
+TEST(HostScene, InstancedTranslucentObjectsAreSeparateWorldSpaceMeshes) {
+    auto s = HostScene::Build(ParseSceneString(
+        Header(8, 40) + R"(ObjectBegin "statue"
+Material "subsurface" "string name" "Marble" "float scale" 2
+Shape "trianglemesh" "point3 P" [0 0 0 1 0 0 0 1 0] "integer indices" [0 1 2]
+ObjectEnd
+AttributeBegin
+Translate 5 0 0
+ObjectInstance "statue"
+AttributeEnd
+AttributeBegin
+Translate -5 0 0
+ReverseOrientation
+ObjectInstance "statue"
+AttributeEnd
+AttributeBegin
+ReverseOrientation
+Material "subsurface" "rgb reflectance" [0.5 0.5 0.5] "float mfp" 1
+Shape "trianglemesh" "point3 P" [0 0 -1 1 0 -1 0 1 -1] "integer indices" [0 1 2]
+AttributeEnd
+)",
+        "inst.pbrt"));
+    ASSERT_EQ(s->Objects().size(), 3u);
+    ASSERT_EQ(s->Media().size(), 2u);
+    // Marble at scale 2: the table's coefficients doubled (1/scene-unit).
+    std::optional<MeasuredMedium> marble = FindMeasuredMedium("Marble");
+    ASSERT_TRUE(marble);
+    const SubsurfaceParameters &mp = s->Materials().mediumParameters[0];
+    EXPECT_NEAR(mp.sigma_a.r, 2 * marble->sigma_a.r, 1e-6);
+    EXPECT_NEAR(mp.sigma_s_prime.g, 2 * marble->sigma_s_prime.g, 1e-5);
+    EXPECT_FLOAT_EQ(s->Media()[0].Eta(), 1.33f);  // pbrt-v4's default eta, also for "name"
+    // World-space copies, translated per instance; the reversed shape's triangle is reordered
+    // so that Cross(p1 - p0, p2 - p0) points out of the medium (-z).
+    std::set<uint32_t> media;
+    for (const TranslucentObject &o : s->Objects()) media.insert(o.medium);
+    EXPECT_EQ(media.size(), 2u);
+    int found = 0;
+    for (const TranslucentObject &o : s->Objects()) {
+        const auto &P = o.mesh.positions;
+        const auto &I = o.mesh.indices;
+        Vec3f c = Cross(P[I[1]] - P[I[0]], P[I[2]] - P[I[0]]);
+        if (P[0].z == -1) {
+            EXPECT_LT(c.z, 0);
+            ++found;
+        } else {
+            EXPECT_NEAR(std::abs(P[0].x), 5, 1e-6);
+        }
+    }
+    EXPECT_EQ(found, 1);
+    // Eye-ray hits map to the right object.
+    SurfaceHit h;
+    ASSERT_TRUE(s->Geometry().Intersect(Ray{{5.2f, 0.2f, 3}, {0, 0, -1}}, &h));
+    int a = s->ObjectIndex(h);
+    ASSERT_TRUE(s->Geometry().Intersect(Ray{{-4.8f, 0.2f, 3}, {0, 0, -1}}, &h));
+    int b = s->ObjectIndex(h);
+    EXPECT_GE(a, 0);
+    EXPECT_GE(b, 0);
+    EXPECT_NE(a, b);
+    EXPECT_NEAR(s->Objects()[size_t(a)].mesh.positions[0].x, 5, 1e-6);
+    EXPECT_GT(h.ng.z, 0);  // ReverseOrientation applies to Shapes, not to ObjectInstance (pbrt-v4)
+    // SceneInput for libdms.
+    std::vector<CameraSample> cs(1);
+    SceneInput in = s->MakeSceneInput({}, cs);
+    EXPECT_EQ(in.objects.size(), 3u);
+    EXPECT_EQ(in.media.size(), 2u);
+    EXPECT_EQ(in.cameraSamples.size(), 1u);
+    EXPECT_NE(in.visibility, nullptr);
+    EXPECT_NE(in.frustum, nullptr);
+    EXPECT_FLOAT_EQ(in.sceneRadius, s->SceneRadius());
+}
+
+TEST(HostScene, MaterialsInterfaceNamedAndRefused) {
+    auto s = HostScene::Build(ParseSceneString(
+        Header(8, 40) + R"(MakeNamedMaterial "wall" "string type" "diffuse" "rgb reflectance" [0.1 0.2 0.3]
+NamedMaterial "wall"
+Shape "trianglemesh" "point3 P" [-1 -1 0 1 -1 0 0 1 0] "integer indices" [0 1 2]
+Material "interface"
+Shape "trianglemesh" "point3 P" [-1 -1 1 1 -1 1 0 1 1] "integer indices" [0 1 2]
+)",
+        "mat.pbrt"));
+    SurfaceHit h;
+    ASSERT_TRUE(s->Geometry().Intersect(Ray{{0, 0, 3}, {0, 0, -1}}, &h));  // through the interface
+    EXPECT_NEAR(h.p.z, 0, 1e-6);
+    EXPECT_EQ(s->MaterialOf(h).reflectance, RGB(0.1f, 0.2f, 0.3f));
+    EXPECT_EQ(s->Geometry().TriangleCount(), 1);
+    auto expectError = [](const std::string &world, const std::string &needle) {
+        try {
+            HostScene::Build(ParseSceneString(Header(8, 40) + world, "bad.pbrt"));
+            ADD_FAILURE() << "no error for: " << world;
+        } catch (const SceneError &e) {
+            EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+        }
+    };
+    const std::string tri = "Shape \"trianglemesh\" \"point3 P\" [0 0 0 1 0 0 0 1 0] \"integer indices\" [0 1 2]\n";
+    expectError("Material \"dielectric\"\n" + tri, "dielectric");
+    expectError("Material \"conductor\"\n" + tri, "conductor");
+    expectError("NamedMaterial \"nope\"\n" + tri, "nope");
+    expectError("Material \"subsurface\" \"string name\" \"Unobtainium\"\n" + tri, "Unobtainium");
+    expectError("Material \"subsurface\" \"float roughness\" 0.2\n" + tri, "roughness");
+    expectError("Material \"subsurface\" \"string profile\" \"missing-profile.json\"\n" + tri, "missing-profile");
+    expectError("Material \"diffuse\" \"float sigma\" 3\n" + tri, "sigma");  // unused parameter
+    expectError("ObjectBegin \"o\"\nAreaLightSource \"diffuse\"\n" + tri + "ObjectEnd\nObjectInstance \"o\"\n", "area light");
 }

@@ -226,6 +226,35 @@ TEST_P(EnvMapBoth, LookupInterpolatesPixelCentres) {
         }
 }
 
+TEST_P(EnvMapBoth, LookupIsContinuousAcrossSeams) {
+    // Pixel noise in [0, 1]: a wrong wrap at the square's edges (octahedral) or at phi = 0
+    // (equirect) would show jumps of order 0.3 between directions 1e-3 rad apart.
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<float> U(0.f, 1.f);
+    Image img(GetParam() == EnvMapping::Equirectangular ? 32 : 16, 16);
+    for (RGB &c : img.pixels) c = RGB(U(rng), U(rng), U(rng));
+    EnvironmentMap m(img, GetParam());
+    std::normal_distribution<float> N;
+    float worst = 0;
+    int n = 0;
+    for (int k = 0; k < 400; ++k) {
+        float t = 0.01f + 0.98f * (k + 0.5f) / 400;
+        std::vector<std::array<float, 2>> seam = {{0.f, t}};
+        if (GetParam() == EnvMapping::EqualAreaOctahedral) seam = {{0.f, t}, {1.f, t}, {t, 0.f}, {t, 1.f}};
+        for (auto uv : seam) {
+            Vec3f d = m.UVToDirection(uv[0], uv[1]);
+            for (int j = 0; j < 4; ++j) {
+                Vec3f e = Normalize(d + Normalize(Vec3f(N(rng), N(rng), N(rng))) * 1e-3f);
+                RGB a = m.Lookup(d), b = m.Lookup(e);
+                for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(a[c] - b[c]));
+                ++n;
+            }
+        }
+    }
+    EXPECT_GT(n, 1000);
+    EXPECT_LT(worst, 0.1f);
+}
+
 TEST_P(EnvMapBoth, AverageRadianceMatchesQuadrature) {
     EnvironmentMap m(TestMap(W(), H()), GetParam());
     for (int c = 0; c < 3; ++c) {

@@ -319,6 +319,48 @@ TEST_F(ImagesTest, HdrFlatAndRle) {
     ExpectImageError(P("overflow.hdr"), "corrupt");
 }
 
+TEST_F(ImagesTest, CorruptHdrPfmPngNeverCrash) {
+    // Seeds: an RLE .hdr (as in HdrFlatAndRle), a PFM and a PNG; random byte edits and
+    // truncations give an ImageError naming the file or a consistent image.
+    const int w = 24, h = 6;
+    std::string hs = HdrHeader(w, h);
+    std::vector<uint8_t> hdr(hs.begin(), hs.end());
+    for (int y = 0; y < h; ++y) {
+        hdr.insert(hdr.end(), {2, 2, 0, uint8_t(w)});
+        for (int c = 0; c < 4; ++c) {
+            hdr.insert(hdr.end(), {128 + 12, uint8_t(100 + c), 12});
+            for (int x = 0; x < 12; ++x) hdr.push_back(uint8_t(x * 7 + c + y));
+        }
+    }
+    WriteBytes(P("seed.hdr"), hdr);
+    WriteImage(TestImage(13, 7, 8), P("seed.pfm"));
+    Image small = TestImage(13, 7, 8);
+    for (RGB &c : small.pixels) c = c * 0.01f;
+    WriteImage(small, P("seed.png"));
+    const std::vector<std::pair<std::string, std::vector<uint8_t>>> seeds = {
+        {".hdr", hdr}, {".pfm", ReadBytes(P("seed.pfm"))}, {".png", ReadBytes(P("seed.png"))}};
+    std::mt19937 rng(5);
+    for (const auto &[ext, good] : seeds) {
+        ASSERT_NO_THROW(ReadImage(P("seed" + ext))) << ext;
+        int errors = 0;
+        for (int trial = 0; trial < 150; ++trial) {
+            auto bad = good;
+            for (int k = 0; k < 3; ++k) bad[rng() % bad.size()] = uint8_t(rng());
+            if (trial % 4 == 0) bad.resize(rng() % bad.size());
+            const std::string f = P("bad" + ext);
+            WriteBytes(f, bad);
+            try {
+                Image r = ReadImage(f);
+                EXPECT_EQ(r.pixels.size(), size_t(r.width) * size_t(r.height));
+            } catch (const ImageError &e) {
+                EXPECT_EQ(e.File(), f);
+                ++errors;
+            }
+        }
+        EXPECT_GT(errors, 0) << ext;
+    }
+}
+
 TEST_F(ImagesTest, HdrBadHeadersAndHugeSizes) {
     WriteBytes(P("nomagic.hdr"), {'P', '6', '\n'});
     ExpectImageError(P("nomagic.hdr"), "#?");

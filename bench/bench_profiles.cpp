@@ -1,8 +1,8 @@
 // bench_profiles: ns per R_d evaluation (all three channels) for the float fast path, the double
 // path and the upper bound, per profile kind, on radii a gather would see (uniform in
 // [0, MaxRadius(1e-4)]) and on tail radii (up to 30x MaxRadius, which exercises the double
-// fallback). Times are thread CPU time (min of 3 runs). Usage: bench_profiles [out.csv] [evaluations per run]. Writes the CSV (default
-// bench_profiles.csv).
+// fallback). Times are thread CPU time (min of 3 runs).
+// Usage: bench_profiles [out.csv] [evaluations per run]  (default bench_profiles.csv, 2e6)
 #include <algorithm>
 #include <ctime>
 #include <cstdio>

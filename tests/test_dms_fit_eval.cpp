@@ -23,7 +23,8 @@ struct RunResult {
 /// Runs dms_fit with the given argument string (shell-quoted by the caller); stderr is merged
 /// into stdout when mergeErr.
 RunResult RunDmsFit(const std::string &args, bool mergeErr = false) {
-    std::string cmd = std::string("\"") + DMS_FIT_EXE + "\" " + args + (mergeErr ? " 2>&1" : " 2>/dev/null");
+    std::string cmd = std::string("\"") + DMS_FIT_EXE + "\" " + args +
+                      (mergeErr ? " 2>&1" : " 2>/dev/null");
     RunResult r;
     FILE *p = popen(cmd.c_str(), "r");
     if (!p) return r;
@@ -46,7 +47,9 @@ void CheckAgainst(const nlohmann::json &j, const dms_test::RefMaterial &m, int w
         EXPECT_EQ(j["radii"][k].get<double>(), dms_test::kRefRadii[k]);
         for (int c = 0; c < 3; ++c) {
             const auto &ch = m.ch[c];
-            double ref = which == 0 ? ch.classicalRd[k] : which == 1 ? ch.betterRd[k] : ch.betterRdExact[k];
+            double ref = which == 0   ? ch.classicalRd[k]
+                         : which == 1 ? ch.betterRd[k]
+                                      : ch.betterRdExact[k];
             EXPECT_LT(RelErr(j["Rd"][k][c].get<double>(), ref), 1e-9) << m.name << " " << k << c;
         }
     }
@@ -68,8 +71,8 @@ TEST(DmsFitEval, MediumJsonMatchesReference) {
                       Variant{"--model better-dipole --moments fit", 1},
                       Variant{"--model better-dipole", 2},
                       Variant{"--model better-dipole --moments exact", 2}}) {
-        RunResult r = RunDmsFit("eval --medium Marble --eta 1.3 " + std::string(v.args) + " " + kRadii +
-                          " --json");
+        RunResult r = RunDmsFit("eval --medium Marble --eta 1.3 " + std::string(v.args) + " " +
+                                kRadii + " --json");
         ASSERT_EQ(r.exitCode, 0) << v.args;
         nlohmann::json j = nlohmann::json::parse(r.out);
         EXPECT_EQ(j.size(), 5u);
@@ -82,7 +85,8 @@ TEST(DmsFitEval, MediumJsonMatchesReference) {
 TEST(DmsFitEval, TableEtaIsUsedUnlessGiven) {
     const auto &marble15 = kRefMaterials[2];
     ASSERT_STREQ(marble15.name, "Marble_eta1.5");
-    RunResult r = RunDmsFit("eval --medium Marble --model better-dipole --moments fit " + kRadii + " --json");
+    RunResult r =
+        RunDmsFit("eval --medium Marble --model better-dipole --moments fit " + kRadii + " --json");
     ASSERT_EQ(r.exitCode, 0);
     nlohmann::json j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["eta"].get<double>(), 1.5);
@@ -93,11 +97,13 @@ TEST(DmsFitEval, ExplicitCoefficientsAndScale) {
     const auto &skim = kRefMaterials[1];
     ASSERT_STREQ(skim.name, "Skimmilk");
     std::string coeffs = "--sigma-a 0.0014,0.0025,0.0142 --sigma-s-prime 0.7,1.22,1.9 --eta 1.3";
-    RunResult r = RunDmsFit("eval " + coeffs + " --model dipole --moments fit " + kRadii + " --json");
+    RunResult r =
+        RunDmsFit("eval " + coeffs + " --model dipole --moments fit " + kRadii + " --json");
     ASSERT_EQ(r.exitCode, 0);
     CheckAgainst(nlohmann::json::parse(r.out), skim, 0);
     // --scale 1000 (metres): R_d(r/1000) = 1e6 R_d(r), totals unchanged.
-    r = RunDmsFit("eval " + coeffs + " --scale 1000 --model dipole --moments fit --radii 0.001 --json");
+    r = RunDmsFit("eval " + coeffs +
+                  " --scale 1000 --model dipole --moments fit --radii 0.001 --json");
     ASSERT_EQ(r.exitCode, 0);
     nlohmann::json j = nlohmann::json::parse(r.out);
     for (int c = 0; c < 3; ++c) {

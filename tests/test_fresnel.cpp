@@ -51,7 +51,7 @@ TEST(FrDielectric, IndexMatchedIsZeroAndGrazingIsOne) {
 }
 
 TEST(FrDielectric, TotalInternalReflection) {
-    // Light inside glass (n = 1.5) going out: relative eta = 1/1.5; critical cos = sqrt(1 - 1/1.5^2).
+    // Light inside glass (n = 1.5) going out: relative eta = 1/1.5; critical cos sqrt(1 - 1/1.5^2).
     double cosc = std::sqrt(1 - 1 / (1.5 * 1.5));
     EXPECT_EQ(FrDielectric(cosc * 0.999, 1 / 1.5), 1.0);
     EXPECT_LT(FrDielectric(cosc * 1.001, 1 / 1.5), 1.0);

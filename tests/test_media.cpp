@@ -127,7 +127,8 @@ TEST(MeasuredMedia, EveryMediumGivesASafeProfile) {
 }
 
 TEST(MeasuredMedia, JensenTotalsAsRecomputedInTheNotes) {
-    // diffusion.md 3.1: classical totals with Jensen's F_dr. Marble at eta 1.5: 0.830, 0.791, 0.753;
+    // diffusion.md 3.1: classical totals with Jensen's F_dr. Marble at eta 1.5: 0.830, 0.791,
+    // 0.753;
     // Chicken1 at 1.3 (pbrt's sigma_a): 0.314, 0.156, 0.126.
     auto marble = DiffusionProfile::Create(
         ProfileModel::Dipole, ScaleCoefficientsDouble(*FindMeasuredMedium("Marble"), 1),

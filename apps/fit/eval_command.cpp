@@ -30,7 +30,7 @@ constexpr const char *kUsage =
     "                    [--eta E] [--scale S] --model dipole|better-dipole\n"
     "                    [--moments exact|fit] --radii r1,r2,... [--json]\n"
     "Evaluates R_d(r) per channel at each radius and the total diffuse reflectance.\n"
-    "  --medium NAME         measured medium (pbrt-v4 name, e.g. Marble, Skin1, \"Regular Milk\");\n"
+    "  --medium NAME         measured medium (pbrt-v4 name: Marble, Skin1, \"Regular Milk\");\n"
     "                        coefficients in mm^-1, its table eta unless --eta is given\n"
     "  --sigma-a r,g,b       absorption coefficient (1/length)\n"
     "  --sigma-s-prime r,g,b reduced scattering coefficient sigma_s (1 - g) (1/length)\n"
@@ -108,7 +108,9 @@ EvalArgs ParseEvalArgs(std::span<const std::string> args) {
             a.modelName = value();
             if (a.modelName == "dipole") a.model = ProfileModel::Dipole;
             else if (a.modelName == "better-dipole") a.model = ProfileModel::BetterDipole;
-            else throw UsageError("--model must be dipole or better-dipole, got '" + a.modelName + "'");
+            else
+                throw UsageError("--model must be dipole or better-dipole, got '" + a.modelName +
+                                 "'");
         } else if (opt == "--moments") {
             const std::string &m = value();
             if (m == "exact") a.moments = MomentsMode::Exact;

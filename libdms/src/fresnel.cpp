@@ -97,7 +97,10 @@ FresnelMoments ExactMoments(double eta) {
         double invEta2 = 1 / (eta * eta);
         double muc2 = 1 - invEta2, muc = std::sqrt(muc2);
         auto mu = [&](double t) { return std::sqrt(muc2 + t * t * invEta2); };
-        auto f1 = [&](double t) { double m = mu(t); return FrFromCosines(m, t, eta) * t * invEta2; };
+        auto f1 = [&](double t) {
+            double m = mu(t);
+            return FrFromCosines(m, t, eta) * t * invEta2;
+        };
         auto f2 = [&](double t) {
             double m = mu(t);
             return FrFromCosines(m, t, eta) * m * t * invEta2;

@@ -335,7 +335,8 @@ RGB DiffusionProfile::RdUpperBound(float d) const {
     // Below FLT_MIN float rounding (or underflow to 0) could fall under the true value: round the
     // double bound up to the next float instead.
     for (int c = 0; c < 3; ++c)
-        if (b[c] < std::numeric_limits<float>::min()) b[c] = RoundUpToFloat(UpperBoundChannel(c, d));
+        if (b[c] < std::numeric_limits<float>::min())
+            b[c] = RoundUpToFloat(UpperBoundChannel(c, d));
     return b;
 }
 

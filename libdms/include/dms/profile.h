@@ -145,13 +145,13 @@ class DiffusionProfile {
     /// R_c(0) for all r >= r_c (using the upper bound, so it is valid for non-monotone fits too,
     /// where R_c(0) is replaced by the bound at 0, i.e. the channel's peak).
     /// The max over the channels, in scene units; 0 if the profile is identically 0. Computed by
-    /// bisection in log r (relative accuracy ~1e-6). relEps in (0, 1).
+    /// doubling then bisection (relative accuracy 1e-7). relEps in (0, 1) (else 1e-4 is used).
     float MaxRadius(float relEps = 1e-4f) const;
     ProfileModel Model() const { return model; }
     /// Moments mode the profile was built with (fitted: Exact).
     MomentsMode Moments() const { return moments; }
     /// The exit-side normalisation constant 1 - 2C1(1/eta) (external moment), in the profile's
-    /// moments mode. ExitFactor(..., Normalized) divides by it.
+    /// moments mode (exact if the fit is out of (0, 1]). ExitFactor(..., Normalized) divides by it.
     float ExitNormalizationConstant() const { return exitNorm; }
 
     /// The parameters a fitted profile was built from; nullptr for dipoles.

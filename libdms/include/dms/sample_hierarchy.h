@@ -14,7 +14,7 @@
 // position P = sum lum(E_j A_j) x_j / sum lum(E_j A_j) (Jensen-Buhler; the area-weighted centroid
 // when the node is dark). Before the first Refit, flux is 0 and P the area-weighted centroid.
 //
-// Memory: 64 bytes per node, ~0.5 nodes per sample at the default leaf size 4 (~32 bytes per
+// Memory: 64 bytes per node, ~0.65 nodes per sample at the default leaf size 4 (~42 bytes per
 // sample), plus 4 bytes per sample for the permutation.
 //
 // Thread safety: const methods are safe to call concurrently. Build and Refit run parallel loops

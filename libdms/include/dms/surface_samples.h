@@ -23,6 +23,12 @@
 // at the default 15 candidates per disk: ~210 bytes per sample of that object), plus ~30 bytes per
 // grid cell (cells of size 2r, ~0.5 per sample).
 //
+// CGAL (5.5 has no Poisson-disk sampler): CGAL::Kd_tree is a static tree (an insertion invalidates
+// it), so it cannot serve as the conflict structure of incremental dart throwing at millions of
+// samples; the grid does that. CGAL's Point_set_3 (normal / area / object property maps), Kd_tree
+// and Fuzzy_sphere range queries verify the result (VerifyPoissonDisk, NearestSampleDistances) and
+// export it (WriteSurfaceSamplesPly).
+//
 // Known limitation (documented, shared by Mitsuba's sampler): the conflict test is Euclidean, so on
 // parts thinner than r the two sides suppress each other; their area still goes to the nearest
 // sample, so the total stays right.

@@ -157,7 +157,8 @@ TEST(EnvironmentMap, DetectMappingAndRefusals) {
                   std::string::npos) << e.what();
     }
     EXPECT_THROW(EnvironmentMap(Image(30, 20, RGB(1))), ImageError);
-    EXPECT_THROW(EnvironmentMap(Image(64, 32, RGB(1)), EnvMapping::EqualAreaOctahedral), ImageError);
+    EXPECT_THROW(EnvironmentMap(Image(64, 32, RGB(1)), EnvMapping::EqualAreaOctahedral),
+                 ImageError);
     EXPECT_THROW(EnvironmentMap(Image(), EnvMapping::Equirectangular), ImageError);
     Image nan(8, 8, RGB(1));
     nan.At(2, 2).b = NAN;
@@ -222,7 +223,8 @@ TEST_P(EnvMapBoth, LookupInterpolatesPixelCentres) {
         for (int x = 0; x < W(); ++x) {
             Vec3f d = m.UVToDirection((x + 0.5f) / W(), (y + 0.5f) / H());
             RGB l = m.Lookup(d), p = m.GetImage().At(x, y);
-            for (int c = 0; c < 3; ++c) ASSERT_NEAR(l[c], p[c], 2e-3f * (1 + p[c])) << x << "," << y;
+            for (int c = 0; c < 3; ++c)
+                ASSERT_NEAR(l[c], p[c], 2e-3f * (1 + p[c])) << x << "," << y;
         }
 }
 
@@ -240,7 +242,8 @@ TEST_P(EnvMapBoth, LookupIsContinuousAcrossSeams) {
     for (int k = 0; k < 400; ++k) {
         float t = 0.01f + 0.98f * (k + 0.5f) / 400;
         std::vector<std::array<float, 2>> seam = {{0.f, t}};
-        if (GetParam() == EnvMapping::EqualAreaOctahedral) seam = {{0.f, t}, {1.f, t}, {t, 0.f}, {t, 1.f}};
+        if (GetParam() == EnvMapping::EqualAreaOctahedral)
+            seam = {{0.f, t}, {1.f, t}, {t, 0.f}, {t, 1.f}};
         for (auto uv : seam) {
             Vec3f d = m.UVToDirection(uv[0], uv[1]);
             for (int j = 0; j < 4; ++j) {
@@ -376,7 +379,8 @@ TEST(EnvironmentMap, SharedHdrMapSamplesItsIntegral) {
     for (int y = 0; y < h * s; ++y) {
         double v = (y + 0.5) / (h * s), jac = 2 * kPi * kPi * std::sin(kPi * v);
         double row = 0;
-        for (int x = 0; x < w * s; ++x) row += m.Pdf(m.UVToDirection(float((x + 0.5) / (w * s)), float(v)));
+        for (int x = 0; x < w * s; ++x)
+            row += m.Pdf(m.UVToDirection(float((x + 0.5) / (w * s)), float(v)));
         integral += row * jac / (double(w) * h * s * s);
     }
     EXPECT_NEAR(integral, 1.0, 2e-3);

@@ -47,7 +47,8 @@ class ImagesTest : public ::testing::Test {
 
 std::vector<uint8_t> ReadBytes(const std::string &path) {
     std::ifstream in(path, std::ios::binary);
-    return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)),
+                                std::istreambuf_iterator<char>());
 }
 
 void WriteBytes(const std::string &path, const std::vector<uint8_t> &b) {
@@ -102,7 +103,8 @@ std::string HdrHeader(int w, int h) {
 void ExpectImageError(const std::string &path, const std::string &needle = "") {
     try {
         Image img = ReadImage(path);
-        ADD_FAILURE() << "no error reading " << path << " (" << img.width << "x" << img.height << ")";
+        ADD_FAILURE() << "no error reading " << path << " (" << img.width << "x" << img.height
+                      << ")";
     } catch (const ImageError &e) {
         EXPECT_EQ(e.File(), path);
         EXPECT_EQ(std::string(e.what()), path + ": error: " + e.Message());
@@ -165,7 +167,8 @@ TEST_F(ImagesTest, ExrVariants) {
         Imath::Box2i display({0, 0}, {9, 9}), data({2, 3}, {6, 5});  // 5 x 3
         Imf::RgbaOutputFile out(P("half.exr").c_str(), display, data, Imf::WRITE_RGBA);
         std::vector<Imf::Rgba> px(15);
-        for (int i = 0; i < 15; ++i) px[size_t(i)] = Imf::Rgba(half(i * 0.5f), half(1.f), half(-i), half(0.25f));
+        for (int i = 0; i < 15; ++i)
+            px[size_t(i)] = Imf::Rgba(half(i * 0.5f), half(1.f), half(-i), half(0.25f));
         out.setFrameBuffer(px.data() - 2 - 3 * 5, 1, 5);
         out.writePixels(3);
     }
@@ -178,7 +181,8 @@ TEST_F(ImagesTest, ExrVariants) {
         Imf::TiledRgbaOutputFile out(P("tiled.exr").c_str(), 20, 13, 8, 8, Imf::ONE_LEVEL,
                                      Imf::ROUND_DOWN, Imf::WRITE_RGB);
         std::vector<Imf::Rgba> px(20 * 13);
-        for (int i = 0; i < 20 * 13; ++i) px[size_t(i)] = Imf::Rgba(half(float(i % 20)), half(float(i / 20)), half(2.f));
+        for (int i = 0; i < 20 * 13; ++i)
+            px[size_t(i)] = Imf::Rgba(half(float(i % 20)), half(float(i / 20)), half(2.f));
         out.setFrameBuffer(px.data(), 1, 20);
         out.writeTiles(0, out.numXTiles() - 1, 0, out.numYTiles() - 1);
     }
@@ -192,7 +196,8 @@ TEST_F(ImagesTest, ExrVariants) {
         header.channels().insert("Y", Imf::Channel(Imf::FLOAT));
         std::vector<float> y = {0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 0.125f};
         Imf::FrameBuffer fb;
-        fb.insert("Y", Imf::Slice(Imf::FLOAT, reinterpret_cast<char *>(y.data()), sizeof(float), 4 * sizeof(float)));
+        fb.insert("Y", Imf::Slice(Imf::FLOAT, reinterpret_cast<char *>(y.data()), sizeof(float),
+                                  4 * sizeof(float)));
         Imf::OutputFile out(P("y.exr").c_str(), header);
         out.setFrameBuffer(fb);
         out.writePixels(2);
@@ -207,7 +212,8 @@ TEST_F(ImagesTest, ExrVariants) {
         header.channels().insert("Z", Imf::Channel(Imf::FLOAT));
         std::vector<float> z(4, 1.f);
         Imf::FrameBuffer fb;
-        fb.insert("Z", Imf::Slice(Imf::FLOAT, reinterpret_cast<char *>(z.data()), sizeof(float), 2 * sizeof(float)));
+        fb.insert("Z", Imf::Slice(Imf::FLOAT, reinterpret_cast<char *>(z.data()), sizeof(float),
+                                  2 * sizeof(float)));
         Imf::OutputFile out(P("z.exr").c_str(), header);
         out.setFrameBuffer(fb);
         out.writePixels(2);
@@ -269,7 +275,8 @@ TEST_F(ImagesTest, HdrFlatAndRle) {
         std::string s = HdrHeader(4, 2);
         std::vector<uint8_t> b(s.begin(), s.end());
         for (int i = 0; i < 8; ++i) {
-            auto p = i == 5 ? Rgbe(0, 0, 0, 0) : Rgbe(128, uint8_t(64 + i), 32, uint8_t(129 + i % 2));
+            auto p = i == 5 ? Rgbe(0, 0, 0, 0)
+                            : Rgbe(128, uint8_t(64 + i), 32, uint8_t(129 + i % 2));
             b.insert(b.end(), p.begin(), p.end());
         }
         WriteBytes(P("flat.hdr"), b);

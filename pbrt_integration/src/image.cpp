@@ -46,7 +46,8 @@ Image::Image(int w, int h, RGB fill) {
 
 bool ImageDimensionsOk(int64_t w, int64_t h, std::string *why) {
     if (w <= 0 || h <= 0) {
-        if (why) *why = std::to_string(w) + " x " + std::to_string(h) + " is not a valid image size";
+        if (why)
+            *why = std::to_string(w) + " x " + std::to_string(h) + " is not a valid image size";
         return false;
     }
     double bytes = double(w) * double(h) * double(sizeof(RGB));

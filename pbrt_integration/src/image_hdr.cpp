@@ -55,7 +55,8 @@ class Reader {
     std::string Token(const char *what) {
         while (Remaining() > 0 && std::isspace(d_[pos_])) ++pos_;
         std::string s;
-        while (Remaining() > 0 && !std::isspace(d_[pos_]) && s.size() < 64) s.push_back(char(d_[pos_++]));
+        while (Remaining() > 0 && !std::isspace(d_[pos_]) && s.size() < 64)
+            s.push_back(char(d_[pos_++]));
         if (s.empty()) throw ImageError(path_, std::string("truncated file (") + what + ")");
         return s;
     }
@@ -68,10 +69,11 @@ class Reader {
 };
 
 int64_t ParseInt(const std::string &path, const std::string &s, const char *what) {
-    if (s.empty() || s.size() > 12) throw ImageError(path, std::string("bad ") + what + " \"" + s + "\"");
+    auto bad = [&] { return ImageError(path, std::string("bad ") + what + " \"" + s + "\""); };
+    if (s.empty() || s.size() > 12) throw bad();
     int64_t v = 0;
     for (char c : s) {
-        if (c < '0' || c > '9') throw ImageError(path, std::string("bad ") + what + " \"" + s + "\"");
+        if (c < '0' || c > '9') throw bad();
         v = v * 10 + (c - '0');
     }
     return v;
@@ -87,7 +89,8 @@ struct HdrHeader {
 HdrHeader ReadHdrHeader(Reader &rd) {
     const std::string &path = rd.Path();
     std::string magic = rd.Line(256, "header");
-    if (magic.rfind("#?", 0) != 0) throw ImageError(path, "not a Radiance HDR file (no \"#?\" signature)");
+    if (magic.rfind("#?", 0) != 0)
+        throw ImageError(path, "not a Radiance HDR file (no \"#?\" signature)");
     for (int lines = 0;; ++lines) {
         if (lines > 4096) throw ImageError(path, "header too long");
         std::string line = rd.Line(4096, "header");
@@ -123,10 +126,12 @@ void ReadFlatScanline(Reader &rd, int64_t w, uint8_t *out) {
     while (x < w) {
         const uint8_t *p = rd.Take(4, "pixel data");
         if (p[0] == 1 && p[1] == 1 && p[2] == 1) {
-            if (x == 0) throw ImageError(rd.Path(), "corrupt scanline (run without a previous pixel)");
+            if (x == 0)
+                throw ImageError(rd.Path(), "corrupt scanline (run without a previous pixel)");
             if (shift > 16) throw ImageError(rd.Path(), "corrupt scanline (run too long)");
             int64_t count = int64_t(p[3]) << shift;
-            if (count > w - x) throw ImageError(rd.Path(), "corrupt scanline (run overflows the row)");
+            if (count > w - x)
+                throw ImageError(rd.Path(), "corrupt scanline (run overflows the row)");
             for (int64_t k = 0; k < count; ++k, ++x) std::memcpy(out + 4 * x, out + 4 * (x - 1), 4);
             shift += 8;
         } else {
@@ -145,7 +150,8 @@ void ReadRleScanline(Reader &rd, int64_t w, uint8_t *out) {
             int count = rd.Byte("RLE data");
             if (count > 128) {
                 count -= 128;
-                if (count > w - x) throw ImageError(rd.Path(), "corrupt RLE scanline (run overflows the row)");
+                if (count > w - x)
+                    throw ImageError(rd.Path(), "corrupt RLE scanline (run overflows the row)");
                 uint8_t v = rd.Byte("RLE data");
                 for (int k = 0; k < count; ++k) out[4 * (x + k) + c] = v;
             } else {
@@ -210,7 +216,8 @@ Image ReadPfm(const std::string &path) {
     std::vector<uint8_t> data = ReadWholeFile(path);
     Reader rd(path, data);
     std::string magic = rd.Token("header");
-    if (magic != "PF" && magic != "Pf") throw ImageError(path, "not a PFM file (no PF/Pf signature)");
+    if (magic != "PF" && magic != "Pf")
+        throw ImageError(path, "not a PFM file (no PF/Pf signature)");
     const int nc = magic == "PF" ? 3 : 1;
     int64_t w = ParseInt(path, rd.Token("header"), "width");
     int64_t h = ParseInt(path, rd.Token("header"), "height");

@@ -36,7 +36,10 @@ PiecewiseConstant1D::PiecewiseConstant1D(std::span<const float> f, float min, fl
     double sum = 0;
     for (float v : func_) sum += v;
     funcInt_ = float(sum * width);
-    if (sum == 0) std::fill(func_.begin(), func_.end(), 1.f), sum = double(n);
+    if (sum == 0) {  // uniform: sample with unit weights
+        std::fill(func_.begin(), func_.end(), 1.f);
+        sum = double(n);
+    }
     sampleInt_ = float(sum * width);
     cdf_.resize(n + 1);
     cdf_[0] = 0;
@@ -216,7 +219,9 @@ Vec3f SampleCosineHemisphere(float u0, float u1) {
     return {d[0], d[1], z};
 }
 
-std::array<float, 2> InvertCosineHemisphere(Vec3f w) { return InvertUniformDiskConcentric({w.x, w.y}); }
+std::array<float, 2> InvertCosineHemisphere(Vec3f w) {
+    return InvertUniformDiskConcentric({w.x, w.y});
+}
 
 Vec3f SampleUniformCone(float u0, float u1, float cosThetaMax) {
     float cosTheta = (1 - u0) + u0 * cosThetaMax;

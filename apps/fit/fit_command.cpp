@@ -52,6 +52,7 @@ void PrintFitUsage(std::FILE *f) {
         "                error meaningless, judge it by RMS and energy)\n"
         "  --max-energy-error T  fail if |sum w - total| / total exceeds T (default 0.01)\n"
         "  --out         the profile file to write (JSON; see docs/profile_format.md)\n"
+        "  --list-media  print the names of the measured media and exit\n"
         "  --plot        also draw r R_d(r) of reference and fit per channel (log-log) to a PNG\n"
         "                (python3 + matplotlib, scripts/plot_profile.py or $DMS_PLOT_SCRIPT)\n"
         "The fit works in optical units (rho = sigma_t' r), where the relative error of r R_d(r)\n"
@@ -106,9 +107,14 @@ int Fit(std::span<const std::string> args) {
     ParsedArgs a(args,
                  {"medium", "sigma-a", "sigma-s-prime", "eta", "scale", "model", "terms", "out",
                   "plot", "energy-range", "max-rel-error", "max-energy-error"},
-                 {"help"});
+                 {"help", "list-media"});
     if (a.Has("help")) {
         PrintFitUsage(stdout);
+        return 0;
+    }
+    if (a.Has("list-media")) {  // one pbrt-v4 name per line (scripts/make-profiles.sh)
+        for (const MeasuredMedium &m : MeasuredMedia())
+            std::printf("%.*s\n", int(m.name.size()), m.name.data());
         return 0;
     }
     FitJob job = FitJobFromArgs(a);

@@ -27,8 +27,11 @@ const char *ScaleMeaning(FittedModel m) {
     return "";
 }
 
-json QualityToJson(const ProfileFitQuality &q) {
-    return json{{"max_rel_error", q.maxRelError},
+/// Written with insertion order kept (format and version first), read with the plain json type.
+using ordered_json = nlohmann::ordered_json;
+
+ordered_json QualityToJson(const ProfileFitQuality &q) {
+    return ordered_json{{"max_rel_error", q.maxRelError},
                 {"rms_rel_error", q.rmsRelError},
                 {"energy_rel_error", q.energyRelError},
                 {"radius_range", {q.radiusMin, q.radiusMax}},
@@ -170,10 +173,10 @@ bool ProfileFile::IsValid(std::string *why) const {
 std::string ProfileFileToJson(const ProfileFile &f) {
     std::string why;
     if (!f.IsValid(&why)) throw std::invalid_argument("ProfileFileToJson: " + why);
-    json channels = json::array();
+    ordered_json channels = ordered_json::array();
     for (int c = 0; c < 3; ++c) {
         const ProfileFileChannel &ch = f.channels[c];
-        channels.push_back(json{{"name", kChannelNames[c]},
+        channels.push_back(ordered_json{{"name", kChannelNames[c]},
                                 {"weights", ch.weights},
                                 {"scales", ch.scales},
                                 {"mean_free_path", ch.meanFreePath},
@@ -182,7 +185,7 @@ std::string ProfileFileToJson(const ProfileFile &f) {
                                 {"reference_total", ch.referenceTotal},
                                 {"fit", QualityToJson(ch.quality)}});
     }
-    json j = {{"format", kFormat},
+    ordered_json j = {{"format", kFormat},
               {"version", f.version},
               {"generator", f.generator},
               {"medium", f.medium},

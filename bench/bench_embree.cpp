@@ -2,6 +2,7 @@
 // Cornell box + dragon scene (shared data), 1 and all threads. Prints rays/s, writes CSV.
 //   bench_embree [scene.pbrt] [out.csv]
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <random>
 #include <string>
@@ -60,7 +61,7 @@ int main(int argc, char **argv) {
         }
     }
     FILE *f = std::fopen(csv.c_str(), "w");
-    if (f) std::fprintf(f, "query,packet,threads,rays,seconds,mrays_per_s\n");
+    if (f) std::fprintf(f, "query,packet,threads,rays,seconds,mrays_per_s,cpu_seconds,mrays_per_cpu_s\n");
     int hw = tbb::this_task_arena::max_concurrency();
     for (int threads : {1, hw}) {
         tbb::task_arena arena(threads);
@@ -81,11 +82,14 @@ int main(int argc, char **argv) {
             };
             run();  // warm up
             auto a = Clock::now();
+            std::clock_t c0 = std::clock();
             for (int rep = 0; rep < 3; ++rep) run();
             double sec = std::chrono::duration<double>(Clock::now() - a).count() / 3;
-            std::printf("occluded  packet %2d threads %d: %.2f Mrays/s (%zu rays)\n", width, threads,
-                        shadow.size() / sec * 1e-6, shadow.size());
-            if (f) std::fprintf(f, "occluded,%d,%d,%zu,%.6f,%.3f\n", width, threads, shadow.size(), sec, shadow.size() / sec * 1e-6);
+            double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC / 3;  // all threads' CPU time
+            std::printf("occluded  packet %2d threads %d: %.2f Mrays/s wall, %.2f Mrays per CPU-second (%zu rays)\n",
+                        width, threads, shadow.size() / sec * 1e-6, shadow.size() / cpu * 1e-6, shadow.size());
+            if (f) std::fprintf(f, "occluded,%d,%d,%zu,%.6f,%.3f,%.6f,%.3f\n", width, threads, shadow.size(), sec,
+                                shadow.size() / sec * 1e-6, cpu, shadow.size() / cpu * 1e-6);
             std::vector<SurfaceHit> hits(eye.size());
             std::vector<uint8_t> found(eye.size());
             auto runI = [&] {
@@ -100,11 +104,14 @@ int main(int argc, char **argv) {
             };
             runI();
             a = Clock::now();
+            c0 = std::clock();
             for (int rep = 0; rep < 3; ++rep) runI();
             sec = std::chrono::duration<double>(Clock::now() - a).count() / 3;
-            std::printf("intersect packet %2d threads %d: %.2f Mrays/s (%zu rays)\n", width, threads,
-                        eye.size() / sec * 1e-6, eye.size());
-            if (f) std::fprintf(f, "intersect,%d,%d,%zu,%.6f,%.3f\n", width, threads, eye.size(), sec, eye.size() / sec * 1e-6);
+            cpu = double(std::clock() - c0) / CLOCKS_PER_SEC / 3;
+            std::printf("intersect packet %2d threads %d: %.2f Mrays/s wall, %.2f Mrays per CPU-second (%zu rays)\n",
+                        width, threads, eye.size() / sec * 1e-6, eye.size() / cpu * 1e-6, eye.size());
+            if (f) std::fprintf(f, "intersect,%d,%d,%zu,%.6f,%.3f,%.6f,%.3f\n", width, threads, eye.size(), sec,
+                                eye.size() / sec * 1e-6, cpu, eye.size() / cpu * 1e-6);
         }
     }
     if (f) std::fclose(f);

@@ -2,6 +2,7 @@
 #include <dms_pbrt/host_scene.h>
 
 #include <algorithm>
+#include <chrono>
 #include <stdexcept>
 
 #include <dms_pbrt/file_loc.h>
@@ -74,6 +75,7 @@ std::unique_ptr<HostScene> HostScene::Build(const SceneDescription &desc, const 
         AddLight(l, desc.baseDirectory, &s->lights_);
         report(l, "LightSource \"" + l.name + "\"");
     }
+    s->packetWidth_ = options.packetWidth;
     s->BuildGeometry(desc);
     for (const TransformedSceneEntity &a : desc.areaLights) report(a, "AreaLightSource \"" + a.name + "\"");
     return s;
@@ -149,7 +151,9 @@ void HostScene::BuildGeometry(const SceneDescription &desc) {
         }
         objectOfInstance_.push_back(std::move(objs));
     }
-    geometry_ = std::make_unique<EmbreeScene>(ed);
+    auto t0 = std::chrono::steady_clock::now();
+    geometry_ = std::make_unique<EmbreeScene>(ed, packetWidth_);
+    bvhSeconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     visibility_ = std::make_unique<EmbreeVisibility>(*geometry_);
     sceneRadius_ = std::max(geometry_->BoundingRadius(), 1e-6f);
     rayEpsilon_ = std::max(1e-4f * sceneRadius_, 1e-6f);

@@ -93,6 +93,8 @@ class HostScene {
     float SceneRadius() const { return sceneRadius_; }
     /// Shadow/secondary-ray offset, scene units: 1e-4 of the scene radius (at least 1e-6).
     float RayEpsilon() const { return rayEpsilon_; }
+    /// Wall-clock seconds of the Embree BVH builds inside Build() (stats "bvh").
+    double BvhSeconds() const { return bvhSeconds_; }
     /// Warning lines (permissive unknown parameters, ignored directives).
     const std::vector<std::string> &Warnings() const { return warnings_; }
 
@@ -113,6 +115,8 @@ class HostScene {
     std::vector<std::vector<int32_t>> objectOfInstance_;   ///< [instance][mesh] -> object or -1
     int pixelSamples_ = 16;
     float sceneRadius_ = 1, rayEpsilon_ = 1e-4f;
+    double bvhSeconds_ = 0;
+    int packetWidth_ = 0;
     std::vector<std::string> warnings_;
 };
 

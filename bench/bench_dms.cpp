@@ -9,6 +9,8 @@
 // Usage: bench_dms [out.csv] [surfaceSamples=100000] [threads=0]
 #include <dms/dual_matrix.h>
 #include <dms/jensen_buhler.h>
+#include <dms/light_clusters.h>
+#include <dms/sample_hierarchy.h>
 #include <dms/surface_samples.h>
 #if __has_include(<dms/reference.h>)
 #include <dms/reference.h>
@@ -84,6 +86,54 @@ int main(int argc, char **argv) {
                     double(rays.size()) / dt / 1e6);
     }
 
+    // Profile of the LightSlice estimator on this scene, as DMS uses it (slices = 4096 surface
+    // clusters, default budget): Prepare's stages, then Estimate at every sample (JB's irradiance
+    // stage) for its shadow-ray throughput.
+    {
+        SurfaceSampleSet copy = set;
+        SampleHierarchy h = SampleHierarchy::Build(&copy);
+        std::vector<Slice> slices;
+        for (uint32_t node : h.SurfaceClusters(DualMatrixOptions{}.surfaceClusters))
+            slices.push_back({h.Node(node).first, h.Node(node).first + h.Node(node).count});
+        std::vector<Vec3f> p, n;
+        std::vector<float> eta;
+        for (const SurfaceSample &smp : copy.samples) {
+            p.push_back(smp.p);
+            n.push_back(smp.n);
+            eta.push_back(ts.media[0].Eta());
+        }
+        ReceiverSet rs;
+        rs.p = p;
+        rs.n = n;
+        rs.eta = eta;
+        LightSliceOptions lo;
+        lo.budget = DualMatrixOptions{}.lightClusters;
+        LightSliceEstimator est(lo);
+        IrradiancePrepareStats ps;
+        double a = Now();
+        est.Prepare(rs, slices, scene.lights, ts.visibility, &ps);
+        double tPrep = Now() - a;
+        std::vector<RGB> e(copy.size());
+        int64_t rays = 0;
+        a = Now();
+        for (size_t sl = 0; sl < slices.size(); ++sl) {
+            std::vector<uint32_t> idx;
+            for (uint32_t j = slices[sl].begin; j < slices[sl].end; ++j) idx.push_back(j);
+            rays += est.Estimate(rs, idx, uint32_t(sl),
+                                 std::span<RGB>(e.data() + slices[sl].begin, idx.size()));
+        }
+        double tEst = Now() - a;
+        std::printf("LightSlice profile: %zu slices, Prepare %.2f s (reduced matrix %.2f s, %lld rays;"
+                    " global clustering %.2f s; refinement %.2f s), %lld light clusters in all\n",
+                    slices.size(), tPrep, ps.seconds.reducedMatrix, (long long)ps.shadowRays,
+                    ps.seconds.globalClustering, ps.seconds.refinement,
+                    (long long)ps.lightClusters);
+        std::printf("LightSlice Estimate at every sample: %.2f s, %lld rays, %.1f Mrays/s "
+                    "(all threads) vs raw visibility above\n",
+                    tEst, (long long)rays, double(rays) / tEst / 1e6);
+        std::fflush(stdout);
+    }
+
     std::vector<Row> rows;
     auto run = [&](const std::string &name, auto f) {
         double a = Now();
@@ -111,6 +161,21 @@ int main(int argc, char **argv) {
         o.selective = false;
         run("dms-noselective", [&] { return RenderDualMatrix(scene, common, o, set); });
     }
+    for (float t : {0.03f, 0.003f}) {  // threshold sweep around the defaults
+        DualMatrixOptions o = dmsDefaults;
+        o.epsilon = t;
+        o.delta = t;
+        char name[64];
+        std::snprintf(name, sizeof name, "dms-eps=delta=%g", double(t));
+        run(name, [&] { return RenderDualMatrix(scene, common, o, set); });
+    }
+    {
+        // At this scale (~24 samples per cluster) LightSlice's per-slice refinement dominates
+        // pass 1; fewer, larger surface clusters trade it against coarser selection.
+        DualMatrixOptions o = dmsDefaults;
+        o.surfaceClusters = 1024;
+        run("dms-surfaceclusters=1024", [&] { return RenderDualMatrix(scene, common, o, set); });
+    }
     JensenBuhlerOptions jbo;
     jbo.lightClusters = dmsDefaults.lightClusters;
     run("jb", [&] { return RenderJensenBuhler(scene, common, jbo, set); });
@@ -126,7 +191,7 @@ int main(int argc, char **argv) {
     out << "method,seconds,rmse,rmse_over_mean,accurate_fraction,surface_samples,irradiance_full,"
            "ls_sampling_s,sc_sampling_s,irradiance_s,rendering_s,hierarchy_s,shadow_rays,"
            "gather_nodes,gather_nodes_per_camera_sample,irradiance_mrays_per_s\n";
-    std::printf("\n%-22s %8s %10s %9s %8s | %7s %7s %8s %8s | %10s %9s\n", "method", "time[s]",
+    std::printf("\n%-26s %8s %10s %9s %8s | %7s %7s %8s %8s | %10s %9s\n", "method", "time[s]",
                 "RMSE", "RMSE/mean", "accur.%", "LS[s]", "SC[s]", "irr[s]", "rend[s]",
                 "shadowrays", "nodes/cs");
     for (const Row &r : rows) {
@@ -135,7 +200,7 @@ int main(int argc, char **argv) {
         double frac = s.counts.surfaceSamples ? double(s.counts.irradianceFull) / double(s.counts.surfaceSamples) : 0;
         double npc = double(s.counts.gatherNodes) / double(std::max<int64_t>(1, s.counts.cameraSamples));
         double mrs = s.seconds.irradiance > 0 ? double(s.counts.shadowRays) / (s.seconds.irradiance + s.seconds.lsSampling) / 1e6 : 0;
-        std::printf("%-22s %8.3f %10.3e %9.4f %8.1f | %7.3f %7.3f %8.3f %8.3f | %10lld %9.1f\n",
+        std::printf("%-26s %8.3f %10.3e %9.4f %8.1f | %7.3f %7.3f %8.3f %8.3f | %10lld %9.1f\n",
                     r.method.c_str(), r.seconds, rmse, rmse / mean, 100 * frac, s.seconds.lsSampling,
                     s.seconds.scSampling, s.seconds.irradiance, s.seconds.rendering,
                     (long long)s.counts.shadowRays, npc);

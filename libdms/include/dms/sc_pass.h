@@ -9,8 +9,9 @@
 //              outside box_C.
 // Refinement pops the node of largest score from a max-heap and stops once the largest score is
 // within the threshold, so a threshold relative to the running estimate of the gather
-// (lightcuts-style) is evaluated correctly; with a constant threshold it accepts the same nodes as
-// the usual depth-first recursion.
+// (lightcuts-style) is evaluated correctly. With a constant threshold (MSA, an absolute delta, or
+// delta 0) the accepted set does not depend on the order and a plain depth-first stack is used.
+// Leaves whose score exceeds the threshold are summed sample by sample, exactly.
 #pragma once
 
 #include <cstdint>

@@ -1,5 +1,6 @@
 #include <dms_pbrt/integrator.h>
 
+#include <algorithm>
 #include <chrono>
 #include <set>
 
@@ -70,6 +71,20 @@ const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
         "lightclusters", "epsilon", "delta", "relativethresholds", "selective", "exactlights",
         "maxerror", "slices"};
     return names;
+}
+
+std::string SubsurfaceIntegrator::ParameterType(const std::string &name) {
+    static const std::set<std::string> floats = {"vplclamp", "sampleradius", "radiuspermfp",
+                                                 "epsilon", "delta", "maxerror"};
+    static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights"};
+    static const std::set<std::string> strings = {"envsampling", "exitnormalization",
+                                                  "diffuseshading"};
+    const auto &names = ParameterNames();
+    if (std::find(names.begin(), names.end(), name) == names.end()) return "";
+    if (floats.count(name)) return "float";
+    if (bools.count(name)) return "bool";
+    if (strings.count(name)) return "string";
+    return "integer";
 }
 
 std::unique_ptr<SubsurfaceIntegrator> SubsurfaceIntegrator::Create(

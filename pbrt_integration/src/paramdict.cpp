@@ -392,7 +392,8 @@ std::vector<std::string> ParameterDictionary::ReportUnused(bool permissive,
     return warnings;
 }
 
-void ParameterDictionary::Override(const std::string &name, const std::string &valueText) {
+void ParameterDictionary::Override(const std::string &name, const std::string &valueText,
+                                   const std::string &typeIfAbsent) {
     if (name.empty()) throw std::invalid_argument("--set: empty parameter name");
     std::vector<std::string> values = SplitValues(valueText);
     if (values.empty())
@@ -406,6 +407,8 @@ void ParameterDictionary::Override(const std::string &name, const std::string &v
     std::string type;
     if (existing) {
         type = existing->type;
+    } else if (!typeIfAbsent.empty()) {
+        type = typeIfAbsent;
     } else {
         int iv;
         double fv;

@@ -46,7 +46,7 @@ void ApplySets(const RenderJob &job, ParameterDictionary *integrator) {
                                         name + "\" (known: " + list + ")");
         }
         try {
-            integrator->Override(name, value);
+            integrator->Override(name, value, SubsurfaceIntegrator::ParameterType(name));
         } catch (const std::invalid_argument &e) {
             throw std::invalid_argument("dms_render: error: --set " + name + "=" + value + ": " +
                                         e.what());

@@ -57,6 +57,8 @@ class SubsurfaceIntegrator {
   public:
     /// The names every method knows (for `--set` validation and docs).
     static const std::vector<std::string> &ParameterNames();
+    /// The pbrt type of a known parameter ("integer", "float", "bool", "string"), or "".
+    static std::string ParameterType(const std::string &name);
 
     /// Reads the entity's parameters (the entity name picks the method unless `methodOverride`
     /// is non-empty). Throws SceneError at the parameter's location for bad values, unknown

@@ -116,8 +116,10 @@ class ParameterDictionary {
     /// text (integer, then float, then bool "true"/"false", else string). Several values may be
     /// separated by spaces or commas (e.g. "rgb" "0.1,0.2,0.3"). The overridden parameter is
     /// unread again and located at FileLoc{"--set", 0, 0}. Throws std::invalid_argument for a
-    /// value that does not parse as the type (or a non-finite number).
-    void Override(const std::string &name, const std::string &valueText);
+    /// value that does not parse as the type (or a non-finite number). `typeIfAbsent`, if not
+    /// empty, is the type of a parameter that is absent (e.g. "float" for "--set delta=0").
+    void Override(const std::string &name, const std::string &valueText,
+                  const std::string &typeIfAbsent = "");
 
     /// All parameters, one per line (for debugging).
     std::string ToString() const;

@@ -135,7 +135,9 @@ LightSource "infinite" "string filename" "env.exr"
         VplOptions o = Only(4096, 0, 0);
         o.envImportance = importance;
         VplSet vi = GenerateVpls(*si, o);
-        EXPECT_NEAR(SumPower(vi, VplType::Directional).r, want, 0.02 * want) << "importance " << importance;
+        float got = SumPower(vi, VplType::Directional).r;
+        EXPECT_NEAR(got, want, 0.02 * want) << "importance " << importance;
+        RecordProperty(importance ? "env_importance_ratio" : "env_uniform_ratio", std::to_string(got / want));
     }
 }
 
@@ -157,6 +159,8 @@ LightSource "point" "rgb I" [1 1 1] "point3 from" [0.2 -0.1 0.3]
     double want = 4 * kPi * (0.5 + 0.25 + 0.125 + 0.0625 + 0.03125);
     RGB got = SumPower(v, VplType::Oriented);
     EXPECT_NEAR(got.r, want, 0.04 * want);  // ~1.2% standard error for ~4000 paths
+    RecordProperty("indirect_power_ratio", std::to_string(got.r / want));
+    RecordProperty("photon_paths", std::to_string(v.counts.photonPaths));
     // VPLs face the inside of the box (the side photons arrive from).
     for (const Vpl &l : v.vpls)
         if (l.type == VplType::Oriented) {

@@ -148,6 +148,17 @@ TEST(Camera, FrustumCullsBoxBehindAndBeside) {
             Vec3f p = r.o + r.d * 5.f;
             for (const Plane &pl : f.planes) EXPECT_GE(Dot(pl.n, p) + pl.d, -1e-4f);
         }
+    // The same with a mirroring, scaled camera transform (Scale -1 1 1 and a uniform scale).
+    Transform mirrored = Transform::Scale(-2, 2, 2) * Transform::LookAt({1, 2, 3}, {1, 2, -1}, {0, 1, 0});
+    PerspectiveCamera camM(mirrored, o, MakeFilm(64, 48));
+    ViewFrustum fm = camM.Frustum();
+    for (float x : {0.f, 40.f, 64.f})
+        for (float y : {0.f, 30.f, 48.f}) {
+            ShadowRay r = camM.GenerateRay(x, y);
+            for (const Plane &pl : fm.planes) EXPECT_GE(Dot(pl.n, r.o + r.d * 7.f) + pl.d, -1e-4f);
+        }
+    EXPECT_TRUE(fm.Culls(Bounds3f({0, 1, 4}, {2, 3, 6})));  // behind the mirrored camera
+    EXPECT_FALSE(fm.Culls(Bounds3f({0, 1, -4}, {2, 3, -2})));
     // A crop window narrows it: the left half of the image does not see the right side.
     PerspectiveCamera half(Transform::LookAt({0, 0, 0}, {0, 0, 1}, {0, 1, 0}), o,
                            MakeFilm(64, 64, {0, 0.5f, 0, 1}));

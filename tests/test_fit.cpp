@@ -517,6 +517,25 @@ TEST(AppFit, BadArgumentsExitOne) {
     }
 }
 
+TEST(AppEval, EvaluatesAProfileFileLikeTheLibrary) {
+    const std::string out = TempPath("skin2.json");
+    RunResult r = RunDmsFit("fit --medium Skin2 --model exp-sum --out " + out);
+    ASSERT_EQ(r.exitCode, 0) << r.out;
+    r = RunDmsFit("eval --profile " + out + " --radii 0.01,0.5,3 --json");
+    ASSERT_EQ(r.exitCode, 0) << r.out;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["model"], "exp-sum");
+    const DiffusionProfile p = DiffusionProfile::FromFitted(LoadFittedProfile(out));
+    const double radii[3] = {0.01, 0.5, 3};
+    for (int k = 0; k < 3; ++k)
+        for (int c = 0; c < 3; ++c)
+            EXPECT_DOUBLE_EQ(j["Rd"][k][c].get<double>(), p.RdDouble(radii[k])[c]);
+    EXPECT_DOUBLE_EQ(j["total"][1].get<double>(), p.TotalReflectanceDouble()[1]);
+    r = RunDmsFit("eval --profile " + out + " --model dipole --radii 1");
+    EXPECT_EQ(r.exitCode, 1) << r.out;
+    std::filesystem::remove(out);
+}
+
 TEST(AppInvert, JsonOutputRoundTrips) {
     RunResult r = RunDmsFit("invert --albedo 1e-6,0.999999,1 --mfp 1e-4,1,1e4 --eta 1 --json");
     ASSERT_EQ(r.exitCode, 0) << r.out;

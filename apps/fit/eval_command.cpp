@@ -19,6 +19,7 @@
 
 #include <dms/media.h>
 #include <dms/profile.h>
+#include <dms/profile_io.h>
 
 #include "commands.h"
 
@@ -29,6 +30,7 @@ constexpr const char *kUsage =
     "usage: dms_fit eval (--medium NAME | --sigma-a r,g,b --sigma-s-prime r,g,b)\n"
     "                    [--eta E] [--scale S] --model dipole|better-dipole\n"
     "                    [--moments exact|fit] --radii r1,r2,... [--json]\n"
+    "       dms_fit eval --profile PROFILE.json --radii r1,r2,... [--json]\n"
     "Evaluates R_d(r) per channel at each radius and the total diffuse reflectance.\n"
     "  --medium NAME         measured medium (pbrt-v4 name: Marble, Skin1, \"Regular Milk\");\n"
     "                        coefficients in mm^-1, its table eta unless --eta is given\n"
@@ -38,6 +40,8 @@ constexpr const char *kUsage =
     "  --scale S             multiply the coefficients by S (pbrt-v4 'scale'; default 1)\n"
     "  --model M             dipole (Jensen 2001) or better-dipole (d'Eon 2012)\n"
     "  --moments exact|fit   Fresnel moments by quadrature (default) or the published fits\n"
+    "  --profile FILE        a fitted profile written by 'dms_fit fit' (model, eta and length\n"
+    "                        unit come from the file; \"model\" is its burley/exp-sum/gauss-sum)\n"
     "  --radii r1,r2,...     radii in the length unit of the inputs (mm for table media)\n"
     "  --json                print {\"model\",\"eta\",\"radii\",\"Rd\",\"total\"} as JSON\n"
     "Output units: R_d in 1/length^2, total dimensionless.\n";
@@ -49,6 +53,7 @@ struct UsageError : std::runtime_error {
 
 struct EvalArgs {
     std::optional<std::string> medium;
+    std::optional<std::string> profile;  ///< --profile FILE.json (a fitted profile)
     std::optional<std::array<double, 3>> sigma_a, sigma_s_prime;
     std::optional<double> eta;
     double scale = 1;
@@ -99,6 +104,7 @@ EvalArgs ParseEvalArgs(std::span<const std::string> args) {
         if (opt == "--help" || opt == "-h") a.help = true;
         else if (opt == "--json") a.json = true;
         else if (opt == "--medium") a.medium = value();
+        else if (opt == "--profile") a.profile = value();
         else if (opt == "--sigma-a") a.sigma_a = ParseTriple(value(), opt);
         else if (opt == "--sigma-s-prime") a.sigma_s_prime = ParseTriple(value(), opt);
         else if (opt == "--eta") a.eta = ParseDouble(value(), opt);
@@ -121,6 +127,15 @@ EvalArgs ParseEvalArgs(std::span<const std::string> args) {
         }
     }
     if (a.help) return a;
+    if (a.profile) {
+        if (a.medium || a.sigma_a || a.sigma_s_prime || a.model || a.eta || a.scale != 1)
+            throw UsageError("--profile takes the model, eta and units from the file; do not "
+                             "combine it with --medium, --sigma-*, --model, --eta or --scale");
+        if (a.radii.empty()) throw UsageError("--radii r1,r2,... is required");
+        for (double r : a.radii)
+            if (r < 0) throw UsageError("--radii must be >= 0");
+        return a;
+    }
     if (a.medium && (a.sigma_a || a.sigma_s_prime))
         throw UsageError("give either --medium or --sigma-a/--sigma-s-prime, not both");
     if (!a.medium && !(a.sigma_a && a.sigma_s_prime))
@@ -162,6 +177,14 @@ DiffusionProfile BuildProfile(const EvalArgs &a, double *etaOut) {
     }
 }
 
+/// --profile FILE.json -> the fitted profile; sets the printed model name and eta from the file.
+DiffusionProfile LoadFittedForEval(EvalArgs *a, double *etaOut) {
+    const ProfileFile f = ReadProfileFile(*a->profile);  // throws with the path on any problem
+    a->modelName = FittedModelName(f.model);
+    *etaOut = f.eta;
+    return DiffusionProfile::FromFitted(f.Params());
+}
+
 void PrintJson(const EvalArgs &a, const DiffusionProfile &p, double eta) {
     nlohmann::ordered_json j;
     j["model"] = a.modelName;
@@ -200,7 +223,7 @@ int RunEval(std::span<const std::string> args) {
             return 0;
         }
         double eta = 0;
-        DiffusionProfile p = BuildProfile(a, &eta);
+        DiffusionProfile p = a.profile ? LoadFittedForEval(&a, &eta) : BuildProfile(a, &eta);
         if (a.json) PrintJson(a, p, eta);
         else PrintTable(a, p, eta);
         return 0;

@@ -555,12 +555,14 @@ TEST(BadInput, EveryCaseGivesItsMessageAtItsLocation) {
         ++cases;
         const std::string path = entry.path().string();
         std::ifstream in(path, std::ios::binary);
-        std::string expect, at, line;
+        std::string expect, at, stage = "parse", line;
         while (std::getline(in, line)) {
             if (line.rfind("# expect: ", 0) == 0) expect = line.substr(10);
             else if (line.rfind("# at: ", 0) == 0) at = line.substr(6);
+            else if (line.rfind("# stage: ", 0) == 0) stage = line.substr(9);
             else if (!line.empty() && line[0] != '#') break;
         }
+        if (stage != "parse") continue;  // an error the host (Create) or dms_render reports
         ASSERT_FALSE(expect.empty()) << path << " has no \"# expect:\" line";
         std::string prefix;
         if (!at.empty()) {

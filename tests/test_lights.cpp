@@ -165,6 +165,9 @@ Shape "trianglemesh" "point3 P" [0 0 0 2 0 0 2 3 0 0 3 0] "integer indices" [0 1
 AttributeEnd
 )");
     EXPECT_NEAR(r->Lights().areas[0].triangles[0].n.z, -1, 1e-6);
+    // An AreaLightSource that no shape uses emits nothing and is not an error.
+    auto none = Build("AttributeBegin\nAreaLightSource \"diffuse\" \"rgb L\" [1 1 1]\nAttributeEnd\n");
+    EXPECT_TRUE(none->Lights().areas.empty());
 }
 
 TEST(Lights, RefusedParametersAndTypes) {

@@ -77,7 +77,13 @@ std::unique_ptr<HostScene> HostScene::Build(const SceneDescription &desc, const 
     }
     s->packetWidth_ = options.packetWidth;
     s->BuildGeometry(desc);
-    for (const TransformedSceneEntity &a : desc.areaLights) report(a, "AreaLightSource \"" + a.name + "\"");
+    // Area-light entities are read when a shape uses them; report only those (an
+    // AreaLightSource without shapes emits nothing, as in pbrt-v4).
+    std::vector<bool> used(desc.areaLights.size(), false);
+    for (const ShapeSceneEntity &sh : desc.shapes)
+        if (sh.areaLightIndex >= 0 && size_t(sh.areaLightIndex) < used.size()) used[size_t(sh.areaLightIndex)] = true;
+    for (size_t i = 0; i < desc.areaLights.size(); ++i)
+        if (used[i]) report(desc.areaLights[i], "AreaLightSource \"" + desc.areaLights[i].name + "\"");
     return s;
 }
 

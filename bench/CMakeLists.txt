@@ -31,3 +31,16 @@ if(TARGET dms_pbrt)
   target_compile_definitions(bench_parser PRIVATE
     DMS_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 endif()
+
+# The close-up "Sculpture" situation through the whole host: every method vs the reference.
+if(TARGET dms_pbrt)
+  add_executable(bench_closeup bench_closeup.cpp)
+  target_link_libraries(bench_closeup PRIVATE dms::pbrt dms::dms nlohmann_json::nlohmann_json dms_warnings)
+  target_compile_definitions(bench_closeup PRIVATE
+    DMS_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+endif()
+
+# Fitted compact profiles (dms_fit, issue 7) vs the better dipole: ns per RGB evaluation.
+add_executable(bench_fitted_profile bench_fitted_profile.cpp)
+target_link_libraries(bench_fitted_profile PRIVATE dms::dms dms_warnings)
+target_compile_definitions(bench_fitted_profile PRIVATE DMS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -5,6 +5,7 @@
 #include <dms/light_clusters.h>
 #include <dms/ls_pass.h>
 #include <dms/reference.h>
+#include <dms/sc_pass.h>
 #include <dms/sample_hierarchy.h>
 #include <dms/surface_samples.h>
 
@@ -12,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "dms_test_scene.h"
 
@@ -198,6 +200,9 @@ TEST(DualMatrix, SelectiveSkipsTheDarkUnseenHalf) {
     o.selective = false;
     Result all = RenderDualMatrix(scene, common, o, set);
     EXPECT_EQ(all.stats.counts.irradianceFull, int64_t(set.size()));
+    std::printf("selective: %lld of %zu samples accurate (%.1f%%)\n",
+                (long long)sel.stats.counts.irradianceFull, set.size(),
+                100.0 * double(sel.stats.counts.irradianceFull) / double(set.size()));
     EXPECT_LT(sel.stats.counts.irradianceFull, int64_t(0.6 * double(set.size())));
     EXPECT_GT(sel.stats.counts.irradianceFull, 0);
     EXPECT_LT(sel.stats.counts.shadowRays, all.stats.counts.shadowRays);
@@ -365,5 +370,54 @@ TEST(LsPass, SparseSamplingPicksDistinctMembersAndMaxMean) {
         }
         EXPECT_EQ(mx, r.maxIrradiance[c]);
         EXPECT_NEAR(r.meanIrradiance[c].g, sum.g / float(k), 1e-5f * (1 + sum.g));
+    }
+}
+
+// ---- pass 2 on its own: every accepted node errs by at most its Eq. 4 bound ----
+
+TEST(ScPass, Eq4ErrorWithinAcceptedBoundsAndCriteriaAgreeAtZero) {
+    const Fixture &f = Default();
+    SurfaceSampleSet set = f.set;
+    SampleHierarchy h = SampleHierarchy::Build(&set);
+    // Irradiance: a smooth, strongly varying field (no lights needed for this test).
+    std::vector<RGB> E(set.size());
+    for (size_t j = 0; j < set.size(); ++j) {
+        float z = set.samples[j].p.z;
+        E[j] = RGB(1 + z, 2 * (1 + z) * (1 + z), 0.5f) * 3.f;
+    }
+    h.Refit(set.samples, E);
+    const DiffusionProfile &prof = f.ts.media[0];
+    GatherSettings exact{GatherCriterion::Eq4, 0.f, false};
+    GatherSettings msa0{GatherCriterion::MaxSolidAngle, 0.f, false};
+    for (size_t i = 0; i < f.scene.cameraSamples.size(); i += 50) {
+        Vec3f x = f.scene.cameraSamples[i].p;
+        // Brute force in double.
+        double bf[3] = {0, 0, 0};
+        for (size_t j = 0; j < set.size(); ++j) {
+            RGB rd = prof.Rd(Distance(x, set.samples[j].p));
+            for (int c = 0; c < 3; ++c) bf[c] += double(rd[c]) * E[j][c] * set.samples[j].area;
+        }
+        RGB m0 = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f, exact);
+        RGB m1 = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f, msa0);
+        for (int c = 0; c < 3; ++c) {
+            EXPECT_NEAR(m0[c], bf[c], 1e-5 * bf[c]);
+            EXPECT_NEAR(m1[c], bf[c], 1e-5 * bf[c]);
+        }
+        for (float rel : {0.1f, 0.01f}) {
+            const float delta = rel * float(bf[1]);  // absolute, in the units of Mo
+            int64_t visited = 0;
+            RGB m = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f,
+                                     GatherSettings{GatherCriterion::Eq4, delta, false}, &visited);
+            ASSERT_GT(visited, 0);
+            // At most `visited` nodes were accepted, each erring by at most delta (max channel).
+            for (int c = 0; c < 3; ++c)
+                EXPECT_LE(std::abs(m[c] - bf[c]), double(visited) * delta * 1.0001 + 1e-6 * bf[c]);
+            // Relative mode: same argument with delta * (running estimate) <= delta * final
+            // estimate up to the estimate's own error; check the looser relative form.
+            int64_t v2 = 0;
+            RGB mr = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f,
+                                      GatherSettings{GatherCriterion::Eq4, rel, true}, &v2);
+            EXPECT_LT(std::abs(mr.g - bf[1]) / bf[1], 0.5 * rel * 10);
+        }
     }
 }

@@ -161,6 +161,18 @@ Solve SolveFrom(FitModel model, int n, const Solve &start, const std::vector<dou
     return out;
 }
 
+/// The unit-total term weights q_i^2/|q|^2 (1 for a single term) and the scales of a solve.
+void TermsOf(const Solve &s, int n, std::vector<double> *w, std::vector<double> *sc) {
+    double qq = 0;
+    for (double v : s.q) qq += v * v;
+    w->resize(n);
+    sc->resize(n);
+    for (int i = 0; i < n; ++i) {
+        (*sc)[i] = std::exp(s.logScales[i]);
+        (*w)[i] = n >= 2 ? s.q[i] * s.q[i] / qq : 1.0;
+    }
+}
+
 /// Start k of `starts`: scales spread geometrically over the fit range, the spread varied per
 /// start. Lengths for exp-sum/Burley, variances (squared lengths) for gauss-sum.
 std::vector<double> InitialLogScales(FitModel model, int n, double rhoLo, double rhoHi, int k) {
@@ -310,14 +322,10 @@ ChannelFit FitChannel(const ChannelTarget &target, const FitOptions &options) {
     }
     // Lawson's iteratively reweighted least squares toward the minimax fit: lambda_j *= |e_j|.
     // Keep whichever iterate has the smallest max error on the fit radii.
+    std::vector<double> w, sc;
     auto maxError = [&](const Solve &s) {
-        double qq = 0, mx = 0;
-        for (double v : s.q) qq += v * v;
-        std::vector<double> w(n), sc(n);
-        for (int i = 0; i < n; ++i) {
-            sc[i] = std::exp(s.logScales[i]);
-            w[i] = n >= 2 ? s.q[i] * s.q[i] / qq : 1.0;
-        }
+        double mx = 0;
+        TermsOf(s, n, &w, &sc);
         for (size_t j = 0; j < rho.size(); ++j)
             mx = std::max(mx, std::abs(EvaluateModel(model, w, sc, rho[j]) / ref[j] - 1));
         return mx;
@@ -328,13 +336,8 @@ ChannelFit FitChannel(const ChannelTarget &target, const FitOptions &options) {
     Solve current = best;
     std::vector<double> lambda(rho.size(), 1 / double(rho.size()));
     for (int round = 0; round < options.minimaxRounds; ++round) {
-        double qq = 0, sum = 0;
-        for (double v : current.q) qq += v * v;
-        std::vector<double> w(n), sc(n);
-        for (int i = 0; i < n; ++i) {
-            sc[i] = std::exp(current.logScales[i]);
-            w[i] = n >= 2 ? current.q[i] * current.q[i] / qq : 1.0;
-        }
+        double sum = 0;
+        TermsOf(current, n, &w, &sc);
         for (size_t j = 0; j < rho.size(); ++j) {
             lambda[j] *= std::abs(EvaluateModel(model, w, sc, rho[j]) / ref[j] - 1) + 1e-12;
             sum += lambda[j];

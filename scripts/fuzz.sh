@@ -1,35 +1,56 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang, ASan + UBSan) and runs each for SECONDS (default 60),
-# seeded with the project's scenes, PLY files and bad-input cases. Crashers are written to
-# fuzz/artifacts/; exit status is non-zero if any target found one.
+# seeded with the project's scenes, PLY files, bad-input cases, the tiny images in fuzz/corpus/
+# and every kept crasher in fuzz/regressions/<target>/. Crashers are written to fuzz/artifacts/;
+# exit status is non-zero if any target found one.
+# Usage: scripts/fuzz.sh [SECONDS] [TARGET...]   (targets: scene_parser ply image; default all)
+# Environment: DMS_FUZZ_BUILD_DIR (default build-fuzz), DMS_FUZZ_CORPUS (keep the grown corpus
+# in this directory instead of a temporary one), DMS_JOBS (build jobs, default nproc).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
+shift || true
+targets=("$@")
+[ ${#targets[@]} -eq 0 ] && targets=(scene_parser ply image)
 build=${DMS_FUZZ_BUILD_DIR:-build-fuzz}
-cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
-  -DDMS_BUILD_FUZZERS=ON -DDMS_SANITIZE=ON -DDMS_BUILD_TESTS=OFF -DDMS_BUILD_APPS=OFF \
-  -DDMS_BUILD_BENCHMARKS=OFF >/dev/null
-cmake --build "$build" -j "$(nproc)" --target fuzz_scene_parser fuzz_ply
 
-corpus=$(mktemp -d)
-trap 'rm -rf "$corpus"' EXIT
-mkdir -p "$corpus/scene" "$corpus/ply" fuzz/artifacts
-find data tests -name '*.pbrt' -size -64k -exec cp {} "$corpus/scene/" \; 2>/dev/null || true
+t0=$(date +%s)
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+  -DCMAKE_C_COMPILER=clang -DDMS_BUILD_FUZZERS=ON -DDMS_SANITIZE=ON -DDMS_BUILD_TESTS=OFF \
+  -DDMS_BUILD_APPS=OFF -DDMS_BUILD_BENCHMARKS=OFF -DDMS_BUILD_EXAMPLES=OFF >/dev/null
+cmake --build "$build" -j "${DMS_JOBS:-$(nproc)}" --target "${targets[@]/#/fuzz_}"
+t1=$(date +%s)
+echo "fuzz.sh: build $((t1 - t0)) s"
+
+if [ -n "${DMS_FUZZ_CORPUS:-}" ]; then
+  corpus=$DMS_FUZZ_CORPUS
+else
+  corpus=$(mktemp -d)
+  trap 'rm -rf "$corpus"' EXIT
+fi
+mkdir -p "$corpus/scene_parser" "$corpus/ply" "$corpus/image" "$corpus/logs" fuzz/artifacts
+find data tests -name '*.pbrt' -size -64k -exec cp {} "$corpus/scene_parser/" \; 2>/dev/null || true
 find data tests -name '*.ply' -size -256k -exec cp {} "$corpus/ply/" \; 2>/dev/null || true
-[ -d fuzz/regressions ] && cp fuzz/regressions/* "$corpus/scene/" 2>/dev/null || true
+for t in scene_parser ply image; do
+  for d in fuzz/corpus/$t fuzz/regressions/$t; do
+    [ -d "$d" ] && cp "$d"/* "$corpus/$t/" 2>/dev/null || true
+  done
+done
 
 status=0
-for t in scene_parser:scene ply:ply; do
-  name=${t%%:*}; dir=${t##*:}
-  log="$corpus/$name.log"
-  echo "fuzz.sh: fuzz_$name for ${seconds}s"
+for name in "${targets[@]}"; do
+  log="$corpus/logs/$name.log"
+  echo "fuzz.sh: fuzz_$name for ${seconds}s ($(ls "$corpus/$name" | wc -l) seed files)"
   rc=0
+  # detect_leaks stays on: a leak on an error path is a bug too.
+  ASAN_OPTIONS="detect_leaks=1:${ASAN_OPTIONS:-}" \
   "$build/fuzz/fuzz_$name" -max_total_time="$seconds" -max_len=65536 -timeout=10 \
     -rss_limit_mb=2048 -artifact_prefix=fuzz/artifacts/"$name"- -print_final_stats=1 \
-    "$corpus/$dir" >"$log" 2>&1 || rc=$?
-  grep -E "^(stat::number_of_executed_units|stat::peak_rss_mb|#[0-9]+ +DONE)|ERROR|SUMMARY" "$log" || true
+    "$corpus/$name" >"$log" 2>&1 </dev/null || rc=$?
+  grep -E "^(stat::number_of_executed_units|stat::average_exec_per_sec|stat::peak_rss_mb)|#[0-9]+ +DONE|ERROR|SUMMARY" "$log" || true
   if [ $rc -ne 0 ]; then
-    echo "fuzz.sh: fuzz_$name FAILED (exit $rc); crasher in fuzz/artifacts/"; tail -40 "$log"; status=1
+    echo "fuzz.sh: fuzz_$name FAILED (exit $rc); crasher in fuzz/artifacts/$name-*"
+    tail -40 "$log"; status=1
   fi
 done
 exit $status

@@ -64,6 +64,8 @@ struct Stats {
         int64_t gatherNodes = 0;      ///< hierarchy nodes (or triples) visited in the gathers
         int64_t nonfinite = 0;        ///< NaN/Inf results replaced by 0 (should be 0)
         int64_t skippedObjects = 0;   ///< objects with samples but no camera sample (not evaluated)
+        int64_t cacheLookups = 0;     ///< form-factor cache lookups (Method::Arbree only)
+        int64_t cacheHits = 0;        ///< of which found the entry (Method::Arbree only)
     } counts;
 };
 

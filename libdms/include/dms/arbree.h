@@ -1,0 +1,101 @@
+// dms/arbree.h: the second baseline of the paper's comparisons, Arbree, Walter & Bala 2008's
+// single-pass "subsurface lightcuts" (paper Sec. 1, 2.3, Eq. 6; algorithms.md 6), on the
+// library's shared surface samples, VPLs, distance clamp, kernel and Fresnel conventions.
+//
+// Trees: the surface tree is the shared sample hierarchy (dms/sample_hierarchy.h) built with
+// leaves of ONE sample (so a fully refined cut is exact), plus a normal cone per node; each node's
+// representative sample is chosen bottom-up among its children's with probability proportional
+// to the children's areas, from a hash of (seed, node). The light tree is the lightcuts tree of
+// dms/light_tree.h (one tree per light type). The eye tree is one camera sample per pixel (the
+// host hands one CameraSample per pixel per object), so a triple is (surface node S, light node L).
+//
+// Per camera sample x_o on object k (its surface root S_k), the cut starts with (S_k, L_root) for
+// every light root and is refined lightcuts-style:
+//   est(S, L)   = Rd(|x_o - x_s|) * A_S * I_L * FF(s, l)
+//   FF(s, l)    = Ft(eta, cos theta_s) * VplIrradiance(l -> s, unit intensity) * V(l, s)
+//   bound(S, L) = RdUpperBound(dist(x_o, box_S)) * F_ub(L, S) * I_L * A_S        (paper Eq. 6)
+// with s, l the representatives, A_S the node's area, I_L the node's intensity, F_ub =
+// IrradianceFactorUpperBound (dms/light_tree.h: box-to-box distance with the same clamp, cone
+// bounds, no visibility). The triple of largest max-channel bound is replaced by its two children
+// along one dimension while that bound exceeds relativeError * MaxComponent(current total) and the
+// cut has fewer than maxCut triples. Split rule (algorithms.md 6.2, "the simpler rule"): a leaf
+// dimension is never split; otherwise the node with the larger angular size is split: surface
+// diag_S / min(dist(x_o, box_S), dist(box_L, box_S)) + cone half-angle, light
+// diag_L / dist(box_L, box_S) + cone half-angle (directional lights: cone half-angle only); when
+// both are infinite (touching boxes) the larger box diagonal. A child that keeps its parent's
+// representatives reuses the parent's FF (no lookup, no ray). Triples whose nodes are both leaves
+// are exact; triples with a zero bound contribute exactly 0; neither is refined further.
+// L(x_o) = ExitFactor(cos theta_o) * sum over the final cut of est, summed in double in creation
+// order.
+//
+// Form-factor cache: FF (a deterministic function of the two representatives) is cached across
+// camera samples in a direct-mapped table of `cacheEntries` slots keyed by (surface node, light
+// node); a slot holds one key and its FF, a newer key overwrites it. Thread safety by lock
+// striping (4096 mutexes over the slots). Since the cached value is exactly what a miss would
+// compute, the cache changes cost, never results: radiance is bit-identical for any thread count
+// and any cache size; only cacheHits / shadowRays may vary with the thread count (which thread
+// computes a shared entry first).
+//
+// Memory: surface tree ~2 nodes per sample (64 B + 20 B each), a private reordered copy of the
+// samples (32 B each), light tree ~2 nodes per VPL (~90 B each), the cache 16 B per entry.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <dms/light_tree.h>
+#include <dms/multiple_scattering.h>
+#include <dms/profile.h>
+#include <dms/sample_hierarchy.h>
+#include <dms/surface_samples.h>
+
+namespace dms {
+
+struct ArbreeOptions {
+    /// Lightcuts relative error: refinement stops when the largest Eq. 6 bound in the cut is at
+    /// most relativeError * (max channel of the running estimate). >= 0; 0 refines until every
+    /// triple is exact or has a zero bound (or maxCut is reached). Default 2% (lightcuts).
+    float relativeError = 0.02f;
+    /// Largest number of triples in a camera sample's cut (algorithms.md 6.4: 1000). >= 1.
+    int maxCut = 1000;
+    /// Slots of the form-factor cache (the paper's runs: 1,000,000). >= 0; 0 disables caching.
+    int64_t cacheEntries = 1'000'000;
+    bool IsValid(std::string *why) const;
+};
+
+/// Renders with the Arbree et al. baseline: generates the surface samples (GenerateSurfaceSamples
+/// with `common`) and calls the overload below.
+Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const ArbreeOptions &options);
+
+/// The same on prebuilt surface samples (so that every method runs on identical samples).
+/// Result::radiance[i] belongs to scene.cameraSamples[i], W/(m^2 sr) (VPL units).
+/// Stats: seconds.surfaceSamples (sampling, if any, + surface tree with cones), seconds.rendering
+/// (light tree + the single refinement pass); counts: surfaceSamples, culledObjects,
+/// skippedObjects (objects with samples but no camera sample), cameraSamples, shadowRays,
+/// gatherNodes (triples evaluated, roots included), irradianceFull (distinct surface samples that
+/// served as the representative of at least one evaluated surface-light factor FF, i.e. whose
+/// irradiance was - partly - computed on demand), cacheLookups / cacheHits (form-factor cache),
+/// nonfinite. Runs in a TBB arena of common.nthreads threads, parallel over camera samples;
+/// radiance is bit-identical for any thread count with the same seed. Throws
+/// std::invalid_argument on invalid options or input (missing visibility, unknown object or
+/// medium, sample set not matching the scene).
+Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const ArbreeOptions &options,
+                    const SurfaceSampleSet &samples);
+
+/// Normal cone of every node of `hierarchy` over the normals of its samples (`samples` is the set
+/// it was built on). Parallel, deterministic.
+std::vector<DirectionCone> SampleNormalCones(const SampleHierarchy &hierarchy,
+                                             std::span<const SurfaceSample> samples);
+
+/// The Eq. 6 bound of one triple without the exit factor (per channel):
+/// RdUpperBound(dist(xo, surfaceBox)) * IrradianceFactorUpperBound(light, surfaceBox, normals,
+/// clamp2) * light.intensity * surfaceArea. Zero if any factor is zero (also when the factor
+/// bound is infinite). Bounds sum_{j in S, l in L} Rd(|xo - x_j|) A_j Ft_j I_l G(l -> j) (every
+/// pair, unoccluded) and therefore |exact - estimate| of the triple.
+RGB ArbreeTripleBound(const DiffusionProfile &profile, Vec3f xo, const Bounds3f &surfaceBox,
+                      const DirectionCone &normals, float surfaceArea, const LightNode &light,
+                      float clampDistance2);
+
+}  // namespace dms

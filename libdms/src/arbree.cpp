@@ -1,0 +1,442 @@
+// Arbree, Walter & Bala 2008 single-pass subsurface lightcuts on the shared samples
+// (dms/arbree.h; paper Eq. 6; algorithms.md 6).
+#include <dms/arbree.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <stdexcept>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <dms/light_samples.h>
+
+#include "render_common_internal.h"
+
+namespace dms {
+
+bool ArbreeOptions::IsValid(std::string *why) const {
+    auto fail = [&](const char *m) {
+        if (why) *why = m;
+        return false;
+    };
+    if (!(relativeError >= 0) || !std::isfinite(relativeError))
+        return fail("ArbreeOptions: relativeError must be finite and >= 0");
+    if (maxCut < 1) return fail("ArbreeOptions: maxCut must be >= 1");
+    if (cacheEntries < 0) return fail("ArbreeOptions: cacheEntries must be >= 0 (0: no cache)");
+    if (cacheEntries > (int64_t(1) << 34)) return fail("ArbreeOptions: cacheEntries must be at most 2^34");
+    return true;
+}
+
+std::vector<DirectionCone> SampleNormalCones(const SampleHierarchy &hierarchy,
+                                             std::span<const SurfaceSample> samples) {
+    std::span<const SampleNode> nodes = hierarchy.Nodes();
+    std::vector<DirectionCone> cones(nodes.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, nodes.size(), 64), [&](const tbb::blocked_range<size_t> &r) {
+        std::vector<Vec3f> normals;
+        for (size_t i = r.begin(); i < r.end(); ++i) {
+            const SampleNode &node = nodes[i];
+            if (size_t(node.first) + node.count > samples.size())
+                throw std::invalid_argument("SampleNormalCones: hierarchy does not match the samples");
+            normals.clear();
+            for (uint32_t j = node.first; j < node.first + node.count; ++j) normals.push_back(samples[j].n);
+            cones[i] = ConeOfDirections(normals);
+        }
+    });
+    return cones;
+}
+
+RGB ArbreeTripleBound(const DiffusionProfile &profile, Vec3f xo, const Bounds3f &surfaceBox,
+                      const DirectionCone &normals, float surfaceArea, const LightNode &light,
+                      float clampDistance2) {
+    const float f = IrradianceFactorUpperBound(light, surfaceBox, normals, clampDistance2);
+    if (!(f > 0)) return RGB();
+    const RGB m = profile.RdUpperBound(std::sqrt(DistanceSquared(xo, surfaceBox))) * light.intensity * surfaceArea;
+    if (!(MaxComponent(m) > 0)) return RGB();
+    return m * f;
+}
+
+namespace {
+
+uint64_t Hash(uint64_t key) { return detail::MixSeed(key, 0x5bd1e995u); }
+
+/// Direct-mapped form-factor cache, thread-safe by lock striping (see dms/arbree.h).
+class FormFactorCache {
+  public:
+    explicit FormFactorCache(int64_t entries)
+        : slots_(size_t(entries)), locks_(entries > 0 ? kStripes : 0) {}
+    bool Enabled() const { return !slots_.empty(); }
+    bool Lookup(uint64_t key, float *value) const {
+        const size_t i = Slot(key);
+        std::lock_guard<std::mutex> guard(locks_[i % kStripes]);
+        if (slots_[i].key != key) return false;
+        *value = slots_[i].value;
+        return true;
+    }
+    void Insert(uint64_t key, float value) {
+        const size_t i = Slot(key);
+        std::lock_guard<std::mutex> guard(locks_[i % kStripes]);
+        slots_[i].key = key;
+        slots_[i].value = value;
+    }
+
+  private:
+    static constexpr size_t kStripes = 4096;
+    struct Entry {
+        uint64_t key = ~uint64_t(0);
+        float value = 0;
+    };
+    size_t Slot(uint64_t key) const { return size_t(Hash(key) % slots_.size()); }
+    std::vector<Entry> slots_;
+    mutable std::vector<std::mutex> locks_;
+};
+
+/// The surface tree: a private copy of the samples reordered by a leaf-size-1 hierarchy, the
+/// normal cones and the area-proportional representatives.
+struct SurfaceTree {
+    SurfaceSampleSet set;
+    SampleHierarchy h;
+    std::vector<DirectionCone> cones;
+    std::vector<uint32_t> rep;  ///< representative sample index per node
+
+    SurfaceTree(const SurfaceSampleSet &samples, uint64_t seed) : set(samples) {
+        SampleHierarchyOptions ho;
+        ho.maxLeafSize = 1;
+        h = SampleHierarchy::Build(&set, ho);
+        cones = SampleNormalCones(h, set.samples);
+        std::span<const SampleNode> nodes = h.Nodes();
+        rep.assign(nodes.size(), 0);
+        for (size_t i = nodes.size(); i-- > 0;) {
+            const SampleNode &n = nodes[i];
+            if (n.IsLeaf()) {
+                rep[i] = n.first;
+                continue;
+            }
+            const SampleNode &a = nodes[i + 1], &b = nodes[n.right];
+            const double u = double(detail::MixSeed(seed, i) >> 11) * 0x1.0p-53;
+            const double wa = std::max(0.f, a.area), wb = std::max(0.f, b.area);
+            const bool pickA = wa + wb > 0 ? u * (wa + wb) < wa : u < 0.5;
+            rep[i] = pickA ? rep[i + 1] : rep[n.right];
+        }
+    }
+};
+
+struct Counters {
+    int64_t rays = 0, triples = 0, lookups = 0, hits = 0, nonfinite = 0;
+};
+
+/// Shared read-only state of one render plus the cache and the usage flags.
+struct Context {
+    const SceneInput &scene;
+    const ArbreeOptions &options;
+    const SurfaceTree &surface;
+    const LightTree &lights;
+    std::vector<float> eta;  ///< per object
+    float clamp2 = 0;
+    FormFactorCache cache;
+    std::vector<std::atomic<uint8_t>> used;  ///< per sample: served as a representative
+};
+
+/// One camera sample's cut refinement; scratch buffers are reused across samples.
+class CutRefiner {
+  public:
+    explicit CutRefiner(Context &ctx) : ctx_(ctx) {}
+
+    RGB Render(const CameraSample &c, Counters *cnt) {
+        const SampleHierarchy &h = ctx_.surface.h;
+        const uint32_t root = h.Root(c.object);
+        if (root == SampleHierarchy::kNoNode || ctx_.lights.Roots().empty()) return RGB();
+        profile_ = &ctx_.scene.media[ctx_.scene.objects[c.object].medium];
+        eta_ = ctx_.eta[c.object];
+        xo_ = c.p;
+        cnt_ = cnt;
+        triples_.clear();
+        heap_.clear();
+        total_[0] = total_[1] = total_[2] = 0;
+
+        pending_.clear();
+        for (uint32_t l : ctx_.lights.Roots()) pending_.push_back({root, l, kNoParent});
+        EvaluatePending();
+        size_t cutSize = triples_.size();
+        const float relErr = ctx_.options.relativeError;
+        const size_t maxCut = size_t(ctx_.options.maxCut);
+        while (!heap_.empty() && cutSize < maxCut) {
+            const auto [bound, t] = heap_.front();
+            const double limit = double(relErr) * std::max({total_[0], total_[1], total_[2]});
+            if (double(bound) <= limit) break;
+            std::pop_heap(heap_.begin(), heap_.end());
+            heap_.pop_back();
+            Split(t);
+            ++cutSize;
+        }
+        double s[3] = {0, 0, 0};
+        for (const Triple &t : triples_)
+            if (t.live)
+                for (int k = 0; k < 3; ++k) s[k] += double(t.est[k]);
+        const float cosO = std::clamp(Dot(c.n, c.wo), 0.f, 1.f);
+        return RGB(float(s[0]), float(s[1]), float(s[2])) *
+               ExitFactor(*profile_, cosO, exitNorm_);
+    }
+
+    void SetExitNormalization(ExitNormalization n) { exitNorm_ = n; }
+
+  private:
+    static constexpr uint32_t kNoParent = ~0u;
+    struct Triple {
+        uint32_t s, l;
+        RGB est;
+        float ff = 0;
+        bool live = true;
+    };
+    struct Pending {
+        uint32_t s, l, parent;
+    };
+
+    /// Replaces triple t by its two children along the chosen dimension.
+    void Split(uint32_t t) {
+        Triple &tr = triples_[t];
+        tr.live = false;
+        for (int k = 0; k < 3; ++k) total_[k] -= double(tr.est[k]);
+        const SampleHierarchy &h = ctx_.surface.h;
+        const SampleNode &sn = h.Node(tr.s);
+        const LightNode &ln = ctx_.lights.Node(tr.l);
+        pending_.clear();
+        if (SplitSurface(tr.s, sn, ln)) {
+            pending_.push_back({tr.s + 1, tr.l, t});
+            pending_.push_back({sn.right, tr.l, t});
+        } else {
+            pending_.push_back({tr.s, tr.l + 1, t});
+            pending_.push_back({tr.s, ln.right, t});
+        }
+        EvaluatePending();
+    }
+
+    static float Ratio(float a, float b) {
+        if (!(a > 0)) return 0.f;
+        return b > 0 ? a / b : std::numeric_limits<float>::infinity();
+    }
+
+    /// The split rule of dms/arbree.h.
+    bool SplitSurface(uint32_t s, const SampleNode &sn, const LightNode &ln) const {
+        if (sn.IsLeaf()) return false;
+        if (ln.IsLeaf()) return true;
+        const float diagS = Length(sn.bounds.Diagonal());
+        const float dOS = std::sqrt(DistanceSquared(xo_, sn.bounds));
+        const float coneS = std::min(ctx_.surface.cones[s].halfAngle, 3.1416f);
+        if (ln.type == VplType::Directional)
+            return Ratio(diagS, dOS) + coneS > ln.cone.halfAngle;
+        const float diagL = Length(ln.bounds.Diagonal());
+        const float dLS = std::sqrt(DistanceSquared(ln.bounds, sn.bounds));
+        const bool axis = ln.type == VplType::Oriented || ln.type == VplType::Spot;
+        const float scoreS = Ratio(diagS, std::min(dOS, dLS)) + coneS;
+        const float scoreL = Ratio(diagL, dLS) + (axis ? std::min(ln.cone.halfAngle, 3.1416f) : 0.f);
+        if (std::isinf(scoreS) && std::isinf(scoreL)) return diagS > diagL;
+        return scoreS > scoreL;
+    }
+
+    /// Evaluates the pending triples (estimate and bound), batching their shadow rays.
+    void EvaluatePending() {
+        const SurfaceTree &st = ctx_.surface;
+        const SampleHierarchy &h = st.h;
+        rays_.clear();
+        rayOwner_.clear();
+        rayValue_.clear();
+        keys_.clear();
+        const size_t firstNew = triples_.size();
+        for (const Pending &p : pending_) {
+            ++cnt_->triples;
+            const SampleNode &sn = h.Node(p.s);
+            const LightNode &ln = ctx_.lights.Node(p.l);
+            Triple t{p.s, p.l, RGB(), 0.f, true};
+            const bool exact = sn.IsLeaf() && ln.IsLeaf();
+            float bound = 0;
+            if (!exact) {
+                bound = MaxComponent(ArbreeTripleBound(*profile_, xo_, sn.bounds, st.cones[p.s], sn.area, ln,
+                                                       ctx_.clamp2));
+                if (!(bound > 0)) {  // every pair of the triple contributes exactly 0
+                    triples_.push_back(t);
+                    bounds_.push_back(0);
+                    continue;
+                }
+            }
+            const uint32_t srep = st.rep[p.s], lrep = ln.representative;
+            ctx_.used[srep].store(1, std::memory_order_relaxed);
+            const uint32_t index = uint32_t(triples_.size());
+            bool known = false;
+            if (p.parent != kNoParent) {
+                const Triple &par = triples_[p.parent];
+                if (st.rep[par.s] == srep && ctx_.lights.Node(par.l).representative == lrep) {
+                    t.ff = par.ff;
+                    known = true;
+                }
+            }
+            const uint64_t key = (uint64_t(p.s) << 32) | p.l;
+            if (!known && ctx_.cache.Enabled()) {
+                ++cnt_->lookups;
+                if (ctx_.cache.Lookup(key, &t.ff)) {
+                    ++cnt_->hits;
+                    known = true;
+                }
+            }
+            if (!known) {
+                const SurfaceSample &smp = st.set.samples[srep];
+                Vpl unit = ctx_.scene.lights[lrep];
+                unit.intensity = RGB(1.f);
+                ShadowRay ray;
+                const float g = VplIrradiance(unit, smp.p, smp.n, ctx_.clamp2, ctx_.scene.rayEpsilon, &ray).r;
+                if (g > 0) {
+                    rays_.push_back(ray);
+                    rayOwner_.push_back(index);
+                    rayValue_.push_back(g * EntryTransmittance(eta_, Dot(smp.n, ray.d)));
+                    keys_.push_back(key);
+                } else if (ctx_.cache.Enabled()) {
+                    ctx_.cache.Insert(key, 0.f);
+                }
+            }
+            triples_.push_back(t);
+            bounds_.push_back(exact ? 0.f : bound);
+        }
+        if (!rays_.empty()) {
+            occluded_.assign(rays_.size(), 0);
+            ctx_.scene.visibility->Occluded(rays_, occluded_);
+            cnt_->rays += int64_t(rays_.size());
+            for (size_t i = 0; i < rays_.size(); ++i) {
+                const float ff = occluded_[i] ? 0.f : rayValue_[i];
+                triples_[rayOwner_[i]].ff = ff;
+                if (ctx_.cache.Enabled()) ctx_.cache.Insert(keys_[i], ff);
+            }
+        }
+        const SampleHierarchy &hh = st.h;
+        for (size_t i = firstNew; i < triples_.size(); ++i) {
+            Triple &t = triples_[i];
+            const float bound = bounds_[i - firstNew];
+            if (t.ff != 0) {
+                const SampleNode &sn = hh.Node(t.s);
+                const LightNode &ln = ctx_.lights.Node(t.l);
+                const SurfaceSample &smp = st.set.samples[st.rep[t.s]];
+                t.est = profile_->Rd(Distance(xo_, smp.p)) * ln.intensity * (sn.area * t.ff);
+                for (int k = 0; k < 3; ++k) total_[k] += double(t.est[k]);
+            }
+            if (bound > 0) {
+                heap_.push_back({bound, uint32_t(i)});
+                std::push_heap(heap_.begin(), heap_.end());
+            }
+        }
+        bounds_.clear();
+    }
+
+    Context &ctx_;
+    const DiffusionProfile *profile_ = nullptr;
+    float eta_ = 1;
+    Vec3f xo_;
+    Counters *cnt_ = nullptr;
+    ExitNormalization exitNorm_ = ExitNormalization::Jensen;
+    double total_[3] = {0, 0, 0};
+    std::vector<Triple> triples_;
+    std::vector<std::pair<float, uint32_t>> heap_;
+    std::vector<Pending> pending_;
+    std::vector<float> bounds_;
+    std::vector<ShadowRay> rays_;
+    std::vector<uint32_t> rayOwner_;
+    std::vector<float> rayValue_;
+    std::vector<uint64_t> keys_;
+    std::vector<uint8_t> occluded_;
+};
+
+void CheckSamples(const SceneInput &scene, const SurfaceSampleSet &samples) {
+    if (samples.objects.size() != scene.objects.size())
+        throw std::invalid_argument("RenderArbree: the sample set has " + std::to_string(samples.objects.size()) +
+                                    " objects, the scene " + std::to_string(scene.objects.size()));
+    for (const ObjectSampleRange &o : samples.objects)
+        if (size_t(o.first) + o.count > samples.samples.size())
+            throw std::invalid_argument("RenderArbree: object range outside the sample array");
+}
+
+}  // namespace
+
+Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const ArbreeOptions &options) {
+    std::string why;
+    if (!options.IsValid(&why)) throw std::invalid_argument(why);
+    detail::ValidateSceneForGather(scene, common, "RenderArbree");
+    Stats sampling;
+    SurfaceSampleSet samples =
+        detail::RunInArena(common, [&] { return GenerateSurfaceSamples(scene, common, &sampling); });
+    Result r = RenderArbree(scene, common, options, samples);
+    r.stats.seconds.surfaceSamples += sampling.seconds.surfaceSamples;
+    r.stats.counts.culledObjects = sampling.counts.culledObjects;
+    return r;
+}
+
+Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const ArbreeOptions &options,
+                    const SurfaceSampleSet &samples) {
+    std::string why;
+    if (!options.IsValid(&why)) throw std::invalid_argument(why);
+    detail::ValidateSceneForGather(scene, common, "RenderArbree");
+    CheckSamples(scene, samples);
+    return detail::RunInArena(common, [&] {
+        Result res;
+        Stats &st = res.stats;
+        st.counts.surfaceSamples = int64_t(samples.size());
+        st.counts.cameraSamples = int64_t(scene.cameraSamples.size());
+        for (const ObjectSampleRange &o : samples.objects) st.counts.culledObjects += o.culled;
+        std::vector<int64_t> cameraCount(scene.objects.size(), 0);
+        for (const CameraSample &c : scene.cameraSamples) ++cameraCount[c.object];
+        for (size_t k = 0; k < scene.objects.size(); ++k)
+            if (samples.objects[k].count > 0 && cameraCount[k] == 0) ++st.counts.skippedObjects;
+
+        detail::StageTimer tSurface;
+        SurfaceTree surface(samples, detail::MixSeed(common.seed, 12));
+        st.seconds.surfaceSamples = tSurface.Seconds();
+
+        detail::StageTimer tRender;
+        LightTree lights = LightTree::Build(scene.lights, detail::MixSeed(common.seed, 11));
+        Context ctx{scene, options, surface, lights, {}, common.vplClampDistance * common.vplClampDistance,
+                    FormFactorCache(options.cacheEntries), std::vector<std::atomic<uint8_t>>(samples.size())};
+        ctx.eta.resize(scene.objects.size());
+        for (size_t k = 0; k < scene.objects.size(); ++k) ctx.eta[k] = scene.media[scene.objects[k].medium].Eta();
+
+        const size_t nCam = scene.cameraSamples.size();
+        res.radiance.assign(nCam, RGB());
+        std::atomic<int64_t> rays{0}, triples{0}, lookups{0}, hits{0}, nonfinite{0}, done{0};
+        std::mutex progressMutex;
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, nCam, 8), [&](const tbb::blocked_range<size_t> &r) {
+            CutRefiner refiner(ctx);
+            refiner.SetExitNormalization(common.exitNormalization);
+            Counters cnt;
+            for (size_t i = r.begin(); i < r.end(); ++i) {
+                RGB L = refiner.Render(scene.cameraSamples[i], &cnt);
+                if (!IsFinite(L)) {
+                    L = RGB();
+                    ++cnt.nonfinite;
+                }
+                res.radiance[i] = L;
+            }
+            rays += cnt.rays;
+            triples += cnt.triples;
+            lookups += cnt.lookups;
+            hits += cnt.hits;
+            nonfinite += cnt.nonfinite;
+            const int64_t now = done += int64_t(r.size());
+            if (common.progress) {
+                std::unique_lock lock(progressMutex, std::try_to_lock);
+                if (lock.owns_lock()) common.progress("rendering", now, int64_t(nCam));
+            }
+        });
+        if (common.progress) common.progress("rendering", int64_t(nCam), int64_t(nCam));
+        st.counts.shadowRays = rays.load();
+        st.counts.gatherNodes = triples.load();
+        st.counts.cacheLookups = lookups.load();
+        st.counts.cacheHits = hits.load();
+        st.counts.nonfinite = nonfinite.load();
+        int64_t used = 0;
+        for (const auto &u : ctx.used) used += u.load(std::memory_order_relaxed);
+        st.counts.irradianceFull = used;
+        st.seconds.rendering = tRender.Seconds();
+        return res;
+    });
+}
+
+}  // namespace dms

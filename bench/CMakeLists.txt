@@ -44,3 +44,9 @@ endif()
 add_executable(bench_fitted_profile bench_fitted_profile.cpp)
 target_link_libraries(bench_fitted_profile PRIVATE dms::dms dms_warnings)
 target_compile_definitions(bench_fitted_profile PRIVATE DMS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# RMSE / mean between two images (for equal-quality comparisons from the command line).
+if(TARGET dms_pbrt)
+  add_executable(image_diff image_diff.cpp)
+  target_link_libraries(image_diff PRIVATE dms::pbrt dms_warnings)
+endif()

@@ -17,7 +17,8 @@ namespace {
 const char *kUsage =
     "usage: dms_render [SCENE.pbrt] [options]\n"
     "Renders SCENE (default: the bundled default scene) to an EXR (and a PNG preview).\n"
-    "  --method dms|jb|reference  multiple-scattering method (default: the scene's Integrator)\n"
+    "  --method dms|jb|arbree|reference\n"
+    "                             multiple-scattering method (default: the scene's Integrator)\n"
     "  --outfile F                output .exr, or .png (the EXR is written beside it)\n"
     "  --png                      also write a tonemapped PNG preview beside the EXR\n"
     "  --spp N                    sub-pixel samples (default: the scene's pixelsamples)\n"

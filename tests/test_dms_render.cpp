@@ -120,7 +120,7 @@ TEST(DmsRender, RendersSmallSceneWithStats) {
 // The same scene and seed give a bit-identical image with 1 and 2 threads, for every method.
 TEST(DmsRender, DeterministicAcrossThreadCountsForEveryMethod) {
     fs::path dir = TempDir();
-    for (const char *method : {"dms", "jb", "reference"}) {
+    for (const char *method : {"dms", "jb", "arbree", "reference"}) {
         std::vector<std::string> files;
         for (int threads : {1, 2, 2}) {
             std::string f = (dir / (std::string(method) + std::to_string(files.size()) + ".exr")).string();

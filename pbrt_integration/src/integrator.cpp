@@ -4,6 +4,7 @@
 #include <chrono>
 #include <set>
 
+#include <dms/arbree.h>
 #include <dms/reference.h>
 
 namespace dms::pbrt {
@@ -54,6 +55,12 @@ void ReadJensenBuhler(const ParameterDictionary &p, JensenBuhlerOptions *o) {
     o->exactLights = p.GetOneBool("exactlights", o->exactLights);
 }
 
+void ReadArbree(const ParameterDictionary &p, ArbreeOptions *o) {
+    o->relativeError = p.GetNonNegativeFloat("relerror", o->relativeError);
+    o->maxCut = p.GetPositiveInt("maxcut", o->maxCut);
+    o->cacheEntries = p.GetNonNegativeInt("cachesize", int(o->cacheEntries));
+}
+
 template <typename Options>
 void Validate(const Options &o, const ParameterDictionary &p, const FileLoc &loc) {
     std::string why;
@@ -69,7 +76,7 @@ const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
         "sampleradius", "surfacesamples", "radiuspermfp", "exitnormalization", "diffuseshading",
         "mrcsrows", "mrcsclusters", "surfaceclusters", "cameraclusters", "sparsesamples", "knn",
         "lightclusters", "epsilon", "delta", "relativethresholds", "selective", "exactlights",
-        "maxerror", "slices"};
+        "maxerror", "slices", "relerror", "maxcut", "cachesize"};
     return names;
 }
 
@@ -95,22 +102,21 @@ std::unique_ptr<SubsurfaceIntegrator> SubsurfaceIntegrator::Create(
     std::string methodName = methodOverride.empty() ? entity.name : methodOverride;
     if (!ParseMethod(methodName, &s.method))
         throw SceneError(entity.loc, "unknown integrator \"" + methodName +
-                                         "\" (supported: \"dms\", \"jb\", \"reference\")");
-    if (s.method == Method::Arbree)
-        throw SceneError(entity.loc, "integrator \"arbree\" (Arbree et al. subsurface lightcuts) "
-                                     "is not available in this build yet");
+                                         "\" (supported: \"dms\", \"jb\", \"arbree\", \"reference\")");
     s.vpl = VplOptionsFromParameters(p);
     ReadCommon(p, &s);
     // Every method's parameters are read, so that a scene written for one method renders with
     // another (--method); only names no method knows are reported.
     ReadDualMatrix(p, &s.dualMatrix);
     ReadJensenBuhler(p, &s.jensenBuhler);
+    ReadArbree(p, &s.arbree);
     // "lightclusters" and "exactlights" are shared by dms and jb: same value for both.
     std::vector<std::string> unused = p.ReportUnused(permissive, "Integrator \"" + entity.name + "\"");
     if (warnings) warnings->insert(warnings->end(), unused.begin(), unused.end());
     Validate(s.common, p, entity.loc);
     Validate(s.dualMatrix, p, entity.loc);
     Validate(s.jensenBuhler, p, entity.loc);
+    Validate(s.arbree, p, entity.loc);
     Validate(s.vpl, p, entity.loc);
     return std::make_unique<SubsurfaceIntegrator>(std::move(s));
 }
@@ -120,7 +126,7 @@ Result SubsurfaceIntegrator::RunMultipleScattering(const SceneInput &in) const {
     case Method::DualMatrix: return RenderDualMatrix(in, settings_.common, settings_.dualMatrix);
     case Method::JensenBuhler: return RenderJensenBuhler(in, settings_.common, settings_.jensenBuhler);
     case Method::Reference: return RenderReference(in, settings_.common);
-    case Method::Arbree: break;
+    case Method::Arbree: return RenderArbree(in, settings_.common, settings_.arbree);
     }
     throw std::invalid_argument("SubsurfaceIntegrator: method not available");
 }

@@ -134,6 +134,8 @@ nlohmann::json StatsJson(const IntegratorSettings &s, const HostScene &scene, in
                    {"gather_nodes", d.counts.gatherNodes},
                    {"nonfinite", d.counts.nonfinite + st.render.counts.nonfinite},
                    {"culled_objects", d.counts.culledObjects},
+                   {"cache_lookups", d.counts.cacheLookups},
+                   {"cache_hits", d.counts.cacheHits},
                    {"pixels", st.render.counts.pixels},
                    {"eye_rays", st.render.counts.eyeRays}};
     j["vpl_clamp_distance"] = st.clampDistance;

@@ -12,6 +12,7 @@
 //   dms:       integer surfaceclusters, cameraclusters, sparsesamples, knn, lightclusters;
 //              float epsilon, delta; bool relativethresholds, selective, exactlights
 //   jb:        float maxerror; integer lightclusters, slices; bool exactlights
+//   arbree:    float relerror; integer maxcut, cachesize
 // Parameters of another method are accepted (and ignored), so `--method` can switch the method
 // of a scene file; a name no method knows is an error (a warning with --permissive).
 #pragma once
@@ -20,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include <dms/arbree.h>
 #include <dms/dual_matrix.h>
 #include <dms/jensen_buhler.h>
 #include <dms/multiple_scattering.h>
@@ -37,6 +39,7 @@ struct IntegratorSettings {
     CommonOptions common;
     DualMatrixOptions dualMatrix;
     JensenBuhlerOptions jensenBuhler;
+    ArbreeOptions arbree;
     VplOptions vpl;
     bool mrcsDiffuse = true;  ///< shade non-translucent surfaces with MRCS (else every VPL)
     MrcsOptions mrcs;

@@ -50,3 +50,8 @@ if(TARGET dms_pbrt)
   add_executable(image_diff image_diff.cpp)
   target_link_libraries(image_diff PRIVATE dms::pbrt dms_warnings)
 endif()
+
+# Arbree et al. 2008 subsurface lightcuts vs the reference: time, error, cut size, cache hit rate.
+add_executable(bench_arbree bench_arbree.cpp)
+target_link_libraries(bench_arbree PRIVATE dms::dms dms_warnings)
+target_include_directories(bench_arbree PRIVATE ${PROJECT_SOURCE_DIR}/tests)

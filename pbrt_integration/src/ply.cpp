@@ -343,12 +343,12 @@ PlyMesh ParsePly(std::string_view data, const std::string &filename, const PlyOp
                 }
             }
             if (isV) {
-                Vec3f pt(float(vals[size_t(ix)]), float(vals[size_t(iy)]), float(vals[size_t(iz)]));
+                Vec3f pt{float(vals[size_t(ix)]), float(vals[size_t(iy)]), float(vals[size_t(iz)])};
                 if (!IsFinite(pt))
                     rd.Fail("vertex " + std::to_string(k) + " has a non-finite coordinate");
                 mesh.p[size_t(k)] = pt;
                 if (hasN) {
-                    Vec3f nn(float(vals[size_t(inx)]), float(vals[size_t(iny)]), float(vals[size_t(inz)]));
+                    Vec3f nn{float(vals[size_t(inx)]), float(vals[size_t(iny)]), float(vals[size_t(inz)])};
                     if (!IsFinite(nn))
                         rd.Fail("vertex " + std::to_string(k) + " has a non-finite normal");
                     mesh.n[size_t(k)] = nn;

@@ -178,9 +178,10 @@ TEST(DmsRender, BadInputGivesOneLineErrorAndKeepsOutput) {
             EXPECT_EQ(Lines(r.err), 1) << e.path() << "\n" << r.err;
             EXPECT_NE(r.err.find("error: "), std::string::npos) << e.path() << "\n" << r.err;
             std::string expect = ExpectLine(e.path());
-            if (!expect.empty())
+            if (!expect.empty()) {
                 EXPECT_NE(r.err.find(expect), std::string::npos)
                     << e.path() << ": expected \"" << expect << "\" in\n" << r.err;
+            }
             EXPECT_EQ(ReadFile(out), "previous render") << e.path();
         }
     }
@@ -205,4 +206,38 @@ TEST(DmsRender, CommandLineMisuseIsAnError) {
         EXPECT_NE(r.err.find("error: "), std::string::npos) << args << "\n" << r.err;
     }
     EXPECT_FALSE(fs::exists(dir / "x.exr"));
+}
+
+// A fitted profile file (in mm) used with a scene "scale" gives the image of the better dipole
+// it was fitted to: the file's lengths are converted to scene units like the coefficients.
+TEST(DmsRender, FittedProfileFileMatchesBetterDipole) {
+    fs::path dir = TempDir();
+    std::string text = ReadFile(kSmall);
+    const std::string from = "\"string name\" [ \"Skin1\" ] \"float scale\" [ 20 ]";
+    ASSERT_NE(text.find(from), std::string::npos);
+    std::string fitted = text;
+    fitted.replace(fitted.find(from), from.size(),
+                   from + " \"float eta\" [ 1.3 ] \"string profile\" [ \"" DMS_SOURCE_DIR
+                          "/data/profiles/skin1.json\" ]");
+    std::ofstream(dir / "fitted.pbrt") << fitted;
+    std::string dipole = text;
+    dipole.replace(dipole.find(from), from.size(), from + " \"float eta\" [ 1.3 ]");
+    std::ofstream(dir / "dipole.pbrt") << dipole;
+    for (const char *name : {"fitted", "dipole"}) {
+        RunResult r = Render((dir / (std::string(name) + ".pbrt")).string() +
+                             " --quiet --method reference --outfile " +
+                             (dir / (std::string(name) + ".exr")).string());
+        ASSERT_EQ(r.status, 0) << name << ": " << r.err;
+    }
+    dms::pbrt::Image a = dms::pbrt::ReadImage((dir / "dipole.exr").string());
+    dms::pbrt::Image b = dms::pbrt::ReadImage((dir / "fitted.exr").string());
+    double se = 0, sum = 0;
+    for (size_t i = 0; i < a.pixels.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            double d = b.pixels[i][c] - a.pixels[i][c];
+            se += d * d;
+            sum += a.pixels[i][c];
+        }
+    double n = 3.0 * a.pixels.size();
+    EXPECT_LT(std::sqrt(se / n) / (sum / n), 0.01);
 }

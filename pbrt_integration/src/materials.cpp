@@ -82,7 +82,11 @@ void CreateSubsurface(const SceneEntity &e, const std::string &baseDirectory, Ma
             sp.model = ProfileModel::Fitted;
             std::filesystem::path path(sp.profileFile);
             if (path.is_relative() && !baseDirectory.empty()) path = std::filesystem::path(baseDirectory) / path;
-            return DiffusionProfile::FromFitted(LoadFittedProfile(path.string()));
+            // The file's lengths are in its own unit (mm for the shipped profiles); "scale"
+            // converts them to scene units exactly as it converts measured coefficients
+            // (sigma_scene = sigma * scale, so lengths divide by scale).
+            return DiffusionProfile::FromFitted(
+                ScaleFittedLengths(LoadFittedProfile(path.string()), sp.scale));
         }();
         m->medium = int(set->media.size());
         set->media.push_back(std::move(prof));
@@ -96,6 +100,15 @@ void CreateSubsurface(const SceneEntity &e, const std::string &baseDirectory, Ma
 }
 
 }  // namespace
+
+FittedProfileParams ScaleFittedLengths(FittedProfileParams p, double scale) {
+    const double lengthPower = p.model == FittedModel::GaussSum ? 2.0 : 1.0;  // variances: length^2
+    const double factor = std::pow(scale, lengthPower);
+    for (FittedChannel &c : p.channels)
+        for (double &s : c.scales) s /= factor;
+    p.meanFreePath = p.meanFreePath / float(scale);
+    return p;
+}
 
 Material CreateMaterial(const std::string &type, const SceneEntity &e,
                         const std::string &baseDirectory, MaterialSet *set) {

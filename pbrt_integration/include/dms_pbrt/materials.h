@@ -80,4 +80,9 @@ Material CreateMaterial(const std::string &type, const SceneEntity &entity,
 MaterialSet CreateMaterials(const SceneDescription &scene, bool permissive,
                             std::vector<std::string> *warnings);
 
+/// A fitted profile whose lengths are in the file's unit, expressed in scene units for a
+/// material "scale" (scene units per file unit^-1, as for measured coefficients): length
+/// scales divide by `scale` (Gaussian variances by scale^2); weights (energies) are unchanged.
+FittedProfileParams ScaleFittedLengths(FittedProfileParams p, double scale);
+
 }  // namespace dms::pbrt

@@ -35,16 +35,10 @@ bool DualMatrixOptions::IsValid(std::string *why) const {
 
 Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
                         const DualMatrixOptions &options) {
-    std::string why;
-    if (!options.IsValid(&why)) throw std::invalid_argument(why);
-    detail::ValidateSceneForGather(scene, common, "RenderDualMatrix");
-    Stats sampling;
-    SurfaceSampleSet samples = detail::RunInArena(
-        common, [&] { return GenerateSurfaceSamples(scene, common, &sampling); });
-    Result r = RenderDualMatrix(scene, common, options, samples);
-    r.stats.seconds.surfaceSamples += sampling.seconds.surfaceSamples;
-    r.stats.counts.culledObjects = sampling.counts.culledObjects;
-    return r;
+    return detail::RenderOnOwnSamples(scene, common, options, "RenderDualMatrix",
+                                      [&](const SurfaceSampleSet &samples) {
+                                          return RenderDualMatrix(scene, common, options, samples);
+                                      });
 }
 
 Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,

@@ -25,17 +25,11 @@ bool JensenBuhlerOptions::IsValid(std::string *why) const {
 }
 
 Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,
-                          const JensenBuhlerOptions &options) {
-    std::string why;
-    if (!options.IsValid(&why)) throw std::invalid_argument(why);
-    detail::ValidateSceneForGather(scene, common, "RenderJensenBuhler");
-    Stats sampling;
-    SurfaceSampleSet samples = detail::RunInArena(
-        common, [&] { return GenerateSurfaceSamples(scene, common, &sampling); });
-    Result r = RenderJensenBuhler(scene, common, options, samples);
-    r.stats.seconds.surfaceSamples += sampling.seconds.surfaceSamples;
-    r.stats.counts.culledObjects = sampling.counts.culledObjects;
-    return r;
+                        const JensenBuhlerOptions &options) {
+    return detail::RenderOnOwnSamples(scene, common, options, "RenderJensenBuhler",
+                                      [&](const SurfaceSampleSet &samples) {
+                                          return RenderJensenBuhler(scene, common, options, samples);
+                                      });
 }
 
 Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,

@@ -110,3 +110,25 @@ template <class F> auto dms::detail::RunInArena(const CommonOptions &common, F &
     tbb::task_arena arena(common.nthreads > 0 ? common.nthreads : tbb::task_arena::automatic);
     return arena.execute(std::forward<F>(f));
 }
+
+namespace dms::detail {
+
+/// The body of every entry point that generates its own surface samples: validates the options
+/// and the scene, generates the samples (in the caller's arena), renders on them with
+/// `renderOnSamples(samples)` and folds the sampling stage into the statistics.
+template <class Options, class F>
+Result RenderOnOwnSamples(const SceneInput &scene, const CommonOptions &common,
+                          const Options &options, const char *who, F &&renderOnSamples) {
+    std::string why;
+    if (!options.IsValid(&why)) throw std::invalid_argument(why);
+    ValidateSceneForGather(scene, common, who);
+    Stats sampling;
+    SurfaceSampleSet samples =
+        RunInArena(common, [&] { return GenerateSurfaceSamples(scene, common, &sampling); });
+    Result r = renderOnSamples(samples);
+    r.stats.seconds.surfaceSamples += sampling.seconds.surfaceSamples;
+    r.stats.counts.culledObjects = sampling.counts.culledObjects;
+    return r;
+}
+
+}  // namespace dms::detail

@@ -36,6 +36,14 @@
 // and any cache size; only cacheHits / shadowRays may vary with the thread count (which thread
 // computes a shared entry first).
 //
+// Accuracy (measured, bench/bench_arbree and tests/test_arbree.cpp): relativeError bounds each
+// accepted triple's error, not the pixel's; with hundreds to thousands of triples per cut the
+// image error is several times relativeError (sphere test scene, 0.02: ~9-24% relative RMSE,
+// 0.005: ~4-13%). The running-estimate stop rule is also slightly biased high (a pixel whose
+// representatives overestimate stops earlier): +1-6% in the mean at 0.02, more with few triples.
+// Both are properties of the method (lightcuts' criterion without visibility), not of this code;
+// relativeError 0 converges to the reference exactly.
+//
 // Memory: surface tree ~2 nodes per sample (64 B + 20 B each), a private reordered copy of the
 // samples (32 B each), light tree ~2 nodes per VPL (~90 B each), the cache 16 B per entry.
 #pragma once

@@ -358,16 +358,9 @@ void CheckSamples(const SceneInput &scene, const SurfaceSampleSet &samples) {
 }  // namespace
 
 Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const ArbreeOptions &options) {
-    std::string why;
-    if (!options.IsValid(&why)) throw std::invalid_argument(why);
-    detail::ValidateSceneForGather(scene, common, "RenderArbree");
-    Stats sampling;
-    SurfaceSampleSet samples =
-        detail::RunInArena(common, [&] { return GenerateSurfaceSamples(scene, common, &sampling); });
-    Result r = RenderArbree(scene, common, options, samples);
-    r.stats.seconds.surfaceSamples += sampling.seconds.surfaceSamples;
-    r.stats.counts.culledObjects = sampling.counts.culledObjects;
-    return r;
+    return detail::RenderOnOwnSamples(scene, common, options, "RenderArbree", [&](const SurfaceSampleSet &samples) {
+        return RenderArbree(scene, common, options, samples);
+    });
 }
 
 Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const ArbreeOptions &options,

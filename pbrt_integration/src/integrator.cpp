@@ -82,7 +82,7 @@ const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
 
 std::string SubsurfaceIntegrator::ParameterType(const std::string &name) {
     static const std::set<std::string> floats = {"vplclamp", "sampleradius", "radiuspermfp",
-                                                 "epsilon", "delta", "maxerror"};
+                                                 "epsilon", "delta", "maxerror", "relerror"};
     static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights"};
     static const std::set<std::string> strings = {"envsampling", "exitnormalization",
                                                   "diffuseshading"};

@@ -190,6 +190,8 @@ class CutRefiner {
         RGB est;
         float ff = 0;
         bool live = true;
+        bool rdValid = false;  ///< rd holds Rd(|x_o - x_s|) of the surface representative
+        RGB rd;
     };
     struct Pending {
         uint32_t s, l, parent;
@@ -250,7 +252,7 @@ class CutRefiner {
             ++cnt_->triples;
             const SampleNode &sn = h.Node(p.s);
             const LightNode &ln = ctx_.lights.Node(p.l);
-            Triple t{p.s, p.l, RGB(), 0.f, true};
+            Triple t{p.s, p.l, RGB(), 0.f, true, false, RGB()};
             const bool exact = sn.IsLeaf() && ln.IsLeaf();
             float bound = 0;
             if (!exact) {
@@ -268,9 +270,15 @@ class CutRefiner {
             bool known = false;
             if (p.parent != kNoParent) {
                 const Triple &par = triples_[p.parent];
-                if (st.rep[par.s] == srep && ctx_.lights.Node(par.l).representative == lrep) {
-                    t.ff = par.ff;
-                    known = true;
+                if (st.rep[par.s] == srep) {
+                    // Same surface representative: the same Rd, and the same FF if the light
+                    // representative is kept too (lightcuts' reuse, no lookup, no ray).
+                    t.rd = par.rd;
+                    t.rdValid = par.rdValid;
+                    if (ctx_.lights.Node(par.l).representative == lrep) {
+                        t.ff = par.ff;
+                        known = true;
+                    }
                 }
             }
             const uint64_t key = (uint64_t(p.s) << 32) | p.l;
@@ -316,8 +324,11 @@ class CutRefiner {
             if (t.ff != 0) {
                 const SampleNode &sn = hh.Node(t.s);
                 const LightNode &ln = ctx_.lights.Node(t.l);
-                const SurfaceSample &smp = st.set.samples[st.rep[t.s]];
-                t.est = profile_->Rd(Distance(xo_, smp.p)) * ln.intensity * (sn.area * t.ff);
+                if (!t.rdValid) {
+                    t.rd = profile_->Rd(Distance(xo_, st.set.samples[st.rep[t.s]].p));
+                    t.rdValid = true;
+                }
+                t.est = t.rd * ln.intensity * (sn.area * t.ff);
                 for (int k = 0; k < 3; ++k) total_[k] += double(t.est[k]);
             }
             if (bound > 0) {

@@ -47,7 +47,7 @@ for name in "${targets[@]}"; do
   "$build/fuzz/fuzz_$name" -max_total_time="$seconds" -max_len=65536 -timeout=10 \
     -rss_limit_mb=2048 -artifact_prefix=fuzz/artifacts/"$name"- -print_final_stats=1 \
     "$corpus/$name" >"$log" 2>&1 </dev/null || rc=$?
-  grep -E "^(stat::number_of_executed_units|stat::average_exec_per_sec|stat::peak_rss_mb)|#[0-9]+ +DONE|ERROR|SUMMARY" "$log" || true
+  grep -E "^(stat::number_of_executed_units|stat::average_exec_per_sec|stat::peak_rss_mb)|#[0-9]+[[:space:]]+DONE|ERROR|SUMMARY" "$log" || true
   if [ $rc -ne 0 ]; then
     echo "fuzz.sh: fuzz_$name FAILED (exit $rc); crasher in fuzz/artifacts/$name-*"
     tail -40 "$log"; status=1

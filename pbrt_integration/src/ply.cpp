@@ -303,6 +303,7 @@ PlyMesh ParsePly(std::string_view data, const std::string &filename, const PlyOp
             mesh.indices.reserve(std::min<size_t>(size_t(e.count), maxTris) * 3);
         }
         vals.resize(e.props.size());
+        if (e.props.empty()) continue;  // no data at all (the count may be huge: don't loop)
         for (uint64_t k = 0; k < e.count; ++k) {
             for (size_t j = 0; j < e.props.size(); ++j) {
                 const Property &p = e.props[j];

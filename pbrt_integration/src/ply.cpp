@@ -315,7 +315,8 @@ PlyMesh ParsePly(std::string_view data, const std::string &filename, const PlyOp
                 if (cnt < 0) rd.Fail("negative list length in element \"" + e.name + "\"");
                 // Before the cast: ASCII counts are not limited by the count type.
                 if (!(cnt <= double(rd.Remaining())))
-                    rd.Fail("list length in element \"" + e.name + "\" exceeds the file size");
+                    rd.Fail("a list in element \"" + e.name +
+                            "\" runs past the end of the file (truncated or corrupt)");
                 size_t m = size_t(cnt);
                 size_t minItem = fmt == Format::Ascii ? 2 : TypeSize(p.type);
                 if (m > rd.Remaining() / minItem + 1)

@@ -8,6 +8,8 @@
 #   DMS_SANITIZE_TESTS  space-separated test executables to build and run instead of the
 #                       whole suite (e.g. "test_parser test_ply"); "all" (default) = everything.
 #                       .ci/run uses a subset when the full ASan build would not fit CI's time.
+#   DMS_SANITIZE_EXCLUDE  ctest -E regex of tests to leave out (built, not run), e.g. a test that
+#                       is known to be too slow under the sanitizers; default: none.
 #   DMS_TEST_SCALE      passed through; tests that honour it shrink their problem sizes
 #                       (default 0.25 here, i.e. quarter-size scenes under the sanitizers)
 # Assumes the packages of scripts/install-deps.sh are installed (scripts/test.sh does that).
@@ -30,6 +32,7 @@ else
   cmake --build "$build" -j "$jobs" --target $tests
   select=(-R "^($(echo $tests | tr ' ' '|'))\$")
 fi
+if [ -n "${DMS_SANITIZE_EXCLUDE:-}" ]; then select+=(-E "$DMS_SANITIZE_EXCLUDE"); fi
 t1=$(date +%s)
 
 # Any report is fatal: halt_on_error + a non-zero exit code make ctest mark the test failed.

@@ -8,6 +8,12 @@ if(NOT TARGET dms_pbrt)
   message(FATAL_ERROR "DMS_BUILD_FUZZERS needs DMS_BUILD_HOST=ON")
 endif()
 
+# Coverage instrumentation for the code under test (without it libFuzzer only sees the harness
+# and mutates blindly); the fuzzer runtime itself links into the fuzz executables only.
+foreach(lib dms dms_pbrt)
+  target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
+endforeach()
+
 foreach(target fuzz_scene_parser fuzz_ply fuzz_image)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE dms::pbrt dms_warnings)

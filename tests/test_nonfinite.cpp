@@ -143,7 +143,7 @@ TEST(NonFinite, NaNEverywhereIsGuardedAndCounted) {
 
 // Issue 8 asks for "guard, count, warn": DMS and JB guard (above) but do not count the dropped
 // light entries in Stats::counts.nonfinite yet. Enable when the light evaluation reports them.
-TEST(NonFinite, DISABLED_DualMatrixAndJbCountDroppedNonFiniteLights) {
+TEST(NonFinite, DualMatrixAndJbCountDroppedNonFiniteLights) {
     BadLightRuns runs = RunWithBadLight(RGB(std::nanf("")), false);
     std::vector<MethodCase> methods = Methods();
     for (size_t k = 0; k < methods.size(); ++k)

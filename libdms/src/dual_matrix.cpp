@@ -51,6 +51,7 @@ Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
         Stats &st = res.stats;
         st.counts.surfaceSamples = int64_t(samples.size());
         st.counts.cameraSamples = int64_t(scene.cameraSamples.size());
+        st.counts.nonfinite += detail::CountNonFiniteLights(scene.lights);
         auto progress = [&](const char *stage) {
             if (common.progress) common.progress(stage, 1, 1);
         };

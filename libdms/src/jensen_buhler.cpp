@@ -42,6 +42,7 @@ Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,
         Stats &st = res.stats;
         st.counts.surfaceSamples = int64_t(samples.size());
         st.counts.cameraSamples = int64_t(scene.cameraSamples.size());
+        st.counts.nonfinite += detail::CountNonFiniteLights(scene.lights);
 
         detail::StageTimer tHier;
         detail::SamplesAndHierarchy sh(samples);

@@ -38,6 +38,16 @@ inline void ValidateSceneForGather(const SceneInput &scene, const CommonOptions 
             throw std::invalid_argument(std::string(who) + ": camera sample on an unknown object");
 }
 
+/// Light samples with a non-finite intensity, position or normal. The light evaluators drop
+/// every non-finite contribution (it becomes black); the methods count those lights in
+/// Stats::counts.nonfinite so that the host can warn.
+inline int64_t CountNonFiniteLights(std::span<const Vpl> lights) {
+    int64_t n = 0;
+    for (const Vpl &l : lights)
+        n += !(IsFinite(l.intensity) && IsFinite(l.p) && IsFinite(l.n));
+    return n;
+}
+
 /// Receivers (SoA copy of the samples, hierarchy order) with the Fresnel entry factor of each
 /// sample's medium.
 struct Receivers {

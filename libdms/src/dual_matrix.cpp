@@ -43,15 +43,8 @@ Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
 
 Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
                         const DualMatrixOptions &options, const SurfaceSampleSet &samples) {
-    std::string why;
-    if (!options.IsValid(&why)) throw std::invalid_argument(why);
-    detail::ValidateSceneForGather(scene, common, "RenderDualMatrix");
-    return detail::RunInArena(common, [&] {
-        Result res;
+    return detail::RenderOnSamples(scene, common, options, samples, "RenderDualMatrix", [&](Result &res) {
         Stats &st = res.stats;
-        st.counts.surfaceSamples = int64_t(samples.size());
-        st.counts.cameraSamples = int64_t(scene.cameraSamples.size());
-        st.counts.nonfinite += detail::CountNonFiniteLights(scene.lights);
         auto progress = [&](const char *stage) {
             if (common.progress) common.progress(stage, 1, 1);
         };
@@ -145,7 +138,6 @@ Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
                                        &st.counts.gatherNodes, &st.counts.nonfinite);
         st.seconds.rendering = tRender.Seconds();
         progress("rendering");
-        return res;
     });
 }
 

@@ -34,15 +34,8 @@ Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,
 
 Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,
                           const JensenBuhlerOptions &options, const SurfaceSampleSet &samples) {
-    std::string why;
-    if (!options.IsValid(&why)) throw std::invalid_argument(why);
-    detail::ValidateSceneForGather(scene, common, "RenderJensenBuhler");
-    return detail::RunInArena(common, [&] {
-        Result res;
+    return detail::RenderOnSamples(scene, common, options, samples, "RenderJensenBuhler", [&](Result &res) {
         Stats &st = res.stats;
-        st.counts.surfaceSamples = int64_t(samples.size());
-        st.counts.cameraSamples = int64_t(scene.cameraSamples.size());
-        st.counts.nonfinite += detail::CountNonFiniteLights(scene.lights);
 
         detail::StageTimer tHier;
         detail::SamplesAndHierarchy sh(samples);
@@ -93,7 +86,6 @@ Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,
         res.radiance = SurfaceToCamera(h, ss, irradiance, scene, common.exitNormalization, gs,
                                        &st.counts.gatherNodes, &st.counts.nonfinite);
         st.seconds.rendering = tRender.Seconds();
-        return res;
     });
 }
 

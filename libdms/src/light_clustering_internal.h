@@ -22,6 +22,17 @@
 
 namespace dms::lightclustering {
 
+/// Shared argument checks of the estimators' Prepare(): valid receivers, non-empty in-range
+/// slices. Throws std::invalid_argument naming `who`.
+inline void ValidateReceiversAndSlices(const ReceiverSet &receivers, std::span<const Slice> slices,
+                                       const char *who) {
+    std::string why;
+    if (!receivers.IsValid(&why)) throw std::invalid_argument(why);
+    for (const Slice &s : slices)
+        if (s.begin >= s.end || s.end > receivers.size())
+            throw std::invalid_argument(std::string(who) + ": empty or out-of-range slice");
+}
+
 // ---- randomness ---------------------------------------------------------------------------
 
 /// splitmix64 finaliser.

@@ -68,11 +68,7 @@ ExactIrradianceEstimator::ExactIrradianceEstimator(const ExactIrradianceOptions 
 void ExactIrradianceEstimator::Prepare(const ReceiverSet &receivers, std::span<const Slice> slices,
                                        std::span<const Vpl> lights_, const Visibility &vis,
                                        IrradiancePrepareStats *stats) {
-    std::string why;
-    if (!receivers.IsValid(&why)) throw std::invalid_argument(why);
-    for (const Slice &s : slices)
-        if (s.begin >= s.end || s.end > receivers.size())
-            throw std::invalid_argument("ExactIrradianceEstimator: empty or out-of-range slice");
+    lightclustering::ValidateReceiversAndSlices(receivers, slices, "ExactIrradianceEstimator");
     lights = lights_;
     visibility = &vis;
     numSlices = slices.size();

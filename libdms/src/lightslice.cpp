@@ -127,11 +127,7 @@ std::span<const WeightedLight> LightSliceEstimator::SliceLights(uint32_t slice) 
 void LightSliceEstimator::Prepare(const ReceiverSet &receivers, std::span<const Slice> slices,
                                   std::span<const Vpl> lights_, const Visibility &vis,
                                   IrradiancePrepareStats *stats) {
-    std::string why;
-    if (!receivers.IsValid(&why)) throw std::invalid_argument(why);
-    for (const Slice &s : slices)
-        if (s.begin >= s.end || s.end > receivers.size())
-            throw std::invalid_argument("LightSliceEstimator: empty or out-of-range slice");
+    lightclustering::ValidateReceiversAndSlices(receivers, slices, "LightSliceEstimator");
     lights = lights_;
     visibility = &vis;
     size_t S = slices.size(), m = lights.size();

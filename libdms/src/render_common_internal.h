@@ -142,3 +142,28 @@ Result RenderOnOwnSamples(const SceneInput &scene, const CommonOptions &common,
 }
 
 }  // namespace dms::detail
+
+namespace dms::detail {
+
+/// The common prologue of the methods' overloads on prebuilt samples: validates the options and
+/// the scene, then runs `body(result)` in the caller's arena with the sample, camera-sample and
+/// non-finite-light counts already filled in.
+template <class Options, class F>
+Result RenderOnSamples(const SceneInput &scene, const CommonOptions &common,
+                       const Options &options, const SurfaceSampleSet &samples, const char *who,
+                       F &&body) {
+    std::string why;
+    if (!options.IsValid(&why)) throw std::invalid_argument(why);
+    ValidateSceneForGather(scene, common, who);
+    return RunInArena(common, [&] {
+        Result res;
+        res.stats.counts.surfaceSamples = int64_t(samples.size());
+        res.stats.counts.cameraSamples = int64_t(scene.cameraSamples.size());
+        res.stats.counts.nonfinite += CountNonFiniteLights(scene.lights);
+        body(res);
+        return res;
+    });
+}
+
+}  // namespace dms::detail
+

@@ -1,5 +1,7 @@
 #include <dms_pbrt/ply.h>
 
+#include <cstdio>
+
 #include <algorithm>
 #include <bit>
 #include <charconv>
@@ -328,10 +330,13 @@ PlyMesh ParsePly(std::string_view data, const std::string &filename, const PlyOp
                     for (size_t q = 0; q < m; ++q) {
                         double v = rd.Read(p.type);
                         if (!ok) continue;
-                        if (v < 0 || v >= double(nv))
-                            rd.Fail("face " + std::to_string(k) + ": vertex index " +
-                                    std::to_string((long long)v) + " out of range (the PLY has " +
-                                    std::to_string(nv) + " vertices)");
+                        if (!(v >= 0 && v < double(nv))) {  // also NaN; no cast of huge values
+                            char text[32];
+                            std::snprintf(text, sizeof text, "%.15g", v);
+                            rd.Fail("face " + std::to_string(k) + ": vertex index " + text +
+                                    " out of range (the PLY has " + std::to_string(nv) +
+                                    " vertices)");
+                        }
                         idx[q] = uint32_t(v);
                     }
                     if (!ok) {

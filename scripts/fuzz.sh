@@ -5,7 +5,9 @@
 # exit status is non-zero if any target found one.
 # Usage: scripts/fuzz.sh [SECONDS] [TARGET...]   (targets: scene_parser ply image; default all)
 # Environment: DMS_FUZZ_BUILD_DIR (default build-fuzz), DMS_FUZZ_CORPUS (keep the grown corpus
-# in this directory instead of a temporary one), DMS_JOBS (build jobs, default nproc).
+# in this directory instead of a temporary one), DMS_JOBS (build jobs, default nproc),
+# DMS_FUZZ_RUNS (if set: a reproducible run of exactly this many inputs per target with a fixed
+# seed, instead of SECONDS; CI uses it so that a green run here is a green run there).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
@@ -40,11 +42,13 @@ done
 status=0
 for name in "${targets[@]}"; do
   log="$corpus/logs/$name.log"
-  echo "fuzz.sh: fuzz_$name for ${seconds}s ($(ls "$corpus/$name" | wc -l) seed files)"
+  what="${seconds}s"; [ -n "${DMS_FUZZ_RUNS:-}" ] && what="$DMS_FUZZ_RUNS inputs (seed 1)"
+  echo "fuzz.sh: fuzz_$name for $what ($(ls "$corpus/$name" | wc -l) seed files)"
   rc=0
+  if [ -n "${DMS_FUZZ_RUNS:-}" ]; then budget=(-runs="$DMS_FUZZ_RUNS" -seed=1); else budget=(-max_total_time="$seconds"); fi
   # detect_leaks stays on: a leak on an error path is a bug too.
   ASAN_OPTIONS="detect_leaks=1:${ASAN_OPTIONS:-}" \
-  "$build/fuzz/fuzz_$name" -max_total_time="$seconds" -max_len=65536 -timeout=10 \
+  "$build/fuzz/fuzz_$name" "${budget[@]}" -max_len=65536 -timeout=10 \
     -rss_limit_mb=2048 -artifact_prefix=fuzz/artifacts/"$name"- -print_final_stats=1 \
     "$corpus/$name" >"$log" 2>&1 </dev/null || rc=$?
   grep -E "^(stat::number_of_executed_units|stat::average_exec_per_sec|stat::peak_rss_mb)|#[0-9]+[[:space:]]+DONE|ERROR|SUMMARY" "$log" || true

@@ -36,8 +36,11 @@ endif()
 if(TARGET dms_pbrt)
   add_executable(bench_closeup bench_closeup.cpp)
   target_link_libraries(bench_closeup PRIVATE dms::pbrt dms::dms nlohmann_json::nlohmann_json dms_warnings)
-  target_compile_definitions(bench_closeup PRIVATE
-    DMS_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+  # The bunny variant reads the public data through the tests' cache variable (optional).
+  if(NOT DEFINED DMS_SHARED_DATA_DIR)
+    set(DMS_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Optional public test data")
+  endif()
+  target_compile_definitions(bench_closeup PRIVATE DMS_SHARED_DATA_DIR="${DMS_SHARED_DATA_DIR}")
 endif()
 
 # Fitted compact profiles (dms_fit, issue 7) vs the better dipole: ns per RGB evaluation.

@@ -5,18 +5,30 @@
 // RMSE/mean over the translucent pixels, the fraction of samples given accurate irradiance and
 // the Table 2 breakdown (bench_embree gives the raw Embree ray rate on the same machine).
 //
-// usage: bench_closeup [--bunny] [--samples N] [--csv out.csv] [--methods dms,jb,reference]
-//   --bunny uses ../shared/data/meshes/stanford_bunny.ply (skipped if absent) instead of the
-//   project's own sphere.
+// Every run renders in its own child process (its peak RSS is reported); the reference image is
+// cached by a hash of the scene text (DMS_BENCH_CACHE or --cache, default $TMPDIR/dms_bench_cache)
+// because it takes minutes at 400k samples.
+//
+// usage: bench_closeup [--bunny] [--samples N] [--threads T] [--csv out.csv] [--cache DIR]
+//                      [--runs 'dms;dms:epsilon=0.003,delta=0.003;jb;jb:slices=1024']
+//   --runs: ';'-separated methods, each with optional ','-separated --set name=value pairs.
+//   --bunny uses the Stanford bunny of the public data set (CMake cache variable
+//   DMS_SHARED_DATA_DIR, meshes/stanford_bunny.ply; skipped if absent) instead of the project's
+//   own sphere.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -27,7 +39,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string SceneText(bool bunny, long samples) {
+std::string SceneText(bool bunny, const std::string &bunnyPath, long samples) {
     std::ostringstream s;
     s << "Scale -1 1 1\n";
     if (bunny)
@@ -50,8 +62,8 @@ std::string SceneText(bool bunny, long samples) {
          "Material \"subsurface\" \"string name\" [ \"Marble\" ] \"float scale\" [ 100 ]\n";
     if (bunny)
         s << "AttributeBegin\n  Translate 0 -0.33 0\n  Scale 10 10 10\n"
-             "  Shape \"plymesh\" \"string filename\" [ \"" DMS_SHARED_DATA_DIR
-             "/meshes/stanford_bunny.ply\" ]\nAttributeEnd\n";
+             "  Shape \"plymesh\" \"string filename\" [ \""
+          << bunnyPath << "\" ]\nAttributeEnd\n";
     else
         s << "AttributeBegin\n  Translate 0 0.75 0\n  Shape \"sphere\" \"float radius\" [ 0.75 ]\n"
              "AttributeEnd\n";
@@ -59,17 +71,79 @@ std::string SceneText(bool bunny, long samples) {
 }
 
 struct MethodRun {
+    std::string label;   ///< method[:name=value,...] as given on the command line
     std::string method;
+    std::vector<std::pair<std::string, std::string>> sets;
     nlohmann::json stats;
     dms::pbrt::Image image;
     double wall = 0;
+    long peakRssKb = 0;  ///< peak resident set of the process that rendered it
+    bool cached = false;
 };
+
+/// "jb:slices=1024,maxerror=0.02" -> method "jb" and its --set pairs.
+MethodRun ParseRun(const std::string &label) {
+    MethodRun r;
+    r.label = label;
+    size_t colon = label.find(':');
+    r.method = label.substr(0, colon);
+    if (colon != std::string::npos) {
+        std::stringstream ss(label.substr(colon + 1));
+        for (std::string kv; std::getline(ss, kv, ',');) {
+            size_t eq = kv.find('=');
+            if (eq == std::string::npos) throw std::invalid_argument("bad setting '" + kv + "'");
+            r.sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+        }
+    }
+    return r;
+}
+
+/// FNV-1a, stable across runs and compilers (the reference cache key).
+uint64_t Fnv1a(const std::string &s) {
+    uint64_t h = 1469598103934665603ull;
+    for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+    return h;
+}
+
+/// Renders one run in a child process (its own peak RSS, a fresh TBB) and waits for it.
+/// The parent never starts TBB or OpenEXR threads before the last fork.
+bool RenderInChild(const fs::path &scene, MethodRun &r, const fs::path &exr, const fs::path &json,
+                   int threads) {
+    auto t0 = std::chrono::steady_clock::now();
+    pid_t pid = ::fork();
+    if (pid < 0) return false;
+    if (pid == 0) {
+        try {
+            dms::pbrt::RenderJob job;
+            job.sceneFile = scene.string();
+            job.method = r.method;
+            job.sets = r.sets;
+            job.nthreads = threads;
+            job.outFile = exr.string();
+            job.statsJson = json.string();
+            job.progress = false;
+            dms::pbrt::RunRenderJob(job);
+        } catch (const std::exception &e) {
+            std::fprintf(stderr, "bench_closeup: %s: %s\n", r.label.c_str(), e.what());
+            std::_Exit(2);
+        }
+        std::_Exit(0);
+    }
+    int status = 0;
+    struct rusage ru {};
+    if (::wait4(pid, &status, 0, &ru) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        return false;
+    r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.peakRssKb = ru.ru_maxrss;
+    return true;
+}
+
+double Get(const nlohmann::json &j, const char *k) { return j.contains(k) ? j[k].get<double>() : 0.0; }
 
 double MsSeconds(const nlohmann::json &s) {
     const auto &t = s["seconds"];
-    return t["surface_samples"].get<double>() + t["ls_sampling"].get<double>() +
-           t["sc_sampling"].get<double>() + t["irradiance"].get<double>() +
-           t["rendering"].get<double>();
+    return Get(t, "surface_samples") + Get(t, "ls_setup") + Get(t, "ls_sampling") +
+           Get(t, "sc_sampling") + Get(t, "irradiance") + Get(t, "rendering");
 }
 
 }  // namespace
@@ -77,86 +151,132 @@ double MsSeconds(const nlohmann::json &s) {
 int main(int argc, char **argv) {
     bool bunny = false;
     long samples = 100000;
+    int threads = 0;
     std::string csv = "bench_closeup.csv";
-    std::vector<std::string> methods = {"reference", "dms", "jb"};
+    std::string cacheDir;
+    if (const char *c = std::getenv("DMS_BENCH_CACHE")) cacheDir = c;
+    if (cacheDir.empty()) cacheDir = (fs::temp_directory_path() / "dms_bench_cache").string();
+    std::vector<std::string> labels = {"dms", "jb"};
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--bunny")) bunny = true;
         else if (!std::strcmp(argv[i], "--samples") && i + 1 < argc) samples = std::atol(argv[++i]);
+        else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--csv") && i + 1 < argc) csv = argv[++i];
-        else if (!std::strcmp(argv[i], "--methods") && i + 1 < argc) {
-            methods.clear();
+        else if (!std::strcmp(argv[i], "--cache") && i + 1 < argc) cacheDir = argv[++i];
+        else if ((!std::strcmp(argv[i], "--methods") || !std::strcmp(argv[i], "--runs")) && i + 1 < argc) {
+            labels.clear();
             std::stringstream ss(argv[++i]);
-            for (std::string m; std::getline(ss, m, ',');) methods.push_back(m);
+            for (std::string m; std::getline(ss, m, ';');)
+                if (!m.empty() && m != "reference") labels.push_back(m);
         } else {
-            std::fprintf(stderr, "usage: bench_closeup [--bunny] [--samples N] [--csv F] [--methods a,b]\n");
+            std::fprintf(stderr,
+                         "usage: bench_closeup [--bunny] [--samples N] [--threads T] [--csv F]\n"
+                         "       [--cache DIR] [--runs 'dms;dms:epsilon=0.003,delta=0.003;jb']\n");
             return 1;
         }
     }
-    if (methods.empty() || methods[0] != "reference") methods.insert(methods.begin(), "reference");
-    if (bunny && !fs::exists(DMS_SHARED_DATA_DIR "/meshes/stanford_bunny.ply")) {
-        std::printf("bench_closeup: %s/meshes/stanford_bunny.ply not found; skipped\n",
-                    DMS_SHARED_DATA_DIR);
+#ifdef DMS_SHARED_DATA_DIR
+    const std::string bunnyPath = DMS_SHARED_DATA_DIR "/meshes/stanford_bunny.ply";
+#else
+    const std::string bunnyPath;
+#endif
+    if (bunny && (bunnyPath.empty() || !fs::exists(bunnyPath))) {
+        std::printf("bench_closeup: the bunny mesh (DMS_SHARED_DATA_DIR/meshes/stanford_bunny.ply) "
+                    "was not found; skipped\n");
         return 0;
     }
     fs::path dir = fs::temp_directory_path() / ("bench_closeup_" + std::to_string(::getpid()));
     fs::create_directories(dir);
     fs::path scene = dir / "closeup.pbrt";
-    std::ofstream(scene) << SceneText(bunny, samples);
+    const std::string text = SceneText(bunny, bunnyPath, samples);
+    std::ofstream(scene) << text;
 
-    std::vector<MethodRun> runs;
-    for (const std::string &m : methods) {
-        dms::pbrt::RenderJob job;
-        job.sceneFile = scene.string();
-        job.method = m;
-        job.outFile = (dir / (m + ".exr")).string();
-        job.statsJson = (dir / (m + ".json")).string();
-        job.progress = false;
-        auto t0 = std::chrono::steady_clock::now();
-        dms::pbrt::RunRenderJob(job);
-        MethodRun r;
-        r.method = m;
-        r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::ifstream f(job.statsJson);
-        r.stats = nlohmann::json::parse(f);
-        r.image = dms::pbrt::ReadImage(job.outFile);
-        runs.push_back(std::move(r));
-        std::fprintf(stderr, "bench_closeup: %s done in %.1f s\n", m.c_str(), runs.back().wall);
+    // The reference depends only on the scene text (and the seed, 0): cache it.
+    char key[32];
+    std::snprintf(key, sizeof key, "%016llx", (unsigned long long)Fnv1a(text + "|reference|v1"));
+    fs::create_directories(cacheDir);
+    MethodRun ref = ParseRun("reference");
+    fs::path refExr = fs::path(cacheDir) / (std::string("closeup_") + key + ".exr");
+    fs::path refJson = fs::path(cacheDir) / (std::string("closeup_") + key + ".json");
+    if (fs::exists(refExr) && fs::exists(refJson)) {
+        ref.cached = true;
+        std::fprintf(stderr, "bench_closeup: reference from the cache %s\n", refExr.c_str());
+    } else {
+        std::fprintf(stderr, "bench_closeup: rendering the reference (cached as %s)\n", refExr.c_str());
+        fs::path tmpExr = dir / "reference.exr", tmpJson = dir / "reference.json";
+        if (!RenderInChild(scene, ref, tmpExr, tmpJson, threads)) {
+            std::fprintf(stderr, "bench_closeup: the reference failed\n");
+            return 1;
+        }
+        fs::copy_file(tmpExr, refExr, fs::copy_options::overwrite_existing);
+        fs::copy_file(tmpJson, refJson, fs::copy_options::overwrite_existing);
     }
 
-    const MethodRun &ref = runs[0];
+    std::vector<MethodRun> runs;
+    runs.push_back(ref);
+    for (size_t k = 0; k < labels.size(); ++k) {
+        MethodRun r = ParseRun(labels[k]);
+        fs::path exr = dir / ("run" + std::to_string(k) + ".exr");
+        fs::path json = dir / ("run" + std::to_string(k) + ".json");
+        if (!RenderInChild(scene, r, exr, json, threads)) {
+            std::fprintf(stderr, "bench_closeup: %s failed\n", r.label.c_str());
+            return 1;
+        }
+        std::fprintf(stderr, "bench_closeup: %s done in %.1f s\n", r.label.c_str(), r.wall);
+        runs.push_back(std::move(r));
+    }
+    // Images and stats are read only after the last child (no threads before fork).
+    for (size_t k = 0; k < runs.size(); ++k) {
+        fs::path exr = k == 0 ? refExr : dir / ("run" + std::to_string(k - 1) + ".exr");
+        fs::path json = k == 0 ? refJson : dir / ("run" + std::to_string(k - 1) + ".json");
+        std::ifstream f(json);
+        runs[k].stats = nlohmann::json::parse(f);
+        runs[k].image = dms::pbrt::ReadImage(exr.string());
+    }
+
+    const MethodRun &refRun = runs[0];
     std::FILE *out = std::fopen(csv.c_str(), "w");
-    std::fprintf(out, "method,ms_seconds,total_seconds,ms_time_ratio,rmse_over_mean,"
-                      "surface_samples,irradiance_full,fraction_full,ls_sampling,sc_sampling,"
-                      "irradiance,rendering,shadow_rays\n");
-    std::printf("%-10s %9s %9s %7s %10s %9s %8s %8s %8s %8s %8s\n", "method", "ms[s]", "total[s]",
-                "t/tref", "rmse/mean", "samples", "full", "ls[s]", "sc[s]", "irr[s]", "pass2[s]");
+    std::fprintf(out, "run,ms_seconds,total_seconds,ms_time_ratio,rmse_over_mean,surface_samples,"
+                      "irradiance_full,fraction_full,surface_samples_s,ls_setup_s,ls_sampling_s,"
+                      "sc_sampling_s,irradiance_s,rendering_s,rays_setup,rays_sparse,"
+                      "rays_irradiance,shadow_rays,peak_rss_mb\n");
+    std::printf("uptime:");
+    std::fflush(stdout);
+    if (std::system("uptime") != 0) std::printf("\n");
+    std::printf("%-34s %7s %7s %9s %7s %7s %6s %6s %6s %6s %6s %6s %7s %7s %7s %6s\n", "run",
+                "ms[s]", "total", "rmse/mean", "samples", "full", "hier", "setup", "sparse", "sc",
+                "irr", "pass2", "Mr_set", "Mr_spar", "Mr_irr", "rssMB");
     for (const MethodRun &r : runs) {
         double se = 0, sum = 0;
-        for (size_t i = 0; i < ref.image.pixels.size(); ++i)
+        for (size_t i = 0; i < refRun.image.pixels.size(); ++i)
             for (int c = 0; c < 3; ++c) {
-                double d = r.image.pixels[i][c] - ref.image.pixels[i][c];
+                double d = r.image.pixels[i][c] - refRun.image.pixels[i][c];
                 se += d * d;
-                sum += ref.image.pixels[i][c];
+                sum += refRun.image.pixels[i][c];
             }
-        double n = 3.0 * ref.image.pixels.size();
+        double n = 3.0 * refRun.image.pixels.size();
         double rel = std::sqrt(se / n) / (sum / n);
         const auto &c = r.stats["counts"];
         const auto &t = r.stats["seconds"];
-        double ms = MsSeconds(r.stats), msRef = MsSeconds(ref.stats);
-        double full = c["irradiance_full"].get<double>() / std::max(1.0, c["surface_samples"].get<double>());
-        std::printf("%-10s %9.2f %9.2f %7.3f %10.5f %9lld %8lld %8.2f %8.2f %8.2f %8.2f\n",
-                    r.method.c_str(), ms, t["total"].get<double>(), ms / msRef, rel,
-                    (long long)c["surface_samples"].get<int64_t>(),
-                    (long long)c["irradiance_full"].get<int64_t>(), t["ls_sampling"].get<double>(),
-                    t["sc_sampling"].get<double>(), t["irradiance"].get<double>(),
-                    t["rendering"].get<double>());
-        std::fprintf(out, "%s,%g,%g,%g,%g,%lld,%lld,%g,%g,%g,%g,%g,%lld\n", r.method.c_str(), ms,
-                     t["total"].get<double>(), ms / msRef, rel,
-                     (long long)c["surface_samples"].get<int64_t>(),
-                     (long long)c["irradiance_full"].get<int64_t>(), full,
-                     t["ls_sampling"].get<double>(), t["sc_sampling"].get<double>(),
-                     t["irradiance"].get<double>(), t["rendering"].get<double>(),
-                     (long long)c["shadow_rays"].get<int64_t>());
+        const nlohmann::json rays = c.contains("shadow_rays_per_stage") ? c["shadow_rays_per_stage"]
+                                                                         : nlohmann::json::object();
+        double ms = MsSeconds(r.stats), msRef = MsSeconds(refRun.stats);
+        double nS = std::max(1.0, Get(c, "surface_samples"));
+        std::string label = r.label + (r.cached ? " (cached)" : "");
+        std::printf("%-34s %7.2f %7.2f %9.5f %7.0f %7.0f %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f %7.2f "
+                    "%7.2f %7.2f %6.0f\n",
+                    label.c_str(), ms, Get(t, "total"), rel, Get(c, "surface_samples"),
+                    Get(c, "irradiance_full"), Get(t, "surface_samples"), Get(t, "ls_setup"),
+                    Get(t, "ls_sampling"), Get(t, "sc_sampling"), Get(t, "irradiance"),
+                    Get(t, "rendering"), Get(rays, "ls_setup") / 1e6, Get(rays, "ls_sampling") / 1e6,
+                    Get(rays, "irradiance") / 1e6, r.peakRssKb / 1024.0);
+        std::fprintf(out, "%s,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g,%g\n",
+                     r.label.c_str(), ms, Get(t, "total"), ms / msRef, rel,
+                     Get(c, "surface_samples"), Get(c, "irradiance_full"),
+                     Get(c, "irradiance_full") / nS, Get(t, "surface_samples"), Get(t, "ls_setup"),
+                     Get(t, "ls_sampling"), Get(t, "sc_sampling"), Get(t, "irradiance"),
+                     Get(t, "rendering"), Get(rays, "ls_setup"), Get(rays, "ls_sampling"),
+                     Get(rays, "irradiance"), Get(c, "shadow_rays"), r.peakRssKb / 1024.0);
     }
     std::fclose(out);
     std::printf("bench_closeup: wrote %s (images and stats in %s)\n", csv.c_str(), dir.c_str());

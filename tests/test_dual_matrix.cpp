@@ -14,6 +14,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <vector>
+
+#include <dms/irradiance.h>
 
 #include "dms_test_scene.h"
 
@@ -420,4 +424,154 @@ TEST(ScPass, Eq4ErrorWithinAcceptedBoundsAndCriteriaAgreeAtZero) {
             EXPECT_LT(std::abs(mr.g - bf[1]) / bf[1], 0.5 * rel * 10);
         }
     }
+}
+
+// ---- issue 11: camera-first pass 1, work-sized LightSlice, floors, stats -----------------------
+
+TEST(LsPass, SparseSampleCountRule) {
+    // k(n) = clamp(ceil(density n), min(2, n), maxSamples)
+    EXPECT_EQ(SparseSampleCount(1, 8, 1.f / 16), 1u);
+    EXPECT_EQ(SparseSampleCount(2, 8, 1.f / 16), 2u);
+    EXPECT_EQ(SparseSampleCount(21, 8, 1.f / 16), 2u);
+    EXPECT_EQ(SparseSampleCount(40, 8, 1.f / 16), 3u);
+    EXPECT_EQ(SparseSampleCount(85, 8, 1.f / 16), 6u);
+    EXPECT_EQ(SparseSampleCount(128, 8, 1.f / 16), 8u);
+    EXPECT_EQ(SparseSampleCount(5000, 8, 1.f / 16), 8u);
+    EXPECT_EQ(SparseSampleCount(5000, 8, 1.f), 8u);
+    EXPECT_EQ(SparseSampleCount(5, 8, 1.f), 5u);
+    EXPECT_THROW(SparseSampleCount(5, 0, 0.5f), std::invalid_argument);
+}
+
+TEST(LsPass, IrradianceUpperBoundBoundsEveryPoint) {
+    const Fixture &f = Default();
+    Bounds3f box;
+    for (const SurfaceSample &s : f.set.samples) box.Extend(s.p);
+    RGB ub = IrradianceUpperBound(f.scene.lights, box, 0.f);
+    IrradianceOptions io;
+    std::vector<float> eta = {f.ts.media[0].Eta()};
+    std::vector<RGB> E =
+        ComputeIrradianceExact(f.set.samples, {}, eta, f.scene.lights, *f.scene.visibility, io);
+    for (const RGB &e : E)
+        for (int c = 0; c < 3; ++c) ASSERT_LE(e[c], ub[c] * 1.0001f);
+}
+
+TEST(DualMatrix, CameraFirstCullingSkipsLightWorkWithoutChangingTheImage) {
+    // Lights from every side, camera samples on a small cap: most clusters are far from every
+    // camera sample. Culling must remove their light work (sparse samples included) and keep the
+    // image (the culled part is below cullFraction * epsilon).
+    TestScene ts = MakeSphereScene(3, 0.03f, 200, 0, -1.f, 800, Vec3f(0, 0, 1), 0.95f, false);
+    SceneInput scene = ts.Input();
+    CommonOptions common = Common(6000);
+    SurfaceSampleSet set = GenerateSurfaceSamples(scene, common);
+    DualMatrixOptions o;
+    o.exactLights = true;
+    o.surfaceClusters = 512;
+    o.cameraClusters = 256;
+    Result culled = RenderDualMatrix(scene, common, o, set);
+    o.cullFraction = 0;
+    Result all = RenderDualMatrix(scene, common, o, set);
+    std::printf("culling: sparse rays %lld -> %lld, irradiance rays %lld -> %lld\n",
+                (long long)all.stats.rays.lsSampling, (long long)culled.stats.rays.lsSampling,
+                (long long)all.stats.rays.irradiance, (long long)culled.stats.rays.irradiance);
+    EXPECT_LT(culled.stats.rays.lsSampling, all.stats.rays.lsSampling / 2);
+    EXPECT_LE(culled.stats.rays.irradiance, all.stats.rays.irradiance * 1.01);
+    std::vector<RGB> ref = BruteForce(scene, common, set);
+    double m = Mean(ref);
+    // Each culled cluster adds at most ~cullFraction * epsilon = 1e-4 of a pixel; a few hundred
+    // of them, mostly far below that bound.
+    EXPECT_LT(Rmse(culled.radiance, all.radiance) / m, 3e-3);
+    EXPECT_LT(Rmse(culled.radiance, ref) / m, Rmse(all.radiance, ref) / m + 3e-3);
+}
+
+TEST(DualMatrix, BlackObjectDoesNotForceFullRefinement) {
+    // Every light black: all sparse samples are 0, so L_scale = 0. Without the floor the
+    // relative threshold is 0 and every cluster is refined (all samples accurate, all nodes
+    // visited to the leaves).
+    TestScene ts = DefaultScene(false);
+    for (Vpl &l : ts.lights) l.intensity = RGB();
+    SceneInput scene = ts.Input();
+    CommonOptions common = Common();
+    SurfaceSampleSet set = GenerateSurfaceSamples(scene, common);
+    DualMatrixOptions o;
+    o.surfaceClusters = 256;
+    o.cameraClusters = 256;
+    o.cullFraction = 0;  // every cluster gets its sparse samples
+    Result r = RenderDualMatrix(scene, common, o, set);
+    EXPECT_EQ(r.stats.counts.irradianceFull, 0);
+    for (const RGB &L : r.radiance) EXPECT_TRUE(IsBlack(L));
+    // Pass 2 with a zero running estimate: the root's bound is 0, nothing is refined.
+    EXPECT_LE(r.stats.counts.gatherNodes, 4 * int64_t(scene.cameraSamples.size()));
+    // epsilon 0 still means every sample accurate.
+    o.epsilon = 0;
+    Result e = RenderDualMatrix(scene, common, o, set);
+    EXPECT_EQ(e.stats.counts.irradianceFull, int64_t(set.size()));
+}
+
+TEST(ScPass, FloorStopsRunawayRefinementAtATinyEstimate) {
+    // Irradiance 0 everywhere except one far-away sample: the running estimate at x is tiny, so
+    // a relative delta without a floor refines nearly everything.
+    const Fixture &f = Default();
+    SurfaceSampleSet set = f.set;
+    SampleHierarchy h = SampleHierarchy::Build(&set);
+    const Vec3f x = f.scene.cameraSamples[0].p;
+    size_t far = 0;
+    for (size_t j = 0; j < set.size(); ++j)
+        if (Distance(set.samples[j].p, x) > Distance(set.samples[far].p, x)) far = j;
+    std::vector<RGB> E(set.size(), RGB(1e-6f));
+    E[far] = RGB(1.f);
+    h.Refit(set.samples, E);
+    const DiffusionProfile &prof = f.ts.media[0];
+    int64_t vNo = 0, vFloor = 0;
+    GatherSettings g{GatherCriterion::Eq4, 0.01f, true};
+    RGB a = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f, g, &vNo);
+    g.floor = 1e-3f;  // the scene's typical Mo would be ~1: floor 1e-3 of it
+    RGB b = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f, g, &vFloor);
+    std::printf("floor: %lld nodes without, %lld with\n", (long long)vNo, (long long)vFloor);
+    EXPECT_LT(vFloor, vNo / 4);
+    // The floored error stays within delta * floor per accepted node.
+    for (int c = 0; c < 3; ++c)
+        EXPECT_LE(std::abs(a[c] - b[c]), double(vFloor) * 0.01 * 1e-3 * 1.001 + 1e-6 * a[c]);
+}
+
+TEST(DualMatrix, StatsStagesAndRaysAddUp) {
+    const SceneInput &scene = Default().scene;
+    CommonOptions common = Common();
+    DualMatrixOptions o;
+    o.surfaceClusters = 256;
+    o.cameraClusters = 256;
+    o.lightClusters = 60;
+    std::vector<std::string> stages;
+    common.progress = [&](const char *stage, int64_t, int64_t) {
+        if (stages.empty() || stages.back() != stage) stages.push_back(stage);
+    };
+    Result r = RenderDualMatrix(scene, common, o);
+    const Stats &s = r.stats;
+    EXPECT_GT(s.seconds.lsSetup, 0);
+    EXPECT_GT(s.rays.lsSetup, 0);
+    EXPECT_GT(s.rays.lsSampling, 0);
+    EXPECT_GT(s.rays.irradiance, 0);
+    EXPECT_EQ(s.rays.lsSetup + s.rays.lsSampling + s.rays.irradiance, s.counts.shadowRays);
+    for (const char *st : {"sc_sampling", "ls_setup", "ls_sampling", "irradiance", "rendering"})
+        EXPECT_NE(std::find(stages.begin(), stages.end(), std::string(st)), stages.end()) << st;
+}
+TEST(Scratch, Variants) {
+    const Fixture &f = Default();
+    auto run = [&](const char *name, auto mod) {
+        DualMatrixOptions o;
+        o.surfaceClusters = 256;
+        o.cameraClusters = 256;
+        o.lightClusters = 60;
+        mod(o);
+        Result a = RenderDualMatrix(f.scene, Common(2500, 2), o, f.set);
+        std::printf("%-20s err %.4f full %lld rays %lld/%lld/%lld\n", name, Rmse(a.radiance, f.ref) / f.mean,
+                    (long long)a.stats.counts.irradianceFull, (long long)a.stats.rays.lsSetup,
+                    (long long)a.stats.rays.lsSampling, (long long)a.stats.rays.irradiance);
+    };
+    run("default", [](DualMatrixOptions &) {});
+    run("reps1", [](DualMatrixOptions &o) { o.lightSliceReps = 1; });
+    run("reps2", [](DualMatrixOptions &o) { o.lightSliceReps = 2; });
+    run("min64", [](DualMatrixOptions &o) { o.lightSliceMinSlices = 64; });
+    run("min256", [](DualMatrixOptions &o) { o.lightSliceMinSlices = 256; });
+    run("min256r1", [](DualMatrixOptions &o) { o.lightSliceMinSlices = 256; o.lightSliceReps = 1; });
+    run("exact", [](DualMatrixOptions &o) { o.exactLights = true; });
 }

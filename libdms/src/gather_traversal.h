@@ -37,12 +37,13 @@ struct Eq4Criterion {
     const DiffusionProfile *profile = nullptr;
     bool relativeMode = true;
     float delta = 0;  ///< relative fraction, or absolute threshold already divided by the exit factor
+    float floor = 0;  ///< relative mode: the estimate counts as at least this (units of Mo)
     template <class Tree> float Score(const Tree &t, uint32_t n, Vec3f x) const {
         float d = std::sqrt(DistanceSquared(x, t.Bounds(n)));
         return MaxComponent(profile->RdUpperBound(d) * t.Phi(n));
     }
     float Threshold(const RGB &estimate) const {
-        return relativeMode ? delta * MaxComponent(estimate) : delta;
+        return relativeMode ? delta * std::max(MaxComponent(estimate), floor) : delta;
     }
     bool DependsOnEstimate() const { return relativeMode && delta > 0; }
 };

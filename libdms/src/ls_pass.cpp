@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -19,6 +20,8 @@
 #include <tbb/parallel_for.h>
 
 #include <dms/profile.h>
+
+#include "progress_internal.h"
 
 namespace dms {
 
@@ -56,22 +59,34 @@ SparseLsResult SparseLsSampling(const IrradianceEstimator &estimator, const Rece
                                 std::span<const uint8_t> active, int sparseSamples,
                                 uint64_t seed) {
     if (sparseSamples < 1) throw std::invalid_argument("SparseLsSampling: sparseSamples < 1");
-    CheckClusters(clusters, receivers.size(), "SparseLsSampling");
     if (!active.empty() && active.size() != clusters.size())
         throw std::invalid_argument("SparseLsSampling: active has the wrong size");
+    std::vector<uint32_t> counts(clusters.size());
+    for (size_t c = 0; c < clusters.size(); ++c)
+        counts[c] = IsActive(active, c) ? uint32_t(sparseSamples) : 0;
+    return SparseLsSampling(estimator, receivers, clusters, counts, seed);
+}
+
+SparseLsResult SparseLsSampling(const IrradianceEstimator &estimator, const ReceiverSet &receivers,
+                                const SurfaceClusterView &clusters,
+                                std::span<const uint32_t> counts, uint64_t seed,
+                                const ProgressCallback &progress) {
+    CheckClusters(clusters, receivers.size(), "SparseLsSampling");
+    if (counts.size() != clusters.size())
+        throw std::invalid_argument("SparseLsSampling: counts has the wrong size");
+    if (!clusters.sliceOf.empty() && clusters.sliceOf.size() != clusters.size())
+        throw std::invalid_argument("SparseLsSampling: sliceOf has the wrong size");
     const size_t nc = clusters.size();
     SparseLsResult r;
     r.maxIrradiance.assign(nc, RGB());
     r.meanIrradiance.assign(nc, RGB());
     r.offsets.assign(nc + 1, 0);
     for (size_t c = 0; c < nc; ++c)
-        r.offsets[c + 1] = r.offsets[c] + (IsActive(active, c)
-                                               ? std::min<uint32_t>(uint32_t(sparseSamples),
-                                                                    clusters.range[c].size())
-                                               : 0);
+        r.offsets[c + 1] = r.offsets[c] + std::min<uint32_t>(counts[c], clusters.range[c].size());
     r.samples.resize(r.offsets[nc]);
     r.values.resize(r.offsets[nc]);
     std::vector<int64_t> rays(nc, 0);
+    detail::ProgressTicker ticker(progress, "ls_sampling", int64_t(nc));
     tbb::parallel_for(tbb::blocked_range<size_t>(0, nc, 8), [&](const tbb::blocked_range<size_t> &br) {
         std::vector<uint32_t> pick;
         for (size_t c = br.begin(); c != br.end(); ++c) {
@@ -95,7 +110,7 @@ SparseLsResult SparseLsSampling(const IrradianceEstimator &estimator, const Rece
             }
             std::copy(pick.begin(), pick.end(), r.samples.begin() + r.offsets[c]);
             std::span<RGB> vals(r.values.data() + r.offsets[c], k);
-            rays[c] = estimator.Estimate(receivers, pick, uint32_t(c), vals);
+            rays[c] = estimator.Estimate(receivers, pick, clusters.SliceIndex(c), vals);
             RGB mx, sum;
             for (const RGB &e : vals) {
                 mx = Max(mx, e);
@@ -104,9 +119,73 @@ SparseLsResult SparseLsSampling(const IrradianceEstimator &estimator, const Rece
             r.maxIrradiance[c] = mx;
             r.meanIrradiance[c] = sum / float(k);
         }
+        ticker.Add(int64_t(br.size()));
     });
+    ticker.Finish();
     for (int64_t x : rays) r.shadowRays += x;
     return r;
+}
+
+uint32_t SparseSampleCount(uint32_t n, int maxSamples, float density) {
+    if (maxSamples < 1 || !(density >= 0) || !std::isfinite(density))
+        throw std::invalid_argument("SparseSampleCount: maxSamples < 1 or bad density");
+    double k = std::ceil(double(density) * double(n));
+    uint32_t lo = std::min<uint32_t>(2, n);
+    return uint32_t(std::clamp<double>(k, lo, std::max<double>(lo, maxSamples)));
+}
+
+RGB IrradianceUpperBound(std::span<const Vpl> lights, const Bounds3f &box, float clampDistance2) {
+    double e[3] = {0, 0, 0};
+    for (const Vpl &l : lights) {
+        if (!IsFinite(l.intensity)) continue;  // dropped by every evaluator
+        double f;
+        if (l.type == VplType::Directional) {
+            f = 1;
+        } else {
+            double d2 = std::max<double>(DistanceSquared(l.p, box), clampDistance2);
+            if (!(d2 > 0)) return RGB(std::numeric_limits<float>::infinity());
+            f = 1 / d2;
+        }
+        for (int k = 0; k < 3; ++k) e[k] += std::max(0.f, l.intensity[k]) * f;
+    }
+    return RGB(float(e[0]), float(e[1]), float(e[2]));
+}
+
+std::vector<uint8_t> RelevantClusters(const SurfaceClusterView &clusters,
+                                      std::span<const RGB> maxBssrdf, const SceneInput &scene,
+                                      ExitNormalization norm, bool relative, float cull,
+                                      float clampDistance2) {
+    const size_t nc = clusters.size();
+    if (maxBssrdf.size() != nc || clusters.area.size() != nc || clusters.object.size() != nc ||
+        clusters.bounds.size() != nc)
+        throw std::invalid_argument("RelevantClusters: arrays of different sizes");
+    const size_t nObjects = scene.objects.size();
+    std::vector<RGB> perObject(nObjects);  // 1/TotalReflectance (relative) or ExitMax * Ebound
+    if (relative) {
+        for (size_t o = 0; o < nObjects; ++o) {
+            RGB R = ProfileOf(scene, uint32_t(o)).TotalReflectance();
+            for (int k = 0; k < 3; ++k) perObject[o][k] = R[k] > 0 ? 1 / R[k] : 0.f;
+        }
+    } else {
+        std::vector<Bounds3f> box(nObjects);
+        for (size_t c = 0; c < nc; ++c) {
+            if (clusters.object[c] >= nObjects)
+                throw std::invalid_argument("RelevantClusters: object out of range");
+            box[clusters.object[c]].Extend(clusters.bounds[c]);
+        }
+        for (size_t o = 0; o < nObjects; ++o)
+            perObject[o] = IrradianceUpperBound(scene.lights, box[o], clampDistance2) *
+                           ExitFactor(ProfileOf(scene, uint32_t(o)), 1.f, norm);
+    }
+    std::vector<uint8_t> keep(nc, 0);
+    for (size_t c = 0; c < nc; ++c) {
+        uint32_t o = clusters.object[c];
+        if (o >= nObjects) throw std::invalid_argument("RelevantClusters: object out of range");
+        if (IsBlack(maxBssrdf[c])) continue;
+        float m = MaxComponent(maxBssrdf[c] * perObject[o]) * clusters.area[c];
+        keep[c] = cull <= 0 || !(m < cull);  // NaN/inf bounds keep the cluster
+    }
+    return keep;
 }
 
 namespace {
@@ -211,7 +290,7 @@ SelectiveReconstructionStats SelectiveReconstruction(
     const SurfaceClusterView &clusters, std::span<const uint8_t> active,
     const SparseLsResult &sparse, std::span<const float> importance,
     std::span<const float> threshold, bool selective, std::span<RGB> irradiance,
-    std::vector<uint8_t> *important) {
+    std::vector<uint8_t> *important, const ProgressCallback &progress) {
     CheckClusters(clusters, receivers.size(), "SelectiveReconstruction");
     const size_t nc = clusters.size();
     if ((!active.empty() && active.size() != nc) || sparse.meanIrradiance.size() != nc ||
@@ -219,7 +298,10 @@ SelectiveReconstructionStats SelectiveReconstruction(
         irradiance.size() != receivers.size())
         throw std::invalid_argument("SelectiveReconstruction: arrays of different sizes");
     std::vector<uint8_t> imp(nc, 0);
+    if (!clusters.sliceOf.empty() && clusters.sliceOf.size() != nc)
+        throw std::invalid_argument("SelectiveReconstruction: sliceOf has the wrong size");
     std::vector<int64_t> rays(nc, 0), full(nc, 0);
+    detail::ProgressTicker ticker(progress, "irradiance", int64_t(nc));
     tbb::parallel_for(tbb::blocked_range<size_t>(0, nc, 4), [&](const tbb::blocked_range<size_t> &br) {
         std::vector<uint32_t> rest;
         std::vector<RGB> vals;
@@ -252,10 +334,12 @@ SelectiveReconstructionStats SelectiveReconstruction(
             }
             if (rest.empty()) continue;
             vals.resize(rest.size());
-            rays[c] = estimator.Estimate(receivers, rest, uint32_t(c), vals);
+            rays[c] = estimator.Estimate(receivers, rest, clusters.SliceIndex(c), vals);
             for (size_t k = 0; k < rest.size(); ++k) irradiance[rest[k]] = vals[k];
         }
+        ticker.Add(int64_t(br.size()));
     });
+    ticker.Finish();
     SelectiveReconstructionStats st;
     for (size_t c = 0; c < nc; ++c) {
         st.shadowRays += rays[c];

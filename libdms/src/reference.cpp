@@ -91,6 +91,7 @@ Result Render(const SceneInput &scene, const CommonOptions &options, const Surfa
     std::vector<RGB> E = ComputeIrradianceExact(samples.samples, indices, eta, scene.lights,
                                                 *scene.visibility, io, &rays);
     st.counts.shadowRays += rays;
+    st.rays.irradiance += rays;
     st.counts.irradianceFull = int64_t(indices.size());
     std::vector<ObjectSources> sources(nObj);
     for (size_t i = 0; i < indices.size(); ++i) {

@@ -71,6 +71,66 @@ struct Receivers {
     }
 };
 
+/// Receivers of the given ranges of `samples` only, packed in range order (receiver k of range r
+/// is samples[ranges[r].begin + k - packedBegin[r]]): pass-1 memory grows with the samples that
+/// need light, not with the object.
+struct PackedReceivers {
+    std::vector<Vec3f> p, n;
+    std::vector<float> eta;
+    std::vector<Slice> packed;  ///< ranges[r] in the packed receivers
+    ReceiverSet set;
+    PackedReceivers(std::span<const SurfaceSample> samples, const SceneInput &scene,
+                    std::span<const Slice> ranges) {
+        size_t total = 0;
+        for (const Slice &r : ranges) total += r.size();
+        p.reserve(total);
+        n.reserve(total);
+        eta.reserve(total);
+        packed.reserve(ranges.size());
+        for (const Slice &r : ranges) {
+            uint32_t b = uint32_t(p.size());
+            for (uint32_t k = r.begin; k < r.end; ++k) {
+                if (samples[k].object >= scene.objects.size())
+                    throw std::invalid_argument("surface sample on an unknown object");
+                p.push_back(samples[k].p);
+                n.push_back(samples[k].n);
+                eta.push_back(scene.media[scene.objects[samples[k].object].medium].Eta());
+            }
+            packed.push_back({b, uint32_t(p.size())});
+        }
+        set.p = p;
+        set.n = n;
+        set.eta = eta;
+    }
+};
+
+/// Samples per slice for `n` receivers: samplesPerSlice, or less so that there are at least
+/// minSlices slices (LightSlice needs enough reduced-matrix rows on small problems).
+inline uint32_t SliceTarget(size_t n, int samplesPerSlice, int minSlices) {
+    size_t bySlices = (n + size_t(minSlices) - 1) / size_t(minSlices);
+    return uint32_t(std::max<size_t>(1, std::min<size_t>(size_t(samplesPerSlice), bySlices)));
+}
+
+/// LightSlice slices sized by the work: consecutive clusters (contiguous ranges of one receiver
+/// set, in hierarchy order, so neighbours in space) are grouped into one slice until it holds at
+/// least `samplesPerSlice` receivers or the object changes. sliceOf[c] receives cluster c's slice.
+inline std::vector<Slice> GroupIntoSlices(std::span<const Slice> clusters,
+                                          std::span<const uint32_t> object, uint32_t samplesPerSlice,
+                                          std::vector<uint32_t> *sliceOf) {
+    std::vector<Slice> slices;
+    sliceOf->assign(clusters.size(), 0);
+    for (size_t c = 0; c < clusters.size(); ++c) {
+        bool extend = !slices.empty() && slices.back().size() < samplesPerSlice &&
+                      slices.back().end == clusters[c].begin && object[c] == object[c - 1];
+        if (extend)
+            slices.back().end = clusters[c].end;
+        else
+            slices.push_back(clusters[c]);
+        (*sliceOf)[c] = uint32_t(slices.size() - 1);
+    }
+    return slices;
+}
+
 /// A private copy of the samples, reordered by the hierarchy built over it.
 struct SamplesAndHierarchy {
     SurfaceSampleSet set;
@@ -81,8 +141,8 @@ struct SamplesAndHierarchy {
 };
 
 inline std::unique_ptr<IrradianceEstimator> MakeEstimator(bool exact, int budget, int neighbours,
-                                                          float globalFraction, uint64_t seed,
-                                                          const SceneInput &scene,
+                                                          float globalFraction, int repsPerSlice,
+                                                          uint64_t seed, const SceneInput &scene,
                                                           const CommonOptions &common) {
     const float clamp2 = common.vplClampDistance * common.vplClampDistance;
     if (exact || scene.lights.empty()) {
@@ -95,6 +155,7 @@ inline std::unique_ptr<IrradianceEstimator> MakeEstimator(bool exact, int budget
     o.budget = budget;
     o.neighbours = neighbours;
     o.globalFraction = globalFraction;
+    o.repsPerSlice = repsPerSlice;
     o.seed = seed;
     o.clampDistance2 = clamp2;
     o.rayEpsilon = scene.rayEpsilon;

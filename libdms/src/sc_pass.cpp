@@ -12,6 +12,7 @@
 #include <dms/profile.h>
 
 #include "gather_traversal.h"
+#include "progress_internal.h"
 
 namespace dms {
 
@@ -46,6 +47,7 @@ RGB GatherWith(const TreeAccess &t, const DiffusionProfile &profile, Vec3f x,
     detail::Eq4Criterion c;
     c.profile = &profile;
     c.relativeMode = s.relative;
+    c.floor = s.floor;
     if (s.relative)
         c.delta = s.threshold;
     else  // bound on radiance = exitFactor * bound on Mo
@@ -77,10 +79,13 @@ std::vector<RGB> SurfaceToCamera(const SampleHierarchy &hierarchy,
                                  std::span<const SurfaceSample> samples,
                                  std::span<const RGB> irradiance, const SceneInput &scene,
                                  ExitNormalization norm, const GatherSettings &settings,
-                                 int64_t *gatherNodes, int64_t *nonfinite) {
+                                 int64_t *gatherNodes, int64_t *nonfinite,
+                                 const ProgressCallback &progress) {
     CheckSizes(hierarchy, samples, irradiance, "SurfaceToCamera");
     if (!(settings.threshold >= 0) || !std::isfinite(settings.threshold))
         throw std::invalid_argument("SurfaceToCamera: threshold must be finite and >= 0");
+    if (!(settings.floor >= 0) || !std::isfinite(settings.floor))
+        throw std::invalid_argument("SurfaceToCamera: floor must be finite and >= 0");
     const auto cams = scene.cameraSamples;
     for (const CameraSample &c : cams) {
         if (c.object >= scene.objects.size() || c.object >= hierarchy.Roots().size())
@@ -92,6 +97,7 @@ std::vector<RGB> SurfaceToCamera(const SampleHierarchy &hierarchy,
     std::vector<int64_t> nodes(cams.size(), 0);
     std::vector<uint8_t> bad(cams.size(), 0);
     tbb::enumerable_thread_specific<detail::GatherWork> works;
+    detail::ProgressTicker ticker(progress, "rendering", int64_t(cams.size()));
     tbb::parallel_for(tbb::blocked_range<size_t>(0, cams.size(), 64),
                       [&](const tbb::blocked_range<size_t> &br) {
         detail::GatherWork &work = works.local();
@@ -110,7 +116,9 @@ std::vector<RGB> SurfaceToCamera(const SampleHierarchy &hierarchy,
             }
             out[i] = L;
         }
+        ticker.Add(int64_t(br.size()));
     });
+    ticker.Finish();
     int64_t n = 0, b = 0;
     for (size_t i = 0; i < cams.size(); ++i) {
         n += nodes[i];

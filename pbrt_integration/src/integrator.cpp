@@ -46,13 +46,20 @@ void ReadDualMatrix(const ParameterDictionary &p, DualMatrixOptions *o) {
     o->relativeThresholds = p.GetOneBool("relativethresholds", o->relativeThresholds);
     o->selective = p.GetOneBool("selective", o->selective);
     o->exactLights = p.GetOneBool("exactlights", o->exactLights);
+    o->sparseDensity = p.GetPositiveFloat("sparsedensity", o->sparseDensity);
+    o->cullFraction = p.GetNonNegativeFloat("cullfraction", o->cullFraction);
+    o->lightSliceSamples = p.GetPositiveInt("lightslicesamples", o->lightSliceSamples);
+    o->lightSliceReps = p.GetPositiveInt("lightslicereps", o->lightSliceReps);
+    o->thresholdFloor = p.GetNonNegativeFloat("thresholdfloor", o->thresholdFloor);
 }
 
 void ReadJensenBuhler(const ParameterDictionary &p, JensenBuhlerOptions *o) {
     o->maxError = p.GetNonNegativeFloat("maxerror", o->maxError);
     o->lightClusters = p.GetPositiveInt("lightclusters", o->lightClusters);
-    o->slices = p.GetPositiveInt("slices", o->slices);
+    o->slices = p.GetNonNegativeInt("slices", o->slices);
     o->exactLights = p.GetOneBool("exactlights", o->exactLights);
+    o->lightSliceSamples = p.GetPositiveInt("lightslicesamples", o->lightSliceSamples);
+    o->lightSliceReps = p.GetPositiveInt("lightslicereps", o->lightSliceReps);
 }
 
 void ReadArbree(const ParameterDictionary &p, ArbreeOptions *o) {
@@ -76,13 +83,15 @@ const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
         "sampleradius", "surfacesamples", "radiuspermfp", "exitnormalization", "diffuseshading",
         "mrcsrows", "mrcsclusters", "surfaceclusters", "cameraclusters", "sparsesamples", "knn",
         "lightclusters", "epsilon", "delta", "relativethresholds", "selective", "exactlights",
-        "maxerror", "slices", "relerror", "maxcut", "cachesize"};
+        "maxerror", "slices", "relerror", "maxcut", "cachesize", "sparsedensity", "cullfraction",
+        "lightslicesamples", "lightslicereps", "thresholdfloor"};
     return names;
 }
 
 std::string SubsurfaceIntegrator::ParameterType(const std::string &name) {
     static const std::set<std::string> floats = {"vplclamp", "sampleradius", "radiuspermfp",
-                                                 "epsilon", "delta", "maxerror", "relerror"};
+                                                 "epsilon", "delta", "maxerror", "relerror",
+                                                 "sparsedensity", "cullfraction", "thresholdfloor"};
     static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights"};
     static const std::set<std::string> strings = {"envsampling", "exitnormalization",
                                                   "diffuseshading"};
@@ -110,7 +119,8 @@ std::unique_ptr<SubsurfaceIntegrator> SubsurfaceIntegrator::Create(
     ReadDualMatrix(p, &s.dualMatrix);
     ReadJensenBuhler(p, &s.jensenBuhler);
     ReadArbree(p, &s.arbree);
-    // "lightclusters" and "exactlights" are shared by dms and jb: same value for both.
+    // "lightclusters", "exactlights", "lightslicesamples" and "lightslicereps" are shared by dms
+    // and jb: same value for both.
     std::vector<std::string> unused = p.ReportUnused(permissive, "Integrator \"" + entity.name + "\"");
     if (warnings) warnings->insert(warnings->end(), unused.begin(), unused.end());
     Validate(s.common, p, entity.loc);

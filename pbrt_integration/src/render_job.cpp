@@ -118,6 +118,7 @@ nlohmann::json StatsJson(const IntegratorSettings &s, const HostScene &scene, in
                     {"bvh", t.bvh},
                     {"vpl", st.vplSeconds},
                     {"surface_samples", d.seconds.surfaceSamples},
+                    {"ls_setup", d.seconds.lsSetup},
                     {"ls_sampling", d.seconds.lsSampling},
                     {"sc_sampling", d.seconds.scSampling},
                     {"irradiance", d.seconds.irradiance},
@@ -131,6 +132,10 @@ nlohmann::json StatsJson(const IntegratorSettings &s, const HostScene &scene, in
                    {"irradiance_full", d.counts.irradianceFull},
                    {"camera_samples", d.counts.cameraSamples},
                    {"shadow_rays", st.shadowRays},
+                   {"shadow_rays_per_stage",
+                    {{"ls_setup", d.rays.lsSetup},
+                     {"ls_sampling", d.rays.lsSampling},
+                     {"irradiance", d.rays.irradiance}}},
                    {"gather_nodes", d.counts.gatherNodes},
                    {"nonfinite", d.counts.nonfinite + st.render.counts.nonfinite},
                    {"culled_objects", d.counts.culledObjects},
@@ -147,11 +152,12 @@ std::string Summary(const StageSeconds &t, const IntegratorStats &st) {
     char buf[1024];
     std::snprintf(buf, sizeof buf,
                   "  parse %.2fs  bvh %.2fs  vpls %.2fs (%lld)\n"
-                  "  surface samples %.2fs (%lld)  ls sampling %.2fs  sc sampling %.2fs\n"
+                  "  surface samples %.2fs (%lld)  sc sampling %.2fs  ls setup %.2fs  ls sampling %.2fs\n"
                   "  irradiance %.2fs (%lld accurate)  pass 2 %.2fs  image %.2fs\n"
                   "  total %.2fs, %lld shadow rays",
                   t.parse, t.bvh, st.vplSeconds, (long long)st.vpls, d.seconds.surfaceSamples,
-                  (long long)d.counts.surfaceSamples, d.seconds.lsSampling, d.seconds.scSampling,
+                  (long long)d.counts.surfaceSamples, d.seconds.scSampling, d.seconds.lsSetup,
+                  d.seconds.lsSampling,
                   d.seconds.irradiance, (long long)d.counts.irradianceFull, d.seconds.rendering,
                   st.render.seconds.total, t.total, (long long)st.shadowRays);
     return buf;

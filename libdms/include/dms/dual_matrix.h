@@ -1,9 +1,23 @@
 // dms/dual_matrix.h: Dual-Matrix Sampling (Wu, Li, Lin, Chuang, TVCG 2015), end to end.
 //
-//   Pass 1, Light-to-Surface reconstruction (paper Sec. 4.1; dms/ls_pass.h):
-//     surface clusters = a cut of the sample hierarchy; LightSlice prepared with slices = surface
-//     clusters; SparseLsSampling -> maximal irradiance; camera clusters + MaxBssrdf -> maximal
-//     BSSRDF; SelectiveReconstruction against epsilon -> the surface irradiance vector.
+//   Pass 1, Light-to-Surface reconstruction (paper Sec. 4.1; dms/ls_pass.h), camera first:
+//     1. surface clusters = a cut of the sample hierarchy; camera clusters + MaxBssrdf -> the
+//        maximal BSSRDF vector, before any light work;
+//     2. culling (RelevantClusters): a cluster whose maximal BSSRDF shows that it cannot matter
+//        to any camera sample gets no light work at all (irradiance 0, no sparse samples):
+//          relative:  MaxComponent(MaxBssrdf_C * A_C / TotalReflectance) < cullFraction * epsilon
+//          absolute:  its radiance bound under the unoccluded irradiance bound of its object
+//                     < cullFraction * epsilon;
+//        so pass 1 costs in proportion to the samples that are visible or near, not the object;
+//     3. LightSlice prepared on the remaining samples only (packed), with slices decoupled from
+//        the surface clusters and sized by that work: consecutive clusters are grouped into
+//        slices of >= lightSliceSamples samples (a few hundred slices per million samples, as
+//        the LightSlice authors used per million pixels);
+//     4. SparseLsSampling -> maximal and mean irradiance per remaining cluster, with
+//          k(n) = clamp(ceil(sparseDensity * n), min(2, n), sparseSamples)
+//        samples in a cluster of n samples (SparseSampleCount): the same fraction of the
+//        samples whatever the cluster size, at least 2 for a maximum, at most the paper's 8;
+//     5. SelectiveReconstruction against epsilon -> the surface irradiance vector.
 //   Pass 2, Surface-to-Camera reconstruction (Sec. 4.2; dms/sc_pass.h): per camera sample a cut
 //     of the hierarchy refined with the Eq. 4 bound against delta.
 //
@@ -20,6 +34,14 @@
 //            in ComputeClusterImportance (dms/ls_pass.h): M_C is the Eq. 4 bound of the whole
 //            cluster towards its nearest camera clusters, L_scale the object's typical pixel
 //            value. Pass 1 has no pixel values yet, so the object's scale stands in for them.
+//   Floors: neither relative threshold can run away to 0. With L_max the largest L_scale of the
+//   scene's objects (and Mo_max = the same in the units of the gather sum):
+//     pass 1: threshold_C = epsilon * max(L_scale(o), thresholdFloor * L_max), and at least
+//             FLT_MIN when epsilon > 0 (so an object whose sparse samples are all black, L_scale
+//             0, averages its clusters - to 0 - instead of refining all of them);
+//     pass 2: accept when bound <= delta * max(MaxComponent(Mo_est), thresholdFloor * Mo_max)
+//             (a zero or tiny running estimate does not force refinement to the leaves).
+//   epsilon 0 / delta 0 still turn the approximations off.
 // With relativeThresholds false both are absolute radiance (W/(m^2 sr)): delta bounds
 // ExitFactor(x) * Eq. 4 per node, epsilon bounds M_C.
 // epsilon 0 and delta 0 turn both approximations off (every cluster accurate, every node refined
@@ -35,13 +57,32 @@
 namespace dms {
 
 struct DualMatrixOptions {
-    /// Surface clusters of pass 1 (cut of the sample hierarchy; also LightSlice's slices).
-    /// Paper: 4,096 ("makes only slight difference"). > 0.
+    /// Surface clusters of pass 1 (cut of the sample hierarchy). Paper: 4,096 ("makes only
+    /// slight difference"). > 0.
     int surfaceClusters = 4096;
     /// Camera clusters (6D kd split of the camera samples). Paper: 4,096. > 0.
     int cameraClusters = 4096;
-    /// Random samples per surface cluster for the maximal irradiance. Paper: 8. > 0.
+    /// Most random samples per surface cluster for the maximal irradiance. Paper: 8. > 0.
     int sparseSamples = 8;
+    /// Sparse samples per sample of a cluster (rule in the header comment, step 4). In (0, 1].
+    /// Default 1/16: 8 samples (the paper's number) from clusters of 128 samples up.
+    float sparseDensity = 1.f / 16.f;
+    /// Camera-first culling (step 2) as a fraction of epsilon. >= 0; 0 keeps every cluster that
+    /// can reach a camera sample at all. Default 0.01: a culled cluster could add at most 1% of
+    /// epsilon to a camera sample lit like its own surroundings, so it may be up to 100 times
+    /// brighter than them before it matters at the epsilon level.
+    float cullFraction = 0.01f;
+    /// LightSlice slice size (step 3), samples per slice. > 0. Default 2,048 (about 490 slices
+    /// per million samples).
+    int lightSliceSamples = 2048;
+    /// Fewest LightSlice slices (smaller slices on small problems, so the reduced matrix keeps
+    /// enough rows; at most one per surface cluster). > 0.
+    int lightSliceMinSlices = 128;
+    /// LightSlice representative receivers (reduced-matrix rows) per slice. > 0.
+    int lightSliceReps = 4;
+    /// Floor of both relative thresholds as a fraction of the scene's largest object scale
+    /// (header comment). >= 0.
+    float thresholdFloor = 0.01f;
     /// Nearest camera clusters per surface cluster for the maximal BSSRDF. Paper: K = 10. > 0.
     int knn = 10;
     /// LightSlice light clusters per slice (= shadow rays per accurate sample), Table 2's
@@ -70,9 +111,10 @@ struct DualMatrixOptions {
 /// Renders the multiple-scattering radiance of every camera sample with Dual-Matrix Sampling.
 /// Generates the surface samples (GenerateSurfaceSamples with `common`) and calls the overload
 /// below. Result::radiance[i] belongs to scene.cameraSamples[i], in W/(m^2 sr) (VPL units).
-/// Stats: seconds.surfaceSamples (sampling + hierarchy), lsSampling (camera-independent part of
-/// pass 1: surface clusters, LightSlice preparation, sparse sampling), scSampling (camera
-/// clusters + MaxBssrdf), irradiance (selective reconstruction + refit), rendering (pass 2);
+/// Stats: seconds.surfaceSamples (sampling + hierarchy), scSampling (surface and camera
+/// clusters, MaxBssrdf, culling), lsSetup (LightSlice preparation on the remaining samples),
+/// lsSampling (sparse sampling), irradiance (selective reconstruction + refit), rendering (pass
+/// 2); rays per stage in stats.rays;
 /// counts: surfaceSamples, culledObjects, skippedObjects (objects with samples but no camera
 /// sample: nothing is computed for them), irradianceFull (samples with accurate irradiance),
 /// cameraSamples, shadowRays, gatherNodes (nodes visited plus samples summed in pass 2),

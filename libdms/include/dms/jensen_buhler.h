@@ -26,15 +26,20 @@ struct JensenBuhlerOptions {
     float maxError = 0.05f;
     /// LightSlice light clusters per slice (the paper's JB runs: 50-400). > 0.
     int lightClusters = 300;
-    /// LightSlice slices: a cut of this many surface clusters of the hierarchy. > 0.
-    int slices = 4096;
+    /// LightSlice slices: a cut of this many surface clusters of the hierarchy. > 0; 0 (default):
+    /// sized by the work, ceil(samples / lightSliceSamples) - the same machinery as DMS's.
+    int slices = 0;
+    /// Samples per LightSlice slice when `slices` is 0. > 0 (the DMS default).
+    int lightSliceSamples = 2048;
+    /// LightSlice representative receivers per slice. > 0 (the DMS default).
+    int lightSliceReps = 4;
     /// true: every light at every sample exactly instead of LightSlice.
     bool exactLights = false;
     bool IsValid(std::string *why) const;
 };
 
-/// Renders with the JB baseline. Stats: seconds.surfaceSamples (sampling + hierarchy),
-/// lsSampling (LightSlice preparation), irradiance (every sample), rendering (pass 2);
+/// Renders with the JB baseline. Stats: seconds.surfaceSamples (sampling + hierarchy), lsSetup
+/// (LightSlice preparation), irradiance (every sample), rendering (pass 2), rays per stage;
 /// counts.irradianceFull = number of surface samples (all are computed), gatherNodes, shadowRays.
 /// Throws std::invalid_argument on invalid options or input.
 Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,

@@ -39,7 +39,11 @@ struct SurfaceClusterView {
     std::span<const Bounds3f> bounds;   ///< bounding box of the member positions
     std::span<const uint32_t> object;   ///< TranslucentObject index
     std::span<const float> area;        ///< A_C = sum of the members' A_j, scene units^2
+    /// Estimator slice of each cluster (IrradianceEstimator::Estimate's `slice`). Empty: slice c
+    /// for cluster c (the estimator was prepared with slices == range).
+    std::span<const uint32_t> sliceOf = {};
     size_t size() const { return range.size(); }
+    uint32_t SliceIndex(size_t c) const { return sliceOf.empty() ? uint32_t(c) : sliceOf[c]; }
 };
 
 /// Output of SparseLsSampling (the "sampled LS matrix" of Fig. 3, collapsed by row sums).
@@ -64,6 +68,40 @@ SparseLsResult SparseLsSampling(const IrradianceEstimator &estimator, const Rece
                                 const SurfaceClusterView &clusters,
                                 std::span<const uint8_t> active, int sparseSamples,
                                 uint64_t seed);
+
+/// The same with a count per cluster: min(counts[c], size of c) samples of cluster c (0: none,
+/// as an inactive cluster), estimated with slice clusters.SliceIndex(c). `progress` (optional) is
+/// called with stage "ls_sampling", counted in clusters, from one thread at a time.
+SparseLsResult SparseLsSampling(const IrradianceEstimator &estimator, const ReceiverSet &receivers,
+                                const SurfaceClusterView &clusters,
+                                std::span<const uint32_t> counts, uint64_t seed,
+                                const ProgressCallback &progress = {});
+
+/// Sparse samples of a cluster of n samples (the rule DMS uses, see dms/dual_matrix.h):
+///   k(n) = clamp(ceil(density * n), min(2, n), maxSamples)
+/// so a cluster keeps about the same fraction of sparse samples whatever its size, never fewer
+/// than two (a maximum needs more than one value) and never more than the paper's maxSamples.
+uint32_t SparseSampleCount(uint32_t n, int maxSamples, float density);
+
+/// Upper bound of the irradiance any point of `box` can receive from `lights` (W/m^2, RGB, no
+/// occlusion, cosines and Fresnel transmittance taken as 1): directional lights give their
+/// intensity, point lights intensity / max(dmin^2, clampDistance2) with dmin the distance from
+/// the light to the box. +inf if a point light lies inside the box and there is no clamp.
+RGB IrradianceUpperBound(std::span<const Vpl> lights, const Bounds3f &box, float clampDistance2);
+
+/// Camera-first culling (before any light work). Cluster c of object o can matter when
+///   relative:  MaxComponent(maxBssrdf_c * A_c / TotalReflectance_o)            >= cull
+///   absolute:  ExitFactor_max(o) * MaxComponent(maxBssrdf_c * Ebound_o) * A_c  >= cull
+/// The relative form is the fraction of a camera sample's value the cluster could supply if it
+/// were lit like the camera sample's own surroundings (the radiance of a uniformly lit half
+/// space is ExitFactor * TotalReflectance * E); the absolute form bounds its radiance with
+/// Ebound_o = IrradianceUpperBound over o's box. `cull` is the caller's threshold (DMS:
+/// cullFraction * epsilon, or that in radiance units); cull <= 0 keeps every cluster whose
+/// MaxBssrdf is not 0. Returns one flag per cluster.
+std::vector<uint8_t> RelevantClusters(const SurfaceClusterView &clusters,
+                                      std::span<const RGB> maxBssrdf, const SceneInput &scene,
+                                      ExitNormalization norm, bool relative, float cull,
+                                      float clampDistance2);
 
 /// Step 4 (paper Fig. 4). For each surface cluster C on object o: the `knn` camera clusters of
 /// object o whose centres are nearest to the centre of C's box (CGAL Orthogonal_k_neighbor_search
@@ -108,17 +146,19 @@ struct SelectiveReconstructionStats {
 /// samples ... For other surface clusters ... we use LightSlice to compute its irradiance").
 /// A cluster is important when `!selective` or importance[c] >= threshold[c] (threshold: epsilon
 /// in radiance units, or epsilon * scale for relative thresholds; so epsilon 0 makes every
-/// cluster important). Clusters with active[c] == 0 (objects without camera samples) are neither:
+/// cluster important; DMS keeps thresholds positive for epsilon > 0, see dms/dual_matrix.h, so a
+/// black object never forces full refinement). Clusters with active[c] == 0 (objects without camera samples) are neither:
 /// their samples get 0 and cost nothing. Every sample of an important cluster gets its own
 /// estimate (its sparse samples reuse their pass-1 values, which are the same estimates); every
 /// sample of an unimportant active cluster gets meanIrradiance[c]. Writes irradiance[j] for the
 /// samples of every cluster (others are left untouched). `important` (optional, size clusters)
-/// receives the decision per cluster.
+/// receives the decision per cluster. `progress` (optional): stage "irradiance", counted
+/// in clusters.
 SelectiveReconstructionStats SelectiveReconstruction(
     const IrradianceEstimator &estimator, const ReceiverSet &receivers,
     const SurfaceClusterView &clusters, std::span<const uint8_t> active,
     const SparseLsResult &sparse, std::span<const float> importance,
     std::span<const float> threshold, bool selective, std::span<RGB> irradiance,
-    std::vector<uint8_t> *important = nullptr);
+    std::vector<uint8_t> *important = nullptr, const ProgressCallback &progress = {});
 
 }  // namespace dms

@@ -51,10 +51,22 @@ const char *MethodName(Method m);
 using ProgressCallback = std::function<void(const char *stage, int64_t done, int64_t total)>;
 
 /// Per-stage wall-clock seconds and work counters; field names match dms_render's stats JSON.
+/// The stages are disjoint and run in sequence, so their seconds add up to the method's time:
+///   surfaceSamples  sampling + hierarchy
+///   lsSetup         IrradianceEstimator::Prepare (LightSlice's reduced matrix and clustering)
+///   lsSampling      DMS: sparse samples (paper Fig. 3's sampled LS matrix); others 0
+///   scSampling      DMS: camera clusters, maximal BSSRDF and the camera-first culling
+///   irradiance      irradiance of the samples that need it (+ hierarchy refit)
+///   rendering       pass 2 (the gathers)
 struct Stats {
     struct Seconds {
-        double surfaceSamples = 0, lsSampling = 0, scSampling = 0, irradiance = 0, rendering = 0;
+        double surfaceSamples = 0, lsSetup = 0, lsSampling = 0, scSampling = 0, irradiance = 0,
+               rendering = 0;
     } seconds;
+    /// Shadow rays per stage (Counts::shadowRays is their sum).
+    struct Rays {
+        int64_t lsSetup = 0, lsSampling = 0, irradiance = 0;
+    } rays;
     struct Counts {
         int64_t surfaceSamples = 0;   ///< surface samples generated (after culling)
         int64_t culledObjects = 0;    ///< translucent objects outside the view frustum

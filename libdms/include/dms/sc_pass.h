@@ -38,6 +38,10 @@ struct GatherSettings {
     float threshold = 0.01f;
     /// Eq4 only: threshold relative to the running estimate of the camera sample's value.
     bool relative = true;
+    /// Eq4 relative only: the running estimate never counts as less than this (units of the
+    /// gather sum Mo, W/m^2), so a zero or tiny estimate cannot force refinement to the leaves:
+    /// accept when bound <= threshold * max(MaxComponent(Mo_est), floor). >= 0.
+    float floor = 0;
 };
 
 /// The gather sum Mo(x) = sum over the final cut (see the header comment), WITHOUT the exit
@@ -54,13 +58,15 @@ RGB GatherIrradiance(const SampleHierarchy &hierarchy, std::span<const SurfaceSa
 /// Pass 2 over every camera sample of `scene`: radiance[i] = ExitFactor(profile, cos(n_i, wo_i),
 /// norm) * GatherIrradiance(...) from the root of the sample's object (no samples on the
 /// object: 0). Parallel over camera samples (TBB); bit-identical for any thread count.
-/// Non-finite results are replaced by 0 and counted in *nonfinite. Throws
+/// Non-finite results are replaced by 0 and counted in *nonfinite. `progress` (optional): stage
+/// "rendering", counted in camera samples. Throws
 /// std::invalid_argument on a camera sample of an unknown object, mismatched sizes or an invalid
 /// threshold.
 std::vector<RGB> SurfaceToCamera(const SampleHierarchy &hierarchy,
                                  std::span<const SurfaceSample> samples,
                                  std::span<const RGB> irradiance, const SceneInput &scene,
                                  ExitNormalization norm, const GatherSettings &settings,
-                                 int64_t *gatherNodes = nullptr, int64_t *nonfinite = nullptr);
+                                 int64_t *gatherNodes = nullptr, int64_t *nonfinite = nullptr,
+                                 const ProgressCallback &progress = {});
 
 }  // namespace dms

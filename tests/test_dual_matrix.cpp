@@ -554,24 +554,3 @@ TEST(DualMatrix, StatsStagesAndRaysAddUp) {
     for (const char *st : {"sc_sampling", "ls_setup", "ls_sampling", "irradiance", "rendering"})
         EXPECT_NE(std::find(stages.begin(), stages.end(), std::string(st)), stages.end()) << st;
 }
-TEST(Scratch, Variants) {
-    const Fixture &f = Default();
-    auto run = [&](const char *name, auto mod) {
-        DualMatrixOptions o;
-        o.surfaceClusters = 256;
-        o.cameraClusters = 256;
-        o.lightClusters = 60;
-        mod(o);
-        Result a = RenderDualMatrix(f.scene, Common(2500, 2), o, f.set);
-        std::printf("%-20s err %.4f full %lld rays %lld/%lld/%lld\n", name, Rmse(a.radiance, f.ref) / f.mean,
-                    (long long)a.stats.counts.irradianceFull, (long long)a.stats.rays.lsSetup,
-                    (long long)a.stats.rays.lsSampling, (long long)a.stats.rays.irradiance);
-    };
-    run("default", [](DualMatrixOptions &) {});
-    run("reps1", [](DualMatrixOptions &o) { o.lightSliceReps = 1; });
-    run("reps2", [](DualMatrixOptions &o) { o.lightSliceReps = 2; });
-    run("min64", [](DualMatrixOptions &o) { o.lightSliceMinSlices = 64; });
-    run("min256", [](DualMatrixOptions &o) { o.lightSliceMinSlices = 256; });
-    run("min256r1", [](DualMatrixOptions &o) { o.lightSliceMinSlices = 256; o.lightSliceReps = 1; });
-    run("exact", [](DualMatrixOptions &o) { o.exactLights = true; });
-}

@@ -28,6 +28,8 @@
 #include <dms/profile.h>
 #include <dms/spectrum.h>
 
+#include "rd_bound_table.h"
+
 namespace dms::detail {
 
 /// Eq. 4: score = max channel of Rd_ub(dist(x, box_C)) * Phi_C. Threshold: `absolute` (in the
@@ -35,12 +37,15 @@ namespace dms::detail {
 /// running estimate.
 struct Eq4Criterion {
     const DiffusionProfile *profile = nullptr;
+    /// Tabulated bound of `profile` (rd_bound_table.h): one kernel evaluation per node, the
+    /// estimate's; null: profile->RdUpperBound.
+    const RdBoundTable *bound = nullptr;
     bool relativeMode = true;
     float delta = 0;  ///< relative fraction, or absolute threshold already divided by the exit factor
     float floor = 0;  ///< relative mode: the estimate counts as at least this (units of Mo)
     template <class Tree> float Score(const Tree &t, uint32_t n, Vec3f x) const {
         float d = std::sqrt(DistanceSquared(x, t.Bounds(n)));
-        return MaxComponent(profile->RdUpperBound(d) * t.Phi(n));
+        return MaxComponent((bound ? (*bound)(d) : profile->RdUpperBound(d)) * t.Phi(n));
     }
     float Threshold(const RGB &estimate) const {
         return relativeMode ? delta * std::max(MaxComponent(estimate), floor) : delta;

@@ -36,9 +36,9 @@ struct TreeAccess {
     RGB SampleFlux(uint32_t j) const { return irradiance[j] * samples[j].area; }
 };
 
-RGB GatherWith(const TreeAccess &t, const DiffusionProfile &profile, Vec3f x,
-               float exitFactor, const GatherSettings &s, detail::GatherWork &work,
-               int64_t *visited) {
+RGB GatherWith(const TreeAccess &t, const DiffusionProfile &profile,
+               const detail::RdBoundTable &bound, Vec3f x, float exitFactor,
+               const GatherSettings &s, detail::GatherWork &work, int64_t *visited) {
     if (s.criterion == GatherCriterion::MaxSolidAngle) {
         detail::MsaCriterion c;
         c.maxError = s.threshold;
@@ -46,6 +46,7 @@ RGB GatherWith(const TreeAccess &t, const DiffusionProfile &profile, Vec3f x,
     }
     detail::Eq4Criterion c;
     c.profile = &profile;
+    c.bound = &bound;
     c.relativeMode = s.relative;
     c.floor = s.floor;
     if (s.relative)
@@ -72,7 +73,8 @@ RGB GatherIrradiance(const SampleHierarchy &hierarchy, std::span<const SurfaceSa
     if (root >= hierarchy.Nodes().size()) throw std::invalid_argument("GatherIrradiance: bad root");
     detail::GatherWork work;
     TreeAccess t{hierarchy.Nodes(), samples, irradiance, root};
-    return GatherWith(t, profile, x, exitFactor, settings, work, visited);
+    detail::RdBoundTable bound(profile);
+    return GatherWith(t, profile, bound, x, exitFactor, settings, work, visited);
 }
 
 std::vector<RGB> SurfaceToCamera(const SampleHierarchy &hierarchy,
@@ -93,6 +95,9 @@ std::vector<RGB> SurfaceToCamera(const SampleHierarchy &hierarchy,
         if (scene.objects[c.object].medium >= scene.media.size())
             throw std::invalid_argument("SurfaceToCamera: object with an unknown medium");
     }
+    std::vector<detail::RdBoundTable> bounds;
+    bounds.reserve(scene.media.size());
+    for (const DiffusionProfile &m : scene.media) bounds.emplace_back(m);
     std::vector<RGB> out(cams.size());
     std::vector<int64_t> nodes(cams.size(), 0);
     std::vector<uint8_t> bad(cams.size(), 0);
@@ -105,10 +110,11 @@ std::vector<RGB> SurfaceToCamera(const SampleHierarchy &hierarchy,
             const CameraSample &c = cams[i];
             uint32_t root = hierarchy.Root(c.object);
             if (root == SampleHierarchy::kNoNode) continue;
-            const DiffusionProfile &prof = scene.media[scene.objects[c.object].medium];
+            const uint32_t medium = scene.objects[c.object].medium;
+            const DiffusionProfile &prof = scene.media[medium];
             float k = ExitFactor(prof, Dot(c.n, c.wo), norm);
             TreeAccess t{hierarchy.Nodes(), samples, irradiance, root};
-            RGB mo = GatherWith(t, prof, c.p, k, settings, work, &nodes[i]);
+            RGB mo = GatherWith(t, prof, bounds[medium], c.p, k, settings, work, &nodes[i]);
             RGB L = mo * k;
             if (!IsFinite(L)) {
                 L = RGB();

@@ -49,6 +49,8 @@ target_compile_definitions(bench_fitted_profile PRIVATE DMS_SOURCE_DIR="${PROJEC
 if(TARGET dms_pbrt)
   add_executable(image_diff image_diff.cpp)
   target_link_libraries(image_diff PRIVATE dms::pbrt dms_warnings)
+  add_executable(image_regions image_regions.cpp)
+  target_link_libraries(image_regions PRIVATE dms::pbrt dms_warnings)
 endif()
 
 # Arbree et al. 2008 subsurface lightcuts vs the reference: time, error, cut size, cache hit rate.

@@ -12,7 +12,10 @@
 #include <dms_pbrt/host_scene.h>
 #include <dms_pbrt/image.h>
 #include <dms_pbrt/parser.h>
+#include <dms_pbrt/render.h>
 #include <dms_pbrt/vpls.h>
+#include <dms/fresnel.h>
+#include <dms/media.h>
 
 using namespace dms;
 using namespace dms::pbrt;
@@ -174,14 +177,255 @@ LightSource "point" "rgb I" [1 1 1] "point3 from" [0.2 -0.1 0.3]
     EXPECT_NE(v2.vpls[1].p, v.vpls[1].p);
 }
 
-TEST(Vpls, TranslucentSurfacesStoreNoIndirectVpls) {
+TEST(Vpls, TranslucentLightOffStoresNoVplsOnTranslucentSurfaces) {
     auto s = Build(R"(Material "subsurface" "rgb reflectance" [0.8 0.8 0.8] "float mfp" 0.1
 Shape "trianglemesh" "point3 P" [-4 -4 -2 4 -4 -2 4 4 -2 -4 4 -2] "integer indices" [0 1 2 0 2 3]
 LightSource "point" "rgb I" [1 1 1]
 )");
-    VplSet v = GenerateVpls(*s, Only(0, 0, 100));
+    VplOptions o = Only(0, 0, 100);
+    o.translucentLight = false;
+    VplSet v = GenerateVpls(*s, o);
     EXPECT_EQ(v.counts.indirect, 0);
+    EXPECT_EQ(v.counts.translucent, 0);
     EXPECT_GT(v.counts.photonPaths, 0);
+    // On (the default): the photons leave the plane through its diffusion exits.
+    VplSet on = GenerateVpls(*s, Only(0, 0, 100));
+    EXPECT_GE(on.counts.indirect, 100);
+    EXPECT_EQ(on.counts.translucent, on.counts.indirect);
+}
+
+namespace {
+/// (1/pi) int F_t(eta, w) cos dw = 2 int_0^1 F_t(mu) mu dmu by the midpoint rule (the exit
+/// energy fraction of "exitnormalization" "jensen").
+double ExitEnergyFraction(double eta) {
+    const int n = 20000;
+    double s = 0;
+    for (int i = 0; i < n; ++i) {
+        double mu = (i + 0.5) / n;
+        s += FtDielectric(mu, eta) * mu;
+    }
+    return 2 * s / n;
+}
+/// Sum of the VPL powers (channel c) and its standard error when every photon path stores at
+/// most one VPL (vpldepth 1): sqrt(sum p^2 - (sum p)^2 / N_paths).
+std::pair<double, double> PowerAndError(const VplSet &v, bool (*keep)(const Vpl &), int c = 0) {
+    double sum = 0, sum2 = 0;
+    for (const Vpl &l : v.vpls)
+        if (l.type == VplType::Oriented && keep(l)) {
+            double p = VplPower(l)[c];
+            sum += p;
+            sum2 += p * p;
+        }
+    double n = double(v.counts.photonPaths);
+    return {sum, std::sqrt(std::max(0.0, sum2 - sum * sum / n))};
+}
+}  // namespace
+
+TEST(Vpls, TranslucentSphereExitPowerIsIncidentTimesAlbedo) {
+    // A light at distance D = 2 from a translucent sphere of radius 1 whose medium is given
+    // by its total diffuse reflectance (the albedo, 0.8 / 0.5 / 0.2). With vpldepth 1 the VPLs are
+    // the first diffusion exits; their power must be the transmitted incident flux
+    // I int F_t(eta, cos theta_i) dw over the sphere's cap, times the albedo, times the exit energy
+    // fraction 2 int F_t mu dmu. (On a sphere the area within chord distance d of a point is
+    // pi d^2, so the kernel integrates to the plane's total; the mean free path 0.02 keeps the
+    // profile's tail far inside the diameter.)
+    // A spot light whose cone is the sphere's silhouette, so that nearly every photon counts.
+    auto s = Build(R"(LightSource "spot" "rgb I" [1 1 1] "point3 from" [0 0 2] "point3 to" [0 0 0]
+  "float coneangle" 30 "float conedelta" 0
+Material "subsurface" "rgb reflectance" [0.8 0.5 0.2] "float mfp" 0.02 "float eta" 1.33
+Shape "sphere" "float radius" 1
+)");
+    VplOptions o = Only(0, 0, 20000);
+    o.maxDepth = 1;
+    VplSet v = GenerateVpls(*s, o);
+    ASSERT_EQ(v.counts.translucent, v.counts.indirect);
+    ASSERT_GE(v.counts.translucent, 20000);
+    const double eta = 1.33, D = 2, R = 1;
+    const double thetaMax = std::asin(R / D);
+    const int n = 20000;
+    double phiT = 0;
+    for (int i = 0; i < n; ++i) {
+        double th = (i + 0.5) / n * thetaMax;
+        double b = D * std::sin(th) / R;
+        phiT += FtDielectric(std::sqrt(std::max(0.0, 1 - b * b)), eta) * 2 * kPi * std::sin(th);
+    }
+    phiT *= thetaMax / n;
+    const double K = ExitEnergyFraction(eta);
+    const double albedo[3] = {0.8, 0.5, 0.2};
+    for (int c = 0; c < 3; ++c) {
+        auto [got, err] = PowerAndError(v, [](const Vpl &) { return true; }, c);
+        double want = phiT * albedo[c] * K;
+        EXPECT_NEAR(got, want, 4 * err + 0.01 * want) << "channel " << c;
+        EXPECT_LT(err, 0.008 * got);  // the test sees a 4% error (missing F_t or K: 7%)
+        RecordProperty("sphere_exit_power_ratio_" + std::to_string(c), std::to_string(got / want));
+        RecordProperty("sphere_exit_power_stderr_" + std::to_string(c), std::to_string(err / want));
+    }
+    // Exits lie on the sphere with outward normals; on a convex object they light none of its
+    // own surface (the cosine at the VPL vanishes), so they never double the kernel's transport.
+    const TranslucentMesh &m = s->TranslucentMeshes().at(0);
+    const Vpl light = v.vpls[0];
+    ASSERT_EQ(light.type, VplType::Spot);
+    v.vpls.erase(v.vpls.begin());
+    for (const Vpl &l : v.vpls) {
+        EXPECT_NEAR(Length(l.p), 1.0, 2e-3);
+        EXPECT_GT(Dot(l.n, l.p), 0.99f * Length(l.p));
+    }
+    double self = 0, direct = 0;
+    ShadowRay ray;
+    const float clamp2 = v.clampDistance * v.clampDistance;
+    for (size_t t = 0; t + 2 < m.indices.size(); t += 3 * 97) {
+        Vec3f p = (m.positions[m.indices[t]] + m.positions[m.indices[t + 1]] + m.positions[m.indices[t + 2]]) / 3.f;
+        Vec3f nn = Normalize(m.normals[m.indices[t]] + m.normals[m.indices[t + 1]] + m.normals[m.indices[t + 2]]);
+        direct += VplIrradiance(light, p, nn, clamp2, 0, &ray).r;
+        for (const Vpl &l : v.vpls) self += VplIrradiance(l, p, nn, clamp2, 0, &ray).r;
+    }
+    EXPECT_GT(direct, 0);
+    EXPECT_LE(self, 1e-5 * direct);
+    RecordProperty("sphere_self_over_direct", std::to_string(self / direct));
+}
+
+TEST(Vpls, TranslucentExitsContinueWithTheFluxTheyLetOut) {
+    // The sphere of the test above inside a closed diffuse box of reflectance 0.5, vpldepth 2:
+    // a convex sphere's exit directions never meet it again, so every continued photon reaches
+    // a wall, whose VPLs must then carry 0.5 x the flux the exits let out (cosine sampling with
+    // the exit Fresnel F_t(eta, cos) / (1 - 2C1(1/eta)) keeps the expectation).
+    auto s = Build(R"(LightSource "spot" "rgb I" [1 1 1] "point3 from" [0 0 2] "point3 to" [0 0 0]
+  "float coneangle" 30 "float conedelta" 0
+Material "subsurface" "rgb reflectance" [0.8 0.5 0.2] "float mfp" 0.02 "float eta" 1.33
+Shape "sphere" "float radius" 1
+Material "diffuse" "rgb reflectance" [0.5 0.5 0.5]
+Shape "trianglemesh" "point3 P" [-3 -3 -3  3 -3 -3  3 3 -3  -3 3 -3  -3 -3 3  3 -3 3  3 3 3  -3 3 3]
+  "integer indices" [0 1 2 0 2 3  4 6 5 4 7 6  0 4 5 0 5 1  3 2 6 3 6 7  0 3 7 0 7 4  1 5 6 1 6 2]
+)");
+    VplOptions o = Only(0, 0, 30000);
+    o.maxDepth = 2;
+    VplSet v = GenerateVpls(*s, o);
+    ASSERT_GT(v.counts.translucent, 10000);
+    ASSERT_GT(v.counts.indirect - v.counts.translucent, 5000);
+    RGB exits, walls;
+    for (const Vpl &l : v.vpls) {
+        if (l.type != VplType::Oriented) continue;
+        (Length(l.p) < 1.01f ? exits : walls) += VplPower(l);
+    }
+    for (int c = 0; c < 3; ++c) {
+        EXPECT_NEAR(walls[c], 0.5 * exits[c], 0.03 * 0.5 * exits[c]) << "channel " << c;
+        RecordProperty("continued_ratio_" + std::to_string(c), std::to_string(walls[c] / (0.5 * exits[c])));
+    }
+}
+
+TEST(Vpls, ThinTranslucentSlabTransmitsToItsFarSide) {
+    // A point light 0.5 above a 20 x 20 x 0.1 translucent slab (albedo 0.9, mfp 0.05). The exits
+    // carry the kernel libdms renders the slab's faces with, R_d of the Euclidean distance: the
+    // top face (a plane through the entry) its whole total, the albedo; the bottom face the
+    // share beyond the thickness, int_h^rMax 2 pi d R_d(d) dd (a bottom point at in-plane
+    // distance r lies at sqrt(r^2 + h^2)). The light transmitted by the thin slab leaves below it.
+    // (So on parts thinner than the profile's reach the kernel lets out more than the albedo:
+    // docs/integrator.md.)
+    auto s = Build(R"(LightSource "point" "rgb I" [1 1 1] "point3 from" [0 0.5 0]
+Material "subsurface" "rgb reflectance" [0.9 0.9 0.9] "float mfp" 0.05 "float eta" 1.33
+Shape "trianglemesh" "point3 P" [-10 0 -10  10 0 -10  10 0 10  -10 0 10  -10 -0.1 -10  10 -0.1 -10  10 -0.1 10  -10 -0.1 10]
+  "integer indices" [0 2 1 0 3 2  4 5 6 4 6 7  0 1 5 0 5 4  1 2 6 1 6 5  2 3 7 2 7 6  3 0 4 3 4 7]
+)");
+    VplOptions o = Only(0, 0, 8000);
+    o.maxDepth = 1;
+    VplSet v = GenerateVpls(*s, o);
+    ASSERT_GE(v.counts.translucent, 8000);
+    const double eta = 1.33, H = 0.5, h = 0.1;
+    const double thetaMax = std::atan(10 / H);
+    const int n = 20000;
+    double phiT = 0;
+    for (int i = 0; i < n; ++i) {
+        double th = (i + 0.5) / n * thetaMax;
+        phiT += FtDielectric(std::cos(th), eta) * 2 * kPi * std::sin(th);
+    }
+    phiT *= thetaMax / n;
+    const DiffusionProfile &prof = s->Media()[0];
+    RadialSampler rs(prof);
+    double all = 0, beyond = 0;
+    const int m = 200000;
+    for (int i = 0; i < m; ++i) {  // midpoint rule, independent of the sampler's table
+        double d = (i + 0.5) / m * rs.RMax();
+        double f = 2 * kPi * d * prof.RdDouble(d)[0] * rs.RMax() / m;
+        all += f;
+        if (d > h) beyond += f;
+    }
+    const double K = ExitEnergyFraction(eta);
+    auto [top, errTop] = PowerAndError(v, [](const Vpl &l) { return l.n.y > 0.5f; });
+    auto [bottom, errBottom] = PowerAndError(v, [](const Vpl &l) { return l.n.y < -0.5f; });
+    const double wantTop = phiT * K * all, wantBottom = phiT * K * beyond;
+    ASSERT_GT(beyond, 0.05 * all);  // the slab is thin for this medium
+    EXPECT_NEAR(all, 0.9, 0.01);    // the albedo the scene asked for
+    EXPECT_NEAR(top, wantTop, 4 * errTop + 0.015 * wantTop);
+    EXPECT_NEAR(bottom, wantBottom, 4 * errBottom + 0.015 * wantBottom);
+    EXPECT_LT(errBottom, 0.05 * bottom);
+    RecordProperty("slab_bottom_ratio", std::to_string(bottom / wantBottom));
+    RecordProperty("slab_top_ratio", std::to_string(top / wantTop));
+}
+
+TEST(Vpls, FloorInTheShadowOfATranslucentSphereGetsItsRedLight) {
+    // A Skin1 sphere (scale 10: red diffuses furthest) on a diffuse floor under a point light:
+    // floor points in the umbra see no light VPL and no floor VPL (coplanar), so without
+    // translucent light they are black; with it the sphere's exits light them, red > green > blue.
+    auto s = Build(R"(LightSource "point" "rgb I" [10 10 10] "point3 from" [0 4 0]
+Material "diffuse" "rgb reflectance" [0.5 0.5 0.5]
+Shape "trianglemesh" "point3 P" [-6 -1 -6  6 -1 -6  6 -1 6  -6 -1 6] "integer indices" [0 2 1 0 3 2]
+Material "subsurface" "string name" "Skin1" "float scale" 10 "float eta" 1.33
+Shape "sphere" "float radius" 1
+)");
+    std::vector<ShadingPoint> pts;
+    for (int k = 0; k < 8; ++k)
+        for (float r : {0.4f, 0.7f, 1.0f}) {
+            float a = float(k) * 0.785398f;
+            pts.push_back(ShadingPoint{Vec3f(r * std::cos(a), -1.f, r * std::sin(a)), Vec3f(0, 1, 0), RGB(0.5f)});
+        }
+    auto shade = [&](bool on) {
+        VplOptions o = Only(0, 0, 4000);
+        o.translucentLight = on;
+        VplSet v = GenerateVpls(*s, o);
+        std::vector<RGB> L = ExactDiffuseShading(*s, v.vpls, v.clampDistance)(pts);
+        RGB sum;
+        for (const RGB &x : L) sum += x;
+        return std::make_pair(sum, v.counts.translucent);
+    };
+    auto [off, exitsOff] = shade(false);
+    auto [on, exitsOn] = shade(true);
+    EXPECT_EQ(exitsOff, 0);
+    EXPECT_GT(exitsOn, 100);
+    EXPECT_GT(on.r, 0);
+    EXPECT_LT(off.r, 1e-3 * on.r);
+    EXPECT_GT(on.r, 2 * on.g);
+    EXPECT_GT(on.g, on.b);
+    RecordProperty("umbra_rgb", std::to_string(on.r) + " " + std::to_string(on.g) + " " + std::to_string(on.b));
+}
+
+TEST(Vpls, RadialSamplerMatchesTheClosedFormTotal) {
+    for (const char *medium : {"Skin1", "Ketchup", "Marble"}) {
+        std::optional<MeasuredMedium> mm = FindMeasuredMedium(medium);
+        ASSERT_TRUE(mm.has_value()) << medium;
+        MediumCoefficients c;
+        c.sigma_a = mm->sigma_a * 10.f;
+        c.sigma_s_prime = mm->sigma_s_prime * 10.f;
+        DiffusionProfile p = DiffusionProfile::Create(ProfileModel::BetterDipole, c);
+        RadialSampler rs(p);
+        ASSERT_GT(rs.RMax(), 0);
+        RGB total = p.TotalReflectance();
+        for (int ch = 0; ch < 3; ++ch) {
+            ASSERT_TRUE(rs.Valid(ch));
+            EXPECT_NEAR(rs.TabulatedTotal(ch), total[ch], 2e-3 * total[ch]) << medium << " " << ch;
+            // Sample() draws from Pdf(): the mean of r over stratified u matches int r Pdf dr.
+            const int n = 4096;
+            double mean = 0, quad = 0;
+            for (int i = 0; i < n; ++i) mean += rs.Sample(ch, (i + 0.5f) / n) / n;
+            const int m = 100000;
+            for (int i = 0; i < m; ++i) {
+                double r = (i + 0.5) / m * rs.RMax();
+                quad += r * rs.Pdf(ch, float(r)) * rs.RMax() / m;
+            }
+            EXPECT_NEAR(mean, quad, 0.01 * quad) << medium << " " << ch;
+        }
+        EXPECT_EQ(rs.Pdf(0, -1.f), 0);
+        EXPECT_EQ(rs.Pdf(0, rs.RMax()), 0);
+    }
 }
 
 TEST(Vpls, DeterministicAcrossThreadCounts) {
@@ -189,6 +433,11 @@ TEST(Vpls, DeterministicAcrossThreadCounts) {
 AttributeBegin
 AreaLightSource "diffuse" "rgb L" [4 4 4]
 Shape "trianglemesh" "point3 P" [0 0 1 1 0 1 0 1 1] "integer indices" [0 2 1]
+AttributeEnd
+AttributeBegin
+Material "subsurface" "string name" "Skin1" "float scale" 10
+Translate 0 0 -1
+Shape "sphere" "float radius" 0.9
 AttributeEnd
 )") + kFloor);
     VplOptions o = Only(500, 100, 3000);
@@ -198,6 +447,8 @@ AttributeEnd
     tbb::task_arena(2).execute([&] { b = GenerateVpls(*s, o); });
     ASSERT_EQ(a.vpls.size(), b.vpls.size());
     ASSERT_GT(a.counts.indirect, 0);
+    ASSERT_GT(a.counts.translucent, 100);  // the translucent sphere's exits are in the test
+    EXPECT_EQ(a.counts.translucent, b.counts.translucent);
     for (size_t i = 0; i < a.vpls.size(); ++i) {
         EXPECT_EQ(a.vpls[i].p, b.vpls[i].p);
         EXPECT_EQ(a.vpls[i].intensity, b.vpls[i].intensity);
@@ -217,8 +468,11 @@ TEST(Vpls, OptionsFromIntegratorParametersAndClamp) {
     EXPECT_EQ(o.maxDepth, 2);
     EXPECT_TRUE(o.envImportance);
     EXPECT_FLOAT_EQ(o.vplClamp, 0.05f);
+    EXPECT_TRUE(o.translucentLight);  // the default
     VplSet v = GenerateVpls(*s, o);
     EXPECT_NEAR(v.clampDistance, 0.05f * s->SceneRadius(), 1e-6);
+    SceneDescription off = ParseSceneString("Integrator \"dms\" \"bool translucentlight\" false\nWorldBegin\n", "off.pbrt");
+    EXPECT_FALSE(VplOptionsFromParameters(off.integrator.parameters).translucentLight);
     SceneDescription bad = ParseSceneString("Integrator \"dms\" \"float vplclamp\" -1\nWorldBegin\n", "bad.pbrt");
     EXPECT_THROW(VplOptionsFromParameters(bad.integrator.parameters), SceneError);
     VplOptions neg;

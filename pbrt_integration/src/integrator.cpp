@@ -72,7 +72,7 @@ void Validate(const Options &o, const ParameterDictionary &p, const FileLoc &loc
 
 const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
     static const std::vector<std::string> names = {
-        "envvpls", "envsampling", "areavpls", "indirectvpls", "vpldepth", "vplclamp",
+        "envvpls", "envsampling", "areavpls", "indirectvpls", "vpldepth", "vplclamp", "translucentlight",
         "sampleradius", "surfacesamples", "radiuspermfp", "exitnormalization", "diffuseshading",
         "mrcsrows", "mrcsclusters", "surfaceclusters", "cameraclusters", "sparsesamples", "knn",
         "lightclusters", "epsilon", "delta", "relativethresholds", "selective", "exactlights",
@@ -83,7 +83,8 @@ const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
 std::string SubsurfaceIntegrator::ParameterType(const std::string &name) {
     static const std::set<std::string> floats = {"vplclamp", "sampleradius", "radiuspermfp",
                                                  "epsilon", "delta", "maxerror", "relerror"};
-    static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights"};
+    static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights",
+                                                "translucentlight"};
     static const std::set<std::string> strings = {"envsampling", "exitnormalization",
                                                   "diffuseshading"};
     const auto &names = ParameterNames();
@@ -136,6 +137,7 @@ IntegratorStats SubsurfaceIntegrator::Render(HostScene &scene, const RenderSetti
     auto t0 = std::chrono::steady_clock::now();
     VplOptions vplOptions = settings_.vpl;
     vplOptions.seed = render.seed;
+    vplOptions.exitNormalization = settings_.common.exitNormalization;
     VplSet vpls = GenerateVpls(scene, vplOptions);
     stats.vplSeconds = SecondsSince(t0);
     stats.vpls = int64_t(vpls.vpls.size());

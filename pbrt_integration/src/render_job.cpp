@@ -127,6 +127,7 @@ nlohmann::json StatsJson(const IntegratorSettings &s, const HostScene &scene, in
                     {"image_multiple_scattering", st.render.seconds.multipleScattering},
                     {"image_total", st.render.seconds.total}};
     j["counts"] = {{"vpls", st.vpls},
+                   {"translucent_vpls", st.vplCounts.translucent},
                    {"surface_samples", d.counts.surfaceSamples},
                    {"irradiance_full", d.counts.irradianceFull},
                    {"camera_samples", d.counts.cameraSamples},

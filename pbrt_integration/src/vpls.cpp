@@ -4,10 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 
 #include <tbb/parallel_for.h>
 
+#include <dms/fresnel.h>
 #include <dms_pbrt/file_loc.h>
 #include <dms_pbrt/host_scene.h>
 #include <dms_pbrt/sampling.h>
@@ -125,21 +127,122 @@ Photon EmitPhoton(const LightSet &L, const std::vector<float> &lum, Vec3f center
     return ph;
 }
 
-/// Traces one photon path; appends unnormalised VPLs (intensity alpha * rho / pi).
-void TracePhotonPath(const HostScene &scene, const std::vector<float> &lum, int maxDepth,
-                     HostRng &rng, std::vector<Vpl> *out) {
+/// What translucent surfaces need during photon tracing (vpls.h): one radial sampler per medium
+/// (empty where no object uses it), the exit convention, on/off.
+struct TranslucentContext {
+    bool enabled = false;
+    ExitNormalization norm = ExitNormalization::Jensen;
+    std::vector<std::optional<RadialSampler>> samplers;  ///< indexed like HostScene::Media()
+};
+
+/// A sampled diffusion exit of a photon that arrived at a translucent surface.
+struct TranslucentExit {
+    Vec3f p;      ///< exit point on the same object
+    Vec3f n;      ///< outward geometric normal at p (on the side the photon arrived from)
+    RGB weight;   ///< exiting flux per unit arriving flux, the exit energy fraction K included
+};
+
+/// Samples the exit of a photon arriving along `dIn` at `hit` on object `obj` (vpls.h): entry
+/// Fresnel, radial distance, probe ray, uniform choice among the probe's hits on the object,
+/// weight F_t R_d n_hits K / q. False if nothing leaves (total reflection, probe missed).
+bool SampleTranslucentExit(const HostScene &scene, const RadialSampler &rs, const DiffusionProfile &prof,
+                           float K, const SurfaceHit &hit, Vec3f dIn, int obj, HostRng &rng,
+                           TranslucentExit *ex) {
+    const float side = Dot(hit.ng, dIn) < 0 ? 1.f : -1.f;  // +1: arrived from outside
+    const float Ft = EntryTransmittance(prof.Eta(), Dot(hit.ns, dIn));
+    if (!(Ft > 0)) return false;
+    int valid[3], nValid = 0;
+    for (int c = 0; c < 3; ++c)
+        if (rs.Valid(c)) valid[nValid++] = c;
+    const float rMax = rs.RMax();
+    if (nValid == 0 || !(rMax > 0)) return false;
+    // The probe frame: entry shading normal (arrival side) and two tangents.
+    Vec3f axes[3];
+    axes[0] = hit.ns * side;
+    Frame(axes[0], &axes[1], &axes[2]);
+    constexpr float axisProb[3] = {0.5f, 0.25f, 0.25f};
+    const float ua = rng.Uniform();
+    const int a = ua < 0.5f ? 0 : ua < 0.75f ? 1 : 2;
+    const int c = valid[std::min(int(rng.Uniform() * float(nValid)), nValid - 1)];
+    const float r = rs.Sample(c, rng.Uniform());
+    const float phi = 2 * kPi * rng.Uniform();
+    if (!(r < rMax)) return false;
+    const Vec3f vz = axes[a], vx = axes[(a + 1) % 3], vy = axes[(a + 2) % 3];
+    const float half = std::sqrt(std::max(0.f, rMax * rMax - r * r));
+    Ray probe{hit.p + (vx * std::cos(phi) + vy * std::sin(phi)) * r - vz * half, vz, 0.f, 2 * half};
+    constexpr int kMaxHits = 16;
+    SurfaceHit hits[kMaxHits];
+    int n = 0;
+    const float eps = scene.RayEpsilon();
+    for (int guard = 0; guard < 4 * kMaxHits && n < kMaxHits && probe.tMin < probe.tMax; ++guard) {
+        SurfaceHit h;
+        if (!scene.Geometry().Intersect(probe, &h)) break;
+        if (scene.ObjectIndex(h) == obj) hits[n++] = h;
+        probe.tMin = h.t + eps;
+    }
+    if (n == 0) return false;
+    const SurfaceHit &h = hits[std::min(int(rng.Uniform() * float(n)), n - 1)];
+    // q: expected probe hits per unit area at the exit, over every axis and channel.
+    const Vec3f d = h.p - hit.p;
+    const float dist2 = LengthSquared(d), dist = std::sqrt(dist2);
+    float q = 0;
+    for (int k = 0; k < 3; ++k) {
+        float cosA = std::abs(Dot(h.ng, axes[k]));
+        if (!(cosA > 0)) continue;
+        float along = Dot(d, axes[k]);
+        float rp = std::sqrt(std::max(0.f, dist2 - along * along));
+        float pc = 0;
+        for (int j = 0; j < nValid; ++j) pc += rs.Pdf(valid[j], rp);
+        q += axisProb[k] * (pc / float(nValid)) * cosA / (2 * kPi * std::max(rp, 1e-7f * rMax));
+    }
+    if (!(q > 0)) return false;
+    ex->p = h.p;
+    ex->n = h.ng * side;
+    ex->weight = prof.Rd(dist) * (Ft * float(n) * K / q);
+    return IsFinite(ex->weight) && !IsBlack(ex->weight);
+}
+
+/// Traces one photon path; appends unnormalised VPLs (intensity alpha * rho / pi, or the
+/// translucent exit's). Returns how many of them are translucent exits.
+int TracePhotonPath(const HostScene &scene, const std::vector<float> &lum, int maxDepth,
+                    const TranslucentContext &tc, HostRng &rng, std::vector<Vpl> *out) {
     const float eps = scene.RayEpsilon();
     Photon ph = EmitPhoton(scene.Lights(), lum, scene.SceneCenter(), scene.SceneRadius(), eps, rng);
-    if (!ph.valid) return;
+    if (!ph.valid) return 0;
     Ray ray = ph.ray;
     RGB alpha = ph.alpha;
+    int exits = 0;
     for (int depth = 0; depth < maxDepth; ++depth) {
         SurfaceHit hit;
-        if (!scene.Geometry().Intersect(ray, &hit)) return;
+        if (!scene.Geometry().Intersect(ray, &hit)) return exits;
         const Material &m = scene.MaterialOf(hit);
-        if (m.kind != MaterialKind::Diffuse) return;  // translucent: the dipole's job
+        if (m.kind == MaterialKind::Subsurface) {
+            int obj = scene.ObjectIndex(hit);
+            if (!tc.enabled || obj < 0) return exits;
+            uint32_t medium = scene.Objects()[size_t(obj)].medium;
+            if (medium >= tc.samplers.size() || !tc.samplers[medium]) return exits;
+            const DiffusionProfile &prof = scene.Media()[medium];
+            const float exitNorm = prof.ExitNormalizationConstant();
+            const float K = tc.norm == ExitNormalization::Jensen ? exitNorm : 1.f;
+            TranslucentExit ex;
+            if (!(exitNorm > 0) ||
+                !SampleTranslucentExit(scene, *tc.samplers[medium], prof, K, hit, ray.d, obj, rng, &ex))
+                return exits;
+            out->push_back(Vpl{VplType::Oriented, ex.p, ex.n, alpha * ex.weight / kPi});
+            ++exits;
+            // Continue from the exit: cosine sampling, exit Fresnel, Russian roulette.
+            float q = std::min(1.f, Luminance(ex.weight));
+            if (!(rng.Uniform() < q)) return exits;
+            Vec3f wl = SampleCosineHemisphere(rng.Uniform(), rng.Uniform());
+            float FtO = EntryTransmittance(prof.Eta(), wl.z);
+            alpha = alpha * ex.weight * (FtO / (exitNorm * q));
+            if (IsBlack(alpha)) return exits;
+            ray = Ray{ex.p + ex.n * eps, ToWorld(wl, ex.n), 0.f, INFINITY};
+            continue;
+        }
+        if (m.kind != MaterialKind::Diffuse) return exits;
         RGB rho = m.reflectance;
-        if (IsBlack(rho)) return;
+        if (IsBlack(rho)) return exits;
         Vec3f n = Dot(hit.ns, ray.d) > 0 ? -hit.ns : hit.ns;  // side the photon arrives from
         Vpl v;
         v.type = VplType::Oriented;
@@ -149,13 +252,26 @@ void TracePhotonPath(const HostScene &scene, const std::vector<float> &lum, int 
         out->push_back(v);
         // Continue: cosine sampling about n, throughput rho, Russian roulette.
         float q = std::min(1.f, Luminance(rho));
-        if (rng.Uniform() >= q) return;
+        if (rng.Uniform() >= q) return exits;
         alpha = alpha * rho / q;
         Vec3f w = ToWorld(SampleCosineHemisphere(rng.Uniform(), rng.Uniform()), n);
         Vec3f ng = Dot(hit.ng, w) > 0 ? hit.ng : -hit.ng;
-        if (Dot(ng, w) <= 0) return;
+        if (Dot(ng, w) <= 0) return exits;
         ray = Ray{hit.p + ng * eps, w, 0.f, INFINITY};
     }
+    return exits;
+}
+
+TranslucentContext MakeTranslucentContext(const HostScene &scene, const VplOptions &o) {
+    TranslucentContext tc;
+    tc.enabled = o.translucentLight;
+    tc.norm = o.exitNormalization;
+    if (!tc.enabled) return tc;
+    tc.samplers.resize(scene.Media().size());
+    for (const TranslucentObject &obj : scene.Objects())
+        if (obj.medium < tc.samplers.size() && !tc.samplers[obj.medium])
+            tc.samplers[obj.medium].emplace(scene.Media()[obj.medium]);
+    return tc;
 }
 
 void IndirectVpls(const HostScene &scene, const VplOptions &o, VplSet *set) {
@@ -172,22 +288,26 @@ void IndirectVpls(const HostScene &scene, const VplOptions &o, VplSet *set) {
     if (!(total > 0)) return;
     const int64_t batch = 1024;
     const int64_t maxPaths = 64 * int64_t(o.indirectVpls) + 100000;
+    const TranslucentContext tc = MakeTranslucentContext(scene, o);
     std::vector<Vpl> result;
-    int64_t paths = 0;
+    int64_t paths = 0, exits = 0;
     while (int64_t(result.size()) < o.indirectVpls && paths < maxPaths) {
         std::vector<std::vector<Vpl>> per(static_cast<size_t>(batch));
+        std::vector<int> perExits(static_cast<size_t>(batch), 0);
         tbb::parallel_for(int64_t(0), batch, [&](int64_t k) {
             HostRng rng(o.seed, RngStream::Photon, uint64_t(paths + k));
-            TracePhotonPath(scene, lum, o.maxDepth, rng, &per[size_t(k)]);
+            perExits[size_t(k)] = TracePhotonPath(scene, lum, o.maxDepth, tc, rng, &per[size_t(k)]);
         });
         for (int64_t k = 0; k < batch && int64_t(result.size()) < o.indirectVpls; ++k) {
             result.insert(result.end(), per[size_t(k)].begin(), per[size_t(k)].end());
+            exits += perExits[size_t(k)];
             ++paths;
         }
     }
     for (Vpl &v : result) v.intensity = v.intensity / float(paths);
     set->counts.indirect = int64_t(result.size());
     set->counts.photonPaths = paths;
+    set->counts.translucent = exits;
     set->vpls.insert(set->vpls.end(), result.begin(), result.end());
 }
 
@@ -268,6 +388,7 @@ VplOptions VplOptionsFromParameters(const ParameterDictionary &pd) {
     o.indirectVpls = pd.GetIntInRange("indirectvpls", o.indirectVpls, 0, 10'000'000);
     o.maxDepth = pd.GetIntInRange("vpldepth", o.maxDepth, 1, 100);
     o.vplClamp = pd.GetFloatInRange("vplclamp", o.vplClamp, 0.f, 1.f);
+    o.translucentLight = pd.GetOneBool("translucentlight", o.translucentLight);
     std::string s = pd.GetOneString("envsampling", "uniform");
     if (s == "importance") o.envImportance = true;
     else if (s != "uniform")
@@ -300,6 +421,63 @@ VplSet GenerateVpls(const HostScene &scene, const VplOptions &o) {
     AreaVpls(scene, o, &set);
     if (o.indirectVpls > 0) IndirectVpls(scene, o, &set);
     return set;
+}
+
+RadialSampler::RadialSampler(const DiffusionProfile &profile, float relEps) {
+    float rMax = profile.MaxRadius(relEps);
+    if (!(rMax > 0) || !std::isfinite(rMax)) return;
+    rMax_ = rMax;
+    auto node = [&](int k) { return double(rMax) * (double(k) / kBins) * (double(k) / kBins); };
+    auto f = [&](double r) {
+        std::array<double, 3> rd = profile.RdDouble(r);
+        for (double &x : rd) x *= 2 * std::numbers::pi * r;
+        return rd;
+    };
+    std::array<std::vector<double>, 3> mass;
+    for (auto &m : mass) m.resize(kBins);
+    std::array<double, 3> fa = f(0);
+    for (int k = 0; k < kBins; ++k) {
+        double a = node(k), b = node(k + 1);
+        std::array<double, 3> fm = f(0.5 * (a + b)), fb = f(b);
+        for (int c = 0; c < 3; ++c) mass[c][size_t(k)] = (b - a) / 6 * (fa[c] + 4 * fm[c] + fb[c]);
+        fa = fb;
+    }
+    for (int c = 0; c < 3; ++c) {
+        double sum = 0;
+        for (double m : mass[c]) sum += m;
+        if (!(sum > 0) || !std::isfinite(sum)) continue;
+        total_[c] = sum;
+        cdf_[c].resize(kBins + 1);
+        double acc = 0;
+        cdf_[c][0] = 0;
+        for (int k = 0; k < kBins; ++k) {
+            acc += mass[c][size_t(k)];
+            cdf_[c][size_t(k) + 1] = acc / sum;
+        }
+        cdf_[c][kBins] = 1;
+    }
+}
+
+float RadialSampler::Sample(int c, float u) const {
+    const std::vector<double> &cdf = cdf_[size_t(c)];
+    double uu = std::clamp(double(u), 0.0, 1.0);
+    size_t k = size_t(std::upper_bound(cdf.begin(), cdf.end(), uu) - cdf.begin());
+    k = std::clamp<size_t>(k, 1, kBins) - 1;  // cdf[k] <= u < cdf[k + 1]
+    double a = double(rMax_) * double(k) * double(k) / (double(kBins) * kBins);
+    double b = double(rMax_) * double(k + 1) * double(k + 1) / (double(kBins) * kBins);
+    double w = cdf[k + 1] - cdf[k];
+    double t = w > 0 ? std::clamp((uu - cdf[k]) / w, 0.0, 1.0) : 0.5;
+    return std::min(float(a + t * (b - a)), std::nextafter(rMax_, 0.f));
+}
+
+float RadialSampler::Pdf(int c, float r) const {
+    if (c < 0 || c > 2 || !Valid(c) || !(r >= 0) || !(r < rMax_)) return 0;
+    const std::vector<double> &cdf = cdf_[size_t(c)];
+    auto node = [&](int k) { return double(rMax_) * double(k) * double(k) / (double(kBins) * kBins); };
+    int k = std::clamp(int(kBins * std::sqrt(double(r) / double(rMax_))), 0, kBins - 1);
+    while (k > 0 && double(r) < node(k)) --k;
+    while (k < kBins - 1 && double(r) >= node(k + 1)) ++k;
+    return float((cdf[size_t(k) + 1] - cdf[size_t(k)]) / (node(k + 1) - node(k)));
 }
 
 RGB VplPower(const Vpl &v) {

@@ -5,7 +5,8 @@
 //
 // Parameters (all optional; defaults in docs/scene-format.md):
 //   shared by every method (so comparisons run on identical samples and lights):
-//     integer envvpls, areavpls, indirectvpls, vpldepth; string envsampling; float vplclamp
+//     integer envvpls, areavpls, indirectvpls, vpldepth; string envsampling; float vplclamp;
+//     bool translucentlight
 //     float sampleradius; integer surfacesamples; float radiuspermfp;
 //     string exitnormalization ("jensen" | "normalized"); string diffuseshading ("mrcs" |
 //     "exact"); integer mrcsrows, mrcsclusters

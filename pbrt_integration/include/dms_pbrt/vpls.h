@@ -18,18 +18,43 @@
 // bounding disk) with flux weight alpha = Le cos / (pdf_pos pdf_dir p_light); at every diffuse
 // hit an Oriented VPL with intensity alpha * rho / pi / N_paths is stored on the side the photon
 // arrived from; the path continues by cosine sampling (alpha *= rho) with Russian roulette
-// (continue with probability min(1, luminance(rho))) up to "vpldepth" bounces. Translucent
-// surfaces store none and end the path (their diffuse response is the dipole). Paths are traced
+// (continue with probability min(1, luminance(rho))) up to "vpldepth" bounces. Paths are traced
 // in a fixed order until the target is reached; N_paths counts every path traced.
+// Translucent surfaces ("translucentlight", default on; off: the path ends there, as before) pass
+// the photon through their diffusion profile, the same kernel libdms renders them with:
+//  - entry: flux alpha arriving at x_i (cosine theta_i with the shading normal) is transmitted
+//    with F_t(eta, cos theta_i);
+//  - exit point x_o: a distance r from the profile's radial distribution 2 pi r R_d(r) (one
+//    channel picked uniformly, RadialSampler), an angle phi, and a probe ray along one axis of
+//    the entry frame (normal 1/2, each tangent 1/4) through the ball of radius rMax around x_i,
+//    as pbrt-v3's BSSRDF sampling; one of the probe's hits on the same object is taken
+//    uniformly. Its weight is F_t(cos theta_i) R_d(|x_o - x_i|) n_hits / q(x_o) per channel,
+//    with q the expected number of probe hits per unit area at x_o over every axis and channel
+//    (geometric normal), so the expected exitance equals the kernel's over the object's
+//    surface. Far sides closer than rMax (thin or backlit parts) are found by the same probes:
+//    light transmitted through them leaves on the far side;
+//  - the exit stores an Oriented VPL at x_o along the outward geometric normal, intensity
+//    alpha * weight * K / pi with K the exit energy fraction (1/pi) int F_t(eta, w) cos dw =
+//    1 - 2C1(1/eta) ("exitnormalization" "jensen") or 1 ("normalized"): its power is the flux
+//    the kernel lets out there. The lobe is a cosine (F_t ~ constant up to ~60 degrees).
+//  - the path continues from x_o in a cosine-sampled direction w with throughput weight *
+//    K * F_t(eta, cos w) / (1 - 2C1(1/eta)) (exit Fresnel), Russian roulette as for diffuse.
+// Exit VPLs light everything, including their own object: on a convex (tessellated) surface
+// the cosine at an exit VPL on the geometric normal vanishes for every other point of the
+// object, so only real exit-air-re-entry paths in concavities remain; the kernel itself
+// carries no such path (docs/integrator.md gives the measurement).
 // Clamp: "vplclamp" is the distance clamp of the 1/d^2 singularity relative to the scene's
 // bounding radius (VplSet::clampDistance is the absolute value handed to libdms).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include <dms/light_samples.h>
+#include <dms/multiple_scattering.h>
+#include <dms/profile.h>
 #include <dms_pbrt/paramdict.h>
 
 namespace dms::pbrt {
@@ -43,11 +68,17 @@ struct VplOptions {
     int indirectVpls = 1024;   ///< "indirectvpls": target number of indirect VPLs (>= 0)
     int maxDepth = 5;          ///< "vpldepth": diffuse bounces of a photon path (>= 1)
     float vplClamp = 0.01f;    ///< "vplclamp": distance clamp / scene radius, in [0, 1]
+    bool translucentLight = true;  ///< "translucentlight": photon paths continue through
+                                   ///< translucent objects (false: they end there)
+    /// The exit factor convention of the render (the integrator copies CommonOptions's): sets
+    /// the energy K a translucent exit lets out (see the file comment).
+    ExitNormalization exitNormalization = CommonOptions{}.exitNormalization;
     uint64_t seed = 0;         ///< all randomness (dms_render --seed)
     bool IsValid(std::string *why) const;
 };
 
-/// Reads envvpls, envsampling, areavpls, indirectvpls, vpldepth, vplclamp from the integrator's
+/// Reads envvpls, envsampling, areavpls, indirectvpls, vpldepth, vplclamp, translucentlight
+/// from the integrator's
 /// parameters (defaults above; marks them used). Throws SceneError for invalid values.
 VplOptions VplOptionsFromParameters(const ParameterDictionary &integrator);
 
@@ -57,11 +88,37 @@ struct VplSet {
     struct Counts {
         int64_t environment = 0, distant = 0, point = 0, spot = 0, area = 0, indirect = 0;
         int64_t photonPaths = 0;  ///< paths traced for the indirect VPLs (N_paths)
+        int64_t translucent = 0;  ///< indirect VPLs at translucent exits (part of `indirect`)
     } counts;
 };
 
 /// Generates the VPLs of a scene. Throws std::invalid_argument for invalid options.
 VplSet GenerateVpls(const HostScene &scene, const VplOptions &options);
+
+/// Sampling of a distance r from a profile's radial distribution, per channel c:
+/// p_c(r) = 2 pi r R_c(r) / int_0^rMax 2 pi r R_c dr on [0, rMax), rMax = MaxRadius(relEps).
+/// Tabulated: Simpson's rule on a grid r_k = rMax (k/N)^2 (N = 1024, fine where R_d is
+/// steep), piecewise-constant density inside each bin (Pdf() is the exact density Sample()
+/// draws from, so estimates weighted by R_d / Pdf stay unbiased). A channel whose integral is 0
+/// (albedo 0) is not valid. Immutable after construction, thread-safe.
+class RadialSampler {
+  public:
+    explicit RadialSampler(const DiffusionProfile &profile, float relEps = 1e-6f);
+    float RMax() const { return rMax_; }
+    bool Valid(int c) const { return total_[c] > 0; }
+    /// r in [0, rMax) for u in [0, 1); channel c must be Valid.
+    float Sample(int c, float u) const;
+    /// Density of Sample(c, .) at r, 1/scene-unit (0 outside [0, rMax) or for invalid c).
+    float Pdf(int c, float r) const;
+    /// int_0^rMax 2 pi r R_c(r) dr by the table's quadrature (compare TotalReflectance()).
+    double TabulatedTotal(int c) const { return total_[c]; }
+
+  private:
+    static constexpr int kBins = 1024;
+    float rMax_ = 0;
+    std::array<double, 3> total_{};
+    std::array<std::vector<double>, 3> cdf_;  ///< kBins + 1 values from 0 to 1
+};
 
 /// Total emitted power of a VPL, W: Omni 4 pi I, Oriented pi I (cosine lobe), Spot pbrt-v4's
 /// cone power; Directional VPLs return their irradiance (W/m^2) since they carry no area.

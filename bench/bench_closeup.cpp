@@ -12,6 +12,7 @@
 // usage: bench_closeup [--bunny] [--samples N] [--threads T] [--csv out.csv] [--cache DIR]
 //                      [--runs 'dms;dms:epsilon=0.003,delta=0.003;jb;jb:slices=1024']
 //   --runs: ';'-separated methods, each with optional ','-separated --set name=value pairs.
+//   --set: an integrator parameter for every run, the reference included (part of the cache key).
 //   --bunny uses the Stanford bunny of the public data set (CMake cache variable
 //   DMS_SHARED_DATA_DIR, meshes/stanford_bunny.ply; skipped if absent) instead of the project's
 //   own sphere.
@@ -157,12 +158,24 @@ int main(int argc, char **argv) {
     if (const char *c = std::getenv("DMS_BENCH_CACHE")) cacheDir = c;
     if (cacheDir.empty()) cacheDir = (fs::temp_directory_path() / "dms_bench_cache").string();
     std::vector<std::string> labels = {"dms", "jb"};
+    std::vector<std::pair<std::string, std::string>> common;  // --set for every run
+    std::string commonKey;
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--bunny")) bunny = true;
         else if (!std::strcmp(argv[i], "--samples") && i + 1 < argc) samples = std::atol(argv[++i]);
         else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--csv") && i + 1 < argc) csv = argv[++i];
         else if (!std::strcmp(argv[i], "--cache") && i + 1 < argc) cacheDir = argv[++i];
+        else if (!std::strcmp(argv[i], "--set") && i + 1 < argc) {
+            std::string kv = argv[++i];
+            size_t eq = kv.find('=');
+            if (eq == std::string::npos) {
+                std::fprintf(stderr, "bench_closeup: --set needs name=value\n");
+                return 1;
+            }
+            common.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+            commonKey += "|" + kv;
+        }
         else if ((!std::strcmp(argv[i], "--methods") || !std::strcmp(argv[i], "--runs")) && i + 1 < argc) {
             labels.clear();
             std::stringstream ss(argv[++i]);
@@ -171,7 +184,7 @@ int main(int argc, char **argv) {
         } else {
             std::fprintf(stderr,
                          "usage: bench_closeup [--bunny] [--samples N] [--threads T] [--csv F]\n"
-                         "       [--cache DIR] [--runs 'dms;dms:epsilon=0.003,delta=0.003;jb']\n");
+                         "       [--cache DIR] [--set name=value]... [--runs 'dms;dms:epsilon=0.003;jb']\n");
             return 1;
         }
     }
@@ -193,9 +206,14 @@ int main(int argc, char **argv) {
 
     // The reference depends only on the scene text (and the seed, 0): cache it.
     char key[32];
-    std::snprintf(key, sizeof key, "%016llx", (unsigned long long)Fnv1a(text + "|reference|v1"));
+    // The key holds the scene text and the --set values for every run. Clear the cache when the
+    // host's light or sample generation changes (the runs would be compared with a stale image;
+    // the table warns when the light or sample counts differ from the reference's).
+    std::snprintf(key, sizeof key, "%016llx",
+                  (unsigned long long)Fnv1a(text + "|reference|v1" + commonKey));
     fs::create_directories(cacheDir);
     MethodRun ref = ParseRun("reference");
+    ref.sets = common;
     fs::path refExr = fs::path(cacheDir) / (std::string("closeup_") + key + ".exr");
     fs::path refJson = fs::path(cacheDir) / (std::string("closeup_") + key + ".json");
     if (fs::exists(refExr) && fs::exists(refJson)) {
@@ -216,6 +234,7 @@ int main(int argc, char **argv) {
     runs.push_back(ref);
     for (size_t k = 0; k < labels.size(); ++k) {
         MethodRun r = ParseRun(labels[k]);
+        r.sets.insert(r.sets.begin(), common.begin(), common.end());
         fs::path exr = dir / ("run" + std::to_string(k) + ".exr");
         fs::path json = dir / ("run" + std::to_string(k) + ".json");
         if (!RenderInChild(scene, r, exr, json, threads)) {
@@ -235,6 +254,12 @@ int main(int argc, char **argv) {
     }
 
     const MethodRun &refRun = runs[0];
+    for (const MethodRun &r : runs)
+        for (const char *k : {"vpls", "surface_samples"})
+            if (Get(r.stats["counts"], k) != Get(refRun.stats["counts"], k))
+                std::printf("bench_closeup: WARNING: %s has %s %.0f, the reference %.0f (stale "
+                            "cache?)\n", r.label.c_str(), k, Get(r.stats["counts"], k),
+                            Get(refRun.stats["counts"], k));
     std::FILE *out = std::fopen(csv.c_str(), "w");
     std::fprintf(out, "run,ms_seconds,total_seconds,ms_time_ratio,rmse_over_mean,surface_samples,"
                       "irradiance_full,fraction_full,surface_samples_s,ls_setup_s,ls_sampling_s,"

@@ -106,7 +106,9 @@ TEST(JensenBuhler, Validation) {
     o.lightClusters = 0;
     EXPECT_FALSE(o.IsValid(&why));
     o = {};
-    o.slices = 0;
+    o.slices = 0;  // sized by the work
+    EXPECT_TRUE(o.IsValid(&why));
+    o.slices = -1;
     EXPECT_FALSE(o.IsValid(&why));
     EXPECT_THROW(RenderJensenBuhler(Default().scene, Common(), o, Default().set),
                  std::invalid_argument);

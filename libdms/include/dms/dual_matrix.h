@@ -90,10 +90,11 @@ struct DualMatrixOptions {
     /// the paper used for its simplest scenes (Sculpture 200, Cathedral 190), and the LightSlice
     /// module's own default. > 0.
     int lightClusters = 300;
-    /// Pass-1 threshold (see the header comment for the exact form). >= 0. Default 0.01.
-    float epsilon = 0.01f;
-    /// Pass-2 threshold (see the header comment). >= 0. Default 0.01.
-    float delta = 0.01f;
+    /// Pass-1 threshold (see the header comment for the exact form). >= 0. Default 0.005 (the
+    /// paper gives no value; bench_closeup: about the error of Jensen-Buhler at maxerror 0.05).
+    float epsilon = 0.005f;
+    /// Pass-2 threshold (see the header comment). >= 0. Default 0.005 (as epsilon).
+    float delta = 0.005f;
     /// true: epsilon and delta relative (default); false: absolute radiance.
     bool relativeThresholds = true;
     /// false: every sample gets accurate irradiance (Table 2's "w/o selective").

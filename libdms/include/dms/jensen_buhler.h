@@ -29,10 +29,13 @@ struct JensenBuhlerOptions {
     /// LightSlice slices: a cut of this many surface clusters of the hierarchy. > 0; 0 (default):
     /// sized by the work, ceil(samples / lightSliceSamples) - the same machinery as DMS's.
     int slices = 0;
-    /// Samples per LightSlice slice when `slices` is 0. > 0 (the DMS default).
-    int lightSliceSamples = 2048;
-    /// LightSlice representative receivers per slice. > 0 (the DMS default).
-    int lightSliceReps = 4;
+    /// Samples per LightSlice slice when `slices` is 0. > 0. Smaller than DMS's 2,048 because JB
+    /// estimates every sample with its slice's lights, so its error follows the slice size
+    /// (bench_closeup, bunny at 100k samples: 0.63% RMSE/mean at 256 samples per slice, 0.52% at
+    /// 100, against 1.1% at 2,048); 128 keeps the baseline near its best for ~10% of its time.
+    int lightSliceSamples = 128;
+    /// LightSlice representative receivers per slice. > 0 (one per slice, as the authors').
+    int lightSliceReps = 1;
     /// true: every light at every sample exactly instead of LightSlice.
     bool exactLights = false;
     bool IsValid(std::string *why) const;

@@ -467,6 +467,7 @@ TEST(DualMatrix, CameraFirstCullingSkipsLightWorkWithoutChangingTheImage) {
     o.exactLights = true;
     o.surfaceClusters = 512;
     o.cameraClusters = 256;
+    o.epsilon = 0.01f;  // culling below cullFraction * epsilon = 1e-4
     Result culled = RenderDualMatrix(scene, common, o, set);
     o.cullFraction = 0;
     Result all = RenderDualMatrix(scene, common, o, set);

@@ -4,7 +4,7 @@ volumetric path tracing: the physical ground truth of docs/validation.md.
 
 Usage (with the interpreter of scripts/mitsuba-venv.sh):
     .cache/mitsuba-venv/bin/python scripts/to_mitsuba.py SCENE.pbrt --spp 1024 --out ref.exr
-        [--cache DIR] [--threads N] [--seed N] [--progressive] [--print-dict]
+        [--cache DIR] [--threads N] [--seed N] [--progressive] [--max-depth N] [--print-dict]
 
 The subset converted (what data/scenes/validation/ uses; anything else is an error naming it):
   Camera "perspective" (fov of the shorter axis, as pbrt), Film "rgb" (x/yresolution),
@@ -521,14 +521,18 @@ def ResampleEnvmap(mi, light):
     return (out * light["scale"]).astype(np.float32)
 
 
-def ToMitsuba(mi, scene, workdir, hasher):
-    """Returns the Mitsuba scene dictionary; every input that changes the image goes to hasher."""
+def ToMitsuba(mi, scene, workdir, hasher, maxDepth=-1):
+    """Returns the Mitsuba scene dictionary; every input that changes the image goes to hasher.
+    maxDepth: volpath's longest path (-1: unbounded; 2: emitters and the boundary's specular
+    reflection of them only; 4: adds single scattering, one medium vertex between two refractions)."""
     W, H = scene.film
     worldFromCamera, fov = scene.camera
     toWorld = worldFromCamera @ ScaleM(-1, 1, 1)
     hasher.update(repr((W, H, fov, np.round(toWorld, 12).tolist())).encode())
+    if maxDepth != -1:
+        hasher.update(f"max_depth {maxDepth}".encode())
     d = {"type": "scene",
-         "integrator": {"type": "volpath", "max_depth": -1},
+         "integrator": {"type": "volpath", "max_depth": maxDepth},
          "sensor": {"type": "perspective", "fov": fov, "fov_axis": "smaller",
                     "to_world": mi.ScalarTransform4f(toWorld.tolist()),
                     "film": {"type": "hdrfilm", "width": W, "height": H,
@@ -617,6 +621,8 @@ def main():
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--progressive", action="store_true",
                     help="render in doubling passes and record time against spp")
+    ap.add_argument("--max-depth", type=int, default=-1,
+                    help="volpath max_depth (-1 unbounded; 2 specular only; 4 + single scattering)")
     ap.add_argument("--print-dict", action="store_true")
     ap.add_argument("--quiet", action="store_true")
     a = ap.parse_args()
@@ -637,7 +643,7 @@ def main():
     hasher = hashlib.sha256()
     hasher.update(f"to_mitsuba {SCRIPT_VERSION} mitsuba {mi.__version__} spp {a.spp} seed {a.seed}".encode())
     try:
-        d = ToMitsuba(mi, scene, cache, hasher)
+        d = ToMitsuba(mi, scene, cache, hasher, a.max_depth)
     except SceneError as e:
         print(f"to_mitsuba: error: {e}", file=sys.stderr)
         return 1

@@ -3,8 +3,8 @@
 # and prints the comparison table of docs/validation.md.
 #
 # Usage: scripts/validate.sh [options] [SCENE ...] [-- DMS_RENDER_OPTIONS ...]
-#   SCENE             slab | skin_sphere | bunny, or a path to a .pbrt file (regions are chosen
-#                     by the file name's prefix before the first "-" or "."); default: all three
+#   SCENE             slab | skin_sphere | bunny | corner, or a path to a .pbrt file (regions are chosen
+#                     by the file name's prefix before the first "-" or "."); default: slab skin_sphere bunny
 #   --mitsuba-spp N   Mitsuba samples per pixel (default 1024); converged images are cached in
 #                     .cache/mitsuba keyed by scene content, spp and seed
 #   --build DIR       build directory with apps/dms_render (default: build)
@@ -59,7 +59,8 @@ regions() {
     case "$1" in
         slab) echo "--region centre=24,24,40,40" ;;
         skin_sphere) echo "--region sphere_centre=56,46,72,62 --region floor_front=56,94,72,110" ;;
-        bunny) echo "--region bunny_body=72,64,88,80 --region floor_left=16,104,32,120" ;;
+        bunny) echo "--region bunny_body=56,72,72,88 --region floor_front=56,112,72,128" ;;
+        corner) echo "--region corner=48,0,64,16 --region wall_floor=0,84,16,92 --region contact=56,90,72,98 --region sphere_low=56,80,72,88" ;;
         *) echo "" ;;
     esac
 }
@@ -67,7 +68,7 @@ regions() {
 printf '%-28s %-26s %-26s %-9s %s\n' scene "dms mean (rgb)" "mitsuba mean (rgb)" "blk16" "regions (dms/mitsuba - 1)"
 for s in "${scenes[@]}"; do
     case "$s" in
-        slab|skin_sphere) file="$root/data/scenes/validation/$s.pbrt" ;;
+        slab|skin_sphere|corner) file="$root/data/scenes/validation/$s.pbrt" ;;
         bunny)
             if [[ -z "$shared" || ! -f "$shared/meshes/stanford_bunny.ply" ]]; then
                 echo "bunny: skipped (DMS_SHARED_DATA_DIR with meshes/stanford_bunny.ply not found)"
@@ -101,8 +102,10 @@ if sys.argv[6] == "1":
     if sys.argv[5] == "slab":
         rel = c["regions"]["centre"]["rel"]
         ok, what = max(abs(x) for x in rel) <= 0.03, "slab centre within 3% of Mitsuba per channel"
-    else:
+    elif sys.argv[5] in ("skin_sphere", "bunny"):
         ok, what = c["block_rmse_over_mean"] <= 0.08, "16x16 block RMSE/mean <= 8%"
+    else:
+        sys.exit(0)
     print(f"  {'target met' if ok else 'TARGET NOT MET'}: {sys.argv[3]}: {what}")
     if not ok:
         open(sys.argv[7], "a").write(sys.argv[3] + "\n")

@@ -256,6 +256,56 @@ TEST(Render, DeterministicAcrossThreadsAndCropConsistent) {
         for (int x = 0; x < 8; ++x) EXPECT_EQ(c.image.At(x, y), a.image.At(x + 4, y + 8)) << x << "," << y;
 }
 
+// Interleaved MRCS through the image loop: a pixel's samples share the light clusters (about
+// `columns` rays per pixel, not per sample), its values stay close to every VPL at every sample,
+// and the image does not depend on the thread count.
+TEST(Render, InterleavedMrcsSharesClustersAcrossAPixelsSamples) {
+    std::string scene = Header(24, 40) + "LightSource \"infinite\" \"rgb L\" [1 1 1]\n"
+                        "LightSource \"point\" \"rgb I\" [3 3 3] \"point3 from\" [0 0 1]\n"
+                        "Material \"diffuse\" \"rgb reflectance\" [0.7 0.6 0.5]\n" + QuadZ0(2) +
+                        "Shape \"trianglemesh\" \"point3 P\" [0.2 -0.3 0.5 0.4 -0.3 0.5 0.4 -0.1 0.5] "
+                        "\"integer indices\" [0 1 2]\n";
+    auto s = HostScene::Build(ParseSceneString(scene, "mrcs.pbrt"));
+    VplOptions o = Only(1024, 0, 300);
+    o.seed = 5;
+    VplSet v = GenerateVpls(*s, o);
+    ASSERT_GT(v.vpls.size(), 1000u);
+    MrcsOptions mo;
+    mo.rows = 64;
+    mo.columns = 64;
+    RenderSettings rs;
+    rs.spp = 8;
+    rs.seed = 2;
+    rs.bandRows = 24;
+    RenderOutput exact = RenderImage(*s, v, rs, {});
+    RenderOutput perSample = RenderImage(*s, v, rs, {}, MrcsDiffuseShading(*s, v.vpls, v.clampDistance, mo, false));
+    rs.nthreads = 1;
+    RenderOutput inter1 = RenderImage(*s, v, rs, {}, MrcsDiffuseShading(*s, v.vpls, v.clampDistance, mo, true));
+    rs.nthreads = 2;
+    RenderOutput inter2 = RenderImage(*s, v, rs, {}, MrcsDiffuseShading(*s, v.vpls, v.clampDistance, mo, true));
+    EXPECT_EQ(inter1.image.pixels, inter2.image.pixels);
+    auto rmse = [&](const RenderOutput &a) {
+        double se = 0, mean = 0;
+        for (size_t i = 0; i < a.image.pixels.size(); ++i)
+            for (int c = 0; c < 3; ++c) {
+                double d = a.image.pixels[i][c] - exact.image.pixels[i][c];
+                se += d * d;
+                mean += exact.image.pixels[i][c];
+            }
+        return std::sqrt(se / mean / mean * double(3 * a.image.pixels.size()));
+    };
+    double ei = rmse(inter1), ep = rmse(perSample);
+    const int64_t pixels = 24 * 24, reduced = int64_t(mo.rows) * int64_t(v.vpls.size());
+    std::printf("[ render   ] MRCS vs exact, RMSE/mean: per sample %.4f (%.1f rays/sample), "
+                "interleaved %.4f (%.1f rays/sample)\n", ep,
+                double(perSample.counts.diffuseShadowRays) / double(perSample.counts.eyeRays), ei,
+                double(inter1.counts.diffuseShadowRays) / double(inter1.counts.eyeRays));
+    EXPECT_LT(ei, 1.5 * ep + 0.01);
+    EXPECT_LE(inter1.counts.diffuseShadowRays, pixels * mo.columns + reduced);
+    EXPECT_GT(perSample.counts.diffuseShadowRays, 4 * inter1.counts.diffuseShadowRays);
+    EXPECT_EQ(inter1.counts.diffusePoints, exact.counts.diffusePoints);
+}
+
 TEST(Render, RejectsBadSettingsAndCallbackResults) {
     auto s = HostScene::Build(ParseSceneString(
         Header(4, 40) + "Material \"subsurface\" \"rgb reflectance\" [0.5 0.5 0.5]\n" + QuadZ0(3), "bad.pbrt"));

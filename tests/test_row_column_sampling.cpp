@@ -204,3 +204,190 @@ TEST(Mrcs, EdgeCasesAndBadOptions) {
     std::string why;
     EXPECT_FALSE(bad.IsValid(&why));
 }
+
+// ---- interleaved shading (ShadingGroups) ------------------------------------------------------
+
+namespace {
+
+/// `spp` jittered points per pixel of a res x res grid over the curved floor, grouped by pixel
+/// (as the image loop hands them over), weights 1/spp.
+struct PixelPoints {
+    std::vector<ShadingPoint> points;
+    std::vector<uint32_t> offsets{0};
+    std::vector<float> weights;
+    ShadingGroups Groups() const { return {offsets, weights}; }
+};
+
+PixelPoints MakePixelPoints(int res, int spp, uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<float> u(0.f, 1.f);
+    PixelPoints out;
+    for (int y = 0; y < res; ++y)
+        for (int x = 0; x < res; ++x) {
+            for (int s = 0; s < spp; ++s) {
+                float fx = (x + u(rng)) / res, fy = (y + u(rng)) / res;
+                float z = 0.1f * std::sin(3 * fx) * std::cos(2 * fy);
+                float hx = 0.3f * std::cos(3 * fx) * std::cos(2 * fy);
+                float hy = -0.2f * std::sin(3 * fx) * std::sin(2 * fy);
+                out.points.push_back({{fx, fy, z}, Normalize(Vec3f(-hx, -hy, 1)),
+                                      RGB(0.3f + 0.4f * fx, 0.5f, 0.8f - 0.5f * fy)});
+                out.weights.push_back(1.f / float(spp));
+            }
+            out.offsets.push_back(uint32_t(out.points.size()));
+        }
+    return out;
+}
+
+/// Weighted sum per group.
+std::vector<RGB> GroupSums(const PixelPoints &pp, const std::vector<RGB> &L) {
+    std::vector<RGB> out;
+    for (size_t g = 0; g + 1 < pp.offsets.size(); ++g) {
+        double s[3] = {0, 0, 0};
+        for (uint32_t k = pp.offsets[g]; k < pp.offsets[g + 1]; ++k)
+            for (int c = 0; c < 3; ++c) s[c] += double(L[k][c]) * pp.weights[k];
+        out.push_back(RGB(float(s[0]), float(s[1]), float(s[2])));
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST(MrcsInterleaved, IdenticalPointsGiveTheMrcsValue) {
+    // A group of copies of one point: its weighted sum holds every cluster once, so it equals
+    // the per-point MRCS value (same rows, clusters and representatives) times the group weight.
+    std::vector<ShadingPoint> base = MakePoints(10, 21);
+    std::vector<Vpl> lights = MakeLights(500, true, 22);
+    SphereVisibility vis = MakeOccluder();
+    PixelPoints pp;
+    const float w[5] = {0.1f, 0.3f, 0.05f, 0.25f, 0.3f};  // unequal, as mirror points
+    for (const ShadingPoint &sp : base) {
+        for (float wk : w) {
+            pp.points.push_back(sp);
+            pp.weights.push_back(wk);
+        }
+        pp.offsets.push_back(uint32_t(pp.points.size()));
+    }
+    MrcsOptions o;
+    o.rows = 40;
+    o.columns = 50;
+    o.seed = 3;
+    MrcsStats st;
+    std::vector<RGB> inter = ShadeDiffuseMrcsInterleaved(pp.points, pp.Groups(), lights, vis, o, &st);
+    std::vector<RGB> full = ShadeDiffuseMrcs(pp.points, lights, vis, o);
+    std::vector<RGB> sums = GroupSums(pp, inter);
+    EXPECT_EQ(st.clusters, 50);
+    // Each group costs at most one ray per cluster (plus the reduced matrix).
+    EXPECT_LE(st.shadowRays, int64_t(o.rows) * int64_t(lights.size()) + int64_t(base.size()) * 50);
+    for (size_t g = 0; g < base.size(); ++g)
+        for (int c = 0; c < 3; ++c) {
+            double ref = double(full[5 * g][c]) * 1.0;  // weights sum to 1
+            EXPECT_NEAR(sums[g][c], ref, 1e-5 * ref + 1e-9) << "group " << g;
+        }
+}
+
+TEST(MrcsInterleaved, UnbiasedPerPointWithEveryLight) {
+    // columns >= #lights: every light is a cluster; each is evaluated at one point per group,
+    // chosen at random: the per-point result must average to the exact radiance.
+    PixelPoints pp = MakePixelPoints(3, 4, 23);
+    pp.weights = {0.1f, 0.2f, 0.3f, 0.4f, 0.25f, 0.25f, 0.25f, 0.25f, 0.7f, 0.1f, 0.1f, 0.1f,
+                  0.25f, 0.25f, 0.25f, 0.25f, 0.5f, 0.5f, 0.5f, 0.5f, 0.25f, 0.25f, 0.25f, 0.25f,
+                  0.25f, 0.25f, 0.25f, 0.25f, 0.25f, 0.25f, 0.25f, 0.25f, 0.25f, 0.25f, 0.25f, 0.25f};
+    std::vector<Vpl> lights = MakeLights(60, true, 24);
+    SphereVisibility vis = MakeOccluder();
+    std::vector<RGB> ref = ShadeDiffuseExact(pp.points, lights, vis, MrcsOptions{});
+    const int seeds = 400;
+    std::vector<double> sum(3 * pp.points.size(), 0), sum2(sum.size(), 0);
+    for (int seed = 0; seed < seeds; ++seed) {
+        MrcsOptions o;
+        o.columns = 60;
+        o.seed = uint64_t(seed);
+        std::vector<RGB> L = ShadeDiffuseMrcsInterleaved(pp.points, pp.Groups(), lights, vis, o);
+        for (size_t i = 0; i < L.size(); ++i)
+            for (int c = 0; c < 3; ++c) {
+                sum[3 * i + c] += L[i][c];
+                sum2[3 * i + c] += double(L[i][c]) * L[i][c];
+            }
+    }
+    int outside = 0;
+    for (size_t k = 0; k < sum.size(); ++k) {
+        double mean = sum[k] / seeds;
+        double se = std::sqrt(std::max(0.0, sum2[k] / seeds - mean * mean) / seeds);
+        double truth = ref[k / 3][int(k % 3)];
+        outside += std::abs(mean - truth) > 3 * se + 1e-6 * truth;
+    }
+    EXPECT_LE(outside, int(sum.size() / 50) + 1);
+}
+
+TEST(MrcsInterleaved, PixelErrorCloseToPerSampleAtAFractionOfTheRays) {
+    // 16 samples per pixel: the pixel values of interleaved MRCS stay close to those of MRCS
+    // evaluated at every sample, both against the exact pixel values, for ~1/16 of the rays.
+    PixelPoints pp = MakePixelPoints(18, 16, 25);
+    std::vector<Vpl> lights = MakeLights(800, true, 26);
+    SphereVisibility vis = MakeOccluder();
+    std::vector<RGB> ref = GroupSums(pp, ShadeDiffuseExact(pp.points, lights, vis, MrcsOptions{}));
+    MrcsOptions o;
+    o.rows = 100;
+    o.columns = 100;
+    o.seed = 1;
+    MrcsStats si, sf;
+    std::vector<RGB> inter = GroupSums(pp, ShadeDiffuseMrcsInterleaved(pp.points, pp.Groups(), lights,
+                                                                       vis, o, &si));
+    std::vector<RGB> full = GroupSums(pp, ShadeDiffuseMrcs(pp.points, lights, vis, o, &sf));
+    double ei = RelativeRmse(inter, ref), ef = RelativeRmse(full, ref);
+    auto perSample = [&](const MrcsStats &s) {
+        return double(s.shadowRays - s.reducedMatrixRays) / double(pp.points.size());
+    };
+    std::printf("[ lights   ] MRCS per pixel (16 spp): per-sample RMSE/mean %.4f, %.1f rays/sample; "
+                "interleaved %.4f, %.1f rays/sample (+ %lld for the reduced matrix)\n",
+                ef, perSample(sf), ei, perSample(si), (long long)si.reducedMatrixRays);
+    EXPECT_LT(ei, 1.5 * ef + 0.01);
+    EXPECT_EQ(si.reducedMatrixRays, sf.reducedMatrixRays);
+    EXPECT_LT((si.shadowRays - si.reducedMatrixRays) * 12, sf.shadowRays - sf.reducedMatrixRays);
+}
+
+TEST(MrcsInterleaved, DeterministicAcrossThreadCounts) {
+    PixelPoints pp = MakePixelPoints(20, 5, 27);  // 400 groups: several blocks
+    std::vector<Vpl> lights = MakeLights(300, true, 28);
+    SphereVisibility vis = MakeOccluder();
+    MrcsOptions o;
+    o.rows = 30;
+    o.columns = 40;
+    o.seed = 9;
+    auto run = [&](int threads) {
+        std::vector<RGB> out;
+        tbb::task_arena arena(threads);
+        arena.execute([&] { out = ShadeDiffuseMrcsInterleaved(pp.points, pp.Groups(), lights, vis, o); });
+        return out;
+    };
+    std::vector<RGB> a = run(1), b = run(2);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i], b[i]);
+        EXPECT_TRUE(IsFinite(a[i]));
+    }
+}
+
+TEST(MrcsInterleaved, BadGroupsAndEdgeCases) {
+    PixelPoints pp = MakePixelPoints(2, 3, 29);
+    std::vector<Vpl> lights = MakeLights(20, true, 30);
+    SphereVisibility vis({});
+    MrcsOptions o;
+    std::vector<uint32_t> offsets = {0, 3, 2, 12};
+    EXPECT_THROW(ShadeDiffuseMrcsInterleaved(pp.points, {offsets, {}}, lights, vis, o),
+                 std::invalid_argument);
+    offsets = {0, 6};
+    EXPECT_THROW(ShadeDiffuseMrcsInterleaved(pp.points, {offsets, {}}, lights, vis, o),
+                 std::invalid_argument);
+    std::vector<float> w(pp.points.size(), 1.f);
+    w[4] = 0;
+    EXPECT_THROW(ShadeDiffuseMrcsInterleaved(pp.points, {pp.offsets, w}, lights, vis, o),
+                 std::invalid_argument);
+    // Empty groups are allowed; no weights means all 1; no lights: black.
+    offsets = {0, 0, 6, 6, 12};
+    std::vector<RGB> L = ShadeDiffuseMrcsInterleaved(pp.points, {offsets, {}}, lights, vis, o);
+    ASSERT_EQ(L.size(), pp.points.size());
+    for (RGB c : L) EXPECT_TRUE(IsFinite(c));
+    for (RGB c : ShadeDiffuseMrcsInterleaved(pp.points, pp.Groups(), {}, vis, o)) EXPECT_TRUE(IsBlack(c));
+    std::vector<uint32_t> none = {0};
+    EXPECT_EQ(ShadeDiffuseMrcsInterleaved({}, {none, {}}, lights, vis, o).size(), 0u);
+}

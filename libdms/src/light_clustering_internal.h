@@ -93,6 +93,11 @@ struct EvalParams {
     float rayEpsilon = 1e-4f;
 };
 
+/// Unoccluded entry Ft(eta, cos) * VplIrradiance(l -> (p, n)) and its shadow ray in *ray; black
+/// (no ray needed) if the light cannot reach the point or the value is not finite.
+RGB UnoccludedEntry(const Vpl &l, Vec3f p, Vec3f n, float eta, const EvalParams &params,
+                    ShadowRay *ray);
+
 /// E_k = Ft(eta, cos) * VplIrradiance(k -> (p, n)) * V for every light k, into row[k]
 /// (row.size() == lights.size()). Returns the number of shadow rays traced.
 int64_t EvaluateRow(Vec3f p, Vec3f n, float eta, const EvalParams &params, std::span<RGB> row,

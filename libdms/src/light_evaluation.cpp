@@ -14,9 +14,6 @@ float EntryFresnelTransmittance(float eta, float cosThetaI) {
     return eta == 1.f ? 1.f : EntryTransmittance(eta, cosThetaI);
 }
 
-namespace {
-
-/// Unoccluded entry E_k (Fresnel included) and its shadow ray; black if not worth a ray.
 RGB UnoccludedEntry(const Vpl &l, Vec3f p, Vec3f n, float eta, const EvalParams &params,
                     ShadowRay *ray) {
     RGB e = VplIrradiance(l, p, n, params.clampDistance2, params.rayEpsilon, ray);
@@ -24,6 +21,8 @@ RGB UnoccludedEntry(const Vpl &l, Vec3f p, Vec3f n, float eta, const EvalParams 
     e *= EntryFresnelTransmittance(eta, Dot(n, ray->d));
     return IsFinite(e) ? e : RGB();
 }
+
+namespace {
 
 void Reserve(ShadowBatch *b) {
     b->rays.clear();

@@ -28,9 +28,10 @@ void ReadCommon(const ParameterDictionary &p, IntegratorSettings *s) {
     else if (norm == "normalized") c.exitNormalization = ExitNormalization::Normalized;
     else Fail(p, "exitnormalization", "\"exitnormalization\" must be \"jensen\" or \"normalized\", not \"" + norm + "\"");
     std::string shading = p.GetOneString("diffuseshading", "mrcs");
-    if (shading == "mrcs") s->mrcsDiffuse = true;
+    s->mrcsInterleaved = shading == "mrcs";
+    if (shading == "mrcs" || shading == "mrcspersample") s->mrcsDiffuse = true;
     else if (shading == "exact") s->mrcsDiffuse = false;
-    else Fail(p, "diffuseshading", "\"diffuseshading\" must be \"mrcs\" or \"exact\", not \"" + shading + "\"");
+    else Fail(p, "diffuseshading", "\"diffuseshading\" must be \"mrcs\", \"mrcspersample\" or \"exact\", not \"" + shading + "\"");
     s->mrcs.rows = p.GetPositiveInt("mrcsrows", s->mrcs.rows);
     s->mrcs.columns = p.GetPositiveInt("mrcsclusters", s->mrcs.columns);
 }
@@ -160,7 +161,8 @@ IntegratorStats SubsurfaceIntegrator::Render(HostScene &scene, const RenderSetti
     DiffuseShadingFn diffuse;
     RenderSettings rs = render;
     if (settings_.mrcsDiffuse) {
-        diffuse = MrcsDiffuseShading(scene, vpls.vpls, vpls.clampDistance, settings_.mrcs);
+        diffuse = MrcsDiffuseShading(scene, vpls.vpls, vpls.clampDistance, settings_.mrcs,
+                                     settings_.mrcsInterleaved);
         rs.bandRows = scene.GetFilm().Height();  // one matrix over the whole image
     }
     stats.render = RenderImage(scene, vpls, rs, ms, diffuse);

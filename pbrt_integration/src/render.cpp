@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 
@@ -48,38 +49,67 @@ struct PixelWork {
 
 Vec3f FaceForward(Vec3f n, Vec3f w) { return Dot(n, w) < 0 ? -n : n; }
 
-/// Radiance along a secondary (mirror) ray, weight w: environment/emitter go to `direct`, a
-/// diffuse hit becomes a weighted shading point, translucent hits are black (one bounce).
-void ShadeMirror(const HostScene &scene, const Ray &ray, float w, PixelWork *pw) {
-    SurfaceHit hit;
-    if (!scene.Geometry().Intersect(ray, &hit)) {
+/// Scratch buffers of one worker for a pixel's batched rays (reused across pixels).
+struct RayScratch {
+    std::vector<Ray> rays;
+    std::vector<SurfaceHit> hits;
+    std::vector<uint8_t> found;
+    std::vector<float> weights;  ///< mirror rays: Fresnel * 1/spp
+
+    void Trace(const HostScene &scene) {
+        hits.resize(rays.size());
+        found.resize(rays.size());
+        scene.Geometry().Intersect(rays, hits, found);
+    }
+};
+
+/// Radiance along a secondary (mirror) ray of weight w, given its closest hit (or none):
+/// environment/emitter go to `direct`, a diffuse hit becomes a weighted shading point,
+/// translucent hits are black (one bounce).
+void ShadeMirror(const HostScene &scene, const Ray &ray, const SurfaceHit *hit, float w,
+                 PixelWork *pw) {
+    if (!hit) {
         pw->direct += scene.Lights().EscapedRadiance(ray.d) * w;
         return;
     }
     Vec3f wo = -ray.d;
-    if (hit.areaLight >= 0) pw->direct += scene.Lights().areas[size_t(hit.areaLight)].Le(hit.ng, wo) * w;
-    const Material &m = scene.MaterialOf(hit);
+    if (hit->areaLight >= 0)
+        pw->direct += scene.Lights().areas[size_t(hit->areaLight)].Le(hit->ng, wo) * w;
+    const Material &m = scene.MaterialOf(*hit);
     if (m.kind == MaterialKind::Diffuse && !IsBlack(m.reflectance))
-        pw->points.push_back({ShadingPoint{hit.p, FaceForward(hit.ns, wo), m.reflectance}, w});
+        pw->points.push_back({ShadingPoint{hit->p, FaceForward(hit->ns, wo), m.reflectance}, w});
 }
 
-void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, PixelWork *pw) {
+/// The pixel's spp eye rays (stratified x, rotated radical inverse y), traced as one batch.
+void TraceEyeRays(const HostScene &scene, int x, int y, int spp, HostRng &rng, RayScratch *eye) {
     const PerspectiveCamera &cam = scene.Camera();
-    const Film &film = scene.GetFilm();
-    HostRng rng(seed, RngStream::Pixel, uint64_t(y) * uint64_t(film.FullWidth()) + uint64_t(x));
     float rot = rng.Uniform();
-    const float invSpp = 1.f / float(spp);
-    const float eps = scene.RayEpsilon();
+    eye->rays.clear();
     for (int s = 0; s < spp; ++s) {
         float ox = Stratified1D(s, spp, rng.Uniform());
         float oy = RadicalInverse2(uint32_t(s)) + rot;
         oy = std::min(oy - std::floor(oy), kOneMinusEpsilon);
-        Ray ray = cam.GenerateRay(float(x) + ox, float(y) + oy);
-        SurfaceHit hit;
-        if (!scene.Geometry().Intersect(ray, &hit)) {
+        eye->rays.push_back(cam.GenerateRay(float(x) + ox, float(y) + oy));
+    }
+    eye->Trace(scene);
+}
+
+void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, RayScratch *eye,
+                RayScratch *mirror, PixelWork *pw) {
+    const Film &film = scene.GetFilm();
+    HostRng rng(seed, RngStream::Pixel, uint64_t(y) * uint64_t(film.FullWidth()) + uint64_t(x));
+    const float invSpp = 1.f / float(spp);
+    const float eps = scene.RayEpsilon();
+    TraceEyeRays(scene, x, y, spp, rng, eye);
+    mirror->rays.clear();
+    mirror->weights.clear();
+    for (int s = 0; s < spp; ++s) {
+        const Ray &ray = eye->rays[size_t(s)];
+        if (!eye->found[size_t(s)]) {
             pw->direct += scene.Lights().EscapedRadiance(ray.d) * invSpp;
             continue;
         }
+        const SurfaceHit &hit = eye->hits[size_t(s)];
         Vec3f wo = -ray.d;
         if (hit.areaLight >= 0)
             pw->direct += scene.Lights().areas[size_t(hit.areaLight)].Le(hit.ng, wo) * invSpp;
@@ -90,7 +120,7 @@ void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, Pi
             continue;
         }
         if (m.kind != MaterialKind::Subsurface) continue;
-        // Smooth dielectric boundary: Fresnel-weighted mirror bounce.
+        // Smooth dielectric boundary: Fresnel-weighted mirror bounce (traced after the loop).
         float eta = scene.Media()[size_t(m.medium)].Eta();
         float cosO = Dot(hit.ns, wo);
         float F = float(FrDielectric(double(cosO), double(eta)));
@@ -98,8 +128,8 @@ void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, Pi
         Vec3f r = n * (2 * Dot(wo, n)) - wo;
         Vec3f ng = FaceForward(hit.ng, r);
         if (F > 0 && Dot(ng, r) > 0) {
-            ShadeMirror(scene, Ray{hit.p + ng * eps, Normalize(r), 0.f, INFINITY}, F * invSpp, pw);
-            pw->mirrorRays++;
+            mirror->rays.push_back(Ray{hit.p + ng * eps, Normalize(r), 0.f, INFINITY});
+            mirror->weights.push_back(F * invSpp);
         }
         // Multiple scattering: one camera sample per (pixel, object), coverage counted.
         int obj = scene.ObjectIndex(hit);
@@ -111,6 +141,12 @@ void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, Pi
         else
             it->count++;
     }
+    if (mirror->rays.empty()) return;
+    mirror->Trace(scene);
+    for (size_t k = 0; k < mirror->rays.size(); ++k)
+        ShadeMirror(scene, mirror->rays[k], mirror->found[k] ? &mirror->hits[k] : nullptr,
+                    mirror->weights[k], pw);
+    pw->mirrorRays += int64_t(mirror->rays.size());
 }
 
 struct GlobalCameraSample {
@@ -136,22 +172,25 @@ DiffuseShadingFn ExactDiffuseShading(const HostScene &scene, std::span<const Vpl
     o.clampDistance2 = clampDistance * clampDistance;
     o.rayEpsilon = scene.RayEpsilon();
     const HostScene *s = &scene;
-    return [s, vpls, o](std::span<const ShadingPoint> pts) {
+    return [s, vpls, o](std::span<const ShadingPoint> pts, const ShadingGroups &) {
         return ShadeDiffuseExact(pts, vpls, s->VisibilityService(), o);
     };
 }
 
 DiffuseShadingFn MrcsDiffuseShading(const HostScene &scene, std::span<const Vpl> vpls,
-                                    float clampDistance, const MrcsOptions &options) {
+                                    float clampDistance, const MrcsOptions &options,
+                                    bool interleaved) {
     MrcsOptions o = options;
     o.clampDistance2 = clampDistance * clampDistance;
     o.rayEpsilon = scene.RayEpsilon();
     const HostScene *s = &scene;
     auto calls = std::make_shared<uint64_t>(0);
-    return [s, vpls, o, calls](std::span<const ShadingPoint> pts) {
+    return [s, vpls, o, calls, interleaved](std::span<const ShadingPoint> pts,
+                                            const ShadingGroups &groups) {
         MrcsOptions oc = o;
         oc.seed = detail::MixBits(o.seed + 0x9e3779b97f4a7c15ull * ++*calls);
-        return ShadeDiffuseMrcs(pts, vpls, s->VisibilityService(), oc);
+        return interleaved ? ShadeDiffuseMrcsInterleaved(pts, groups, vpls, s->VisibilityService(), oc)
+                           : ShadeDiffuseMrcs(pts, vpls, s->VisibilityService(), oc);
     };
 }
 
@@ -181,21 +220,31 @@ RenderOutput RenderImage(const HostScene &scene, std::span<const Vpl> vpls, floa
             std::vector<PixelWork> work(n);
             auto ta = Clock::now();
             tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 64), [&](const tbb::blocked_range<size_t> &r) {
+                RayScratch eye, mirror;
                 for (size_t i = r.begin(); i < r.end(); ++i) {
                     int x = film.x0 + int(i % size_t(W)), y = film.y0 + band + int(i / size_t(W));
-                    ShadePixel(scene, x, y, spp, settings.seed, &work[i]);
+                    ShadePixel(scene, x, y, spp, settings.seed, &eye, &mirror, &work[i]);
                 }
             });
-            // Gather in pixel order (deterministic).
+            // Gather in pixel order (deterministic), one shading group per pixel.
             std::vector<ShadingPoint> pts;
-            std::vector<std::pair<size_t, float>> targets;
+            std::vector<float> weights;
+            std::vector<uint32_t> offsets{0};
+            std::vector<size_t> groupPixel;
             for (size_t i = 0; i < n; ++i) {
                 size_t pix = size_t(band) * size_t(W) + i;
                 out.image.pixels[pix] += work[i].direct;
                 out.counts.mirrorRays += work[i].mirrorRays;
                 for (const WeightedPoint &wp : work[i].points) {
                     pts.push_back(wp.sp);
-                    targets.push_back({pix, wp.weight});
+                    weights.push_back(wp.weight);
+                }
+                if (!work[i].points.empty()) {
+                    if (pts.size() > UINT32_MAX)
+                        throw std::runtime_error("RenderImage: more than 2^32 diffuse shading points in one "
+                                                 "band; lower RenderSettings::bandRows or spp");
+                    offsets.push_back(uint32_t(pts.size()));
+                    groupPixel.push_back(pix);
                 }
                 for (const PixelCameraSample &c : work[i].cameraSamples) {
                     cameraSamples.push_back(c.cs);
@@ -208,13 +257,14 @@ RenderOutput RenderImage(const HostScene &scene, std::span<const Vpl> vpls, floa
             out.seconds.tracing += Seconds(ta, tb);
             if (!pts.empty()) {
                 int64_t before = scene.VisibilityService().RayCount();
-                std::vector<RGB> L = diffuse(pts);
+                std::vector<RGB> L = diffuse(pts, ShadingGroups{offsets, weights});
                 out.counts.diffuseShadowRays += scene.VisibilityService().RayCount() - before;
                 if (L.size() != pts.size())
                     throw std::runtime_error("DiffuseShadingFn returned " + std::to_string(L.size()) +
                                              " results for " + std::to_string(pts.size()) + " points");
-                for (size_t k = 0; k < pts.size(); ++k)
-                    out.image.pixels[targets[k].first] += L[k] * targets[k].second;
+                for (size_t g = 0; g < groupPixel.size(); ++g)
+                    for (uint32_t k = offsets[g]; k < offsets[g + 1]; ++k)
+                        out.image.pixels[groupPixel[g]] += L[k] * weights[k];
                 out.counts.diffusePoints += int64_t(pts.size());
             }
             out.seconds.diffuse += Seconds(tb, Clock::now());

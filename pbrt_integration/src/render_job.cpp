@@ -137,7 +137,10 @@ nlohmann::json StatsJson(const IntegratorSettings &s, const HostScene &scene, in
                    {"cache_lookups", d.counts.cacheLookups},
                    {"cache_hits", d.counts.cacheHits},
                    {"pixels", st.render.counts.pixels},
-                   {"eye_rays", st.render.counts.eyeRays}};
+                   {"eye_rays", st.render.counts.eyeRays},
+                   {"mirror_rays", st.render.counts.mirrorRays},
+                   {"diffuse_points", st.render.counts.diffusePoints},
+                   {"diffuse_shadow_rays", st.render.counts.diffuseShadowRays}};
     j["vpl_clamp_distance"] = st.clampDistance;
     return j;
 }

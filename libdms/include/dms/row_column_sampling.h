@@ -10,6 +10,12 @@
 // every shading point: c shadow rays per point instead of one per VPL. Columns that are zero in
 // every sampled row fill the clusters left over as groups of consecutive VPL indices, each with
 // a uniformly drawn representative (weight = group size), so no VPL is ever dropped.
+//
+// Interleaved shading (ShadeDiffuseMrcsInterleaved): when the caller only needs a weighted sum
+// per group of points (the sub-pixel samples of one pixel), every representative is evaluated at
+// ONE point of each group instead of at all of them, so a pixel costs c shadow rays whatever its
+// number of samples (interleaved sampling, Keller & Heidrich 2001, applied to the clusters of
+// MRCS). See ShadingGroups for the estimator.
 #pragma once
 
 #include <cstdint>
@@ -55,6 +61,7 @@ struct MrcsOptions {
 /// Work counters of the shading functions.
 struct MrcsStats {
     int64_t shadowRays = 0;  ///< occlusion queries traced (reduced matrix + full columns)
+    int64_t reducedMatrixRays = 0;  ///< the part of shadowRays spent on the reduced matrix
     int64_t rows = 0;        ///< reduced rows actually used
     int64_t clusters = 0;    ///< light clusters (representative columns)
 };
@@ -66,6 +73,37 @@ struct MrcsStats {
 std::vector<RGB> ShadeDiffuseMrcs(std::span<const ShadingPoint> points, std::span<const Vpl> lights,
                                   const Visibility &visibility, const MrcsOptions &options,
                                   MrcsStats *stats = nullptr);
+
+/// Points whose radiance is only needed as a weighted sum per group: group g is the points
+/// [offsets[g], offsets[g + 1]), its sum is S_g = sum_p weights[p] * L_p (a pixel: its diffuse
+/// sub-pixel samples, direct or seen in a mirror, weighted by their share of the pixel).
+///
+/// Estimator: in a group of total weight W, cluster j (of c) goes to the point whose interval of
+/// the cumulative weights contains W * frac(v + j / c), v uniform per group (systematic sampling:
+/// cluster j lands on point p with probability weights[p] / W, and the clusters of a group are
+/// stratified over its points). The result for p is (W / weights[p]) * reflectance_p / pi * (the
+/// weighted representatives sent to p), so E[result_p] = the MRCS radiance of p and the weighted
+/// group sum contains every cluster exactly once.
+struct ShadingGroups {
+    std::span<const uint32_t> offsets;  ///< groups + 1 entries: 0, ..., points.size(), non-decreasing
+    std::span<const float> weights;     ///< one per point, finite and > 0; empty: all 1
+    /// Checks the spans against `numPoints`.
+    bool IsValid(size_t numPoints, std::string *why) const;
+};
+
+/// Interleaved matrix row-column sampling: the reduced matrix and clusters of ShadeDiffuseMrcs
+/// (the same rows, clusters and representatives for the same options), each representative
+/// evaluated at one point per group (ShadingGroups). Per-point results are unbiased for the
+/// per-point MRCS radiance but noisy; use them only through the groups' weighted sums. With
+/// options.columns >= #VPLs every VPL is its own cluster (each evaluated at one point per group).
+/// Shadow rays go to the visibility service light by light over blocks of consecutive groups
+/// (coherent batches). Deterministic for options.seed and independent of the number of threads.
+/// Throws std::invalid_argument on invalid options or groups.
+std::vector<RGB> ShadeDiffuseMrcsInterleaved(std::span<const ShadingPoint> points,
+                                             const ShadingGroups &groups,
+                                             std::span<const Vpl> lights,
+                                             const Visibility &visibility,
+                                             const MrcsOptions &options, MrcsStats *stats = nullptr);
 
 /// The same radiance with every VPL at every point (one shadow ray per lit entry): the
 /// reference for ShadeDiffuseMrcs. Uses options.clampDistance2 and options.rayEpsilon only.

@@ -42,6 +42,7 @@ struct IntegratorSettings {
     ArbreeOptions arbree;
     VplOptions vpl;
     bool mrcsDiffuse = true;  ///< shade non-translucent surfaces with MRCS (else every VPL)
+    bool mrcsInterleaved = true;  ///< MRCS clusters shared by a pixel's samples (else per sample)
     MrcsOptions mrcs;
 };
 

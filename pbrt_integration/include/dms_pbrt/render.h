@@ -2,9 +2,12 @@
 //  - escaped rays see the environment (LightSet::EscapedRadiance);
 //  - area-light surfaces add their emitted radiance;
 //  - diffuse surfaces are shaded from the VPLs (reflectance/pi * irradiance) through a
-//    DiffuseShadingFn, called once per band of image rows with every shading point of the band
-//    (default: ExactDiffuseShading, every VPL with a shadow ray; plug MrcsDiffuseShading or
-//    your own);
+//    DiffuseShadingFn, called once per band of image rows with every shading point of the band,
+//    grouped by pixel (dms::ShadingGroups: a pixel's diffuse points, direct or seen in a mirror,
+//    are consecutive, weighted by their share of the pixel; only the weighted sum per pixel
+//    reaches the image) (default: ExactDiffuseShading, every VPL with a shadow ray; plug
+//    MrcsDiffuseShading or your own);
+//  - eye rays (a pixel's spp) and mirror rays go to the geometry in batches (Embree packets);
 //  - translucent surfaces get the Fresnel-weighted mirror reflection of their smooth boundary,
 //    F_r(eta, cos) * (radiance along the mirror direction: environment, emitter, or a diffuse
 //    surface shaded from the VPLs; one bounce, translucent surfaces seen in the mirror are black),
@@ -36,17 +39,24 @@ namespace dms::pbrt {
 
 /// Multiple-scattering radiance of each camera sample (W/m^2/sr, RGB), one result per input.
 using MultipleScatteringFn = std::function<std::vector<RGB>(std::span<const CameraSample>)>;
-/// Outgoing radiance of each diffuse shading point (reflectance/pi * irradiance), one per input.
-using DiffuseShadingFn = std::function<std::vector<RGB>(std::span<const ShadingPoint>)>;
+/// Outgoing radiance of each diffuse shading point (reflectance/pi * irradiance), one per input;
+/// the groups are the pixels (an estimator may share work within a group as long as each
+/// group's weighted sum stays an estimate of its pixel, see dms::ShadingGroups).
+using DiffuseShadingFn =
+    std::function<std::vector<RGB>(std::span<const ShadingPoint>, const ShadingGroups &)>;
 
 /// Every VPL at every point, one shadow ray each (dms::ShadeDiffuseExact), with the scene's
 /// visibility, ray epsilon and the given absolute distance clamp. `vpls` must outlive the result.
 DiffuseShadingFn ExactDiffuseShading(const HostScene &scene, std::span<const Vpl> vpls,
                                      float clampDistance);
-/// Matrix row-column sampling (dms::ShadeDiffuseMrcs) with `options` (clampDistance2 and
-/// rayEpsilon are overwritten from the scene and clampDistance; the seed is mixed per call).
+/// Matrix row-column sampling with `options` (clampDistance2 and rayEpsilon are overwritten from
+/// the scene and clampDistance; the seed is mixed per call). `interleaved`: the clusters of a
+/// pixel's samples are shared across them (dms::ShadeDiffuseMrcsInterleaved, about
+/// options.columns shadow rays per pixel); else every sample pays every cluster
+/// (dms::ShadeDiffuseMrcs, options.columns per sample).
 DiffuseShadingFn MrcsDiffuseShading(const HostScene &scene, std::span<const Vpl> vpls,
-                                    float clampDistance, const MrcsOptions &options);
+                                    float clampDistance, const MrcsOptions &options,
+                                    bool interleaved = true);
 
 struct RenderSettings {
     int spp = 0;        ///< sub-pixel samples; 0: the scene's "pixelsamples"

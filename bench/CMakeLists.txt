@@ -55,3 +55,11 @@ endif()
 add_executable(bench_arbree bench_arbree.cpp)
 target_link_libraries(bench_arbree PRIVATE dms::dms dms_warnings)
 target_include_directories(bench_arbree PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+
+# The whole image (issue 15): time split translucent vs non-translucent, diffuse shadow rays per
+# pixel sample, per-sample vs interleaved MRCS, their error against every VPL at every sample.
+if(TARGET dms_pbrt)
+  add_executable(bench_whole_image bench_whole_image.cpp)
+  target_link_libraries(bench_whole_image PRIVATE dms::pbrt dms::dms dms_warnings)
+  target_compile_definitions(bench_whole_image PRIVATE DMS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numeric>
 #include <filesystem>
 #include <numbers>
 
@@ -382,7 +383,9 @@ Shape "sphere" "float radius" 1
         VplOptions o = Only(0, 0, 4000);
         o.translucentLight = on;
         VplSet v = GenerateVpls(*s, o);
-        std::vector<RGB> L = ExactDiffuseShading(*s, v.vpls, v.clampDistance)(pts);
+        std::vector<uint32_t> groups(pts.size() + 1);  // one point per group
+        std::iota(groups.begin(), groups.end(), 0u);
+        std::vector<RGB> L = ExactDiffuseShading(*s, v.vpls, v.clampDistance)(pts, ShadingGroups{groups, {}});
         RGB sum;
         for (const RGB &x : L) sum += x;
         return std::make_pair(sum, v.counts.translucent);

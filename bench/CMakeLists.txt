@@ -49,9 +49,19 @@ target_compile_definitions(bench_fitted_profile PRIVATE DMS_SOURCE_DIR="${PROJEC
 if(TARGET dms_pbrt)
   add_executable(image_diff image_diff.cpp)
   target_link_libraries(image_diff PRIVATE dms::pbrt dms_warnings)
+  add_executable(image_regions image_regions.cpp)
+  target_link_libraries(image_regions PRIVATE dms::pbrt dms_warnings)
 endif()
 
 # Arbree et al. 2008 subsurface lightcuts vs the reference: time, error, cut size, cache hit rate.
 add_executable(bench_arbree bench_arbree.cpp)
 target_link_libraries(bench_arbree PRIVATE dms::dms dms_warnings)
 target_include_directories(bench_arbree PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+
+# The whole image (issue 15): time split translucent vs non-translucent, diffuse shadow rays per
+# pixel sample, per-sample vs interleaved MRCS, their error against every VPL at every sample.
+if(TARGET dms_pbrt)
+  add_executable(bench_whole_image bench_whole_image.cpp)
+  target_link_libraries(bench_whole_image PRIVATE dms::pbrt dms::dms dms_warnings)
+  target_compile_definitions(bench_whole_image PRIVATE DMS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

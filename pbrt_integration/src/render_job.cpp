@@ -127,6 +127,7 @@ nlohmann::json StatsJson(const IntegratorSettings &s, const HostScene &scene, in
                     {"image_multiple_scattering", st.render.seconds.multipleScattering},
                     {"image_total", st.render.seconds.total}};
     j["counts"] = {{"vpls", st.vpls},
+                   {"translucent_vpls", st.vplCounts.translucent},
                    {"surface_samples", d.counts.surfaceSamples},
                    {"irradiance_full", d.counts.irradianceFull},
                    {"camera_samples", d.counts.cameraSamples},
@@ -137,7 +138,10 @@ nlohmann::json StatsJson(const IntegratorSettings &s, const HostScene &scene, in
                    {"cache_lookups", d.counts.cacheLookups},
                    {"cache_hits", d.counts.cacheHits},
                    {"pixels", st.render.counts.pixels},
-                   {"eye_rays", st.render.counts.eyeRays}};
+                   {"eye_rays", st.render.counts.eyeRays},
+                   {"mirror_rays", st.render.counts.mirrorRays},
+                   {"diffuse_points", st.render.counts.diffusePoints},
+                   {"diffuse_shadow_rays", st.render.counts.diffuseShadowRays}};
     j["vpl_clamp_distance"] = st.clampDistance;
     return j;
 }

@@ -5,7 +5,8 @@
 //
 // Parameters (all optional; defaults in docs/scene-format.md):
 //   shared by every method (so comparisons run on identical samples and lights):
-//     integer envvpls, areavpls, indirectvpls, vpldepth; string envsampling; float vplclamp
+//     integer envvpls, areavpls, indirectvpls, vpldepth; string envsampling; float vplclamp;
+//     bool translucentlight
 //     float sampleradius; integer surfacesamples; float radiuspermfp;
 //     string exitnormalization ("jensen" | "normalized"); string diffuseshading ("mrcs" |
 //     "exact"); integer mrcsrows, mrcsclusters
@@ -42,6 +43,7 @@ struct IntegratorSettings {
     ArbreeOptions arbree;
     VplOptions vpl;
     bool mrcsDiffuse = true;  ///< shade non-translucent surfaces with MRCS (else every VPL)
+    bool mrcsInterleaved = true;  ///< MRCS clusters shared by a pixel's samples (else per sample)
     MrcsOptions mrcs;
 };
 

@@ -149,8 +149,8 @@ TEST(ValidationSlab, DmsRenderMatchesDiffusionClosedForm) {
     SlabClosedForm c = Slab(0.05, 1.0, 1.3);
     for (bool normalized : {false, true}) {
         double expected = c.Radiance(normalized);
-        double got = RenderSlabCentre(kFast + std::string(" --set exitnormalization=") +
-                                      (normalized ? "normalized" : "jensen"));
+        // "jensen" is the default (docs/design.md, "Exit term"): rendered without --set.
+        double got = RenderSlabCentre(kFast + std::string(normalized ? " --set exitnormalization=normalized" : ""));
         std::printf("slab centre, exit %s: dms_render %.4f, closed form %.4f (%+.2f%%)\n",
                     normalized ? "normalized" : "jensen", got, expected, 100 * (got / expected - 1));
         EXPECT_NEAR(got / expected, 1.0, 0.03)
@@ -158,4 +158,26 @@ TEST(ValidationSlab, DmsRenderMatchesDiffusionClosedForm) {
             << ", closed form " << expected << " (specular " << c.specular << ", R_d " << c.Rd
             << ", transmitted " << c.transmitted << ")";
     }
+}
+
+// Numbers produced by Mitsuba 3.9.1 (volpath, scalar_rgb) for this slab as a homogeneous medium
+// inside a smooth dielectric: 0.4261 +- 0.0004 in total at 1,024 spp (issue 13), of which the
+// paths with exactly one scattering event (single scattering: --max-depth 4 minus
+// --max-depth 2 of scripts/to_mitsuba.py, 256 spp, centre 16x16 pixels) are 0.0708.
+constexpr double kMitsubaSlab = 0.4261;
+constexpr double kMitsubaSlabSingle = 0.0708;
+
+// dms_render's diffusion term models multiple scattering only, so it is compared with the path
+// tracer without its single scattering: 0.4261 - 0.0708 = 0.3553. Tolerance 6%: the diffusion
+// closed form itself is +3.2% above the path tracer's multiple scattering at this albedo
+// (docs/validation.md, slab table), and the host's mean over the centre moves by up to 3% with
+// the sample spacing (see above). The issue's 3% target on the total is checked by the heavy
+// test validation_mitsuba. When single scattering is added to the default (issue 13), this
+// test renders with it switched off.
+TEST(ValidationSlab, DmsRenderAgainstMitsubaMultipleScattering) {
+    double got = RenderSlabCentre(kFast);
+    double expected = kMitsubaSlab - kMitsubaSlabSingle;
+    std::printf("slab centre: dms_render %.4f, Mitsuba without single scattering %.4f (%+.2f%%)\n",
+                got, expected, 100 * (got / expected - 1));
+    EXPECT_NEAR(got / expected, 1.0, 0.06) << "dms_render " << got << ", Mitsuba " << expected;
 }

@@ -237,9 +237,17 @@ Shape "sphere" "float radius" 1
 )");
     VplOptions o = Only(0, 0, 20000);
     o.maxDepth = 1;
+    o.translucentSplit = 1;  // one VPL per path: PowerAndError's standard error holds
     VplSet v = GenerateVpls(*s, o);
     ASSERT_EQ(v.counts.translucent, v.counts.indirect);
     ASSERT_GE(v.counts.translucent, 20000);
+    // Split exits (8 per hit, 1/8 of the estimate each): the same power, 8x the VPLs per hit, no
+    // larger an error than one exit per hit.
+    VplOptions o8 = o;
+    o8.translucentSplit = 8;
+    o8.indirectVpls = 4000;
+    VplSet v8 = GenerateVpls(*s, o8);
+    EXPECT_GT(v8.counts.translucent, 5 * v8.counts.photonPaths);  // ~1/4 of the probes miss
     const double eta = 1.33, D = 2, R = 1;
     const double thetaMax = std::asin(R / D);
     const int n = 20000;
@@ -256,6 +264,8 @@ Shape "sphere" "float radius" 1
         auto [got, err] = PowerAndError(v, [](const Vpl &) { return true; }, c);
         double want = phiT * albedo[c] * K;
         EXPECT_NEAR(got, want, 4 * err + 0.01 * want) << "channel " << c;
+        EXPECT_NEAR(SumPower(v8, VplType::Oriented)[c], want, 4 * err * std::sqrt(5.0) + 0.01 * want)
+            << "split, channel " << c;
         EXPECT_LT(err, 0.008 * got);  // the test sees a 4% error (missing F_t or K: 7%)
         RecordProperty("sphere_exit_power_ratio_" + std::to_string(c), std::to_string(got / want));
         RecordProperty("sphere_exit_power_stderr_" + std::to_string(c), std::to_string(err / want));
@@ -297,10 +307,10 @@ Material "diffuse" "rgb reflectance" [0.5 0.5 0.5]
 Shape "trianglemesh" "point3 P" [-3 -3 -3  3 -3 -3  3 3 -3  -3 3 -3  -3 -3 3  3 -3 3  3 3 3  -3 3 3]
   "integer indices" [0 1 2 0 2 3  4 6 5 4 7 6  0 4 5 0 5 1  3 2 6 3 6 7  0 3 7 0 7 4  1 5 6 1 6 2]
 )");
-    VplOptions o = Only(0, 0, 30000);
+    VplOptions o = Only(0, 0, 16000);  // default translucentsplit: the path goes on from one
     o.maxDepth = 2;
     VplSet v = GenerateVpls(*s, o);
-    ASSERT_GT(v.counts.translucent, 10000);
+    ASSERT_GT(v.counts.translucent, 30000);
     ASSERT_GT(v.counts.indirect - v.counts.translucent, 5000);
     RGB exits, walls;
     for (const Vpl &l : v.vpls) {
@@ -328,6 +338,7 @@ Shape "trianglemesh" "point3 P" [-10 0 -10  10 0 -10  10 0 10  -10 0 10  -10 -0.
 )");
     VplOptions o = Only(0, 0, 8000);
     o.maxDepth = 1;
+    o.translucentSplit = 1;
     VplSet v = GenerateVpls(*s, o);
     ASSERT_GE(v.counts.translucent, 8000);
     const double eta = 1.33, H = 0.5, h = 0.1;
@@ -471,8 +482,12 @@ TEST(Vpls, OptionsFromIntegratorParametersAndClamp) {
     EXPECT_TRUE(o.translucentLight);  // the default
     VplSet v = GenerateVpls(*s, o);
     EXPECT_NEAR(v.clampDistance, 0.05f * s->SceneRadius(), 1e-6);
-    SceneDescription off = ParseSceneString("Integrator \"dms\" \"bool translucentlight\" false\nWorldBegin\n", "off.pbrt");
+    SceneDescription off = ParseSceneString(
+        "Integrator \"dms\" \"bool translucentlight\" false \"integer translucentsplit\" 3\nWorldBegin\n", "off.pbrt");
     EXPECT_FALSE(VplOptionsFromParameters(off.integrator.parameters).translucentLight);
+    EXPECT_EQ(VplOptionsFromParameters(off.integrator.parameters).translucentSplit, 3);
+    SceneDescription badSplit = ParseSceneString("Integrator \"dms\" \"integer translucentsplit\" 0\nWorldBegin\n", "bad.pbrt");
+    EXPECT_THROW(VplOptionsFromParameters(badSplit.integrator.parameters), SceneError);
     SceneDescription bad = ParseSceneString("Integrator \"dms\" \"float vplclamp\" -1\nWorldBegin\n", "bad.pbrt");
     EXPECT_THROW(VplOptionsFromParameters(bad.integrator.parameters), SceneError);
     VplOptions neg;

@@ -73,6 +73,7 @@ void Validate(const Options &o, const ParameterDictionary &p, const FileLoc &loc
 const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
     static const std::vector<std::string> names = {
         "envvpls", "envsampling", "areavpls", "indirectvpls", "vpldepth", "vplclamp", "translucentlight",
+        "translucentsplit",
         "sampleradius", "surfacesamples", "radiuspermfp", "exitnormalization", "diffuseshading",
         "mrcsrows", "mrcsclusters", "surfaceclusters", "cameraclusters", "sparsesamples", "knn",
         "lightclusters", "epsilon", "delta", "relativethresholds", "selective", "exactlights",

@@ -131,6 +131,7 @@ Photon EmitPhoton(const LightSet &L, const std::vector<float> &lum, Vec3f center
 /// (empty where no object uses it), the exit convention, on/off.
 struct TranslucentContext {
     bool enabled = false;
+    int split = 1;  ///< exits stored per translucent hit
     ExitNormalization norm = ExitNormalization::Jensen;
     std::vector<std::optional<RadialSampler>> samplers;  ///< indexed like HostScene::Media()
 };
@@ -202,47 +203,67 @@ bool SampleTranslucentExit(const HostScene &scene, const RadialSampler &rs, cons
     return IsFinite(ex->weight) && !IsBlack(ex->weight);
 }
 
+/// What one photon path stored.
+struct PathCounts {
+    int budget = 0;  ///< towards "indirectvpls": diffuse VPLs + translucent hits that stored exits
+    int exits = 0;   ///< translucent exit VPLs
+};
+
 /// Traces one photon path; appends unnormalised VPLs (intensity alpha * rho / pi, or the
-/// translucent exit's). Returns how many of them are translucent exits.
-int TracePhotonPath(const HostScene &scene, const std::vector<float> &lum, int maxDepth,
-                    const TranslucentContext &tc, HostRng &rng, std::vector<Vpl> *out) {
+/// translucent exits').
+PathCounts TracePhotonPath(const HostScene &scene, const std::vector<float> &lum, int maxDepth,
+                           const TranslucentContext &tc, HostRng &rng, std::vector<Vpl> *out) {
     const float eps = scene.RayEpsilon();
+    PathCounts counts;
     Photon ph = EmitPhoton(scene.Lights(), lum, scene.SceneCenter(), scene.SceneRadius(), eps, rng);
-    if (!ph.valid) return 0;
+    if (!ph.valid) return counts;
     Ray ray = ph.ray;
     RGB alpha = ph.alpha;
-    int exits = 0;
     for (int depth = 0; depth < maxDepth; ++depth) {
         SurfaceHit hit;
-        if (!scene.Geometry().Intersect(ray, &hit)) return exits;
+        if (!scene.Geometry().Intersect(ray, &hit)) return counts;
         const Material &m = scene.MaterialOf(hit);
         if (m.kind == MaterialKind::Subsurface) {
             int obj = scene.ObjectIndex(hit);
-            if (!tc.enabled || obj < 0) return exits;
+            if (!tc.enabled || obj < 0) return counts;
             uint32_t medium = scene.Objects()[size_t(obj)].medium;
-            if (medium >= tc.samplers.size() || !tc.samplers[medium]) return exits;
+            if (medium >= tc.samplers.size() || !tc.samplers[medium]) return counts;
             const DiffusionProfile &prof = scene.Media()[medium];
             const float exitNorm = prof.ExitNormalizationConstant();
             const float K = tc.norm == ExitNormalization::Jensen ? exitNorm : 1.f;
+            if (!(exitNorm > 0)) return counts;
+            // "translucentsplit" exits, each storing 1/split of its estimate; the path goes on
+            // from one of them, picked uniformly beforehand, with its whole estimate.
+            const int pick = std::min(int(rng.Uniform() * float(tc.split)), tc.split - 1);
             TranslucentExit ex;
-            if (!(exitNorm > 0) ||
-                !SampleTranslucentExit(scene, *tc.samplers[medium], prof, K, hit, ray.d, obj, rng, &ex))
-                return exits;
-            out->push_back(Vpl{VplType::Oriented, ex.p, ex.n, alpha * ex.weight / kPi});
-            ++exits;
+            bool picked = false;
+            const size_t before = out->size();
+            for (int j = 0; j < tc.split; ++j) {
+                TranslucentExit e;
+                if (!SampleTranslucentExit(scene, *tc.samplers[medium], prof, K, hit, ray.d, obj, rng, &e))
+                    continue;
+                out->push_back(Vpl{VplType::Oriented, e.p, e.n, alpha * e.weight / (kPi * float(tc.split))});
+                if (j == pick) {
+                    ex = e;
+                    picked = true;
+                }
+            }
+            counts.exits += int(out->size() - before);
+            if (out->size() > before) counts.budget++;
+            if (!picked) return counts;
             // Continue from the exit: cosine sampling, exit Fresnel, Russian roulette.
             float q = std::min(1.f, Luminance(ex.weight));
-            if (!(rng.Uniform() < q)) return exits;
+            if (!(rng.Uniform() < q)) return counts;
             Vec3f wl = SampleCosineHemisphere(rng.Uniform(), rng.Uniform());
             float FtO = EntryTransmittance(prof.Eta(), wl.z);
             alpha = alpha * ex.weight * (FtO / (exitNorm * q));
-            if (IsBlack(alpha)) return exits;
+            if (IsBlack(alpha)) return counts;
             ray = Ray{ex.p + ex.n * eps, ToWorld(wl, ex.n), 0.f, INFINITY};
             continue;
         }
-        if (m.kind != MaterialKind::Diffuse) return exits;
+        if (m.kind != MaterialKind::Diffuse) return counts;
         RGB rho = m.reflectance;
-        if (IsBlack(rho)) return exits;
+        if (IsBlack(rho)) return counts;
         Vec3f n = Dot(hit.ns, ray.d) > 0 ? -hit.ns : hit.ns;  // side the photon arrives from
         Vpl v;
         v.type = VplType::Oriented;
@@ -250,21 +271,23 @@ int TracePhotonPath(const HostScene &scene, const std::vector<float> &lum, int m
         v.n = n;
         v.intensity = alpha * rho / kPi;
         out->push_back(v);
+        counts.budget++;
         // Continue: cosine sampling about n, throughput rho, Russian roulette.
         float q = std::min(1.f, Luminance(rho));
-        if (rng.Uniform() >= q) return exits;
+        if (rng.Uniform() >= q) return counts;
         alpha = alpha * rho / q;
         Vec3f w = ToWorld(SampleCosineHemisphere(rng.Uniform(), rng.Uniform()), n);
         Vec3f ng = Dot(hit.ng, w) > 0 ? hit.ng : -hit.ng;
-        if (Dot(ng, w) <= 0) return exits;
+        if (Dot(ng, w) <= 0) return counts;
         ray = Ray{hit.p + ng * eps, w, 0.f, INFINITY};
     }
-    return exits;
+    return counts;
 }
 
 TranslucentContext MakeTranslucentContext(const HostScene &scene, const VplOptions &o) {
     TranslucentContext tc;
     tc.enabled = o.translucentLight;
+    tc.split = o.translucentSplit;
     tc.norm = o.exitNormalization;
     if (!tc.enabled) return tc;
     tc.samplers.resize(scene.Media().size());
@@ -290,17 +313,18 @@ void IndirectVpls(const HostScene &scene, const VplOptions &o, VplSet *set) {
     const int64_t maxPaths = 64 * int64_t(o.indirectVpls) + 100000;
     const TranslucentContext tc = MakeTranslucentContext(scene, o);
     std::vector<Vpl> result;
-    int64_t paths = 0, exits = 0;
-    while (int64_t(result.size()) < o.indirectVpls && paths < maxPaths) {
+    int64_t paths = 0, exits = 0, budget = 0;
+    while (budget < o.indirectVpls && paths < maxPaths) {
         std::vector<std::vector<Vpl>> per(static_cast<size_t>(batch));
-        std::vector<int> perExits(static_cast<size_t>(batch), 0);
+        std::vector<PathCounts> perCounts(static_cast<size_t>(batch));
         tbb::parallel_for(int64_t(0), batch, [&](int64_t k) {
             HostRng rng(o.seed, RngStream::Photon, uint64_t(paths + k));
-            perExits[size_t(k)] = TracePhotonPath(scene, lum, o.maxDepth, tc, rng, &per[size_t(k)]);
+            perCounts[size_t(k)] = TracePhotonPath(scene, lum, o.maxDepth, tc, rng, &per[size_t(k)]);
         });
-        for (int64_t k = 0; k < batch && int64_t(result.size()) < o.indirectVpls; ++k) {
+        for (int64_t k = 0; k < batch && budget < o.indirectVpls; ++k) {
             result.insert(result.end(), per[size_t(k)].begin(), per[size_t(k)].end());
-            exits += perExits[size_t(k)];
+            exits += perCounts[size_t(k)].exits;
+            budget += perCounts[size_t(k)].budget;
             ++paths;
         }
     }
@@ -378,6 +402,7 @@ bool VplOptions::IsValid(std::string *why) const {
         return fail("VPL counts above 1e7 are refused");
     if (maxDepth < 1 || maxDepth > 100) return fail("vpldepth must be in [1, 100]");
     if (!std::isfinite(vplClamp) || vplClamp < 0 || vplClamp > 1) return fail("vplclamp must be in [0, 1]");
+    if (translucentSplit < 1 || translucentSplit > 64) return fail("translucentsplit must be in [1, 64]");
     return true;
 }
 
@@ -389,6 +414,7 @@ VplOptions VplOptionsFromParameters(const ParameterDictionary &pd) {
     o.maxDepth = pd.GetIntInRange("vpldepth", o.maxDepth, 1, 100);
     o.vplClamp = pd.GetFloatInRange("vplclamp", o.vplClamp, 0.f, 1.f);
     o.translucentLight = pd.GetOneBool("translucentlight", o.translucentLight);
+    o.translucentSplit = pd.GetIntInRange("translucentsplit", o.translucentSplit, 1, 64);
     std::string s = pd.GetOneString("envsampling", "uniform");
     if (s == "importance") o.envImportance = true;
     else if (s != "uniform")

@@ -37,7 +37,11 @@
 //    alpha * weight * K / pi with K the exit energy fraction (1/pi) int F_t(eta, w) cos dw =
 //    1 - 2C1(1/eta) ("exitnormalization" "jensen") or 1 ("normalized"): its power is the flux
 //    the kernel lets out there. The lobe is a cosine (F_t ~ constant up to ~60 degrees).
-//  - the path continues from x_o in a cosine-sampled direction w with throughput weight *
+//  - "translucentsplit" (S, default 8) exits are drawn per hit, each VPL storing 1/S of its
+//    estimate (the exits of a small translucent object are few and heavy-tailed otherwise); a
+//    hit counts once towards "indirectvpls", so the VPL count can exceed it by up to S - 1 per
+//    translucent hit;
+//  - the path continues from one of the S exits (picked uniformly), in a cosine-sampled direction w with throughput weight *
 //    K * F_t(eta, cos w) / (1 - 2C1(1/eta)) (exit Fresnel), Russian roulette as for diffuse.
 // Exit VPLs light everything, including their own object: on a convex (tessellated) surface
 // the cosine at an exit VPL on the geometric normal vanishes for every other point of the
@@ -70,6 +74,7 @@ struct VplOptions {
     float vplClamp = 0.01f;    ///< "vplclamp": distance clamp / scene radius, in [0, 1]
     bool translucentLight = true;  ///< "translucentlight": photon paths continue through
                                    ///< translucent objects (false: they end there)
+    int translucentSplit = 8;  ///< "translucentsplit": exit VPLs per translucent hit, [1, 64]
     /// The exit factor convention of the render (the integrator copies CommonOptions's): sets
     /// the energy K a translucent exit lets out (see the file comment).
     ExitNormalization exitNormalization = CommonOptions{}.exitNormalization;

@@ -18,7 +18,8 @@
 //   default: data/scenes/validation/skin_sphere.pbrt (a Skin1 sphere on a diffuse floor under a
 //   2x2 area light and a dim sky) at 256x256 (--res, 0: the scene's), 16 spp, crop
 //   0.15 0.85 0.6 1 (the floor in front of the sphere, its shadow). --clusters overrides
-//   mrcsclusters; --exact-cache reads the exact crop from F.exr if it exists, else writes it.
+//   mrcsclusters; --exact-cache reads the exact crop from F.exr if it exists, else writes it;
+//   --interleaved-only skips the per-sample variant (it costs mrcsclusters rays per sample).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -52,6 +53,7 @@ struct Args {
     std::array<float, 4> crop{0.15f, 0.85f, 0.6f, 1.f};
     std::string csv = "bench_whole_image.csv";
     bool exact = true;
+    bool interleavedOnly = false;
 };
 
 Args Parse(int argc, char **argv) {
@@ -72,13 +74,14 @@ Args Parse(int argc, char **argv) {
         else if (s == "--nthreads") a.nthreads = std::atoi(next());
         else if (s == "--csv") a.csv = next();
         else if (s == "--no-exact") a.exact = false;
+        else if (s == "--interleaved-only") a.interleavedOnly = true;
         else if (s == "--crop")
             for (float &c : a.crop) c = float(std::atof(next()));
         else if (!s.empty() && s[0] != '-') a.scene = s;
         else {
             std::fprintf(stderr, "usage: bench_whole_image [scene.pbrt] [--res N] [--spp N] [--clusters N] "
                                  "[--crop x0 x1 y0 y1] [--nthreads N] [--csv out.csv] [--no-exact] "
-                                 "[--exact-cache F.exr]\n");
+                                 "[--exact-cache F.exr] [--interleaved-only]\n");
             std::exit(2);
         }
     }
@@ -176,10 +179,11 @@ int main(int argc, char **argv) {
     rs.nthreads = args.nthreads;
     const char *shadings[2] = {"mrcspersample", "mrcs"};
     struct Row {
-        double tracing, diffuse, ms, diffuseRays, allRays;
+        double tracing = 0, diffuse = 0, ms = 0, diffuseRays = 0, allRays = 0;
     } rows[2];
+    const int first = args.interleavedOnly ? 1 : 0;
     // 1. The time split through the host, with the translucent part.
-    for (int k = 0; k < 2; ++k) {
+    for (int k = first; k < 2; ++k) {
         auto integ = MakeIntegrator(desc, shadings[k]);
         IntegratorStats st = integ->Render(*scene, rs);
         const RenderOutput &o = st.render;
@@ -201,7 +205,7 @@ int main(int argc, char **argv) {
         RenderSettings full = rs;
         full.bandRows = film.Height();  // one MRCS matrix over the image, as the integrator does
         Image img[2];
-        for (int k = 0; k < 2; ++k)
+        for (int k = first; k < 2; ++k)
             img[k] = RenderImage(*scene, vpls, full, {},
                                  MrcsDiffuseShading(*scene, vpls.vpls, vpls.clampDistance, is.mrcs, k == 1))
                          .image;
@@ -228,14 +232,14 @@ int main(int argc, char **argv) {
             return 1;
         }
         std::vector<uint8_t> mask = FloorMask(*cropScene);
-        for (int k = 0; k < 2; ++k) {
+        for (int k = first; k < 2; ++k) {
             err[k] = CropError(img[k], ref.image, cropScene->GetFilm(), film, mask);
             std::printf("%-14s vs exact: RMSE/mean %.4f over %d floor pixels, %.4f over the crop\n",
                         shadings[k], err[k].floor, err[k].floorPixels, err[k].all);
         }
     }
     if (csv) {
-        for (int k = 0; k < 2; ++k)
+        for (int k = first; k < 2; ++k)
             std::fprintf(csv, "%s,%.4f,%.4f,%.4f,%.4f,%.2f,%.2f,%.5f,%.5f\n", shadings[k], rows[k].tracing,
                          rows[k].diffuse, rows[k].ms, (rows[k].tracing + rows[k].diffuse) / rows[k].ms,
                          rows[k].diffuseRays, rows[k].allRays, err[k].floor, err[k].all);

@@ -10,7 +10,7 @@ target_include_directories(dms_pbrt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(dms_pbrt
   PUBLIC  dms::dms
-  PRIVATE embree OpenEXR::OpenEXR PNG::PNG TBB::tbb nlohmann_json::nlohmann_json dms_warnings)
+  PRIVATE embree OpenEXR::OpenEXR PNG::PNG ZLIB::ZLIB TBB::tbb nlohmann_json::nlohmann_json dms_warnings)
 target_compile_definitions(dms_pbrt PRIVATE
   DMS_EMBREE_VERSION="${embree_VERSION}" DMS_OPENEXR_VERSION="${OpenEXR_VERSION}"
   DMS_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -32,7 +32,7 @@ else
 fi
 mkdir -p "$corpus/scene_parser" "$corpus/ply" "$corpus/image" "$corpus/logs" fuzz/artifacts
 find data tests -name '*.pbrt' -size -64k -exec cp {} "$corpus/scene_parser/" \; 2>/dev/null || true
-find data tests -name '*.ply' -size -256k -exec cp {} "$corpus/ply/" \; 2>/dev/null || true
+find data tests \( -name '*.ply' -o -name '*.ply.gz' \) -size -256k -exec cp {} "$corpus/ply/" \; 2>/dev/null || true
 for t in scene_parser ply image; do
   for d in fuzz/corpus/$t fuzz/regressions/$t; do
     [ -d "$d" ] && cp "$d"/* "$corpus/$t/" 2>/dev/null || true

@@ -14,6 +14,7 @@ PACKAGES=(
   libeigen3-dev                                     # Eigen 3 (Ceres and CGAL want it)
   libgtest-dev googletest                           # GoogleTest
   libpng-dev                                        # PNG previews
+  zlib1g-dev                                        # zlib: compressed .ply.gz meshes
   nlohmann-json3-dev                                # JSON (profile files, stats)
   python3-matplotlib                                # dms_fit --plot and benchmark plots
 )

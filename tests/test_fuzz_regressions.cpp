@@ -39,7 +39,9 @@ std::vector<fs::path> Inputs(const std::string &target) {
     const char *ext = target == "scene_parser" ? ".pbrt" : target == "ply" ? ".ply" : nullptr;
     if (ext)
         for (const auto &e : fs::recursive_directory_iterator(tests))
-            if (e.is_regular_file() && e.path().extension() == ext && e.file_size() < (256 << 10))
+            if (e.is_regular_file() && e.file_size() < (256 << 10) &&
+                (e.path().extension() == ext ||
+                 (target == "ply" && e.path().string().ends_with(".ply.gz"))))
                 out.push_back(e.path());
     std::sort(out.begin(), out.end());
     return out;
@@ -77,11 +79,17 @@ TEST(FuzzRegressions, Ply) {
     if (in.empty()) GTEST_SKIP() << "no inputs under " << kFuzzDir;
     for (const fs::path &p : in) {
         SCOPED_TRACE(p.string());
+        // Same options and dispatch as fuzz/fuzz_ply.cpp (gzip magic -> ParsePlyGzip).
         PlyOptions opts;
         opts.maxVertices = 1 << 22;
         opts.maxFaces = 1 << 22;
+        opts.maxFileBytes = size_t(64) << 20;
+        const std::string bytes = Slurp(p);
         try {
-            ParsePly(Slurp(p), "fuzz.ply", opts);
+            if (bytes.size() >= 2 && uint8_t(bytes[0]) == 0x1f && uint8_t(bytes[1]) == 0x8b)
+                ParsePlyGzip(bytes, "fuzz.ply.gz", opts);
+            else
+                ParsePly(bytes, "fuzz.ply", opts);
         } catch (const SceneError &e) {
             EXPECT_NE(std::string(e.what()).find("error:"), std::string::npos) << e.what();
         }

@@ -431,7 +431,8 @@ Shape "sphere" "float radius" 2.5
     // sphere: documented count, all vertices on the sphere, outward triangles, area close to 4 pi r^2
     const TriangleMesh &sp = *s.shapes[3].mesh;
     EXPECT_EQ(sp.TriangleCount(), 16128u);
-    EXPECT_EQ(sp.p.size(), 8066u);
+    EXPECT_EQ(sp.p.size(), 8129u);  // 63 rings of 129 (the seam doubled for uv) + 2 poles
+    ASSERT_EQ(sp.uv.size(), sp.p.size());
     double area = 0;
     for (size_t t = 0; t < sp.TriangleCount(); ++t) {
         Vec3f p0 = sp.p[sp.indices[3 * t]], p1 = sp.p[sp.indices[3 * t + 1]], p2 = sp.p[sp.indices[3 * t + 2]];

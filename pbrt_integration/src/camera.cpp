@@ -51,7 +51,7 @@ Film::Film(const FilmOptions &o) : options(o) {
     y1 = int(std::ceil(o.yResolution * o.cropWindow[3]));
 }
 
-Film Film::Create(const SceneEntity &film) {
+Film Film::Create(const SceneEntity &film, std::vector<std::string> *notes, float shutterExposure) {
     if (film.name != "rgb")
         throw SceneError(film.loc, "film type \"" + film.name + "\" is not supported (only \"rgb\")");
     const ParameterDictionary &pd = film.parameters;
@@ -65,6 +65,21 @@ Film Film::Create(const SceneEntity &film) {
         o.cropWindow = {crop[0], crop[1], crop[2], crop[3]};
     }
     o.filename = pd.GetOneString("filename", o.filename);
+    o.iso = pd.GetOneFloat("iso", 100.f);
+    if (!(std::isfinite(o.iso) && o.iso > 0)) throw SceneError(pd.Loc("iso"), "\"iso\" must be positive and finite");
+    o.exposureTime = pd.GetOneFloat("exposuretime", shutterExposure);
+    if (!(std::isfinite(o.exposureTime) && o.exposureTime > 0))
+        throw SceneError(pd.Loc("exposuretime"), "\"exposuretime\" must be positive and finite");
+    // Accepted, not used (type-checked first). The default sensor and white balance convert
+    // nothing, so they are not noted.
+    std::vector<std::string> notUsed = {"savefp16", "maxcomponentvalue", "diagonal"};
+    pd.GetOneBool("savefp16", true);
+    pd.GetOneFloat("maxcomponentvalue", 0.f);
+    pd.GetOneFloat("diagonal", 35.f);
+    if (pd.GetOneString("sensor", "cie1931") != "cie1931") notUsed.push_back("sensor");
+    if (pd.GetOneFloat("whitebalance", 0.f) != 0) notUsed.push_back("whitebalance");
+    std::string note = pd.NoteNotUsed(notUsed, "Film \"" + film.name + "\"");
+    if (notes && !note.empty()) notes->push_back(note);
     std::string why;
     if (!o.IsValid(&why)) {
         const char *param = why.find("crop") != std::string::npos ? "cropwindow"
@@ -111,7 +126,21 @@ PerspectiveCamera::PerspectiveCamera(const Transform &cameraFromWorld,
     forward_ = Normalize(f);
 }
 
-PerspectiveCamera PerspectiveCamera::Create(const CameraSceneEntity &camera, const Film &film) {
+float PerspectiveCamera::ShutterExposure(const CameraSceneEntity &camera) {
+    const ParameterDictionary &pd = camera.parameters;
+    float open = pd.GetOneFloat("shutteropen", 0.f), close = pd.GetOneFloat("shutterclose", 1.f);
+    for (const char *n : {"shutteropen", "shutterclose"})
+        if (!std::isfinite(pd.GetOneFloat(n, 0.f)))
+            throw SceneError(pd.Loc(n), "\"" + std::string(n) + "\" must be finite");
+    float t = std::abs(close - open);
+    if (!(t > 0))
+        throw SceneError(pd.Has("shutterclose") ? pd.Loc("shutterclose") : pd.Loc("shutteropen"),
+                         "the shutter times imply that the shutter does not open (shutterclose == shutteropen)");
+    return t;
+}
+
+PerspectiveCamera PerspectiveCamera::Create(const CameraSceneEntity &camera, const Film &film,
+                                            std::vector<std::string> *notes) {
     if (camera.name != "perspective")
         throw SceneError(camera.loc,
                          "camera type \"" + camera.name + "\" is not supported (only \"perspective\")");
@@ -132,7 +161,11 @@ PerspectiveCamera PerspectiveCamera::Create(const CameraSceneEntity &camera, con
     if (lens != 0)
         throw SceneError(pd.Loc("lensradius"),
                          "\"lensradius\" > 0 (depth of field) is not supported; use 0");
-    pd.GetOneFloat("focaldistance", 1e6f);  // meaningful only with a lens: accepted, ignored
+    pd.GetOneFloat("focaldistance", 1e6f);  // meaningful only with a lens: accepted, not used
+    ShutterExposure(camera);                 // the film's exposure time
+    std::string note = pd.NoteNotUsed({"focaldistance"}, "Camera \"" + camera.name + "\"",
+                                      "not used by this renderer (no lens)");
+    if (notes && !note.empty()) notes->push_back(note);
     std::string why;
     if (!o.IsValid(&why)) {
         const char *param = why.find("fov") != std::string::npos ? "fov"

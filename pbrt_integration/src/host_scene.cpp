@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include <dms_pbrt/file_loc.h>
+#include <dms_pbrt/textures.h>
 
 namespace dms::pbrt {
 
@@ -15,6 +16,38 @@ bool HostSceneOptions::IsValid(std::string *why) const {
         return false;
     }
     return true;
+}
+
+int SamplerPixelSamples(const SceneEntity &sampler, std::vector<std::string> *notes) {
+    const ParameterDictionary &pd = sampler.parameters;
+    const std::string &n = sampler.name;
+    const std::string ctx = "Sampler \"" + n + "\"";
+    int spp = 16;
+    std::vector<std::string> notUsed = {"seed"};
+    if (n == "zsobol" || n == "paddedsobol" || n == "halton" || n == "sobol" || n == "pmj02bn" ||
+        n == "independent") {
+        spp = pd.GetOneInt("pixelsamples", n == "independent" ? 4 : 16);
+        if (n != "pmj02bn" && n != "independent") notUsed.push_back("randomization");
+    } else if (n == "stratified") {
+        int xs = pd.GetOneInt("xsamples", 4), ys = pd.GetOneInt("ysamples", 4);
+        if (xs < 1 || ys < 1 || int64_t(xs) * ys > 65536)
+            throw SceneError(pd.Has("xsamples") ? pd.Loc("xsamples") : pd.Loc("ysamples"),
+                             ctx + ": \"xsamples\" x \"ysamples\" must be in [1, 65536]");
+        spp = xs * ys;
+        notUsed.push_back("jitter");
+    } else {
+        throw SceneError(sampler.loc, "unknown sampler \"" + n +
+                                          "\" (pbrt-v4's: \"zsobol\", \"paddedsobol\", \"halton\", \"sobol\", "
+                                          "\"pmj02bn\", \"independent\", \"stratified\")");
+    }
+    if (spp < 1 || spp > 65536)
+        throw SceneError(pd.Loc("pixelsamples"), "\"pixelsamples\" must be in [1, 65536]");
+    pd.GetOneInt("seed", 0);
+    if (pd.Has("randomization")) pd.GetOneString("randomization", "");
+    if (pd.Has("jitter")) pd.GetOneBool("jitter", true);
+    std::string note = pd.NoteNotUsed(notUsed, ctx, "not used by this renderer (its own stratified pattern)");
+    if (notes && !note.empty()) notes->push_back(note);
+    return spp;
 }
 
 namespace {
@@ -53,8 +86,9 @@ std::unique_ptr<HostScene> HostScene::Build(const SceneDescription &desc, const 
         s->warnings_.insert(s->warnings_.end(), w.begin(), w.end());
     };
 
-    // Film and camera.
-    Film film = Film::Create(desc.film);
+    // Film and camera. Notes (pbrt-v4 parameters accepted but not used) go with the warnings.
+    std::vector<std::string> &notes = s->warnings_;
+    Film film = Film::Create(desc.film, &notes, PerspectiveCamera::ShutterExposure(desc.camera));
     if (options.cropWindow) {
         FilmOptions fo = film.options;
         fo.cropWindow = *options.cropWindow;
@@ -63,14 +97,16 @@ std::unique_ptr<HostScene> HostScene::Build(const SceneDescription &desc, const 
     }
     report(desc.film, "Film \"" + desc.film.name + "\"");
     s->film_.emplace(film);
-    s->camera_.emplace(PerspectiveCamera::Create(desc.camera, film));
+    s->camera_.emplace(PerspectiveCamera::Create(desc.camera, film, &notes));
     report(desc.camera, "Camera \"" + desc.camera.name + "\"");
     s->frustum_ = s->camera_->Frustum();
-    s->pixelSamples_ = desc.sampler.parameters.GetOneInt("pixelsamples", 16);
-    if (s->pixelSamples_ < 1 || s->pixelSamples_ > 65536)
-        throw SceneError(desc.sampler.parameters.Loc("pixelsamples"), "\"pixelsamples\" must be in [1, 65536]");
+    s->pixelSamples_ = SamplerPixelSamples(desc.sampler, &notes);
+    report(desc.sampler, "Sampler \"" + desc.sampler.name + "\"");
+    s->filter_.emplace(PixelFilter::Create(desc.filter, &notes));
+    report(desc.filter, "PixelFilter \"" + desc.filter.name + "\"");
 
-    s->materials_ = CreateMaterials(desc, options.permissive, &s->warnings_);
+    TextureSet textures = CreateTextures(desc, options.permissive, &s->warnings_);
+    s->materials_ = CreateMaterials(desc, options.permissive, &s->warnings_, textures);
     for (const TransformedSceneEntity &l : desc.lights) {
         AddLight(l, desc.baseDirectory, &s->lights_);
         report(l, "LightSource \"" + l.name + "\"");
@@ -107,6 +143,7 @@ void HostScene::BuildGeometry(const SceneDescription &desc) {
         if (m.kind == MaterialKind::Interface) continue;  // invisible
         uint32_t meshIndex = uint32_t(ed.meshes.size());
         ed.meshes.push_back({sh.mesh, sh.renderFromObject, sh.reverseOrientation, mat, area});
+        topMeshes_.push_back(sh.mesh);
         objectOfMesh_.push_back(-1);
         if (m.kind == MaterialKind::Subsurface && sh.mesh->TriangleCount() > 0) {
             TranslucentMesh t = MakeTranslucentMesh(*sh.mesh, sh.renderFromObject, sh.reverseOrientation);
@@ -157,6 +194,12 @@ void HostScene::BuildGeometry(const SceneDescription &desc) {
         }
         objectOfInstance_.push_back(std::move(objs));
     }
+    for (const EmbreePrototype &p : ed.prototypes) {
+        std::vector<std::shared_ptr<const TriangleMesh>> v;
+        for (const EmbreeMeshDesc &m : p.meshes) v.push_back(m.mesh);
+        protoMeshes_.push_back(std::move(v));
+    }
+    for (const EmbreeInstanceDesc &i : ed.instances) instancePrototype_.push_back(i.prototype);
     auto t0 = std::chrono::steady_clock::now();
     geometry_ = std::make_unique<EmbreeScene>(ed, packetWidth_);
     bvhSeconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -183,6 +226,36 @@ int HostScene::ObjectIndex(const SurfaceHit &hit) const {
     if (size_t(hit.instance) >= objectOfInstance_.size()) return -1;
     const auto &v = objectOfInstance_[hit.instance];
     return hit.mesh < v.size() ? v[hit.mesh] : -1;
+}
+
+const TriangleMesh *HostScene::MeshOf(const SurfaceHit &hit) const {
+    if (hit.instance < 0) return hit.mesh < topMeshes_.size() ? topMeshes_[hit.mesh].get() : nullptr;
+    if (size_t(hit.instance) >= instancePrototype_.size()) return nullptr;
+    const auto &v = protoMeshes_[instancePrototype_[size_t(hit.instance)]];
+    return hit.mesh < v.size() ? v[hit.mesh].get() : nullptr;
+}
+
+TextureEvalContext HostScene::TextureContext(const SurfaceHit &hit) const {
+    TextureEvalContext c;
+    c.p = hit.p;
+    c.n = hit.ns;
+    const float b0 = 1 - hit.b1 - hit.b2;
+    const TriangleMesh *m = MeshOf(hit);
+    if (m && !m->uv.empty() && size_t(hit.primitive) * 3 + 2 < m->indices.size()) {
+        const uint32_t *tri = &m->indices[size_t(hit.primitive) * 3];
+        const auto &a = m->uv[tri[0]], &b = m->uv[tri[1]], &d = m->uv[tri[2]];
+        c.uv = {b0 * a[0] + hit.b1 * b[0] + hit.b2 * d[0], b0 * a[1] + hit.b1 * b[1] + hit.b2 * d[1]};
+    } else {
+        // pbrt-v4's default parameterisation of a triangle without uv: (0,0), (1,0), (1,1).
+        c.uv = {hit.b1 + hit.b2, hit.b2};
+    }
+    return c;
+}
+
+RGB HostScene::Reflectance(const SurfaceHit &hit) const {
+    const Material &m = MaterialOf(hit);
+    if (!m.reflectanceTexture) return m.reflectance;
+    return m.Reflectance(TextureContext(hit));
 }
 
 SceneInput HostScene::MakeSceneInput(std::span<const Vpl> vpls, std::span<const CameraSample> cs) const {

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
@@ -100,7 +101,38 @@ float SrgbToLinear(float v) {
     return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
 }
 
-Image ReadImage(const std::string &path) {
+float ColorEncoding::ToLinear(float v) const {
+    switch (kind) {
+    case Kind::Srgb: return SrgbToLinear(v);
+    case Kind::Linear: return v;
+    case Kind::Gamma: return std::pow(v, gamma);
+    }
+    return v;
+}
+
+std::optional<ColorEncoding> ColorEncoding::Parse(const std::string &name) {
+    ColorEncoding e;
+    if (name == "sRGB") return e;
+    if (name == "linear") {
+        e.kind = Kind::Linear;
+        return e;
+    }
+    if (name.rfind("gamma ", 0) == 0) {
+        std::string g = name.substr(6);
+        char *end = nullptr;
+        float v = std::strtof(g.c_str(), &end);
+        if (g.empty() || end != g.c_str() + g.size() || !std::isfinite(v) || !(v > 0))
+            return std::nullopt;
+        e.kind = Kind::Gamma;
+        e.gamma = v;
+        return e;
+    }
+    return std::nullopt;
+}
+
+Image ReadImage(const std::string &path) { return ReadImage(path, ColorEncoding{}); }
+
+Image ReadImage(const std::string &path, const ColorEncoding &png) {
     std::string ext = detail::Extension(path);
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw ImageError(path, "file not found");
@@ -108,7 +140,7 @@ Image ReadImage(const std::string &path) {
     if (ext == ".exr") return detail::ReadExr(path);
     if (ext == ".hdr" || ext == ".pic") return detail::ReadHdr(path);
     if (ext == ".pfm") return detail::ReadPfm(path);
-    if (ext == ".png") return detail::ReadPng(path);
+    if (ext == ".png") return detail::ReadPng(path, png);
     throw ImageError(path, "unsupported image format \"" + ext +
                                "\" (supported: .exr, .hdr, .pic, .pfm, .png)");
 }

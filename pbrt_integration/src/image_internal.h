@@ -35,7 +35,7 @@ class TempFile {
 Image ReadExr(const std::string &path);
 Image ReadHdr(const std::string &path);
 Image ReadPfm(const std::string &path);
-Image ReadPng(const std::string &path);
+Image ReadPng(const std::string &path, const ColorEncoding &encoding);
 /// Write the image to `file` (a temporary); `dest` labels errors. Throw ImageError on failure.
 void WriteExr(const Image &img, const std::string &file, const std::string &dest);
 void WritePfm(const Image &img, const std::string &file, const std::string &dest);

@@ -12,7 +12,7 @@
 
 namespace dms::pbrt::detail {
 
-Image ReadPng(const std::string &path) {
+Image ReadPng(const std::string &path, const ColorEncoding &encoding) {
     png_image png;
     std::memset(&png, 0, sizeof(png));
     png.version = PNG_IMAGE_VERSION;
@@ -33,7 +33,7 @@ Image ReadPng(const std::string &path) {
     }
     Image img(int(png.width), int(png.height));
     float table[256];
-    for (int i = 0; i < 256; ++i) table[i] = SrgbToLinear(float(i) / 255.f);
+    for (int i = 0; i < 256; ++i) table[i] = encoding.ToLinear(float(i) / 255.f);
     for (size_t i = 0; i < img.pixels.size(); ++i)
         img.pixels[i] = RGB(table[buf[3 * i]], table[buf[3 * i + 1]], table[buf[3 * i + 2]]);
     return img;

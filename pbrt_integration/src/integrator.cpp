@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <map>
 #include <set>
 
 #include <dms/arbree.h>
@@ -70,6 +71,25 @@ void Validate(const Options &o, const ParameterDictionary &p, const FileLoc &loc
 
 }  // namespace
 
+const std::map<std::string, std::vector<std::string>> &PbrtV4IntegratorParameters() {
+    // pbrt-v4's integrators and the parameters each one reads (src/pbrt/cpu/integrators.cpp).
+    static const std::map<std::string, std::vector<std::string>> table = {
+        {"path", {"maxdepth", "lightsampler", "regularize"}},
+        {"volpath", {"maxdepth", "lightsampler", "regularize"}},
+        {"simplepath", {"maxdepth", "samplelights", "samplebsdf"}},
+        {"simplevolpath", {"maxdepth"}},
+        {"lightpath", {"maxdepth"}},
+        {"bdpt", {"maxdepth", "visualizestrategies", "visualizeweights", "regularize"}},
+        {"mlt", {"maxdepth", "bootstrapsamples", "chains", "mutationsperpixel",
+                 "largestepprobability", "sigma", "regularize"}},
+        {"ambientocclusion", {"cossample", "maxdistance"}},
+        {"randomwalk", {"maxdepth"}},
+        {"sppm", {"maxdepth", "photonsperiteration", "radius", "seed"}},
+        {"function", {"function", "filename", "skipbad", "imagefilename"}},
+    };
+    return table;
+}
+
 const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
     static const std::vector<std::string> names = {
         "envvpls", "envsampling", "areavpls", "indirectvpls", "vpldepth", "vplclamp",
@@ -100,9 +120,27 @@ std::unique_ptr<SubsurfaceIntegrator> SubsurfaceIntegrator::Create(
     const ParameterDictionary &p = entity.parameters;
     IntegratorSettings s;
     std::string methodName = methodOverride.empty() ? entity.name : methodOverride;
+    const auto &pbrt = PbrtV4IntegratorParameters();
+    auto pbrtIt = pbrt.find(entity.name);
+    std::string pbrtNote;
+    if (pbrtIt != pbrt.end()) {
+        // A pbrt-v4 integrator: rendered with the default method (or --method), its own
+        // parameters known and not used; one note says both.
+        if (methodOverride.empty()) methodName = MethodName(s.method);
+        for (const std::string &n : pbrtIt->second) p.MarkUsed(n);  // type-agnostic: not read
+        std::string list;
+        for (const auto &prm : p.Parameters())
+            if (std::find(pbrtIt->second.begin(), pbrtIt->second.end(), prm.name) != pbrtIt->second.end())
+                list += (list.empty() ? "" : ", ") + std::string("\"") + prm.type + " " + prm.name + "\"";
+        pbrtNote = entity.loc.ToString() + ": note: Integrator \"" + entity.name +
+                   "\" is pbrt-v4's; rendering with the method \"" + methodName + "\"" +
+                   (list.empty() ? std::string() : "; not used: " + list);
+    }
     if (!ParseMethod(methodName, &s.method))
         throw SceneError(entity.loc, "unknown integrator \"" + methodName +
-                                         "\" (supported: \"dms\", \"jb\", \"arbree\", \"reference\")");
+                                         "\" (supported: \"dms\", \"jb\", \"arbree\", \"reference\", or any of "
+                                         "pbrt-v4's: \"volpath\", \"path\", \"bdpt\", ...)");
+    if (!pbrtNote.empty() && warnings) warnings->push_back(pbrtNote);
     s.vpl = VplOptionsFromParameters(p);
     ReadCommon(p, &s);
     // Every method's parameters are read, so that a scene written for one method renders with

@@ -1,11 +1,14 @@
 // Materials from scene entities (see materials.h).
 #include <dms_pbrt/materials.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include <dms/media.h>
 #include <dms/profile_io.h>
+#include <dms_pbrt/beam_diffusion.h>
 #include <dms_pbrt/file_loc.h>
 
 namespace dms::pbrt {
@@ -14,18 +17,47 @@ namespace {
 
 bool FiniteNonNegative(RGB c) { return IsFinite(c) && c.r >= 0 && c.g >= 0 && c.b >= 0; }
 
-std::array<double, 3> ToArray(RGB c) { return {double(c.r), double(c.g), double(c.b)}; }
+
+void AddNote(std::vector<std::string> *notes, const std::string &n) {
+    if (notes && !n.empty()) notes->push_back(n);
+}
+
+// "float mfp" or a colour ("rgb", "spectrum") or a texture (its mean, noted).
+RGB ReadMfp(const ParameterDictionary &pd, const TextureSet &textures, bool *textured) {
+    std::string ty = pd.TypeOf("mfp");
+    *textured = false;
+    if (ty.empty()) return RGB(1.f);
+    if (ty == "float") return RGB(pd.GetOneFloat("mfp", 1.f));
+    TexturedValue v = GetSpectrumTextureParam(pd, "mfp", RGB(1.f), SpectrumType::Unbounded, textures);
+    *textured = v.IsTextured();
+    return MeanOverUv(v);
+}
 
 void CreateSubsurface(const SceneEntity &e, const std::string &baseDirectory, Material *m,
-                      MaterialSet *set) {
+                      MaterialSet *set, const TextureSet &textures, std::vector<std::string> *notes,
+                      const std::string &ctx) {
     const ParameterDictionary &pd = e.parameters;
+    // Rough dielectric boundary: not modelled (smooth Fresnel mirror + diffusion), noted.
+    bool rough = false;
     for (const char *r : {"roughness", "uroughness", "vroughness"}) {
-        float v = pd.GetOneFloat(r, 0.f);
-        if (v != 0)
-            throw SceneError(pd.Loc(r), "subsurface: \"" + std::string(r) +
-                                            "\" must be 0 (only a smooth boundary is modelled)");
+        if (!pd.Has(r)) continue;
+        TexturedValue v = GetFloatTextureParam(pd, r, 0.f, textures);
+        if (v.IsTextured() || v.value.r != 0) rough = true;
+        pd.MarkUsed(r);
     }
-    pd.GetOneBool("remaproughness", true);  // meaningless without roughness
+    for (const char *r : {"roughness", "uroughness", "vroughness"}) {
+        float v = pd.TypeOf(r) == "float" ? pd.GetOneFloat(r, 0.f) : 0.f;
+        if (!std::isfinite(v) || v < 0)
+            throw SceneError(pd.Loc(r), "subsurface: \"" + std::string(r) + "\" must be >= 0 and finite");
+    }
+    pd.GetOneBool("remaproughness", true);
+    if (rough) {
+        std::string list;
+        for (const auto &p : pd.Parameters())
+            if (p.name == "roughness" || p.name == "uroughness" || p.name == "vroughness" || p.name == "remaproughness")
+                list += (list.empty() ? "" : ", ") + std::string("\"") + p.type + " " + p.name + "\"";
+        AddNote(notes, e.loc.ToString() + ": note: " + ctx + ": not used by this renderer (the boundary is rendered smooth): " + list);
+    }
     SubsurfaceParameters sp;
     sp.eta = pd.GetOneFloat("eta", 1.33f);
     if (!std::isfinite(sp.eta) || !(sp.eta > 0))
@@ -47,22 +79,19 @@ void CreateSubsurface(const SceneEntity &e, const std::string &baseDirectory, Ma
             if (pd.Has("sigma_a") || pd.Has("sigma_s") || pd.Has("reflectance"))
                 throw SceneError(pd.Loc("name"), "subsurface: give either \"name\", \"reflectance\" or \"sigma_a\"/\"sigma_s\"");
             if (g != 0)
-                throw SceneError(pd.Loc("g"), "subsurface: \"g\" with \"name\" is not supported (the measured values are reduced coefficients)");
+                AddNote(notes, pd.Loc("g").ToString() + ": note: " + ctx +
+                                   ": \"g\" is not used with \"name\" (the measured values are reduced coefficients; pbrt-v4 ignores it too)");
+            g = 0;
             std::optional<MeasuredMedium> mm = FindMeasuredMedium(sp.mediumName);
             if (!mm) throw SceneError(pd.Loc("name"), "subsurface: unknown measured medium \"" + sp.mediumName + "\"");
             c = ScaleCoefficientsDouble(*mm, sp.scale);
-        } else if (pd.Has("reflectance")) {
-            if (pd.Has("sigma_a") || pd.Has("sigma_s"))
+        } else if (pd.Has("sigma_a") || pd.Has("sigma_s") || !pd.Has("reflectance")) {
+            if (pd.Has("reflectance"))
                 throw SceneError(pd.Loc("reflectance"), "subsurface: give either \"reflectance\" or \"sigma_a\"/\"sigma_s\"");
-            RGB refl = pd.GetOneRGB("reflectance", RGB(1.f), SpectrumType::Albedo);
-            float mfp = pd.GetOneFloat("mfp", 1.f);
-            if (!std::isfinite(mfp) || !(mfp > 0))
-                throw SceneError(pd.Loc("mfp"), "subsurface: \"mfp\" must be positive and finite");
-            DiffuseInversionOptions inv;
-            inv.model = sp.model == ProfileModel::Dipole ? ProfileModel::Dipole : ProfileModel::BetterDipole;
-            c = CoefficientsFromDiffuse(ToArray(refl), {mfp, mfp, mfp}, sp.eta, inv);
-            sp.fromReflectance = true;
-        } else {
+            if (pd.Has("sigma_a") != pd.Has("sigma_s"))
+                throw SceneError(pd.Has("sigma_a") ? pd.Loc("sigma_a") : pd.Loc("sigma_s"),
+                                 "subsurface: \"sigma_a\" and \"sigma_s\" must be given together");
+            if (pd.Has("mfp")) throw SceneError(pd.Loc("mfp"), "subsurface: \"mfp\" needs \"reflectance\"");
             RGB sa = pd.GetOneRGB("sigma_a", RGB(.0011f, .0024f, .014f), SpectrumType::Unbounded);
             RGB ss = pd.GetOneRGB("sigma_s", RGB(2.55f, 3.21f, 3.77f), SpectrumType::Unbounded);
             if (!FiniteNonNegative(sa)) throw SceneError(pd.Loc("sigma_a"), "subsurface: \"sigma_a\" must be finite and >= 0");
@@ -71,7 +100,40 @@ void CreateSubsurface(const SceneEntity &e, const std::string &baseDirectory, Ma
                 c.sigma_a[k] = double(sa[k]) * sp.scale;
                 c.sigma_s_prime[k] = double(ss[k]) * (1.0 - g) * sp.scale;
             }
+        } else {
+            TexturedValue refl = GetSpectrumTextureParam(pd, "reflectance", RGB(1.f), SpectrumType::Albedo, textures);
+            bool mfpTextured = false;
+            RGB mfp = ReadMfp(pd, textures, &mfpTextured);
+            if (!FiniteNonNegative(mfp) || !(mfp.r > 0 && mfp.g > 0 && mfp.b > 0))
+                throw SceneError(pd.Loc("mfp"), "subsurface: \"mfp\" must be positive and finite");
+            RGB r = MeanOverUv(refl);
+            for (int k = 0; k < 3; ++k) r[k] = std::clamp(r[k], 0.f, 1.f);
+            if (refl.IsTextured()) {
+                m->reflectanceTexture = refl.texture;
+                m->reflectance = r;
+                sp.texturedReflectance = true;
+                char buf[160];
+                std::snprintf(buf, sizeof buf, "(%.4g, %.4g, %.4g)", double(r.r), double(r.g), double(r.b));
+                AddNote(notes, pd.Loc("reflectance").ToString() + ": note: " + ctx +
+                                   ": approximation: \"texture reflectance\" (" + refl.texture->Describe() +
+                                   ") varies over the surface; the medium is homogeneous with its mean albedo " +
+                                   buf + " over uv [0,1]^2 (no spatially varying medium yet)");
+            }
+            if (mfpTextured)
+                AddNote(notes, pd.Loc("mfp").ToString() + ": note: " + ctx +
+                                   ": approximation: \"texture mfp\" is replaced by its mean over uv [0,1]^2");
+            RGB scaledMfp = mfp * sp.scale;  // pbrt-v4 scales the mfp by "scale"
+            SubsurfaceCoefficientsRgb cc =
+                SubsurfaceFromDiffuse(GetBeamDiffusionAlbedoTable(g, sp.eta), r, scaledMfp);
+            for (int k = 0; k < 3; ++k) {
+                c.sigma_a[k] = cc.sigma_a[size_t(k)];
+                c.sigma_s_prime[k] = cc.sigma_s[size_t(k)] * (1.0 - g);
+            }
+            sp.fromReflectance = true;
+            sp.reflectance = r;
+            sp.mfp = scaledMfp;
         }
+        sp.g = g;
         c.eta = sp.eta;
         for (int k = 0; k < 3; ++k) {
             sp.sigma_a[k] = float(c.sigma_a[k]);
@@ -111,20 +173,26 @@ FittedProfileParams ScaleFittedLengths(FittedProfileParams p, double scale) {
 }
 
 Material CreateMaterial(const std::string &type, const SceneEntity &e,
-                        const std::string &baseDirectory, MaterialSet *set) {
+                        const std::string &baseDirectory, MaterialSet *set,
+                        const TextureSet &textures, std::vector<std::string> *notes,
+                        const std::string &contextIn) {
+    const std::string ctx = contextIn.empty() ? "Material \"" + type + "\"" : contextIn;
     Material m;
     m.type = type;
     m.loc = e.loc;
     const ParameterDictionary &pd = e.parameters;
     if (type == "diffuse") {
         m.kind = MaterialKind::Diffuse;
-        m.reflectance = pd.GetOneRGB("reflectance", RGB(0.5f), SpectrumType::Albedo);
+        TexturedValue r = GetSpectrumTextureParam(pd, "reflectance", RGB(0.5f), SpectrumType::Albedo, textures);
+        m.reflectanceTexture = r.texture;
+        m.reflectance = r.IsTextured() ? MeanOverUv(r) : r.value;
+        for (int k = 0; k < 3; ++k) m.reflectance[k] = std::clamp(m.reflectance[k], 0.f, 1.f);
         if (!FiniteNonNegative(m.reflectance) || MaxComponent(m.reflectance) > 1)
             throw SceneError(pd.Loc("reflectance"), "diffuse: \"reflectance\" must be in [0, 1]");
     } else if (type == "subsurface") {
         m.kind = MaterialKind::Subsurface;
         m.reflectance = RGB(0.f);
-        CreateSubsurface(e, baseDirectory, &m, set);
+        CreateSubsurface(e, baseDirectory, &m, set, textures, notes, ctx);
     } else if (type == "interface") {
         m.kind = MaterialKind::Interface;
         m.reflectance = RGB(0.f);
@@ -156,21 +224,23 @@ int MaterialSet::Resolve(const ShapeSceneEntity &shape) const {
 }
 
 MaterialSet CreateMaterials(const SceneDescription &scene, bool permissive,
-                            std::vector<std::string> *warnings) {
+                            std::vector<std::string> *warnings, const TextureSet &textures) {
     MaterialSet set;
     auto report = [&](const SceneEntity &e, const std::string &ctx) {
         std::vector<std::string> w = e.parameters.ReportUnused(permissive, ctx);
         if (warnings) warnings->insert(warnings->end(), w.begin(), w.end());
     };
     for (const SceneEntity &e : scene.materials) {
-        set.materials.push_back(CreateMaterial(e.name, e, scene.baseDirectory, &set));
+        set.materials.push_back(CreateMaterial(e.name, e, scene.baseDirectory, &set, textures,
+                                               warnings, "Material \"" + e.name + "\""));
         report(e, "Material \"" + e.name + "\"");
     }
     for (const auto &[name, e] : scene.namedMaterials) {
         std::string type = e.parameters.GetOneString("type", "");
         if (type.empty()) throw SceneError(e.loc, "named material \"" + name + "\" has no \"type\"");
         set.named[name] = int(set.materials.size());
-        set.materials.push_back(CreateMaterial(type, e, scene.baseDirectory, &set));
+        set.materials.push_back(CreateMaterial(type, e, scene.baseDirectory, &set, textures,
+                                               warnings, "MakeNamedMaterial \"" + name + "\""));
         report(e, "MakeNamedMaterial \"" + name + "\"");
     }
     set.defaultMaterial = int(set.materials.size());

@@ -12,7 +12,7 @@ namespace {
 
 const char *const kTypes[] = {"float",   "integer", "bool",    "string",  "rgb",
                               "spectrum", "blackbody", "point2", "vector2", "point3",
-                              "vector3", "normal3"};
+                              "vector3", "normal3", "texture"};
 
 std::string Quote(const std::string &s) { return "\"" + s + "\""; }
 
@@ -22,7 +22,7 @@ std::string Describe(const ParsedParameter &p) { return Quote(p.type + " " + p.n
 size_t StoredCount(const ParsedParameter &p) {
     if (p.type == "integer") return p.ints.size();
     if (p.type == "bool") return p.bools.size();
-    if (p.type == "string") return p.strings.size();
+    if (p.type == "string" || p.type == "texture") return p.strings.size();
     if (p.type == "spectrum") return p.strings.empty() ? p.floats.size() : p.strings.size();
     return p.floats.size();
 }
@@ -377,6 +377,26 @@ FileLoc ParameterDictionary::Loc(const std::string &name) const {
 
 void ParameterDictionary::MarkUsed(const std::string &name) const {
     if (const ParsedParameter *p = Find(name)) p->lookedUp = true;
+}
+
+std::string ParameterDictionary::GetTexture(const std::string &name) const {
+    const ParsedParameter *p = FindOne(name, "texture", 1);
+    return p ? p->strings[0] : std::string();
+}
+
+std::string ParameterDictionary::NoteNotUsed(const std::vector<std::string> &names,
+                                             const std::string &context,
+                                             const std::string &what) const {
+    std::string list;
+    for (const std::string &n : names) {
+        const ParsedParameter *p = Find(n);
+        if (!p) continue;
+        p->lookedUp = true;
+        list += (list.empty() ? "" : ", ") + Describe(*p);
+    }
+    if (list.empty()) return "";
+    return entityLoc_.ToString() + ": note: " + (context.empty() ? "" : context + ": ") +
+           (what.empty() ? std::string("not used by this renderer") : what) + ": " + list;
 }
 
 std::vector<std::string> ParameterDictionary::ReportUnused(bool permissive,

@@ -188,9 +188,6 @@ class SceneParser {
             }
             if (words.size() != 2)
                 Fail(header, directive + ": expected a parameter \"type name\", got " + Quote(decl));
-            if (words[0] == "texture")
-                Fail(header, directive + ": texture parameters are not supported (" + Quote(decl) +
-                                 "): textures are not implemented; give a constant value");
             if (!IsValidParameterType(words[0]))
                 Fail(header, directive + ": unknown parameter type " + Quote(words[0]) + " in " +
                                  Quote(decl));
@@ -217,7 +214,7 @@ class SceneParser {
                                  " of memory); refusing");
             }
             const std::string &ty = param.type;
-            if (ty == "string") {
+            if (ty == "string" || ty == "texture") {
                 if (!t.IsString()) Fail(t, what + ": expected a quoted string, got " + Describe(t));
                 param.strings.push_back(DequoteString(t, Cur().Filename()));
             } else if (ty == "bool") {
@@ -476,7 +473,10 @@ class SceneParser {
             scene_.instanceUses.push_back(std::move(use));
         } else if (d == "Include" || d == "Import") {
             DoInclude(t);
-        } else if (d == "Texture" || d == "MakeNamedMedium" || d == "MediumInterface" ||
+        } else if (d == "Texture") {
+            VerifyWorld(t);
+            DoTexture(t);
+        } else if (d == "MakeNamedMedium" || d == "MediumInterface" ||
                    d == "Option" || d == "Attribute" || d == "Accelerator" ||
                    d == "TransformTimes" || d == "ActiveTransform" || d == "CoordSys") {
             Fail(t, d + " is not supported by this renderer" + RefusedHint(d));
@@ -486,7 +486,6 @@ class SceneParser {
     }
 
     static std::string RefusedHint(const std::string &d) {
-        if (d == "Texture") return " (textures are not implemented; use constant parameters)";
         if (d == "MakeNamedMedium" || d == "MediumInterface")
             return " (participating media are not implemented; use Material \"subsurface\")";
         return "";
@@ -533,6 +532,28 @@ class SceneParser {
         } else {
             scene_.shapes.push_back(std::move(s));
         }
+    }
+
+    // Texture "name" "float"|"spectrum" "class" params (the class is checked by the host).
+    void DoTexture(const Token &t) {
+        const FileLoc loc = Loc(t);
+        TextureSceneEntity e;
+        e.texName = ReadString("Texture");
+        Token typeTok = Expect("a quoted string", "Texture");
+        if (!typeTok.IsString()) Fail(typeTok, "Texture: expected a quoted string, got " + Describe(typeTok));
+        e.valueType = DequoteString(typeTok, Cur().Filename());
+        if (e.valueType != "float" && e.valueType != "spectrum")
+            Fail(typeTok, "Texture " + Quote(e.texName) + ": texture type " + Quote(e.valueType) +
+                              " unknown (must be \"float\" or \"spectrum\")");
+        e.name = ReadString("Texture");
+        e.loc = loc;
+        e.parameters = ReadParams(loc, "Texture " + Quote(e.texName));
+        e.renderFromObject = gs_.ctm;
+        for (const TextureSceneEntity &o : scene_.textures)
+            if (o.texName == e.texName && o.valueType == e.valueType)
+                Fail(t, "Texture " + Quote(e.texName) + " (" + e.valueType + ") already defined at " +
+                            o.loc.ToString());
+        scene_.textures.push_back(std::move(e));
     }
 
     void DoInclude(const Token &t) {

@@ -11,6 +11,8 @@
 #include <limits>
 #include <optional>
 
+#include <zlib.h>
+
 #include <dms_pbrt/file_loc.h>
 #include <dms_pbrt/tokenizer.h>
 
@@ -374,13 +376,66 @@ PlyMesh ParsePly(std::string_view data, const std::string &filename, const PlyOp
     return mesh;
 }
 
+std::string GunzipLimited(std::string_view data, size_t maxBytes, const std::string &filename) {
+    auto fail = [&](const std::string &msg) { throw SceneError(FileLoc(filename, 0, 0), msg); };
+    if (data.size() < 2 || uint8_t(data[0]) != 0x1f || uint8_t(data[1]) != 0x8b)
+        fail("not a gzip file (no gzip header)");
+    if (data.size() > size_t(std::numeric_limits<uInt>::max()))
+        fail("compressed file too large");
+    std::string out;
+    z_stream zs;
+    std::memset(&zs, 0, sizeof zs);
+    if (inflateInit2(&zs, 15 + 16) != Z_OK) fail("zlib: cannot initialise");  // gzip wrapper
+    zs.next_in = reinterpret_cast<Bytef *>(const_cast<char *>(data.data()));
+    zs.avail_in = uInt(data.size());
+    char buf[1 << 16];
+    int rc = Z_OK;
+    while (true) {
+        zs.next_out = reinterpret_cast<Bytef *>(buf);
+        zs.avail_out = sizeof buf;
+        rc = inflate(&zs, Z_NO_FLUSH);
+        size_t got = sizeof buf - zs.avail_out;
+        if (out.size() + got > maxBytes) {
+            inflateEnd(&zs);
+            fail("decompressed PLY data exceed the limit of " + std::to_string(maxBytes) +
+                 " bytes (PlyOptions::maxFileBytes); refusing");
+        }
+        out.append(buf, got);
+        if (rc == Z_STREAM_END) {
+            // Concatenated gzip members (as `cat a.gz b.gz`) continue the data.
+            if (zs.avail_in > 0) {
+                if (inflateReset(&zs) != Z_OK) break;
+                continue;
+            }
+            break;
+        }
+        if (rc == Z_BUF_ERROR && zs.avail_in == 0) {
+            inflateEnd(&zs);
+            fail("truncated gzip data (unexpected end of file)");
+        }
+        if (rc != Z_OK) {
+            std::string msg = zs.msg ? zs.msg : "error " + std::to_string(rc);
+            inflateEnd(&zs);
+            fail("corrupt gzip data (zlib: " + msg + ")");
+        }
+    }
+    inflateEnd(&zs);
+    return out;
+}
+
+PlyMesh ParsePlyGzip(std::string_view data, const std::string &filename, const PlyOptions &opts) {
+    std::string why;
+    if (!opts.IsValid(&why)) throw std::invalid_argument(why);
+    std::string plain = GunzipLimited(data, opts.maxFileBytes, filename);
+    return ParsePly(plain, filename, opts);
+}
+
 PlyMesh ReadPly(const std::string &path, const PlyOptions &opts) {
     std::string why;
     if (!opts.IsValid(&why)) throw std::invalid_argument(why);
-    if (path.size() >= 3 && path.compare(path.size() - 3, 3, ".gz") == 0)
-        throw SceneError(FileLoc(path, 0, 0),
-                         "gzip-compressed PLY is not supported (decompress it first)");
     std::string data = ReadFileLimited(path, opts.maxFileBytes, "PLY file");
+    if (path.size() >= 3 && path.compare(path.size() - 3, 3, ".gz") == 0)
+        return ParsePlyGzip(data, path, opts);
     return ParsePly(data, path, opts);
 }
 

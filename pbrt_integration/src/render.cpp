@@ -2,6 +2,7 @@
 #include <dms_pbrt/render.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -59,8 +60,9 @@ void ShadeMirror(const HostScene &scene, const Ray &ray, float w, PixelWork *pw)
     Vec3f wo = -ray.d;
     if (hit.areaLight >= 0) pw->direct += scene.Lights().areas[size_t(hit.areaLight)].Le(hit.ng, wo) * w;
     const Material &m = scene.MaterialOf(hit);
-    if (m.kind == MaterialKind::Diffuse && !IsBlack(m.reflectance))
-        pw->points.push_back({ShadingPoint{hit.p, FaceForward(hit.ns, wo), m.reflectance}, w});
+    if (m.kind != MaterialKind::Diffuse) return;
+    RGB rho = scene.Reflectance(hit);
+    if (!IsBlack(rho)) pw->points.push_back({ShadingPoint{hit.p, FaceForward(hit.ns, wo), rho}, w});
 }
 
 void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, PixelWork *pw) {
@@ -74,7 +76,10 @@ void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, Pi
         float ox = Stratified1D(s, spp, rng.Uniform());
         float oy = RadicalInverse2(uint32_t(s)) + rot;
         oy = std::min(oy - std::floor(oy), kOneMinusEpsilon);
-        Ray ray = cam.GenerateRay(float(x) + ox, float(y) + oy);
+        // Filter importance sampling: the position around the pixel centre follows the pixel
+        // filter (filter.h), as pbrt-v4's film does.
+        std::array<float, 2> d = scene.Filter().Sample(ox, oy);
+        Ray ray = cam.GenerateRay(float(x) + 0.5f + d[0], float(y) + 0.5f + d[1]);
         SurfaceHit hit;
         if (!scene.Geometry().Intersect(ray, &hit)) {
             pw->direct += scene.Lights().EscapedRadiance(ray.d) * invSpp;
@@ -85,8 +90,8 @@ void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, Pi
             pw->direct += scene.Lights().areas[size_t(hit.areaLight)].Le(hit.ng, wo) * invSpp;
         const Material &m = scene.MaterialOf(hit);
         if (m.kind == MaterialKind::Diffuse) {
-            if (!IsBlack(m.reflectance))
-                pw->points.push_back({ShadingPoint{hit.p, FaceForward(hit.ns, wo), m.reflectance}, invSpp});
+            RGB rho = scene.Reflectance(hit);  // textures evaluated at the hit
+            if (!IsBlack(rho)) pw->points.push_back({ShadingPoint{hit.p, FaceForward(hit.ns, wo), rho}, invSpp});
             continue;
         }
         if (m.kind != MaterialKind::Subsurface) continue;

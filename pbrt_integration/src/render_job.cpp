@@ -207,6 +207,10 @@ RenderJobResult RunRenderJob(const RenderJob &job, const std::function<void(cons
     IntegratorStats st = integrator->Render(*scene, rs);
     progress.Finish();
 
+    // pbrt-v4's sensor imaging ratio (Film "iso", exposure time): scales the whole image.
+    const float ratio = scene->GetFilm().options.ImagingRatio();
+    if (ratio != 1)
+        for (RGB &px : st.render.image.pixels) px = px * ratio;
     result.nonfinite = st.libdms.counts.nonfinite + st.render.counts.nonfinite;
     if (result.nonfinite > 0)
         warning("dms_render: warning: " + std::to_string(result.nonfinite) +

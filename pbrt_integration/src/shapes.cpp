@@ -93,21 +93,27 @@ size_t RemoveDegenerateTriangles(TriangleMesh &m) {
 }
 
 TriangleMesh MakeSphereMesh(float radius, int rings, int segments) {
+    // pbrt-v4's sphere parameterisation: u = phi / 2pi, v = 1 - theta / pi (v = 1 at the top,
+    // z = +radius). Each ring has segments + 1 vertices so that the seam (phi = 0 = 2pi) has
+    // u = 0 on one side and u = 1 on the other (the seam vertices share their positions).
     TriangleMesh m;
     const double pi = std::numbers::pi;
     m.p.push_back(Vec3f(0, 0, radius));  // top pole (theta = 0)
+    m.uv.push_back({0.5f, 1.f});
     for (int i = 1; i < rings; ++i) {
         double theta = pi * i / rings;
-        for (int j = 0; j < segments; ++j) {
-            double phi = 2 * pi * j / segments;
+        for (int j = 0; j <= segments; ++j) {
+            double phi = 2 * pi * (j % segments) / segments;
             m.p.push_back(Vec3f(float(radius * std::sin(theta) * std::cos(phi)),
                                 float(radius * std::sin(theta) * std::sin(phi)),
                                 float(radius * std::cos(theta))));
+            m.uv.push_back({float(double(j) / segments), float(1 - theta / pi)});
         }
     }
     m.p.push_back(Vec3f(0, 0, -radius));  // bottom pole
+    m.uv.push_back({0.5f, 0.f});
     const uint32_t bottom = uint32_t(m.p.size() - 1);
-    auto ring = [&](int i, int j) { return uint32_t(1 + (i - 1) * segments + (j % segments)); };
+    auto ring = [&](int i, int j) { return uint32_t(1 + (i - 1) * (segments + 1) + j); };
     for (int j = 0; j < segments; ++j)
         m.indices.insert(m.indices.end(), {0u, ring(1, j), ring(1, j + 1)});
     for (int i = 1; i + 1 < rings; ++i)

@@ -138,7 +138,7 @@ void TracePhotonPath(const HostScene &scene, const std::vector<float> &lum, int 
         if (!scene.Geometry().Intersect(ray, &hit)) return;
         const Material &m = scene.MaterialOf(hit);
         if (m.kind != MaterialKind::Diffuse) return;  // translucent: the dipole's job
-        RGB rho = m.reflectance;
+        RGB rho = scene.Reflectance(hit);  // textures evaluated at the hit
         if (IsBlack(rho)) return;
         Vec3f n = Dot(hit.ns, ray.d) > 0 ? -hit.ns : hit.ns;  // side the photon arrives from
         Vpl v;

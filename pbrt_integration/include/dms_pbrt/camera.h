@@ -14,6 +14,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include <dms/geometry.h>
 #include <dms/scene_input.h>
@@ -29,6 +30,12 @@ struct FilmOptions {
     /// "cropwindow" [x0 x1 y0 y1] in NDC of the full image, 0 <= x0 < x1 <= 1 (same for y).
     std::array<float, 4> cropWindow{0, 1, 0, 1};
     std::string filename = "pbrt.exr";  ///< "filename"
+    /// pbrt-v4's imaging ratio, exposure time * ISO / 100: the film multiplies the radiance by
+    /// it (pbrt-v4's PixelSensor with the default "cie1931" sensor). "iso" (100) and the
+    /// exposure time (the Camera's shutterclose - shutteropen, 1; or our Film "exposuretime").
+    float iso = 100;
+    float exposureTime = 1;
+    float ImagingRatio() const { return exposureTime * iso / 100; }
     /// Resolutions > 0 and <= 65536 per axis, the image fitting in the image module's memory
     /// limit (kMaxImageBytes; the message says how much it would need), a valid crop window
     /// that covers at least one pixel.
@@ -43,10 +50,14 @@ struct Film {
 
     /// Throws std::invalid_argument (with the reason) if !options.IsValid().
     explicit Film(const FilmOptions &options = {});
-    /// Reads Film "rgb" (xresolution, yresolution, cropwindow, filename; pbrt-v4's "diagonal",
-    /// "iso", "whitebalance", "sensor", "exposuretime" ... are not modelled and stay unused).
+    /// Reads Film "rgb": xresolution, yresolution, cropwindow, filename, iso (> 0) and
+    /// "exposuretime" (> 0; ours: pbrt-v4 takes it from the camera shutter, passed here as
+    /// `shutterExposure`) are used; pbrt-v4's "savefp16", "maxcomponentvalue", "diagonal",
+    /// "whitebalance" and "sensor" are accepted and reported in one note as not used (the
+    /// default sensor "cie1931" and whitebalance 0 mean no conversion, so they are not noted).
     /// Throws SceneError for another film type or invalid values; ReportUnused is the caller's.
-    static Film Create(const SceneEntity &film);
+    static Film Create(const SceneEntity &film, std::vector<std::string> *notes = nullptr,
+                       float shutterExposure = 1);
 
     int Width() const { return x1 - x0; }   ///< of the output image (the crop)
     int Height() const { return y1 - y0; }
@@ -71,10 +82,15 @@ class PerspectiveCamera {
     /// Throws std::invalid_argument if !options.IsValid() or cameraFromWorld is degenerate.
     PerspectiveCamera(const Transform &cameraFromWorld, const PerspectiveOptions &options,
                       const Film &film);
-    /// Reads Camera "perspective" (fov, frameaspectratio, screenwindow; lensradius must be 0,
-    /// focaldistance is accepted and ignored). Throws SceneError naming the parameter for another
-    /// camera type or invalid values. ReportUnused is the caller's.
-    static PerspectiveCamera Create(const CameraSceneEntity &camera, const Film &film);
+    /// Reads Camera "perspective" (fov, frameaspectratio, screenwindow; lensradius must be 0;
+    /// focaldistance is accepted and noted as not used; shutteropen/shutterclose are read by
+    /// ShutterExposure()). Throws SceneError naming the parameter for another camera type or
+    /// invalid values. ReportUnused is the caller's.
+    static PerspectiveCamera Create(const CameraSceneEntity &camera, const Film &film,
+                                    std::vector<std::string> *notes = nullptr);
+    /// pbrt-v4's exposure time: shutterclose (1) - shutteropen (0), swapped if reversed; must
+    /// be > 0 (SceneError at the parameter).
+    static float ShutterExposure(const CameraSceneEntity &camera);
 
     /// The eye ray through raster point (x, y) of the full-resolution image (pixel (i, j)'s
     /// centre is (i + 0.5, j + 0.5)): world-space origin, unit direction, t in [0, inf).

@@ -21,9 +21,11 @@
 #include <dms/scene_input.h>
 #include <dms_pbrt/camera.h>
 #include <dms_pbrt/embree_scene.h>
+#include <dms_pbrt/filter.h>
 #include <dms_pbrt/lights.h>
 #include <dms_pbrt/materials.h>
 #include <dms_pbrt/scene_description.h>
+#include <dms_pbrt/textures.h>
 
 namespace dms::pbrt {
 
@@ -47,6 +49,12 @@ struct TranslucentMesh {
     int32_t instance = -1;  ///< -1 for a top-level shape
     uint32_t mesh = 0;      ///< as SurfaceHit::mesh
 };
+
+/// pbrt-v4's samples per pixel of a Sampler entity ("pixelsamples", 16; "independent": 4;
+/// "stratified": xsamples * ysamples, 4 x 4); its other pbrt-v4 parameters (seed,
+/// randomization, jitter) are noted as not used (the image loop has its own stratified
+/// pattern). An unknown sampler name is a SceneError at the directive.
+int SamplerPixelSamples(const SceneEntity &sampler, std::vector<std::string> *notes);
 
 class HostScene {
   public:
@@ -75,6 +83,16 @@ class HostScene {
     const MaterialSet &Materials() const { return materials_; }
     /// Material of a hit (SurfaceHit::material indexes Materials().materials).
     const Material &MaterialOf(const SurfaceHit &hit) const { return materials_.materials[hit.material]; }
+    /// Where textures are evaluated at a hit: its point, shading normal and uv (the mesh's uv
+    /// interpolated, or pbrt-v4's default (0,0), (1,0), (1,1) per triangle).
+    TextureEvalContext TextureContext(const SurfaceHit &hit) const;
+    /// The hit material's reflectance at the hit (its texture evaluated, clamped to [0, 1]; the
+    /// constant for untextured materials). For diffuse shading and VPL bounces.
+    RGB Reflectance(const SurfaceHit &hit) const;
+    /// The object-space mesh a hit lies on (null for an invalid hit).
+    const TriangleMesh *MeshOf(const SurfaceHit &hit) const;
+    /// The film's pixel filter (PixelFilter directive; default gaussian 1.5 / 0.5).
+    const PixelFilter &Filter() const { return *filter_; }
 
     /// libdms's translucent objects (views into TranslucentMeshes()) and their media.
     std::span<const TranslucentObject> Objects() const { return objects_; }
@@ -104,6 +122,10 @@ class HostScene {
 
     std::optional<Film> film_;
     std::optional<PerspectiveCamera> camera_;
+    std::optional<PixelFilter> filter_;
+    std::vector<std::shared_ptr<const TriangleMesh>> topMeshes_;               ///< by SurfaceHit::mesh
+    std::vector<std::vector<std::shared_ptr<const TriangleMesh>>> protoMeshes_;  ///< [prototype][mesh]
+    std::vector<uint32_t> instancePrototype_;                                  ///< instance -> prototype
     ViewFrustum frustum_;
     std::unique_ptr<EmbreeScene> geometry_;
     std::unique_ptr<EmbreeVisibility> visibility_;

@@ -11,6 +11,7 @@
 #include <dms/spectrum.h>
 
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -64,6 +65,21 @@ class ImageError : public std::runtime_error {
 /// Values are returned as stored (EXR/PFM may contain NaN/Inf or negatives: see CountNonFinite).
 /// Throws ImageError(path, ...) on any failure.
 Image ReadImage(const std::string &path);
+
+/// How the 8-bit values v in [0, 1] of a PNG become linear values (pbrt-v4's image texture
+/// "encoding"): "sRGB" (IEC 61966-2-1 decoding, the default for PNG), "linear" (v) or
+/// "gamma g" (v^g, g > 0 finite). Float formats (EXR, HDR, PFM) are linear and ignore it.
+struct ColorEncoding {
+    enum class Kind { Srgb, Linear, Gamma };
+    Kind kind = Kind::Srgb;
+    float gamma = 2.2f;
+    float ToLinear(float v) const;
+    /// "sRGB", "linear" or "gamma <g>" (pbrt-v4 spelling); std::nullopt for anything else.
+    static std::optional<ColorEncoding> Parse(const std::string &name);
+};
+
+/// ReadImage, with PNG values decoded by `png` instead of sRGB.
+Image ReadImage(const std::string &path, const ColorEncoding &png);
 
 struct WriteOptions {
     /// PNG only: linear values are multiplied by this, clamped to [0,1], encoded with the sRGB

@@ -17,6 +17,7 @@
 // of a scene file; a name no method knows is an error (a warning with --permissive).
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,6 +33,11 @@
 #include <dms_pbrt/vpls.h>
 
 namespace dms::pbrt {
+
+/// pbrt-v4's integrator names and the parameters each reads. A scene naming one of them renders
+/// with the default method ("dms", or --method) with one note that names the integrator and its
+/// parameters as not used; a name neither pbrt-v4 nor libdms knows is an error.
+const std::map<std::string, std::vector<std::string>> &PbrtV4IntegratorParameters();
 
 /// Every integrator parameter, typed.
 struct IntegratorSettings {

@@ -1,21 +1,29 @@
 // dms_pbrt/materials.h: the materials the host renders, created from Material /
 // MakeNamedMaterial entities with pbrt-v4's parameter names and defaults.
 //
-//   "diffuse"     reflectance (0.5): Lambertian, shaded from the VPLs.
+//   "diffuse"     reflectance (0.5; "rgb", "spectrum", "blackbody" or "texture", see textures.h):
+//                 Lambertian, shaded from the VPLs. A textured reflectance is evaluated at each
+//                 shading point (Material::Reflectance) and clamped to [0, 1], as pbrt-v4.
 //   "subsurface"  a smooth dielectric boundary over a diffusion medium (libdms's multiple
 //                 scattering + one Fresnel-weighted mirror bounce). The medium, in pbrt-v4's
 //                 order of precedence:
 //                   string name            a measured medium (dms::FindMeasuredMedium), mm^-1
-//                   rgb reflectance + float mfp (1)   diffuse albedo and transport mean free
-//                                          path (1/sigma_t', scene units), inverted for the
-//                                          chosen profile model (dms::CoefficientsFromDiffuse)
+//                                          ("g" is ignored with a note, as pbrt-v4 warns)
 //                   rgb sigma_a, sigma_s + float g (0)  coefficients (pbrt-v4 defaults
 //                                          sigma_a = (.0011, .0024, .014), sigma_s = (2.55,
-//                                          3.21, 3.77), mm^-1)
-//                 float scale (1) multiplies the coefficients of "name" and sigma_a/sigma_s
-//                 (1/scene-unit = value * scale; not the reflectance/mfp form, whose mfp is
-//                 already in scene units, as pbrt-v4); float eta (1.33) (also for "name", as
-//                 pbrt-v4); float roughness/uroughness/vroughness must be 0 (smooth);
+//                                          3.21, 3.77), mm^-1); sigma_s' = sigma_s (1 - g)
+//                   reflectance + mfp (1)  pbrt-v4's inversion (beam_diffusion.h) per channel
+//                                          with g and eta: mfp = 1/sigma_t in scene units
+//                                          ("float" or "rgb"/"spectrum"). A textured
+//                                          reflectance (or mfp) is approximated by its mean over
+//                                          uv [0,1]^2 for the medium, with a note naming the
+//                                          approximation; the texture is kept in
+//                                          Material::reflectanceTexture for a spatially varying
+//                                          medium.
+//                 float scale (1) multiplies sigma_a/sigma_s and the named coefficients and, as
+//                 in pbrt-v4, the mfp; float eta (1.33) (also for "name", as pbrt-v4);
+//                 roughness/uroughness/vroughness/remaproughness are accepted and NOT used (the
+//                 boundary stays smooth; a note names them when a roughness is non-zero);
 //                 string profile ("better-dipole") "dipole" or the path of a fitted profile file
 //                 (`dms_fit` output; used as fitted: its own eta and length units).
 //   "interface"   invisible (the shape is left out of the ray-tracing scene).
@@ -30,6 +38,7 @@
 #include <dms/profile.h>
 #include <dms/spectrum.h>
 #include <dms_pbrt/scene_description.h>
+#include <dms_pbrt/textures.h>
 
 namespace dms::pbrt {
 
@@ -39,6 +48,9 @@ enum class MaterialKind { Diffuse, Subsurface, Interface };
 struct SubsurfaceParameters {
     std::string mediumName;           ///< "name", or empty
     bool fromReflectance = false;     ///< the reflectance/mfp form was used
+    bool texturedReflectance = false; ///< ... with a texture, approximated by its mean
+    RGB reflectance{0.f}, mfp{0.f};   ///< reflectance/mfp form: the values inverted (scaled mfp)
+    float g = 0;
     RGB sigma_a, sigma_s_prime;       ///< resolved, 1/scene-unit (empty for fitted files)
     float eta = 1.33f;
     float scale = 1;
@@ -48,10 +60,23 @@ struct SubsurfaceParameters {
 
 struct Material {
     MaterialKind kind = MaterialKind::Diffuse;
-    RGB reflectance{0.5f};  ///< Diffuse only
+    /// Diffuse: the constant reflectance, or the mean over uv of reflectanceTexture.
+    /// Subsurface: the mean reflectance of a textured reflectance/mfp medium, else 0.
+    RGB reflectance{0.5f};
+    /// Diffuse and subsurface "texture reflectance": the texture, else null.
+    TexturePtr reflectanceTexture;
     int medium = -1;        ///< Subsurface: index into MaterialSet::media
     std::string type;       ///< "diffuse", "subsurface", "interface"
     FileLoc loc;
+
+    /// Diffuse reflectance at a surface point: the texture evaluated and clamped to [0, 1], or
+    /// the constant. (Subsurface: the albedo map at the point, for a spatially varying medium.)
+    RGB Reflectance(const TextureEvalContext &ctx) const {
+        if (!reflectanceTexture) return reflectance;
+        RGB r = reflectanceTexture->Evaluate(ctx);
+        for (int k = 0; k < 3; ++k) r[k] = r[k] < 0 ? 0.f : (r[k] > 1 ? 1.f : r[k]);
+        return r;
+    }
 };
 
 /// All materials of a scene, plus the diffusion profiles of the subsurface ones.
@@ -70,15 +95,20 @@ struct MaterialSet {
 
 /// Creates one material from an entity whose `name` is the material type (for named materials
 /// pass the type from its "type" parameter). Subsurface media are appended to set->media.
-/// Relative profile paths are resolved against baseDirectory. Throws SceneError (parameter or
-/// entity location) for unsupported types or invalid parameters. ReportUnused is the caller's.
+/// Relative profile paths are resolved against baseDirectory; "texture" parameters are looked
+/// up in `textures`. Notes (parameters accepted but not used, approximations) are appended to
+/// `notes`. Throws SceneError (parameter or entity location) for unsupported types or invalid
+/// parameters. ReportUnused is the caller's.
 Material CreateMaterial(const std::string &type, const SceneEntity &entity,
-                        const std::string &baseDirectory, MaterialSet *set);
+                        const std::string &baseDirectory, MaterialSet *set,
+                        const TextureSet &textures = {}, std::vector<std::string> *notes = nullptr,
+                        const std::string &context = "");
 
 /// Creates every material of the scene (Material and MakeNamedMaterial entities) and the
-/// default, calling ReportUnused(permissive, ...) on each; warnings (permissive) are appended.
+/// default, calling ReportUnused(permissive, ...) on each; warnings (permissive) and notes are
+/// appended to `warnings`.
 MaterialSet CreateMaterials(const SceneDescription &scene, bool permissive,
-                            std::vector<std::string> *warnings);
+                            std::vector<std::string> *warnings, const TextureSet &textures = {});
 
 /// A fitted profile whose lengths are in the file's unit, expressed in scene units for a
 /// material "scale" (scene units per file unit^-1, as for measured coefficients): length

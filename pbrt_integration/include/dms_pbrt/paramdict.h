@@ -9,7 +9,7 @@
 //
 // Types accepted in a scene (pbrt-v4 spelling): float, integer, bool, string, rgb, spectrum,
 // blackbody, point2, vector2, point3, vector3, normal3 (also "point", "vector", "normal" for the
-// 3D ones). "texture" parameters are refused by the parser (textures are not supported).
+// 3D ones) and texture (the name of a Texture directive's texture: GetTexture()).
 #pragma once
 
 #include <array>
@@ -104,6 +104,17 @@ class ParameterDictionary {
     const std::vector<ParsedParameter> &Parameters() const { return params_; }
     /// Marks a parameter as used without reading it (e.g. one the host deliberately ignores).
     void MarkUsed(const std::string &name) const;
+
+    /// The texture name of a "texture name" parameter, or "" when absent. Throws SceneError at
+    /// the parameter if it has another type or not exactly one name.
+    std::string GetTexture(const std::string &name) const;
+
+    /// Parameters the renderer knows (pbrt-v4 defines them) but does not use: marks every one of
+    /// `names` that is present as used and returns ONE note naming them all,
+    /// "file:line:col: note: <context>: <what>: \"type name\", ..." at the entity (`what`
+    /// defaults to "not used by this renderer"), or "" if none is present.
+    std::string NoteNotUsed(const std::vector<std::string> &names, const std::string &context,
+                            const std::string &what = "") const;
 
     /// Parameters never read. permissive == false: throws SceneError at the first one,
     /// "unknown parameter \"type name\"" (+ " for <context>" if `context` is non-empty, e.g.

@@ -9,6 +9,7 @@
 // uchar/uint8, short/int16, ushort/uint16, int/int32, uint/uint32, float/float32,
 // double/float64.
 //
+// Compressed ".ply.gz" files are decompressed with zlib first (same limits).
 // Robustness (untrusted input): every read is bounds-checked; element counts are checked against
 // the bytes left in the file before anything is allocated (a binary element needs at least its
 // fixed-size bytes, an ASCII value at least 2 bytes); indices are checked against the vertex
@@ -53,8 +54,19 @@ struct PlyMesh {
 /// Throws SceneError on any malformed, truncated or inconsistent input.
 PlyMesh ParsePly(std::string_view data, const std::string &filename, const PlyOptions &opts = {});
 
-/// Reads and parses a PLY file. Throws SceneError ("path: error: ...") if it cannot be read,
-/// is compressed (.gz: not supported), too large, or malformed.
+/// Decompresses gzip data (one or more concatenated members, through zlib). Throws SceneError
+/// ("filename: error: ...") for data that is not gzip, truncated or corrupt, or that would
+/// decompress to more than `maxBytes` (checked while inflating: nothing larger is allocated).
+std::string GunzipLimited(std::string_view data, size_t maxBytes, const std::string &filename);
+
+/// ParsePly of gzip-compressed PLY data: decompressed under opts.maxFileBytes (the same limit
+/// as an uncompressed file), then parsed with the same checks. Errors as ParsePly/GunzipLimited
+/// (positions refer to the decompressed text).
+PlyMesh ParsePlyGzip(std::string_view data, const std::string &filename, const PlyOptions &opts = {});
+
+/// Reads and parses a PLY file; a name ending in ".gz" is gzip-decompressed first (ParsePlyGzip;
+/// the compressed file and the decompressed data are both held to opts.maxFileBytes). Throws
+/// SceneError ("path: error: ...") if it cannot be read, is too large, or malformed.
 PlyMesh ReadPly(const std::string &path, const PlyOptions &opts = {});
 
 }  // namespace dms::pbrt

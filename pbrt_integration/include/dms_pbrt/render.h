@@ -1,4 +1,5 @@
-// dms_pbrt/render.h: the image loop. Per pixel, `spp` stratified sub-pixel eye rays (box filter):
+// dms_pbrt/render.h: the image loop. Per pixel, `spp` stratified eye rays placed around the pixel
+// centre by the scene's pixel filter (HostScene::Filter(), filter importance sampling):
 //  - escaped rays see the environment (LightSet::EscapedRadiance);
 //  - area-light surfaces add their emitted radiance;
 //  - diffuse surfaces are shaded from the VPLs (reflectance/pi * irradiance) through a

@@ -40,6 +40,13 @@ struct TransformedSceneEntity : SceneEntity {
     Transform renderFromObject;  ///< render space == world space in this host
 };
 
+/// Texture "texName" "float"|"spectrum" "class" params: `name` is the class ("imagemap",
+/// "checkerboard", ...), created by the host (textures.h) with the CTM at the directive.
+struct TextureSceneEntity : TransformedSceneEntity {
+    std::string texName;    ///< the name materials refer to ("texture reflectance" "texName")
+    std::string valueType;  ///< "float" or "spectrum" (separate namespaces, as in pbrt-v4)
+};
+
 struct CameraSceneEntity : SceneEntity {
     Transform cameraFromWorld;  ///< the CTM at the Camera directive
 };
@@ -87,6 +94,7 @@ struct SceneDescription {
     std::vector<std::string> warnings;  ///< "file:line:col: warning: ..." lines, in order
     std::vector<std::string> files;     ///< every scene file read (main first, then Includes)
     size_t degenerateTrianglesSkipped = 0;  ///< over all shapes (each PLY counted once)
+    std::vector<TextureSceneEntity> textures;  ///< Texture directives, in order
 };
 
 }  // namespace dms::pbrt

@@ -241,3 +241,127 @@ TEST(DmsRender, FittedProfileFileMatchesBetterDipole) {
     double n = 3.0 * a.pixels.size();
     EXPECT_LT(std::sqrt(se / n) / (sum / n), 0.01);
 }
+
+// ---- pbrt-v4 scenes render unchanged (issue 15) ----
+namespace {
+
+// Renders `scene` unchanged at low cost (a crop of the image, 1 spp, few VPLs and samples);
+// exit 0 and the only diagnostics are notes. Returns stderr.
+std::string RenderPbrtV4Scene(const std::string &scene, const std::string &crop) {
+    fs::path dir = TempDir();
+    RunResult r = Render("\"" + scene + "\" --quiet --spp 1 --cropwindow " + crop +
+                         " --set envvpls=64 --set areavpls=16 --set indirectvpls=32"
+                         " --set surfacesamples=3000 --set surfaceclusters=64 --set cameraclusters=64"
+                         " --set lightclusters=32 --outfile " + (dir / "out.exr").string());
+    EXPECT_EQ(r.status, 0) << r.err;
+    std::istringstream lines(r.err);
+    std::string line;
+    while (std::getline(lines, line))
+        EXPECT_NE(line.find(": note: "), std::string::npos) << "not a note: " << line;
+    EXPECT_TRUE(fs::exists(dir / "out.exr"));
+    if (fs::exists(dir / "out.exr")) {
+        dms::pbrt::Image img = dms::pbrt::ReadImage((dir / "out.exr").string());
+        double sum = 0;
+        for (const auto &p : img.pixels) sum += p.r + p.g + p.b;
+        EXPECT_GT(sum, 0);  // not black
+    }
+    fs::remove_all(dir);
+    return r.err;
+}
+
+bool Has(const std::string &s, const std::string &sub) { return s.find(sub) != std::string::npos; }
+
+}  // namespace
+
+TEST(DmsRenderPbrtV4, SkinSphereAndTexturedScenes) {
+    std::string err = RenderPbrtV4Scene(kTests + "/scenes/pbrtv4/skin1_sphere.pbrt", "0.3 0.7 0.3 0.7");
+    EXPECT_TRUE(Has(err, "note: Integrator \"volpath\" is pbrt-v4's; rendering with the method \"dms\"; not used: \"integer maxdepth\"")) << err;
+    EXPECT_TRUE(Has(err, "note: Film \"rgb\": not used by this renderer: \"bool savefp16\"")) << err;
+    EXPECT_EQ(Lines(err), 2) << err;
+    err = RenderPbrtV4Scene(kTests + "/scenes/pbrtv4/textured.pbrt", "0.2 0.8 0.2 0.8");
+    EXPECT_TRUE(Has(err, "approximation: \"texture reflectance\"")) << err;
+    EXPECT_TRUE(Has(err, "the boundary is rendered smooth")) << err;
+}
+
+TEST(DmsRenderPbrtV4, IsoScalesTheImage) {
+    // The same scene at iso 100 and 400: the image is 4x brighter (pbrt-v4's imaging ratio).
+    fs::path dir = TempDir();
+    std::string base = ReadFile(kSmall);
+    auto scene = [&](const std::string &iso) {
+        std::string s = base;
+        size_t at = s.find("Film \"rgb\"");
+        s.insert(at + 10, " \"float iso\" " + iso);
+        fs::path p = dir / ("iso" + iso + ".pbrt");
+        std::ofstream(p) << s;
+        return p;
+    };
+    for (const char *iso : {"100", "400"}) {
+        RunResult r = Render("\"" + scene(iso).string() + "\" --quiet --spp 1 --outfile " +
+                             (dir / (std::string("iso") + iso + ".exr")).string());
+        ASSERT_EQ(r.status, 0) << r.err;
+    }
+    dms::pbrt::Image a = dms::pbrt::ReadImage((dir / "iso100.exr").string());
+    dms::pbrt::Image b = dms::pbrt::ReadImage((dir / "iso400.exr").string());
+    ASSERT_EQ(a.pixels.size(), b.pixels.size());
+    for (size_t i = 0; i < a.pixels.size(); ++i)
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(b.pixels[i][c], 4 * a.pixels[i][c], 1e-5f + 1e-6f * b.pixels[i][c]);
+    fs::remove_all(dir);
+}
+
+TEST(DmsRenderPbrtV4, SharedPbrtV4Scenes) {
+    const fs::path dir = fs::path(DMS_SHARED_DATA_DIR) / "scenes";
+    int rendered = 0;
+    for (const char *f : {"cornell_box_sss_blocks.pbrt", "cornell_box_sss_dragon.pbrt",
+                          "pbrt-v4-scenes/sssdragon/dragon_10.pbrt",
+                          "pbrt-v4-scenes/sssdragon/dragon_250.pbrt", "pbrt-v4-scenes/head/head.pbrt"}) {
+        const fs::path p = dir / f;
+        if (!fs::exists(p)) continue;
+        // head.pbrt is kept without its assets: render it only when they are there.
+        if (p.filename() == "head.pbrt" && !fs::exists(p.parent_path() / "geometry" / "head.ply")) continue;
+        SCOPED_TRACE(f);
+        std::string err = RenderPbrtV4Scene(p.string(), "0.45 0.55 0.45 0.55");
+        if (p.filename().string().rfind("cornell", 0) == 0)
+            EXPECT_TRUE(Has(err, "Integrator \"volpath\" is pbrt-v4's")) << err;
+        ++rendered;
+    }
+    if (rendered == 0) GTEST_SKIP() << "no shared pbrt-v4 scenes under " << dir;
+}
+
+TEST(DmsRenderPbrtV4, MisspeltNamesFailWithLocation) {
+    fs::path dir = TempDir();
+    const std::string base = ReadFile(kTests + "/scenes/pbrtv4/skin1_sphere.pbrt");
+    struct Case {
+        std::string from, to, expect;
+    };
+    const Case cases[] = {
+        {"\"integer maxdepth\"", "\"integer maxdeph\"", ":12:22: error: unknown parameter \"integer maxdeph\""},
+        {"Integrator \"volpath\"", "Integrator \"volpth\"", ":12:1: error: unknown integrator \"volpth\""},
+        {"\"bool savefp16\"", "\"bool savefp61\"", ":9:46: error: unknown parameter \"bool savefp61\""},
+        {"PixelFilter \"gaussian\"", "PixelFilter \"gaussain\"", ":11:1: error: unknown pixel filter \"gaussain\""},
+        {"Material \"diffuse\" \"rgb reflectance\" [ 0.5 0.5 0.5 ]",
+         "Texture \"t\" \"spectrum\" \"checkerbaord\"\n  Material \"diffuse\" \"texture reflectance\" \"t\"",
+         ":21:3: error: Texture \"t\" (spectrum \"checkerbaord\"): unknown texture class \"checkerbaord\""},
+    };
+    for (const Case &c : cases) {
+        SCOPED_TRACE(c.to);
+        std::string s = base;
+        size_t at = s.find(c.from);
+        ASSERT_NE(at, std::string::npos);
+        s.replace(at, c.from.size(), c.to);
+        fs::path p = dir / "typo.pbrt";
+        std::ofstream(p) << s;
+        RunResult r = Render("\"" + p.string() + "\" --quiet --spp 1 --outfile " + (dir / "t.exr").string());
+        EXPECT_EQ(r.status, 1);
+        // One error line (notes about what was read before it may precede it).
+        int errors = 0;
+        std::istringstream lines(r.err);
+        std::string line, last;
+        while (std::getline(lines, line)) {
+            errors += Has(line, ": error: ");
+            if (!Has(line, ": note: ")) last = line;
+        }
+        EXPECT_EQ(errors, 1) << r.err;
+        EXPECT_EQ(last.rfind(p.string() + c.expect, 0), 0u) << r.err;
+    }
+    fs::remove_all(dir);
+}

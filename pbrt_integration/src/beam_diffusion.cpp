@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include <tbb/parallel_for.h>
+
 #include <dms/fresnel.h>
 
 namespace dms::pbrt {
@@ -88,10 +90,10 @@ double BeamDiffusionAlbedoTable::EffectiveAlbedoDirect(double rho, double g, dou
         return 2 * std::numbers::pi * r *
                (BeamDiffusionSingle(rho, 1 - rho, g, eta, r) + BeamDiffusionMultiple(rho, 1 - rho, g, eta, r));
     };
-    // pbrt-v4's radius grid; Simpson's rule on 8 sub-intervals of each step.
+    // pbrt-v4's radius grid; Simpson's rule on 2 sub-intervals of each step.
     double r0 = 0, r1 = 2.5e-3, total = 0;
     for (int i = 1; i < kRadiusSamples; ++i) {
-        const int n = 8;
+        const int n = 2;
         const double h = (r1 - r0) / n;
         double s = f(r0) + f(r1);
         for (int k = 1; k < n; ++k) s += f(r0 + k * h) * (k % 2 ? 4 : 2);
@@ -106,10 +108,12 @@ BeamDiffusionAlbedoTable::BeamDiffusionAlbedoTable(double g, double eta) : g_(g)
     CheckMedium(g, eta);
     rho_.resize(kRhoSamples);
     rhoEff_.resize(kRhoSamples);
-    for (int i = 0; i < kRhoSamples; ++i) {
+    for (int i = 0; i < kRhoSamples; ++i)
         rho_[size_t(i)] = (1 - std::exp(-8.0 * i / (kRhoSamples - 1))) / (1 - std::exp(-8.0));
+    // Each entry is independent of the others: the same values for any thread count.
+    tbb::parallel_for(0, kRhoSamples, [&](int i) {
         rhoEff_[size_t(i)] = EffectiveAlbedoDirect(rho_[size_t(i)], g, eta);
-    }
+    });
     // Monotone (Fritsch-Carlson) slopes of rhoEff(rho).
     const size_t n = rho_.size();
     std::vector<double> delta(n - 1);

@@ -319,7 +319,7 @@ class TextureBuilder {
             try {
                 img = std::make_shared<const Image>(ReadImage(key.path, *enc));
             } catch (const ImageError &err) {
-                throw SceneError(pd.Loc("filename"), ctx + ": " + err.what());
+                throw SceneError(pd.Loc("filename"), ctx + ": cannot read image " + Quote(err.File()) + ": " + err.Message());
             }
             if (img->Empty()) throw SceneError(pd.Loc("filename"), ctx + ": image " + Quote(key.path) + " is empty");
             if (CountNonFinite(*img) > 0)

@@ -15,7 +15,7 @@
 // facts: 100 albedos rho_i = (1 - exp(-8 i / 99)) / (1 - exp(-8)); radii 0, 2.5e-3 and then
 // x1.2 per step (64 radii, up to ~204 mean free paths); 100 stratified exponential depth
 // samples for each term; Fresnel moments from d'Eon & Irving's fits (dms::MomentsMode::Fit, the
-// ones pbrt uses). The radial integral uses Simpson's rule on 8 sub-intervals of each radius
+// ones pbrt uses). The radial integral uses Simpson's rule on 2 sub-intervals of each radius
 // step and the inversion a monotone cubic interpolation of the table (pbrt-v4 uses Catmull-Rom
 // splines for both), so the coefficients can differ from pbrt-v4's in the last digits.
 #pragma once

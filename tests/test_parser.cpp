@@ -676,14 +676,17 @@ TEST(SharedScenes, CornellBoxScenesParse) {
         for (const auto &sh : d.shapes) tris += sh.mesh->TriangleCount();
         EXPECT_GT(tris, 99000u);
     }
-    // pbrt-v4 scenes with textures / compressed PLY are refused with a clear message.
+    // pbrt-v4-scenes' head (textures) parses; without its assets it stops at the missing mesh.
     const fs::path head = dir / "pbrt-v4-scenes/head/head.pbrt";
-    if (fs::exists(head)) {
+    if (fs::exists(head) && !fs::exists(head.parent_path() / "geometry" / "head.ply")) {
         try {
             ParseSceneFile(head.string());
             ADD_FAILURE();
         } catch (const SceneError &e) {
-            EXPECT_NE(std::string(e.what()).find("Texture is not supported"), std::string::npos);
+            EXPECT_NE(std::string(e.what()).find("head.ply"), std::string::npos) << e.what();
+            EXPECT_EQ(std::string(e.what()).find("Texture"), std::string::npos) << e.what();
         }
+    } else if (fs::exists(head)) {
+        EXPECT_NO_THROW(ParseSceneFile(head.string()));
     }
 }

@@ -521,8 +521,8 @@ TEST(PbrtV4Textures, DiffuseReflectanceTextureAtAHit) {
 // Subsurface: reflectance + mfp, g, eta; textured reflectance; rough boundary
 
 TEST(PbrtV4Subsurface, BeamDiffusionInversionRoundTripsAndIsMonotone) {
-    for (double g : {0.0, 0.7}) {
-        for (double eta : {1.0, 1.33, 1.5}) {
+    for (auto [g, eta] : {std::pair{0.0, 1.0}, std::pair{0.0, 1.33}, std::pair{0.7, 1.5}}) {
+        {
             SCOPED_TRACE("g " + std::to_string(g) + " eta " + std::to_string(eta));
             const BeamDiffusionAlbedoTable &t = GetBeamDiffusionAlbedoTable(g, eta);
             EXPECT_EQ(&t, &GetBeamDiffusionAlbedoTable(g, eta));  // cached

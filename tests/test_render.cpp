@@ -27,7 +27,8 @@ constexpr double kPi = std::numbers::pi;
 std::string Header(int res, float fov) {
     return "LookAt 0 0 3  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" " + std::to_string(fov) +
            "\nFilm \"rgb\" \"integer xresolution\" " + std::to_string(res) + " \"integer yresolution\" " +
-           std::to_string(res) + "\nSampler \"zsobol\" \"integer pixelsamples\" 4\nWorldBegin\n";
+           std::to_string(res) + "\nSampler \"zsobol\" \"integer pixelsamples\" 4\n"
+           "PixelFilter \"box\"\nWorldBegin\n";  // pixel-exact checks: each pixel sees only itself
 }
 std::string QuadZ0(float h) {
     std::string s = std::to_string(h);
@@ -372,7 +373,7 @@ Shape "trianglemesh" "point3 P" [-1 -1 1 1 -1 1 0 1 1] "integer indices" [0 1 2]
     expectError("Material \"conductor\"\n" + tri, "conductor");
     expectError("NamedMaterial \"nope\"\n" + tri, "nope");
     expectError("Material \"subsurface\" \"string name\" \"Unobtainium\"\n" + tri, "Unobtainium");
-    expectError("Material \"subsurface\" \"float roughness\" 0.2\n" + tri, "roughness");
+    expectError("Material \"subsurface\" \"float rougness\" 0.2\n" + tri, "rougness");  // misspelt
     expectError("Material \"subsurface\" \"string profile\" \"missing-profile.json\"\n" + tri, "missing-profile");
     expectError("Material \"diffuse\" \"float sigma\" 3\n" + tri, "sigma");  // unused parameter
     expectError("ObjectBegin \"o\"\nAreaLightSource \"diffuse\"\n" + tri + "ObjectEnd\nObjectInstance \"o\"\n", "area light");

@@ -3,7 +3,9 @@
 // of a closed box, options, and determinism across thread counts.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <numbers>
 
@@ -197,6 +199,19 @@ LightSource "point" "rgb I" [1 1 1]
 namespace {
 /// (1/pi) int F_t(eta, w) cos dw = 2 int_0^1 F_t(mu) mu dmu by the midpoint rule (the exit
 /// energy fraction of "exitnormalization" "jensen").
+// A medium whose better-dipole total diffuse reflectance is `albedo` (transport mfp `mfp`),
+// written as coefficients: "rgb reflectance" follows pbrt-v4's own inversion (photon beam
+// diffusion, materials.h), whose albedo is not the diffusion profile's total.
+std::string MediumWithAlbedo(const std::array<double, 3> &albedo, double mfp, double eta) {
+    MediumCoefficientsDouble c = CoefficientsFromDiffuse(albedo, {mfp, mfp, mfp}, eta);
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "\"rgb sigma_a\" [%.17g %.17g %.17g] \"rgb sigma_s\" [%.17g %.17g %.17g] \"float eta\" %.17g",
+                  c.sigma_a[0], c.sigma_a[1], c.sigma_a[2], c.sigma_s_prime[0], c.sigma_s_prime[1],
+                  c.sigma_s_prime[2], eta);
+    return buf;
+}
+
 double ExitEnergyFraction(double eta) {
     const int n = 20000;
     double s = 0;
@@ -232,7 +247,7 @@ TEST(Vpls, TranslucentSphereExitPowerIsIncidentTimesAlbedo) {
     // A spot light whose cone is the sphere's silhouette, so that nearly every photon counts.
     auto s = Build(R"(LightSource "spot" "rgb I" [1 1 1] "point3 from" [0 0 2] "point3 to" [0 0 0]
   "float coneangle" 30 "float conedelta" 0
-Material "subsurface" "rgb reflectance" [0.8 0.5 0.2] "float mfp" 0.02 "float eta" 1.33
+Material "subsurface" )" + MediumWithAlbedo({0.8, 0.5, 0.2}, 0.02, 1.33) + R"(
 Shape "sphere" "float radius" 1
 )");
     VplOptions o = Only(0, 0, 20000);
@@ -322,7 +337,7 @@ TEST(Vpls, ThinTranslucentSlabTransmitsToItsFarSide) {
     // (So on parts thinner than the profile's reach the kernel lets out more than the albedo:
     // docs/integrator.md.)
     auto s = Build(R"(LightSource "point" "rgb I" [1 1 1] "point3 from" [0 0.5 0]
-Material "subsurface" "rgb reflectance" [0.9 0.9 0.9] "float mfp" 0.05 "float eta" 1.33
+Material "subsurface" )" + MediumWithAlbedo({0.9, 0.9, 0.9}, 0.05, 1.33) + R"(
 Shape "trianglemesh" "point3 P" [-10 0 -10  10 0 -10  10 0 10  -10 0 10  -10 -0.1 -10  10 -0.1 -10  10 -0.1 10  -10 -0.1 10]
   "integer indices" [0 2 1 0 3 2  4 5 6 4 6 7  0 1 5 0 5 4  1 2 6 1 6 5  2 3 7 2 7 6  3 0 4 3 4 7]
 )");

@@ -296,7 +296,10 @@ TEST(DmsRenderPbrtV4, IsoScalesTheImage) {
         return p;
     };
     for (const char *iso : {"100", "400"}) {
-        RunResult r = Render("\"" + scene(iso).string() + "\" --quiet --spp 1 --outfile " +
+        std::string args = "\"";
+        args += scene(iso).string();
+        args += "\" --quiet --spp 1 --outfile ";
+        RunResult r = Render(args +
                              (dir / (std::string("iso") + iso + ".exr")).string());
         ASSERT_EQ(r.status, 0) << r.err;
     }
@@ -320,8 +323,9 @@ TEST(DmsRenderPbrtV4, SharedPbrtV4Scenes) {
         if (p.filename() == "head.pbrt" && !fs::exists(p.parent_path() / "geometry" / "head.ply")) continue;
         SCOPED_TRACE(f);
         std::string err = RenderPbrtV4Scene(p.string(), "0.45 0.55 0.45 0.55");
-        if (p.filename().string().rfind("cornell", 0) == 0)
+        if (p.filename().string().rfind("cornell", 0) == 0) {
             EXPECT_TRUE(Has(err, "Integrator \"volpath\" is pbrt-v4's")) << err;
+        }
         ++rendered;
     }
     if (rendered == 0) GTEST_SKIP() << "no shared pbrt-v4 scenes under " << dir;
@@ -350,7 +354,11 @@ TEST(DmsRenderPbrtV4, MisspeltNamesFailWithLocation) {
         s.replace(at, c.from.size(), c.to);
         fs::path p = dir / "typo.pbrt";
         std::ofstream(p) << s;
-        RunResult r = Render("\"" + p.string() + "\" --quiet --spp 1 --outfile " + (dir / "t.exr").string());
+        std::string args = "\"";
+        args += p.string();
+        args += "\" --quiet --spp 1 --outfile ";
+        args += (dir / "t.exr").string();
+        RunResult r = Render(args);
         EXPECT_EQ(r.status, 1);
         // One error line (notes about what was read before it may precede it).
         int errors = 0;

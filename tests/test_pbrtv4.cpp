@@ -84,7 +84,10 @@ TEST(PbrtV4Integrators, EveryNameRendersWithTheDefaultMethodAndOneNote) {
     for (const auto &[name, params] : PbrtV4IntegratorParameters()) {
         SCOPED_TRACE(name);
         std::string text = "Integrator \"" + name + "\"";
-        for (const std::string &p : params) text += " " + TypedValue(p);
+        for (const std::string &p : params) {
+            text += ' ';
+            text += TypedValue(p);
+        }
         SceneDescription s = Parse(text + "\nWorldBegin\n");
         std::vector<std::string> w;
         auto integ = SubsurfaceIntegrator::Create(s.integrator, "", false, &w);

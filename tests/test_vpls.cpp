@@ -317,7 +317,7 @@ TEST(Vpls, TranslucentExitsContinueWithTheFluxTheyLetOut) {
     // the exit Fresnel F_t(eta, cos) / (1 - 2C1(1/eta)) keeps the expectation).
     auto s = Build(R"(LightSource "spot" "rgb I" [1 1 1] "point3 from" [0 0 2] "point3 to" [0 0 0]
   "float coneangle" 30 "float conedelta" 0
-Material "subsurface" "rgb reflectance" [0.8 0.5 0.2] "float mfp" 0.02 "float eta" 1.33
+Material "subsurface" )" + MediumWithAlbedo({0.8, 0.5, 0.2}, 0.02, 1.33) + R"(
 Shape "sphere" "float radius" 1
 Material "diffuse" "rgb reflectance" [0.5 0.5 0.5]
 Shape "trianglemesh" "point3 P" [-3 -3 -3  3 -3 -3  3 3 -3  -3 3 -3  -3 -3 3  3 -3 3  3 3 3  -3 3 3]

@@ -439,6 +439,7 @@ Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const 
         for (const auto &u : ctx.used) used += u.load(std::memory_order_relaxed);
         st.counts.irradianceFull = used;
         st.seconds.rendering = tRender.Seconds();
+        detail::AddSingleScattering(scene, common, &res);
         return res;
     });
 }

@@ -255,6 +255,45 @@ DiffusionProfile DiffusionProfile::Create(ProfileModel model, const MediumCoeffi
     if (!(norm > 0 && norm <= 1))
         norm = 1 - ComputeFresnelMoments(1 / c.eta, MomentsMode::Exact).twoC1;
     p.exitNorm = float(norm);
+    for (int i = 0; i < 3; ++i) {
+        p.scattering.sigma_a[i] = float(c.sigma_a[i]);
+        p.scattering.sigma_s[i] = float(c.sigma_s_prime[i]);
+    }
+    p.scattering.g = 0;
+    p.hasScattering = p.scattering.IsValid(nullptr);
+    return p;
+}
+
+bool ScatteringCoefficients::IsValid(std::string *why) const {
+    auto fail = [&](const char *m) {
+        if (why) *why = m;
+        return false;
+    };
+    if (!IsFinite(sigma_a) || !IsFinite(sigma_s) || !std::isfinite(g))
+        return fail("ScatteringCoefficients: values must be finite");
+    for (int c = 0; c < 3; ++c) {
+        if (!(sigma_a[c] >= 0) || !(sigma_s[c] >= 0))
+            return fail("ScatteringCoefficients: sigma_a and sigma_s must be >= 0");
+        if (!(sigma_a[c] + sigma_s[c] > 0))
+            return fail("ScatteringCoefficients: sigma_t must be > 0 in every channel");
+    }
+    if (!(g > -1 && g < 1)) return fail("ScatteringCoefficients: g must be in (-1, 1)");
+    return true;
+}
+
+DiffusionProfile DiffusionProfile::WithScattering(const ScatteringCoefficients &c) const {
+    std::string why;
+    if (!c.IsValid(&why)) throw std::invalid_argument("DiffusionProfile::WithScattering: " + why);
+    DiffusionProfile p = *this;
+    p.scattering = c;
+    p.hasScattering = true;
+    return p;
+}
+
+DiffusionProfile DiffusionProfile::WithoutScattering() const {
+    DiffusionProfile p = *this;
+    p.scattering = ScatteringCoefficients{};
+    p.hasScattering = false;
     return p;
 }
 

@@ -14,6 +14,8 @@
 #include <dms/irradiance.h>
 #include <dms/profile.h>
 
+#include "single_scattering_internal.h"
+
 namespace dms {
 namespace {
 
@@ -136,6 +138,7 @@ Result Render(const SceneInput &scene, const CommonOptions &options, const Surfa
     st.counts.gatherNodes += terms.load();
     st.counts.cameraSamples = int64_t(nCam);
     st.seconds.rendering = SecondsSince(t0);
+    detail::AddSingleScattering(scene, options, &result);
     return result;
 }
 

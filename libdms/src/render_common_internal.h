@@ -13,6 +13,8 @@
 #include <dms/sample_hierarchy.h>
 #include <dms/surface_samples.h>
 
+#include "single_scattering_internal.h"
+
 namespace dms::detail {
 
 class StageTimer {
@@ -161,6 +163,7 @@ Result RenderOnSamples(const SceneInput &scene, const CommonOptions &common,
         res.stats.counts.cameraSamples = int64_t(scene.cameraSamples.size());
         res.stats.counts.nonfinite += CountNonFiniteLights(scene.lights);
         body(res);
+        AddSingleScattering(scene, common, &res);
         return res;
     });
 }

@@ -417,4 +417,54 @@ void EmbreeVisibility::Occluded(std::span<const ShadowRay> rays,
     count_.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
 }
 
+void EmbreeVisibility::Exit(std::span<const ExitRay> rays, std::span<ExitHit> out) const {
+    const size_t n = std::min(rays.size(), out.size());
+    for (size_t i = 0; i < n; ++i) out[i] = ExitHit{};
+    if (!objectOf_ || n == 0) return;
+    constexpr size_t kBatch = 256;
+    std::vector<Ray> r;
+    std::vector<SurfaceHit> h;
+    std::vector<uint8_t> found, occ;
+    std::vector<size_t> which;
+    int64_t traced = 0;
+    for (size_t b0 = 0; b0 < n; b0 += kBatch) {
+        const size_t b1 = std::min(n, b0 + kBatch);
+        r.clear();
+        for (size_t i = b0; i < b1; ++i) {
+            const ExitRay &e = rays[i];
+            r.push_back(Ray{e.o, e.d, std::max(e.tMin, 0.f), std::numeric_limits<float>::infinity()});
+        }
+        h.assign(r.size(), SurfaceHit{});
+        found.assign(r.size(), 0);
+        scene_->Intersect(r, h, found);
+        traced += int64_t(r.size());
+        // Occlusion beyond the exits that need it.
+        r.clear();
+        which.clear();
+        for (size_t i = b0; i < b1; ++i) {
+            const size_t k = i - b0;
+            if (!found[k]) continue;
+            const ExitRay &e = rays[i];
+            ExitHit &o = out[i];
+            o.t = h[k].t;
+            o.exited = objectOf_(h[k]) == int(e.object) ? 1 : 0;
+            if (!o.exited) continue;
+            o.n = Dot(h[k].ns, e.d) < 0 ? -h[k].ns : h[k].ns;
+            if (!(e.occlusionEnd > o.t)) continue;
+            const float eps = std::max(rayEpsilon_, 1e-4f * o.t);
+            const float tMax = std::isfinite(e.occlusionEnd) ? e.occlusionEnd - o.t - eps : e.occlusionEnd;
+            if (!(tMax > eps)) continue;
+            r.push_back(Ray{h[k].p, e.d, eps, tMax});
+            which.push_back(i);
+        }
+        if (!r.empty()) {
+            occ.assign(r.size(), 0);
+            scene_->Occluded(r, occ);
+            traced += int64_t(r.size());
+            for (size_t k = 0; k < which.size(); ++k) out[which[k]].occluded = occ[k];
+        }
+    }
+    count_.fetch_add(traced, std::memory_order_relaxed);
+}
+
 }  // namespace dms::pbrt

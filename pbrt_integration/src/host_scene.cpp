@@ -160,9 +160,11 @@ void HostScene::BuildGeometry(const SceneDescription &desc) {
     auto t0 = std::chrono::steady_clock::now();
     geometry_ = std::make_unique<EmbreeScene>(ed, packetWidth_);
     bvhSeconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    visibility_ = std::make_unique<EmbreeVisibility>(*geometry_);
+    visibility_ = std::make_unique<EmbreeVisibility>(
+        *geometry_, [this](const SurfaceHit &hit) { return ObjectIndex(hit); });
     sceneRadius_ = std::max(geometry_->BoundingRadius(), 1e-6f);
     rayEpsilon_ = std::max(1e-4f * sceneRadius_, 1e-6f);
+    visibility_->SetRayEpsilon(rayEpsilon_);
     // Spans last: translucentMeshes_ no longer reallocates.
     for (size_t i = 0; i < translucentMeshes_.size(); ++i) {
         const TranslucentMesh &t = translucentMeshes_[i];

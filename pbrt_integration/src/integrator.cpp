@@ -31,6 +31,8 @@ void ReadCommon(const ParameterDictionary &p, IntegratorSettings *s) {
     if (shading == "mrcs") s->mrcsDiffuse = true;
     else if (shading == "exact") s->mrcsDiffuse = false;
     else Fail(p, "diffuseshading", "\"diffuseshading\" must be \"mrcs\" or \"exact\", not \"" + shading + "\"");
+    c.singleScattering = p.GetOneBool("singlescattering", c.singleScattering);
+    c.singleScatteringSamples = p.GetPositiveInt("singlescatteringsamples", c.singleScatteringSamples);
     s->mrcs.rows = p.GetPositiveInt("mrcsrows", s->mrcs.rows);
     s->mrcs.columns = p.GetPositiveInt("mrcsclusters", s->mrcs.columns);
 }
@@ -74,7 +76,7 @@ const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
     static const std::vector<std::string> names = {
         "envvpls", "envsampling", "areavpls", "indirectvpls", "vpldepth", "vplclamp",
         "sampleradius", "surfacesamples", "radiuspermfp", "exitnormalization", "diffuseshading",
-        "mrcsrows", "mrcsclusters", "surfaceclusters", "cameraclusters", "sparsesamples", "knn",
+        "mrcsrows", "mrcsclusters", "singlescattering", "singlescatteringsamples", "surfaceclusters", "cameraclusters", "sparsesamples", "knn",
         "lightclusters", "epsilon", "delta", "relativethresholds", "selective", "exactlights",
         "maxerror", "slices", "relerror", "maxcut", "cachesize"};
     return names;
@@ -83,7 +85,8 @@ const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
 std::string SubsurfaceIntegrator::ParameterType(const std::string &name) {
     static const std::set<std::string> floats = {"vplclamp", "sampleradius", "radiuspermfp",
                                                  "epsilon", "delta", "maxerror", "relerror"};
-    static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights"};
+    static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights",
+                                                "singlescattering"};
     static const std::set<std::string> strings = {"envsampling", "exitnormalization",
                                                   "diffuseshading"};
     const auto &names = ParameterNames();

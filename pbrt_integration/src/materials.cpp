@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include <dms/media.h>
 #include <dms/profile_io.h>
@@ -42,6 +43,7 @@ void CreateSubsurface(const SceneEntity &e, const std::string &baseDirectory, Ma
     float g = pd.GetOneFloat("g", 0.f);
     if (!(g > -1 && g < 1)) throw SceneError(pd.Loc("g"), "subsurface: \"g\" must be in (-1, 1)");
     MediumCoefficientsDouble c;
+    std::optional<ScatteringCoefficients> unreduced;  // the sigma_a/sigma_s/g form only
     try {
         if (!sp.mediumName.empty()) {
             if (pd.Has("sigma_a") || pd.Has("sigma_s") || pd.Has("reflectance"))
@@ -71,6 +73,7 @@ void CreateSubsurface(const SceneEntity &e, const std::string &baseDirectory, Ma
                 c.sigma_a[k] = double(sa[k]) * sp.scale;
                 c.sigma_s_prime[k] = double(ss[k]) * (1.0 - g) * sp.scale;
             }
+            unreduced = ScatteringCoefficients{sa * sp.scale, ss * sp.scale, g};
         }
         c.eta = sp.eta;
         for (int k = 0; k < 3; ++k) {
@@ -78,13 +81,19 @@ void CreateSubsurface(const SceneEntity &e, const std::string &baseDirectory, Ma
             sp.sigma_s_prime[k] = float(c.sigma_s_prime[k]);
         }
         DiffusionProfile prof = [&] {
-            if (sp.profileFile.empty()) return DiffusionProfile::Create(sp.model, c);
+            // Single scattering (DiffusionProfile::Scattering): the unreduced coefficients and g
+            // where the material gives them; reduced ones with g = 0 otherwise (Create's default).
+            if (sp.profileFile.empty()) {
+                DiffusionProfile d = DiffusionProfile::Create(sp.model, c);
+                return unreduced && unreduced->IsValid(nullptr) ? d.WithScattering(*unreduced) : d;
+            }
             sp.model = ProfileModel::Fitted;
             std::filesystem::path path(sp.profileFile);
             if (path.is_relative() && !baseDirectory.empty()) path = std::filesystem::path(baseDirectory) / path;
             // The file's lengths are in its own unit (mm for the shipped profiles); "scale"
             // converts them to scene units exactly as it converts measured coefficients
-            // (sigma_scene = sigma * scale, so lengths divide by scale).
+            // (sigma_scene = sigma * scale, so lengths divide by scale). A fitted profile has no
+            // single-scattering coefficients (its fit may contain that term already).
             return DiffusionProfile::FromFitted(
                 ScaleFittedLengths(LoadFittedProfile(path.string()), sp.scale));
         }();

@@ -122,6 +122,7 @@ nlohmann::json StatsJson(const IntegratorSettings &s, const HostScene &scene, in
                     {"sc_sampling", d.seconds.scSampling},
                     {"irradiance", d.seconds.irradiance},
                     {"rendering", d.seconds.rendering},
+                    {"single_scattering", d.seconds.singleScattering},
                     {"image_tracing", st.render.seconds.tracing},
                     {"image_diffuse", st.render.seconds.diffuse},
                     {"image_multiple_scattering", st.render.seconds.multipleScattering},
@@ -136,6 +137,8 @@ nlohmann::json StatsJson(const IntegratorSettings &s, const HostScene &scene, in
                    {"culled_objects", d.counts.culledObjects},
                    {"cache_lookups", d.counts.cacheLookups},
                    {"cache_hits", d.counts.cacheHits},
+                   {"single_scattering_queries", d.counts.singleScatteringQueries},
+                   {"single_scattering_skipped", d.counts.singleScatteringSkipped},
                    {"pixels", st.render.counts.pixels},
                    {"eye_rays", st.render.counts.eyeRays}};
     j["vpl_clamp_distance"] = st.clampDistance;
@@ -148,12 +151,13 @@ std::string Summary(const StageSeconds &t, const IntegratorStats &st) {
     std::snprintf(buf, sizeof buf,
                   "  parse %.2fs  bvh %.2fs  vpls %.2fs (%lld)\n"
                   "  surface samples %.2fs (%lld)  ls sampling %.2fs  sc sampling %.2fs\n"
-                  "  irradiance %.2fs (%lld accurate)  pass 2 %.2fs  image %.2fs\n"
-                  "  total %.2fs, %lld shadow rays",
+                  "  irradiance %.2fs (%lld accurate)  pass 2 %.2fs  single scattering %.2fs\n"
+                  "  image %.2fs  total %.2fs, %lld shadow rays",
                   t.parse, t.bvh, st.vplSeconds, (long long)st.vpls, d.seconds.surfaceSamples,
                   (long long)d.counts.surfaceSamples, d.seconds.lsSampling, d.seconds.scSampling,
                   d.seconds.irradiance, (long long)d.counts.irradianceFull, d.seconds.rendering,
-                  st.render.seconds.total, t.total, (long long)st.shadowRays);
+                  d.seconds.singleScattering, st.render.seconds.total, t.total,
+                  (long long)st.shadowRays);
     return buf;
 }
 

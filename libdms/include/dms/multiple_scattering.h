@@ -13,6 +13,8 @@
 //   L(x_o, w_o) = ExitFactor(w_o) * sum_j R_d(|x_o - x_j|) E_j A_j,
 //   E_j = sum_k Ft(eta, w_k) * VplIrradiance(k -> j) * V(k, j)
 // with ExitFactor = (1/pi) Ft(eta, w_o) (or pbrt's normalised variant, CommonOptions).
+// Unless CommonOptions::singleScattering is false, the single-scattering radiance of every
+// camera sample (dms/single_scattering.h) is added to it, the same way for every method.
 #pragma once
 
 #include <cstdint>
@@ -54,6 +56,7 @@ using ProgressCallback = std::function<void(const char *stage, int64_t done, int
 struct Stats {
     struct Seconds {
         double surfaceSamples = 0, lsSampling = 0, scSampling = 0, irradiance = 0, rendering = 0;
+        double singleScattering = 0;  ///< the single-scattering stage (dms/single_scattering.h)
     } seconds;
     struct Counts {
         int64_t surfaceSamples = 0;   ///< surface samples generated (after culling)
@@ -66,6 +69,13 @@ struct Stats {
         int64_t skippedObjects = 0;   ///< objects with samples but no camera sample (not evaluated)
         int64_t cacheLookups = 0;     ///< form-factor cache lookups (Method::Arbree only)
         int64_t cacheHits = 0;        ///< of which found the entry (Method::Arbree only)
+        /// Exit queries of the single-scattering stage (Visibility::Exit); each traces a ray to
+        /// the boundary and, for light connections, an occlusion ray beyond it.
+        int64_t singleScatteringQueries = 0;
+        /// Camera samples whose single scattering was skipped: no exit queries from the host, a
+        /// medium without ScatteringCoefficients (fitted profiles), or an eye ray under total
+        /// internal reflection. 0 when singleScattering is off.
+        int64_t singleScatteringSkipped = 0;
     } counts;
 };
 
@@ -86,6 +96,12 @@ struct CommonOptions {
     float vplClampDistance = 0;
     /// Directional exit factor of Eq. 3 (Jensen's as written, or pbrt's normalised).
     ExitNormalization exitNormalization = ExitNormalization::Jensen;
+    /// Add the single-scattering term (Jensen et al. 2001, Sec. 4.1; dms/single_scattering.h)
+    /// to every camera sample's radiance, identically for every method. false: the seed paper's
+    /// model alone (multiple scattering only), bit-identical to the results without the stage.
+    bool singleScattering = true;
+    /// Light connections per camera sample of the single-scattering estimate (>= 1).
+    int singleScatteringSamples = 16;
     uint64_t seed = 0;       ///< all randomness derives from this
     int nthreads = 0;        ///< 0: all hardware threads
     ProgressCallback progress;  ///< optional

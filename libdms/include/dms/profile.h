@@ -50,6 +50,19 @@ struct MediumCoefficientsDouble {
     bool IsValid(std::string *why) const;
 };
 
+/// Unreduced coefficients of a medium, for its single-scattering term (dms/single_scattering.h):
+/// the Henyey-Greenstein phase function with asymmetry g (one value for all channels, as
+/// pbrt-v4's subsurface material). All per channel, 1/scene-unit.
+struct ScatteringCoefficients {
+    RGB sigma_a;    ///< absorption, >= 0
+    RGB sigma_s;    ///< scattering (not reduced), >= 0
+    float g = 0;    ///< mean cosine of the phase function, in (-1, 1)
+    /// Finite, sigma_a, sigma_s >= 0, sigma_t = sigma_a + sigma_s > 0 in every channel,
+    /// |g| < 1.
+    bool IsValid(std::string *why) const;
+    RGB SigmaT() const { return sigma_a + sigma_s; }
+};
+
 /// One channel of a fitted compact profile. Weights are energies: each term integrates to w_i
 /// over the plane, so the channel's total reflectance is sum w_i (A for Burley).
 struct FittedChannel {
@@ -157,6 +170,20 @@ class DiffusionProfile {
     /// The parameters a fitted profile was built from; nullptr for dipoles.
     const FittedProfileParams *FittedParams() const;
 
+    /// Unreduced coefficients for the single-scattering term, or nullptr if the medium has none
+    /// (then single scattering is skipped for it). Dipoles built by Create() from reduced
+    /// coefficients carry {sigma_a, sigma_s', g = 0}: the similarity relation sigma_s' =
+    /// sigma_s (1 - g) with an isotropic phase function, exact for isotropic media and the
+    /// usual stand-in for measured reduced data (Jensen et al. 2001's tables). Fitted profiles
+    /// carry none: their fit may already contain single scattering, and they know no
+    /// coefficients; attach them with WithScattering() if the medium's are known.
+    const ScatteringCoefficients *Scattering() const { return hasScattering ? &scattering : nullptr; }
+    /// A copy with the given unreduced coefficients (e.g. sigma_s and g of a pbrt-v4 material).
+    /// Throws std::invalid_argument if !c.IsValid(). Does not change R_d.
+    DiffusionProfile WithScattering(const ScatteringCoefficients &c) const;
+    /// A copy without single-scattering coefficients.
+    DiffusionProfile WithoutScattering() const;
+
     /// Internal constants of a dipole channel (tests / diagnostics). Undefined for fitted.
     const detail::DipoleChannelD &DipoleChannel(int c) const { return dipoleD[c]; }
 
@@ -175,6 +202,8 @@ class DiffusionProfile {
     std::array<detail::DipoleChannelF, 3> dipoleF{};
     std::array<detail::DipoleChannelD, 3> dipoleD{};
     std::shared_ptr<const detail::FittedData> fitted;
+    ScatteringCoefficients scattering;
+    bool hasScattering = false;
 };
 
 /// The exit factor of Eq. (3), shared by all methods: (1/pi) F_t(eta, cosThetaO), divided by

@@ -39,8 +39,32 @@ struct ShadowRay {
     float tMax = std::numeric_limits<float>::infinity();
 };
 
-/// The one ray-tracing service libdms needs from its host: batched occlusion queries.
-/// Implementations must be thread-safe (libdms calls Occluded from several threads at once)
+/// A ray from inside a translucent object to its boundary (the single-scattering term,
+/// dms/single_scattering.h): o lies inside object `object`, d is a unit vector.
+struct ExitRay {
+    Vec3f o;
+    Vec3f d;
+    float tMin = 0;  ///< the boundary is searched on t in [tMin, +inf)
+    /// If > 0: after the exit at t, also test occlusion of the segment (t, occlusionEnd] of the
+    /// same line (a light at distance occlusionEnd; +infinity for directional lights).
+    /// 0: boundary only. The host offsets the segment's ends by its own ray epsilon.
+    float occlusionEnd = 0;
+    uint32_t object = 0;  ///< index into SceneInput::objects
+};
+
+/// The answer to one ExitRay.
+struct ExitHit {
+    /// Distance to the first surface along the ray (of any object), +infinity if none.
+    float t = std::numeric_limits<float>::infinity();
+    Vec3f n;              ///< unit shading normal there, turned to the side d points to
+    uint8_t exited = 0;   ///< 1: the first surface hit is the boundary of `object`
+    uint8_t occluded = 0; ///< 1: something blocks (t, occlusionEnd] (only if exited, end > t)
+};
+
+/// The ray-tracing services libdms needs from its host: batched occlusion queries (required)
+/// and, optionally, batched exit queries (the single-scattering term; without them that term is
+/// skipped and counted in Stats::counts::singleScatteringSkipped).
+/// Implementations must be thread-safe (libdms calls them from several threads at once)
 /// and must not throw.
 class Visibility {
   public:
@@ -48,6 +72,18 @@ class Visibility {
     /// For every ray i, sets occluded[i] to 1 if anything blocks the segment, else 0.
     /// rays.size() == occluded.size(); batches are at most a few thousand rays.
     virtual void Occluded(std::span<const ShadowRay> rays, std::span<uint8_t> occluded) const = 0;
+    /// True if Exit() is implemented.
+    virtual bool SupportsExitQueries() const { return false; }
+    /// For every ray i: the first surface hit along rays[i] (any geometry of the scene), its
+    /// distance in hits[i].t (+inf if none); if it is the boundary of rays[i].object,
+    /// hits[i].exited = 1 with its normal, and, if rays[i].occlusionEnd > t, hits[i].occluded
+    /// tells whether the rest of the segment to occlusionEnd is blocked. Otherwise (no hit, or
+    /// another surface first) exited = 0.
+    /// rays.size() == hits.size(). Only called if SupportsExitQueries().
+    virtual void Exit(std::span<const ExitRay> rays, std::span<ExitHit> hits) const {
+        for (ExitHit &h : hits) h = ExitHit{};
+        (void)rays;
+    }
 };
 
 /// A first hit of an eye ray on a translucent surface: where the multiple-scattering term is

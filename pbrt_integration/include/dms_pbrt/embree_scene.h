@@ -12,6 +12,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <vector>
@@ -110,19 +111,32 @@ class EmbreeScene {
     std::unique_ptr<Impl> impl_;
 };
 
-/// The visibility service handed to libdms: batched occlusion through EmbreeScene::Occluded.
+/// The visibility service handed to libdms: batched occlusion through EmbreeScene::Occluded and,
+/// if an object lookup is given, exit queries (single scattering) through EmbreeScene::Intersect.
 /// Thread-safe, never throws. Counts the rays it traced (for the stats).
 class EmbreeVisibility : public Visibility {
   public:
-    /// `scene` must outlive this object.
-    explicit EmbreeVisibility(const EmbreeScene &scene) : scene_(&scene) {}
+    /// Which libdms object (SceneInput::objects index) a hit lies on, or -1.
+    using ObjectLookup = std::function<int(const SurfaceHit &)>;
+    /// `scene` must outlive this object. Without `objectOf`, exit queries are not supported.
+    explicit EmbreeVisibility(const EmbreeScene &scene, ObjectLookup objectOf = {})
+        : scene_(&scene), objectOf_(std::move(objectOf)) {}
     void Occluded(std::span<const ShadowRay> rays, std::span<uint8_t> occluded) const override;
+    bool SupportsExitQueries() const override { return bool(objectOf_); }
+    /// Closest hit from o along d (t >= tMin); exited if ObjectIndex of the hit is the ray's
+    /// object; then an occlusion ray from the exit point over (eps, occlusionEnd - t - eps],
+    /// eps = max(rayEpsilon, 1e-4 t). The normal is the hit's shading normal turned along d.
+    void Exit(std::span<const ExitRay> rays, std::span<ExitHit> hits) const override;
+    /// Offset of the occlusion segments after an exit (HostScene sets its RayEpsilon()).
+    void SetRayEpsilon(float eps) { rayEpsilon_ = eps; }
     /// Rays traced since construction (or the last ResetCount()).
     int64_t RayCount() const { return count_.load(std::memory_order_relaxed); }
     void ResetCount() { count_.store(0); }
 
   private:
     const EmbreeScene *scene_;
+    ObjectLookup objectOf_;
+    float rayEpsilon_ = 1e-4f;
     mutable std::atomic<int64_t> count_{0};
 };
 

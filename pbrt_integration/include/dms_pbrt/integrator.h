@@ -8,7 +8,8 @@
 //     integer envvpls, areavpls, indirectvpls, vpldepth; string envsampling; float vplclamp
 //     float sampleradius; integer surfacesamples; float radiuspermfp;
 //     string exitnormalization ("jensen" | "normalized"); string diffuseshading ("mrcs" |
-//     "exact"); integer mrcsrows, mrcsclusters
+//     "exact"); integer mrcsrows, mrcsclusters; bool singlescattering (true), integer
+//     singlescatteringsamples (16)
 //   dms:       integer surfaceclusters, cameraclusters, sparsesamples, knn, lightclusters;
 //              float epsilon, delta; bool relativethresholds, selective, exactlights
 //   jb:        float maxerror; integer lightclusters, slices; bool exactlights

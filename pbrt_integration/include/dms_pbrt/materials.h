@@ -18,6 +18,10 @@
 //                 pbrt-v4); float roughness/uroughness/vroughness must be 0 (smooth);
 //                 string profile ("better-dipole") "dipole" or the path of a fitted profile file
 //                 (`dms_fit` output; used as fitted: its own eta and length units).
+//                 Single scattering (dms/single_scattering.h) uses sigma_a, sigma_s and g as
+//                 given in the coefficient form; "name" and reflectance/mfp media give reduced
+//                 coefficients only and use them with g = 0; fitted profiles get none (their
+//                 camera samples count as single_scattering_skipped).
 //   "interface"   invisible (the shape is left out of the ray-tracing scene).
 // Anything else ("dielectric", "conductor", "coateddiffuse", ...) is refused with a SceneError
 // naming the material. Shapes without a material get pbrt-v4's default, diffuse 0.5.

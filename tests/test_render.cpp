@@ -7,12 +7,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <set>
 
 #include <dms/media.h>
 
 #include <dms/fresnel.h>
+#include <dms/single_scattering.h>
 #include <dms_pbrt/host_scene.h>
 #include <dms_pbrt/parser.h>
 #include <dms_pbrt/render.h>
@@ -376,4 +378,98 @@ Shape "trianglemesh" "point3 P" [-1 -1 1 1 -1 1 0 1 1] "integer indices" [0 1 2]
     expectError("Material \"subsurface\" \"string profile\" \"missing-profile.json\"\n" + tri, "missing-profile");
     expectError("Material \"diffuse\" \"float sigma\" 3\n" + tri, "sigma");  // unused parameter
     expectError("ObjectBegin \"o\"\nAreaLightSource \"diffuse\"\n" + tri + "ObjectEnd\nObjectInstance \"o\"\n", "area light");
+}
+
+namespace {
+/// An axis-aligned box [lo, hi] as a closed triangle mesh, counter-clockwise seen from outside.
+std::string Box(Vec3f lo, Vec3f hi) {
+    auto f = [](float v) { return std::to_string(v); };
+    std::string P;
+    for (int k = 0; k < 8; ++k)
+        P += f(k & 1 ? hi.x : lo.x) + " " + f(k & 2 ? hi.y : lo.y) + " " + f(k & 4 ? hi.z : lo.z) + " ";
+    // vertices: bit 0 = x, bit 1 = y, bit 2 = z
+    return "Shape \"trianglemesh\" \"point3 P\" [" + P +
+           "] \"integer indices\" [0 2 3 0 3 1  4 5 7 4 7 6  0 1 5 0 5 4  2 6 7 2 7 3  0 4 6 0 6 2  1 3 7 1 7 5]\n";
+}
+}  // namespace
+
+TEST(HostScene, ExitQueriesFindTheBoundaryAndOcclusionBeyond) {
+    // A translucent box [-1, 1]^3, an opaque quad above it at y = 3 covering x > 0.
+    auto s = HostScene::Build(ParseSceneString(
+        Header(4, 30) + "AttributeBegin\nMaterial \"subsurface\" \"rgb sigma_a\" [0.1 0.1 0.1] \"rgb sigma_s\" [1 1 1] \"float g\" 0.5\n" +
+            Box({-1, -1, -1}, {1, 1, 1}) + "AttributeEnd\n"
+            "Shape \"trianglemesh\" \"point3 P\" [0 3 -5  5 3 -5  5 3 5  0 3 5] \"integer indices\" [0 1 2 0 2 3]\n",
+        "exit.pbrt"));
+    const EmbreeVisibility &vis = s->VisibilityService();
+    ASSERT_TRUE(vis.SupportsExitQueries());
+    const float inf = std::numeric_limits<float>::infinity();
+    std::vector<ExitRay> rays = {
+        {Vec3f(-0.5f, 0.2f, 0), Vec3f(0, 1, 0), 0, inf, 0},   // exits the top, unblocked
+        {Vec3f(0.5f, 0.2f, 0), Vec3f(0, 1, 0), 0, inf, 0},    // exits the top, blocked above
+        {Vec3f(0.5f, 0.2f, 0), Vec3f(0, 1, 0), 0, 2.5f, 0},   // light below the quad: visible
+        {Vec3f(0.5f, 0.2f, 0), Vec3f(0, 1, 0), 0, 0, 0},      // boundary only
+        {Vec3f(0, 0, 0.25f), Vec3f(0, 0, -1), 0, inf, 0},     // exits the back
+        {Vec3f(2, 2.5f, 0), Vec3f(0, 1, 0), 0, inf, 0},       // starts outside: hits the quad
+        {Vec3f(0, 0, 0), Vec3f(1, 0, 0), 0, inf, 1},          // wrong object index
+    };
+    std::vector<ExitHit> hits(rays.size());
+    const int64_t before = vis.RayCount();
+    vis.Exit(rays, hits);
+    EXPECT_GT(vis.RayCount(), before);
+    auto near = [](float a, float b) { return std::abs(a - b) < 1e-4f; };
+    EXPECT_TRUE(hits[0].exited && near(hits[0].t, 0.8f) && !hits[0].occluded);
+    EXPECT_TRUE(near(hits[0].n.y, 1));
+    EXPECT_TRUE(hits[1].exited && hits[1].occluded);
+    EXPECT_TRUE(hits[2].exited && !hits[2].occluded);
+    EXPECT_TRUE(hits[3].exited && !hits[3].occluded);
+    EXPECT_TRUE(hits[4].exited && near(hits[4].t, 1.25f) && near(hits[4].n.z, -1));
+    EXPECT_FALSE(hits[5].exited);
+    EXPECT_TRUE(near(hits[5].t, 0.5f));
+    EXPECT_FALSE(hits[6].exited);
+    // The material's unreduced coefficients reach the medium.
+    const ScatteringCoefficients *sc = s->Media()[0].Scattering();
+    ASSERT_NE(sc, nullptr);
+    EXPECT_FLOAT_EQ(sc->g, 0.5f);
+    EXPECT_FLOAT_EQ(sc->sigma_s.r, 1.f);
+}
+
+TEST(Render, SlabSingleScatteringThroughTheHostMatchesClosedForm) {
+    // The slab (sigma_a 0.05, sigma_s 1 /mm, g 0, eta 1.3, 60 x 60 x 20 mm) under a
+    // uniform sky of radiance 1, seen from above through the whole host (Embree exit queries,
+    // material coefficients, environment VPLs, image loop): the single-scattering term alone
+    // must equal the half-space closed form (test_single_scattering.cpp derives it: 0.07089 for
+    // eta 1.3, albedo 1/1.05, view at normal incidence; the view is within 3 degrees of it).
+    auto s = HostScene::Build(ParseSceneString(
+        "LookAt 0 100 0  0 0 0  0 0 -1\nCamera \"perspective\" \"float fov\" 6\n"
+        "Film \"rgb\" \"integer xresolution\" 16 \"integer yresolution\" 16\n"
+        "Sampler \"zsobol\" \"integer pixelsamples\" 1\nWorldBegin\n"
+        "LightSource \"infinite\" \"rgb L\" [1 1 1]\n"
+        "Material \"subsurface\" \"rgb sigma_a\" [0.05 0.05 0.05] \"rgb sigma_s\" [1 1 1] \"float g\" 0 \"float eta\" 1.3\n" +
+            Box({-30, -20, -30}, {30, 0, 30}),
+        "slab.pbrt"));
+    VplSet v = GenerateVpls(*s, Only(4096, 0, 0));
+    CommonOptions common;
+    Stats stats;
+    MultipleScatteringFn ms = [&](std::span<const CameraSample> cs) {
+        Result r = RenderSingleScattering(s->MakeSceneInput(v.vpls, cs), common);
+        stats = r.stats;
+        return r.radiance;
+    };
+    RenderSettings rs;
+    RenderOutput out = RenderImage(*s, v, rs, ms);
+    const double F = FrDielectric(1.0, 1.3);  // the mirror term (the sky, radiance 1)
+    double mean = 0;
+    for (const RGB &p : out.image.pixels) mean += p.g - F;
+    mean /= double(out.image.pixels.size());
+    double var = 0;
+    for (const RGB &p : out.image.pixels) var += (p.g - F - mean) * (p.g - F - mean);
+    const double relStd = std::sqrt(var / double(out.image.pixels.size())) / mean;
+    EXPECT_NEAR(mean / 0.07089, 1, 0.01) << mean;
+    // The light selection follows the flat-boundary response, so the estimate is nearly
+    // noise-free on a flat surface under a sky (measured 0.9% per pixel with 16 connections).
+    EXPECT_LT(relStd, 0.02);
+    RecordProperty("slab_single_scattering_pixel_std", std::to_string(relStd));
+    EXPECT_EQ(stats.counts.singleScatteringSkipped, 0);
+    EXPECT_EQ(stats.counts.singleScatteringQueries, 256 * (1 + common.singleScatteringSamples));
+    RecordProperty("slab_single_scattering", std::to_string(mean));
 }

@@ -22,8 +22,9 @@ namespace dms {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
-/// Floor of each cosine in the light-selection weights (see the header).
-constexpr float kCosineFloor = 0.05f;
+/// Floors of the light-selection weights, relative to their value at normal incidence (see the
+/// header and SelectionWeight).
+constexpr float kBehindFloor = 0.05f, kFrontFloor = 0.01f;
 /// Camera samples per parallel work item, and per progress report.
 constexpr size_t kBlock = 64;
 constexpr size_t kChunk = 8192;
@@ -51,10 +52,40 @@ float LightPower(const Vpl &l) {
     return std::isfinite(s) ? s : 0.f;
 }
 
-/// Light-selection weight of light l for a camera sample at (p, n) (see the header).
-float SelectionWeight(const Vpl &l, float power, Vec3f p, Vec3f n, float minDistance2) {
+/// Fresnel transmittance times the beam compression of light arriving at cosI > 0 from outside,
+/// with the flat-boundary depth attenuation of the eye ray folded in: the single-scatter
+/// contribution of a collimated light on a flat surface, up to the phase function and sigma_s.
+/// Float, no special cases beyond total internal reflection (a selection weight only).
+float FlatResponse(float cosI, float eta, float cosEyeIn) {
+    if (!(cosI > 0)) return 0;
+    cosI = std::min(cosI, 1.f);
+    float cosT = CosRefracted(cosI, eta);
+    if (!(cosT > 0)) return 0;
+    // Unpolarised Fresnel reflectance, n_outside = 1, n_inside = eta.
+    float rs = (cosI - eta * cosT) / (cosI + eta * cosT);
+    float rp = (eta * cosI - cosT) / (eta * cosI + cosT);
+    float Ft = 1 - 0.5f * (rs * rs + rp * rp);
+    return Ft * cosI / (cosT + cosEyeIn);  // = Ft cosI/cosT * 1/(1 + cosEyeIn/cosT)
+}
+
+/// Light-selection weight of light l for a camera sample at (p, n) with refracted eye cosine
+/// cosEyeIn (see the header): power x FlatResponse (floored) x the light's emission cosine
+/// (floored) / squared distance.
+/// *front: the light lies in front of the tangent plane at p (its unfloored response is > 0).
+float SelectionWeight(const Vpl &l, float power, Vec3f p, Vec3f n, float eta, float cosEyeIn,
+                      float minDistance2, bool *front) {
+    *front = false;
     if (!(power > 0)) return 0;
-    if (l.type == VplType::Directional) return power * (std::max(Dot(n, l.p), 0.f) + kCosineFloor);
+    // The floors are relative to the response at normal incidence, ~1/(1 + cosEyeIn): light
+    // from behind the tangent plane gets kBehindFloor of it, light in front kFrontFloor on top of
+    // its response (which is exact for a flat boundary, where the floor only adds variance).
+    const float floorBehind = kBehindFloor / (1 + cosEyeIn), floorFront = kFrontFloor / (1 + cosEyeIn);
+    auto floored = [&](float r) { return r > 0 ? r + floorFront : floorBehind; };
+    if (l.type == VplType::Directional) {
+        float r = FlatResponse(Dot(n, l.p), eta, cosEyeIn);
+        *front = r > 0;
+        return power * floored(r);
+    }
     Vec3f v = l.p - p;
     float d2 = LengthSquared(v);
     if (!(d2 > 0) || !std::isfinite(d2)) return 0;
@@ -62,8 +93,9 @@ float SelectionWeight(const Vpl &l, float power, Vec3f p, Vec3f n, float minDist
     float cosL = l.type == VplType::Oriented ? -Dot(l.n, w)
                  : l.type == VplType::Spot   ? SpotFalloff(l, -Dot(l.n, w))
                                              : 1.f;
-    float wgt = power * (std::max(Dot(n, w), 0.f) + kCosineFloor) * (std::max(cosL, 0.f) + kCosineFloor) /
-                std::max(d2, minDistance2);
+    float r = FlatResponse(Dot(n, w), eta, cosEyeIn);
+    *front = r > 0 && cosL > 0;
+    float wgt = power * floored(r) * (std::max(cosL, 0.f) + kBehindFloor) / std::max(d2, minDistance2);
     return std::isfinite(wgt) ? wgt : 0.f;
 }
 
@@ -119,77 +151,124 @@ EyeRay SetUpEyeRay(const Context &ctx, const CameraSample &c) {
     return e;
 }
 
+/// Per-thread buffers of the light selection.
+struct Scratch {
+    std::vector<double> cdf;
+    std::vector<uint32_t> order;
+    std::vector<float> weight;
+    std::vector<uint8_t> isFront;
+};
+
 /// Chooses the K lights and depths of one camera sample; appends their connections and rays.
 void Connect(const Context &ctx, const CameraSample &c, const EyeRay &e, uint32_t local,
-             uint64_t sampleIndex, std::vector<double> &cdf, std::vector<Connection> *conns,
+             uint64_t sampleIndex, Scratch &scratch, std::vector<Connection> *conns,
              std::vector<ExitRay> *rays) {
     const std::span<const Vpl> lights = ctx.scene.lights;
     const size_t N = lights.size();
-    cdf.resize(N + 1);
-    cdf[0] = 0;
+    // Two groups: the lights in front of the tangent plane, and the others (which reach x_t only
+    // through curved parts of the boundary). Each group gets a fixed number of connections, in
+    // proportion to its weight (at least one each when both exist and K >= 2), placed by
+    // systematic sampling of the group's distribution: the split does not add variance.
+    std::vector<double> &cdf = scratch.cdf;
+    std::vector<uint32_t> &order = scratch.order;
+    std::vector<float> &wgt = scratch.weight;
+    wgt.resize(N);
+    order.clear();
+    size_t nFront = 0;
+    for (size_t j = 0; j < N; ++j) {
+        bool front = false;
+        wgt[j] = SelectionWeight(lights[j], ctx.power[j], c.p, c.n, e.eta, e.cosIn, ctx.minDistance2, &front);
+        if (front) order.push_back(uint32_t(j));
+    }
+    nFront = order.size();
+    for (size_t j = 0; j < N; ++j) scratch.isFront[j] = 0;
+    for (size_t k = 0; k < nFront; ++k) scratch.isFront[order[k]] = 1;
     for (size_t j = 0; j < N; ++j)
-        cdf[j + 1] = cdf[j] + SelectionWeight(lights[j], ctx.power[j], c.p, c.n, ctx.minDistance2);
-    const double W = cdf[N];
+        if (!scratch.isFront[j] && wgt[j] > 0) order.push_back(uint32_t(j));
+    const size_t M = order.size();
+    cdf.resize(M + 1);
+    cdf[0] = 0;
+    for (size_t k = 0; k < M; ++k) cdf[k + 1] = cdf[k] + wgt[order[k]];
+    const double W = cdf[M];
     if (!(W > 0) || !std::isfinite(W)) return;
     lightclustering::Rng rng(ctx.common.seed, sampleIndex, kStream);
     const double shift = rng.Uniform();
     const RGB sigma_t = e.sc->SigmaT();
-    size_t j = 0;
-    for (int k = 0; k < ctx.K; ++k) {
-        // Systematic sampling of the light distribution.
-        double u = (k + shift) / ctx.K * W;
-        while (j + 1 < N && cdf[j + 1] <= u) ++j;
-        while (j < N && !(cdf[j + 1] > cdf[j])) ++j;  // skip zero-weight lights
-        if (j >= N) break;
-        const Vpl &l = lights[j];
-        const double P = (cdf[j + 1] - cdf[j]) / W;
-        // Depth: the flat-boundary attenuation of this light, one channel picked uniformly.
-        Vec3f wl = l.type == VplType::Directional ? l.p : Normalize(l.p - c.p);
-        float cosI = Dot(c.n, wl), G = 0;
-        if (cosI > 0) {
-            float cosT = CosRefracted(std::min(cosI, 1.f), e.eta);
-            if (cosT > 0) G = e.cosIn / cosT;
+    struct Group {
+        size_t first;       ///< first entry of `order`
+        double base, width; ///< cdf range
+        int count;          ///< connections
+    };
+    Group groups[2];
+    int nGroups = 0;
+    const double Wf = cdf[nFront], Wb = W - Wf;
+    if (ctx.K >= 2 && Wf > 0 && Wb > 0) {
+        int Kb = std::clamp(int(std::lround(ctx.K * (Wb / W))), 1, ctx.K - 1);
+        groups[nGroups++] = {0, 0, Wf, ctx.K - Kb};
+        groups[nGroups++] = {nFront, Wf, Wb, Kb};
+    } else {
+        groups[nGroups++] = {0, 0, W, ctx.K};
+    }
+    for (int gi = 0; gi < nGroups; ++gi) {
+        const Group &grp = groups[gi];
+        size_t m = grp.first;
+        for (int k = 0; k < grp.count; ++k) {
+            // Systematic sampling of the group's distribution.
+            double u = grp.base + (k + shift) / grp.count * grp.width;
+            while (m + 1 < M && cdf[m + 1] <= u) ++m;
+            while (m < M && !(cdf[m + 1] > cdf[m])) ++m;  // skip zero-weight lights
+            if (m >= M) break;
+            const size_t j = order[m];
+            const Vpl &l = lights[j];
+            const double P = (cdf[m + 1] - cdf[m]) / grp.width;
+            // Depth: the flat-boundary attenuation of this light, one channel picked uniformly.
+            Vec3f wl = l.type == VplType::Directional ? l.p : Normalize(l.p - c.p);
+            float cosI = Dot(c.n, wl), G = 0;
+            if (cosI > 0) {
+                float cosT = CosRefracted(std::min(cosI, 1.f), e.eta);
+                if (cosT > 0) G = e.cosIn / cosT;
+            }
+            float sc[3];
+            for (int ch = 0; ch < 3; ++ch) sc[ch] = sigma_t[ch] * (1 + G);
+            int chosen = int(rng.UniformInt(3));
+            double ut = rng.Uniform();
+            float trunc = std::isfinite(e.T) ? float(-std::expm1(-double(sc[chosen]) * e.T)) : 1.f;
+            float t = float(-std::log1p(-ut * trunc) / sc[chosen]);
+            if (!(t >= 0) || !std::isfinite(t)) continue;
+            if (std::isfinite(e.T)) t = std::min(t, e.T);
+            double pdf = 0;
+            for (int ch = 0; ch < 3; ++ch) {
+                double tr = std::isfinite(e.T) ? -std::expm1(-double(sc[ch]) * e.T) : 1.0;
+                if (tr > 0) pdf += double(sc[ch]) * std::exp(-double(sc[ch]) * t) / tr;
+            }
+            pdf /= 3;
+            if (!(pdf > 0)) continue;
+            Connection cn;
+            cn.sample = local;
+            cn.light = uint32_t(j);
+            cn.t = t;
+            cn.weight = float(1 / (double(grp.count) * P * pdf));
+            Vec3f x = c.p + e.dIn * t;
+            Vec3f w;
+            if (l.type == VplType::Directional) {
+                w = l.p;
+            } else {
+                Vec3f v = l.p - x;
+                float d = Length(v);
+                if (!(d > 0) || !std::isfinite(d)) continue;
+                w = v / d;
+                cn.distance = d;
+            }
+            if (!std::isfinite(cn.weight)) continue;
+            conns->push_back(cn);
+            rays->push_back(ExitRay{x, w, 0.f, cn.distance, c.object});
         }
-        float sc[3];
-        for (int ch = 0; ch < 3; ++ch) sc[ch] = sigma_t[ch] * (1 + G);
-        int chosen = int(rng.UniformInt(3));
-        float ut = float(rng.Uniform());
-        float trunc = std::isfinite(e.T) ? float(-std::expm1(-double(sc[chosen]) * e.T)) : 1.f;
-        float t = float(-std::log1p(-double(ut) * trunc) / sc[chosen]);
-        if (!(t >= 0) || !std::isfinite(t)) continue;
-        if (std::isfinite(e.T)) t = std::min(t, e.T);
-        double pdf = 0;
-        for (int ch = 0; ch < 3; ++ch) {
-            double tr = std::isfinite(e.T) ? -std::expm1(-double(sc[ch]) * e.T) : 1.0;
-            if (tr > 0) pdf += double(sc[ch]) * std::exp(-double(sc[ch]) * t) / tr;
-        }
-        pdf /= 3;
-        if (!(pdf > 0)) continue;
-        Connection cn;
-        cn.sample = local;
-        cn.light = uint32_t(j);
-        cn.t = t;
-        cn.weight = float(1 / (double(ctx.K) * P * pdf));
-        Vec3f x = c.p + e.dIn * t;
-        Vec3f w;
-        if (l.type == VplType::Directional) {
-            w = l.p;
-        } else {
-            Vec3f v = l.p - x;
-            float d = Length(v);
-            if (!(d > 0) || !std::isfinite(d)) continue;
-            w = v / d;
-            cn.distance = d;
-        }
-        if (!std::isfinite(cn.weight)) continue;
-        conns->push_back(cn);
-        rays->push_back(ExitRay{x, w, 0.f, cn.distance, c.object});
     }
 }
 
 /// The contribution of one connection whose exit query returned `h`.
-RGB Evaluate(const Context &ctx, const CameraSample &c, const EyeRay &e, const Connection &cn,
-             const ExitRay &ray, const ExitHit &h) {
+RGB Evaluate(const Context &ctx, const EyeRay &e, const Connection &cn, const ExitRay &ray,
+             const ExitHit &h) {
     if (!h.exited || h.occluded || !(h.t >= 0) || !std::isfinite(h.t)) return RGB();
     if (!(h.t < cn.distance)) return RGB();  // the light is inside the medium
     const Vpl &l = ctx.scene.lights[cn.light];
@@ -211,7 +290,6 @@ RGB Evaluate(const Context &ctx, const CameraSample &c, const EyeRay &e, const C
     RGB f;
     for (int ch = 0; ch < 3; ++ch)
         f[ch] = e.sc->sigma_s[ch] * ph * Ft * E[ch] / cosT * std::exp(-sigma_t[ch] * (cn.t + sPrime));
-    (void)c;
     return f * cn.weight;
 }
 
@@ -237,12 +315,13 @@ void RenderBlock(const Context &ctx, size_t begin, size_t end, std::span<RGB> ou
     cnt->queries += int64_t(rays.size());
     for (size_t r = 0; r < rays.size(); ++r) eye[eyeOf[r]].T = hits[r].t > 0 ? hits[r].t : 0.f;
 
-    std::vector<double> cdf;
+    Scratch scratch;
+    scratch.isFront.resize(ctx.scene.lights.size());
     std::vector<Connection> conns;
     rays.clear();
     for (size_t i = 0; i < n; ++i)
         if (eye[i].active && eye[i].T > 0)
-            Connect(ctx, cams[begin + i], eye[i], uint32_t(i), uint64_t(begin + i), cdf, &conns, &rays);
+            Connect(ctx, cams[begin + i], eye[i], uint32_t(i), uint64_t(begin + i), scratch, &conns, &rays);
     hits.assign(rays.size(), ExitHit{});
     if (!rays.empty()) vis.Exit(rays, hits);
     cnt->queries += int64_t(rays.size());
@@ -250,7 +329,7 @@ void RenderBlock(const Context &ctx, size_t begin, size_t end, std::span<RGB> ou
     std::vector<RGB> sum(n);
     for (size_t q = 0; q < conns.size(); ++q) {
         const Connection &cn = conns[q];
-        sum[cn.sample] += Evaluate(ctx, cams[begin + cn.sample], eye[cn.sample], cn, rays[q], hits[q]);
+        sum[cn.sample] += Evaluate(ctx, eye[cn.sample], cn, rays[q], hits[q]);
     }
     for (size_t i = 0; i < n; ++i) {
         RGB L = eye[i].active ? sum[i] * eye[i].exitFactor : RGB();

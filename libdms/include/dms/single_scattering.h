@@ -22,9 +22,12 @@
 //    uniform sky the eta^2 of the radiance entering cancels it (tested).
 //
 // Monte Carlo: K = CommonOptions::singleScatteringSamples light connections per camera sample.
-// Lights are chosen by systematic sampling of a per-sample distribution (power times cosines at
-// x_o over squared distance, each cosine floored at 0.05 so that light from behind the tangent
-// plane keeps a nonzero probability: unbiased). Each connection's depth t is drawn from
+// Lights are chosen by systematic sampling of a per-sample distribution: the light's power times
+// the flat-boundary response at x_o (Fresnel transmittance, beam compression and depth
+// attenuation of a collimated light from its direction), times the emission cosine over the
+// squared distance for point lights; the response and the cosine are floored (5% of their value
+// at normal incidence) so that light from behind the tangent plane keeps a nonzero probability
+// (unbiased). Each connection's depth t is drawn from
 // sigma_c e^{-sigma_c t} truncated at T, with sigma_c = sigma_t (1 + cos(w_o') / cos(theta_k'))
 // the exact attenuation of a flat boundary, one-sample-MIS over the three channels: on a flat
 // surface under directional light the estimate of each light has zero variance.

@@ -223,9 +223,11 @@ TEST(DmsRender, FittedProfileFileMatchesBetterDipole) {
     std::string dipole = text;
     dipole.replace(dipole.find(from), from.size(), from + " \"float eta\" [ 1.3 ]");
     std::ofstream(dir / "dipole.pbrt") << dipole;
+    // The kernels are compared: single scattering off (a fitted profile carries no
+    // single-scattering coefficients, the dipole medium does).
     for (const char *name : {"fitted", "dipole"}) {
         RunResult r = Render((dir / (std::string(name) + ".pbrt")).string() +
-                             " --quiet --method reference --outfile " +
+                             " --quiet --method reference --set singlescattering=false --outfile " +
                              (dir / (std::string(name) + ".exr")).string());
         ASSERT_EQ(r.status, 0) << name << ": " << r.err;
     }

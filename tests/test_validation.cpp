@@ -19,6 +19,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -97,6 +98,8 @@ SlabClosedForm Slab(double sigma_a, double sigma_s, double eta) {
 /// Mean of the slab's centre (the middle 16 x 16 pixels of the 64 x 64 image, about 4.4 mm
 /// across) rendered by dms_render with `args`.
 double RenderSlabCentre(const std::string &args) {
+    static std::map<std::string, double> cache;  // the tests share renders of the same settings
+    if (auto it = cache.find(args); it != cache.end()) return it->second;
     fs::path dir = fs::temp_directory_path() / ("dms_validation_" + std::to_string(::getpid()));
     fs::create_directories(dir);
     fs::path exr = dir / "slab.exr";
@@ -112,13 +115,15 @@ double RenderSlabCentre(const std::string &args) {
     double sum = 0;
     for (const dms::RGB &p : img.pixels) sum += (double(p.r) + p.g + p.b) / 3;
     fs::remove_all(dir);
-    return sum / double(img.pixels.size());
+    return cache[args] = sum / double(img.pixels.size());
 }
 
 // Fast settings: 256 directional VPLs for the uniform sky (its irradiance integral is smooth;
 // the quadrature error of a stratified sphere of 256 directions is far below 1%), 1 sample per
 // pixel; the default sample spacing and everything else as a user gets it.
 const std::string kFast = "--spp 1 --set envvpls=256";
+/// The diffusion model alone (the closed form and Mitsuba's multiple scattering).
+const std::string kFastMs = kFast + " --set singlescattering=false";
 
 }  // namespace
 
@@ -150,7 +155,7 @@ TEST(ValidationSlab, DmsRenderMatchesDiffusionClosedForm) {
     for (bool normalized : {false, true}) {
         double expected = c.Radiance(normalized);
         // "jensen" is the default (docs/design.md, "Exit term"): rendered without --set.
-        double got = RenderSlabCentre(kFast + std::string(normalized ? " --set exitnormalization=normalized" : ""));
+        double got = RenderSlabCentre(kFastMs + std::string(normalized ? " --set exitnormalization=normalized" : ""));
         std::printf("slab centre, exit %s: dms_render %.4f, closed form %.4f (%+.2f%%)\n",
                     normalized ? "normalized" : "jensen", got, expected, 100 * (got / expected - 1));
         EXPECT_NEAR(got / expected, 1.0, 0.03)
@@ -172,12 +177,22 @@ constexpr double kMitsubaSlabSingle = 0.0708;
 // closed form itself is +3.2% above the path tracer's multiple scattering at this albedo
 // (docs/validation.md, slab table), and the host's mean over the centre moves by up to 3% with
 // the sample spacing (see above). The issue's 3% target on the total is checked by the heavy
-// test validation_mitsuba. When single scattering is added to the default (issue 13), this
-// test renders with it switched off.
+// test validation_mitsuba. Rendered with single scattering switched off.
 TEST(ValidationSlab, DmsRenderAgainstMitsubaMultipleScattering) {
-    double got = RenderSlabCentre(kFast);
+    double got = RenderSlabCentre(kFastMs);
     double expected = kMitsubaSlab - kMitsubaSlabSingle;
     std::printf("slab centre: dms_render %.4f, Mitsuba without single scattering %.4f (%+.2f%%)\n",
                 got, expected, 100 * (got / expected - 1));
     EXPECT_NEAR(got / expected, 1.0, 0.06) << "dms_render " << got << ", Mitsuba " << expected;
+}
+
+// The single-scattering term (on minus off, same seed) against Mitsuba's paths with exactly one
+// scattering event (its closed form, 0.0709, is derived in test_single_scattering.cpp). The
+// total is printed: it carries the diffusion term's bias (previous test), which the issue's 3%
+// target on the total leaves to the exit term and the grain work; validation_mitsuba checks it.
+TEST(ValidationSlab, DmsRenderSingleScatteringAgainstMitsuba) {
+    double on = RenderSlabCentre(kFast), off = RenderSlabCentre(kFastMs);
+    std::printf("slab centre: single scattering %.4f (Mitsuba %.4f), total %.4f (Mitsuba %.4f, %+.2f%%)\n",
+                on - off, kMitsubaSlabSingle, on, kMitsubaSlab, 100 * (on / kMitsubaSlab - 1));
+    EXPECT_NEAR((on - off) / kMitsubaSlabSingle, 1.0, 0.03);
 }

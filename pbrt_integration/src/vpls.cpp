@@ -262,7 +262,7 @@ PathCounts TracePhotonPath(const HostScene &scene, const std::vector<float> &lum
             continue;
         }
         if (m.kind != MaterialKind::Diffuse) return counts;
-        RGB rho = m.reflectance;
+        RGB rho = scene.Reflectance(hit);  // textures evaluated at the hit
         if (IsBlack(rho)) return counts;
         Vec3f n = Dot(hit.ns, ray.d) > 0 ? -hit.ns : hit.ns;  // side the photon arrives from
         Vpl v;

@@ -55,3 +55,9 @@ endif()
 add_executable(bench_arbree bench_arbree.cpp)
 target_link_libraries(bench_arbree PRIVATE dms::dms dms_warnings)
 target_include_directories(bench_arbree PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+
+# The Arbree et al. baseline on a scene file through the host vs the reference, dms and jb (issue 12).
+if(TARGET dms_pbrt)
+  add_executable(bench_arbree_scene bench_arbree_scene.cpp)
+  target_link_libraries(bench_arbree_scene PRIVATE dms::pbrt dms::dms dms_warnings)
+endif()

@@ -2,6 +2,7 @@
 // (the kind of value a broken emitter or a 0/0 in a host produces) is fed to every method of
 // libdms. Each method must return finite radiance for every camera sample and report the
 // replaced values in Stats::counts.nonfinite; the same scene without the bad light must report 0.
+#include <dms/arbree.h>
 #include <dms/dual_matrix.h>
 #include <dms/jensen_buhler.h>
 #include <dms/multiple_scattering.h>
@@ -52,6 +53,9 @@ std::vector<MethodCase> Methods() {
          }},
         {"jb", [](const SceneInput &s, const CommonOptions &c) {
              return RenderJensenBuhler(s, c, JensenBuhlerOptions{});
+         }},
+        {"arbree", [](const SceneInput &s, const CommonOptions &c) {
+             return RenderArbree(s, c, ArbreeOptions{});
          }},
     };
 }
@@ -106,8 +110,9 @@ BadLightRuns RunWithBadLight(RGB badIntensity, bool badIsOmni) {
 }
 
 // Every method returns finite radiance. The reference counts (and zeroes) the camera samples
-// whose sum went non-finite; DMS and JB drop the bad light's per-sample entries inside light
-// evaluation (lights area: light_evaluation.cpp UnoccludedEntry), so for them the result must be
+// whose sum went non-finite; DMS, JB and Arbree drop the bad light's per-sample entries inside light
+// evaluation (lights area: light_evaluation.cpp UnoccludedEntry; Arbree before building its light
+// tree), so for them the result must be
 // bit-identical to the same scene with that light black.
 void ExpectGuarded(const char *what, RGB badIntensity, bool badIsOmni) {
     BadLightRuns runs = RunWithBadLight(badIntensity, badIsOmni);

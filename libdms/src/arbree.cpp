@@ -1,5 +1,5 @@
 // Arbree, Walter & Bala 2008 single-pass subsurface lightcuts on the shared samples
-// (dms/arbree.h; paper Eq. 6; algorithms.md 6).
+// (dms/arbree.h; paper Eq. 6).
 #include <dms/arbree.h>
 
 #include <algorithm>
@@ -125,7 +125,7 @@ struct SurfaceTree {
 };
 
 struct Counters {
-    int64_t rays = 0, triples = 0, lookups = 0, hits = 0, nonfinite = 0;
+    int64_t rays = 0, triples = 0, lookups = 0, hits = 0, nonfinite = 0, cutTotal = 0, cutMax = 0;
 };
 
 /// Shared read-only state of one render plus the cache and the usage flags.
@@ -134,10 +134,26 @@ struct Context {
     const ArbreeOptions &options;
     const SurfaceTree &surface;
     const LightTree &lights;
+    std::span<const Vpl> vpls;  ///< the scene's lights, non-finite ones made black
     std::vector<float> eta;  ///< per object
     float clamp2 = 0;
     FormFactorCache cache;
     std::vector<std::atomic<uint8_t>> used;  ///< per sample: served as a representative
+    std::vector<float> pLeft;  ///< per light node: probability of descending to the left child
+    uint64_t repSeed = 0;
+
+    /// The light representative of (surface representative sample j, light node l): a descent from
+    /// l choosing each child with probability proportional to its luminance, from a hash of
+    /// (seed, j, node); so a child containing its parent's choice makes the same choice.
+    uint32_t LightRep(uint32_t j, uint32_t l) const {
+        const uint64_t base = detail::MixSeed(repSeed, j);
+        for (;;) {
+            const LightNode &n = lights.Node(l);
+            if (n.IsLeaf()) return lights.Order()[n.first];
+            const double u = double(detail::MixSeed(base, l) >> 11) * 0x1.0p-53;
+            l = u < double(pLeft[l]) ? l + 1 : n.right;
+        }
+    }
 };
 
 /// One camera sample's cut refinement; scratch buffers are reused across samples.
@@ -156,22 +172,34 @@ class CutRefiner {
         triples_.clear();
         heap_.clear();
         total_[0] = total_[1] = total_[2] = 0;
+        boundSq_ = 0;
 
         pending_.clear();
-        for (uint32_t l : ctx_.lights.Roots()) pending_.push_back({root, l, kNoParent});
+        for (uint32_t l : ctx_.lights.Roots()) pending_.push_back({root, l, kNoParent, -1.f});
         EvaluatePending();
         size_t cutSize = triples_.size();
         const float relErr = ctx_.options.relativeError;
         const size_t maxCut = size_t(ctx_.options.maxCut);
+        // Stop rule (dms/arbree.h): the root-sum-square of the bounds left in the cut against the
+        // running total; the largest bound is refined first.
         while (!heap_.empty() && cutSize < maxCut) {
             const auto [bound, t] = heap_.front();
             const double limit = double(relErr) * std::max({total_[0], total_[1], total_[2]});
-            if (double(bound) <= limit) break;
+            // The running sum loses the small terms to cancellation once the large ones are gone:
+            // it is recomputed from the heap before stopping and every 64 splits.
+            if (boundSq_ <= limit * limit || cutSize % 64 == 0) {
+                boundSq_ = 0;
+                for (const auto &e : heap_) boundSq_ += double(e.first) * double(e.first);
+                if (boundSq_ <= limit * limit) break;
+            }
             std::pop_heap(heap_.begin(), heap_.end());
             heap_.pop_back();
+            boundSq_ -= double(bound) * double(bound);
             Split(t);
             ++cutSize;
         }
+        cnt_->cutTotal += int64_t(cutSize);
+        cnt_->cutMax = std::max(cnt_->cutMax, int64_t(cutSize));
         double s[3] = {0, 0, 0};
         for (const Triple &t : triples_)
             if (t.live)
@@ -188,6 +216,7 @@ class CutRefiner {
     struct Triple {
         uint32_t s, l;
         RGB est;
+        uint32_t lrep = 0;  ///< light representative (VPL index)
         float ff = 0;
         bool live = true;
         bool rdValid = false;  ///< rd holds Rd(|x_o - x_s|) of the surface representative
@@ -195,6 +224,7 @@ class CutRefiner {
     };
     struct Pending {
         uint32_t s, l, parent;
+        float bound;  ///< Eq. 6 bound if already known, else < 0
     };
 
     /// Replaces triple t by its two children along the chosen dimension.
@@ -207,13 +237,22 @@ class CutRefiner {
         const LightNode &ln = ctx_.lights.Node(tr.l);
         pending_.clear();
         if (SplitSurface(tr.s, sn, ln)) {
-            pending_.push_back({tr.s + 1, tr.l, t});
-            pending_.push_back({sn.right, tr.l, t});
+            pending_.push_back({tr.s + 1, tr.l, t, -1.f});
+            pending_.push_back({sn.right, tr.l, t, -1.f});
         } else {
-            pending_.push_back({tr.s, tr.l + 1, t});
-            pending_.push_back({tr.s, ln.right, t});
+            pending_.push_back({tr.s, tr.l + 1, t, -1.f});
+            pending_.push_back({tr.s, ln.right, t, -1.f});
         }
         EvaluatePending();
+    }
+
+    /// Max-channel Eq. 6 bound of (surface node s, light node l); 0 for a pair of leaves.
+    float Bound(uint32_t s, uint32_t l) const {
+        const SampleNode &sn = ctx_.surface.h.Node(s);
+        const LightNode &ln = ctx_.lights.Node(l);
+        if (sn.IsLeaf() && ln.IsLeaf()) return 0.f;
+        return MaxComponent(
+            ArbreeTripleBound(*profile_, xo_, sn.bounds, ctx_.surface.cones[s], sn.area, ln, ctx_.clamp2));
     }
 
     static float Ratio(float a, float b) {
@@ -221,22 +260,32 @@ class CutRefiner {
         return b > 0 ? a / b : std::numeric_limits<float>::infinity();
     }
 
-    /// The split rule of dms/arbree.h.
+    /// The split rule of dms/arbree.h: the dimension whose factor varies most over the triple,
+    /// measured as a log ratio.
     bool SplitSurface(uint32_t s, const SampleNode &sn, const LightNode &ln) const {
         if (sn.IsLeaf()) return false;
         if (ln.IsLeaf()) return true;
+        const float dMin = std::sqrt(DistanceSquared(xo_, sn.bounds));
+        float dMax = 0;
+        for (int i = 0; i < 8; ++i) {
+            const Vec3f c((i & 1) ? sn.bounds.pMax.x : sn.bounds.pMin.x, (i & 2) ? sn.bounds.pMax.y : sn.bounds.pMin.y,
+                          (i & 4) ? sn.bounds.pMax.z : sn.bounds.pMin.z);
+            dMax = std::max(dMax, Distance(xo_, c));
+        }
+        const RGB hi = profile_->RdUpperBound(dMin), lo = profile_->Rd(dMax);
+        float vS = 0;
+        for (int k = 0; k < 3; ++k)
+            if (hi[k] > 0) vS = std::max(vS, lo[k] > 0 ? std::log(hi[k] / lo[k]) : std::numeric_limits<float>::infinity());
         const float diagS = Length(sn.bounds.Diagonal());
-        const float dOS = std::sqrt(DistanceSquared(xo_, sn.bounds));
-        const float coneS = std::min(ctx_.surface.cones[s].halfAngle, 3.1416f);
-        if (ln.type == VplType::Directional)
-            return Ratio(diagS, dOS) + coneS > ln.cone.halfAngle;
+        vS += std::min(ctx_.surface.cones[s].halfAngle, 3.1416f);
+        if (ln.type == VplType::Directional) return vS > std::min(ln.cone.halfAngle, 3.1416f);
         const float diagL = Length(ln.bounds.Diagonal());
         const float dLS = std::sqrt(DistanceSquared(ln.bounds, sn.bounds));
         const bool axis = ln.type == VplType::Oriented || ln.type == VplType::Spot;
-        const float scoreS = Ratio(diagS, std::min(dOS, dLS)) + coneS;
-        const float scoreL = Ratio(diagL, dLS) + (axis ? std::min(ln.cone.halfAngle, 3.1416f) : 0.f);
-        if (std::isinf(scoreS) && std::isinf(scoreL)) return diagS > diagL;
-        return scoreS > scoreL;
+        vS += 2 * Ratio(diagS, dLS);
+        const float vL = 2 * Ratio(diagL, dLS) + (axis ? std::min(ln.cone.halfAngle, 3.1416f) : 0.f);
+        if (std::isinf(vS) && std::isinf(vL)) return diagS > diagL;
+        return vS > vL;
     }
 
     /// Evaluates the pending triples (estimate and bound), batching their shadow rays.
@@ -252,19 +301,19 @@ class CutRefiner {
             ++cnt_->triples;
             const SampleNode &sn = h.Node(p.s);
             const LightNode &ln = ctx_.lights.Node(p.l);
-            Triple t{p.s, p.l, RGB(), 0.f, true, false, RGB()};
+            Triple t{p.s, p.l, RGB(), 0, 0.f, true, false, RGB()};
             const bool exact = sn.IsLeaf() && ln.IsLeaf();
             float bound = 0;
             if (!exact) {
-                bound = MaxComponent(ArbreeTripleBound(*profile_, xo_, sn.bounds, st.cones[p.s], sn.area, ln,
-                                                       ctx_.clamp2));
+                bound = p.bound >= 0 ? p.bound : Bound(p.s, p.l);
                 if (!(bound > 0)) {  // every pair of the triple contributes exactly 0
                     triples_.push_back(t);
                     bounds_.push_back(0);
                     continue;
                 }
             }
-            const uint32_t srep = st.rep[p.s], lrep = ln.representative;
+            const uint32_t srep = st.rep[p.s], lrep = ctx_.LightRep(srep, p.l);
+            t.lrep = lrep;
             ctx_.used[srep].store(1, std::memory_order_relaxed);
             const uint32_t index = uint32_t(triples_.size());
             bool known = false;
@@ -275,13 +324,13 @@ class CutRefiner {
                     // representative is kept too (lightcuts' reuse, no lookup, no ray).
                     t.rd = par.rd;
                     t.rdValid = par.rdValid;
-                    if (ctx_.lights.Node(par.l).representative == lrep) {
+                    if (par.lrep == lrep) {
                         t.ff = par.ff;
                         known = true;
                     }
                 }
             }
-            const uint64_t key = (uint64_t(p.s) << 32) | p.l;
+            const uint64_t key = (uint64_t(srep) << 32) | p.l;
             if (!known && ctx_.cache.Enabled()) {
                 ++cnt_->lookups;
                 if (ctx_.cache.Lookup(key, &t.ff)) {
@@ -291,7 +340,7 @@ class CutRefiner {
             }
             if (!known) {
                 const SurfaceSample &smp = st.set.samples[srep];
-                Vpl unit = ctx_.scene.lights[lrep];
+                Vpl unit = ctx_.vpls[lrep];
                 unit.intensity = RGB(1.f);
                 ShadowRay ray;
                 const float g = VplIrradiance(unit, smp.p, smp.n, ctx_.clamp2, ctx_.scene.rayEpsilon, &ray).r;
@@ -332,6 +381,7 @@ class CutRefiner {
                 for (int k = 0; k < 3; ++k) total_[k] += double(t.est[k]);
             }
             if (bound > 0) {
+                boundSq_ += double(bound) * double(bound);
                 heap_.push_back({bound, uint32_t(i)});
                 std::push_heap(heap_.begin(), heap_.end());
             }
@@ -346,6 +396,7 @@ class CutRefiner {
     Counters *cnt_ = nullptr;
     ExitNormalization exitNorm_ = ExitNormalization::Jensen;
     double total_[3] = {0, 0, 0};
+    double boundSq_ = 0;  ///< sum of the squared bounds of the refinable triples in the cut
     std::vector<Triple> triples_;
     std::vector<std::pair<float, uint32_t>> heap_;
     std::vector<Pending> pending_;
@@ -396,15 +447,43 @@ Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const 
         st.seconds.surfaceSamples = tSurface.Seconds();
 
         detail::StageTimer tRender;
-        LightTree lights = LightTree::Build(scene.lights, detail::MixSeed(common.seed, 11));
-        Context ctx{scene, options, surface, lights, {}, common.vplClampDistance * common.vplClampDistance,
+        // A light with a non-finite intensity (or geometry) contributes nothing and is counted in
+        // counts.nonfinite, like the other methods' light evaluation; the result is then the same
+        // as with that light black.
+        std::vector<Vpl> vpls(scene.lights.begin(), scene.lights.end());
+        for (Vpl &l : vpls) {
+            const bool axis = l.type == VplType::Oriented || l.type == VplType::Spot;
+            if (IsFinite(l.intensity) && IsFinite(l.p) && (!axis || IsFinite(l.n))) continue;
+            ++st.counts.nonfinite;
+            l.intensity = RGB(0.f);
+            if (!IsFinite(l.p)) l.p = Vec3f(0, 0, 0);
+            if (!IsFinite(l.n)) l.n = Vec3f(0, 0, 1);
+        }
+        LightTree lights = LightTree::Build(vpls, detail::MixSeed(common.seed, 11));
+        Context ctx{scene, options, surface, lights, vpls, {}, common.vplClampDistance * common.vplClampDistance,
                     FormFactorCache(options.cacheEntries), std::vector<std::atomic<uint8_t>>(samples.size())};
+        ctx.repSeed = detail::MixSeed(common.seed, 13);
+        ctx.pLeft.assign(lights.Nodes().size(), 0.5f);
+        for (uint32_t i = 0; i < lights.Nodes().size(); ++i) {
+            const LightNode &n = lights.Node(i);
+            if (n.IsLeaf()) continue;
+            const LightNode &a = lights.Node(i + 1), &b = lights.Node(n.right);
+            float wa = Luminance(a.intensity), wb = Luminance(b.intensity);
+            if (!(wa + wb > 0)) {
+                wa = std::max(0.f, Average(a.intensity));
+                wb = std::max(0.f, Average(b.intensity));
+            }
+            wa = std::max(0.f, wa);
+            wb = std::max(0.f, wb);
+            ctx.pLeft[i] = wa + wb > 0 ? float(double(wa) / (double(wa) + double(wb))) : 0.5f;
+        }
         ctx.eta.resize(scene.objects.size());
         for (size_t k = 0; k < scene.objects.size(); ++k) ctx.eta[k] = scene.media[scene.objects[k].medium].Eta();
 
         const size_t nCam = scene.cameraSamples.size();
         res.radiance.assign(nCam, RGB());
-        std::atomic<int64_t> rays{0}, triples{0}, lookups{0}, hits{0}, nonfinite{0}, done{0};
+        std::atomic<int64_t> rays{0}, triples{0}, lookups{0}, hits{0}, nonfinite{0}, done{0}, cutTotal{0};
+        std::atomic<int64_t> cutMax{0};
         std::mutex progressMutex;
         tbb::parallel_for(tbb::blocked_range<size_t>(0, nCam, 8), [&](const tbb::blocked_range<size_t> &r) {
             CutRefiner refiner(ctx);
@@ -423,6 +502,9 @@ Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const 
             lookups += cnt.lookups;
             hits += cnt.hits;
             nonfinite += cnt.nonfinite;
+            cutTotal += cnt.cutTotal;
+            for (int64_t m = cutMax.load(); cnt.cutMax > m && !cutMax.compare_exchange_weak(m, cnt.cutMax);) {
+            }
             const int64_t now = done += int64_t(r.size());
             if (common.progress) {
                 std::unique_lock lock(progressMutex, std::try_to_lock);
@@ -434,7 +516,9 @@ Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const 
         st.counts.gatherNodes = triples.load();
         st.counts.cacheLookups = lookups.load();
         st.counts.cacheHits = hits.load();
-        st.counts.nonfinite = nonfinite.load();
+        st.counts.nonfinite += nonfinite.load();
+        st.counts.cutSizeTotal = cutTotal.load();
+        st.counts.cutSizeMax = cutMax.load();
         int64_t used = 0;
         for (const auto &u : ctx.used) used += u.load(std::memory_order_relaxed);
         st.counts.irradianceFull = used;

@@ -136,6 +136,13 @@ nlohmann::json StatsJson(const IntegratorSettings &s, const HostScene &scene, in
                    {"culled_objects", d.counts.culledObjects},
                    {"cache_lookups", d.counts.cacheLookups},
                    {"cache_hits", d.counts.cacheHits},
+                   {"cache_hit_rate", d.counts.cacheLookups > 0
+                                          ? double(d.counts.cacheHits) / double(d.counts.cacheLookups)
+                                          : 0.0},
+                   {"cut_size_mean", d.counts.cameraSamples > 0 && d.counts.cutSizeTotal > 0
+                                         ? double(d.counts.cutSizeTotal) / double(d.counts.cameraSamples)
+                                         : 0.0},
+                   {"cut_size_max", d.counts.cutSizeMax},
                    {"pixels", st.render.counts.pixels},
                    {"eye_rays", st.render.counts.eyeRays}};
     j["vpl_clamp_distance"] = st.clampDistance;

@@ -1,48 +1,60 @@
 // dms/arbree.h: the second baseline of the paper's comparisons, Arbree, Walter & Bala 2008's
-// single-pass "subsurface lightcuts" (paper Sec. 1, 2.3, Eq. 6; algorithms.md 6), on the
+// single-pass "subsurface lightcuts" (paper Sec. 1, 2.3, Eq. 6), on the
 // library's shared surface samples, VPLs, distance clamp, kernel and Fresnel conventions.
 //
 // Trees: the surface tree is the shared sample hierarchy (dms/sample_hierarchy.h) built with
 // leaves of ONE sample (so a fully refined cut is exact), plus a normal cone per node; each node's
-// representative sample is chosen bottom-up among its children's with probability proportional
-// to the children's areas, from a hash of (seed, node). The light tree is the lightcuts tree of
-// dms/light_tree.h (one tree per light type). The eye tree is one camera sample per pixel (the
-// host hands one CameraSample per pixel per object), so a triple is (surface node S, light node L).
+// representative sample s(S) is chosen bottom-up among its children's with probability
+// proportional to the children's areas, from a hash of (seed, node). The light tree is the
+// lightcuts tree of dms/light_tree.h (bottom-up agglomerative clustering, one tree per light
+// type). The eye tree is one camera sample per pixel (the host hands one CameraSample per pixel
+// per object), so a triple is (surface node S, light node L).
+//
+// Light representative of a triple: l(S, L) is drawn with probability proportional to the lights'
+// luminance inside L, by a descent from L that picks each child with probability proportional to
+// its luminance from a hash of (seed, s(S), node). So it differs from one surface representative
+// to the next (the triples sharing L but not s(S) have independent errors, instead of all
+// triples of the image using L's one light), and a child that contains its parent's choice makes
+// the same choice (lightcuts' reuse). It is a function of (s(S), L) only, so the form-factor
+// cache stays exact.
 //
 // Per camera sample x_o on object k (its surface root S_k), the cut starts with (S_k, L_root) for
 // every light root and is refined lightcuts-style:
 //   est(S, L)   = Rd(|x_o - x_s|) * A_S * I_L * FF(s, l)
 //   FF(s, l)    = Ft(eta, cos theta_s) * VplIrradiance(l -> s, unit intensity) * V(l, s)
 //   bound(S, L) = RdUpperBound(dist(x_o, box_S)) * F_ub(L, S) * I_L * A_S        (paper Eq. 6)
-// with s, l the representatives, A_S the node's area, I_L the node's intensity, F_ub =
+// with s = s(S), l = l(S, L), A_S the node's area, I_L the node's intensity, F_ub =
 // IrradianceFactorUpperBound (dms/light_tree.h: box-to-box distance with the same clamp, cone
 // bounds, no visibility). The triple of largest max-channel bound is replaced by its two children
-// along one dimension while that bound exceeds relativeError * MaxComponent(current total) and the
-// cut has fewer than maxCut triples. Split rule (algorithms.md 6.2, "the simpler rule"): a leaf
-// dimension is never split; otherwise the node with the larger angular size is split: surface
-// diag_S / min(dist(x_o, box_S), dist(box_L, box_S)) + cone half-angle, light
-// diag_L / dist(box_L, box_S) + cone half-angle (directional lights: cone half-angle only); when
-// both are infinite (touching boxes) the larger box diagonal. A child that keeps its parent's
-// representatives reuses the parent's FF (no lookup, no ray). Triples whose nodes are both leaves
-// are exact; triples with a zero bound contribute exactly 0; neither is refined further.
-// L(x_o) = ExitFactor(cos theta_o) * sum over the final cut of est, summed in double in creation
-// order.
+// along one dimension while sqrt(sum over the cut of bound^2) exceeds
+// relativeError * MaxComponent(current total) and the cut has fewer than maxCut triples. Each
+// bound bounds its triple's |exact - est|, and the triples' errors are independent (separate
+// representatives), so the root-sum-square is a bound on the standard deviation of the pixel's
+// error; lightcuts' per-triple rule (largest bound <= relativeError * total) lets the pixel's
+// error grow with the square root of the number of triples near the threshold (measured 2.5-3x
+// relativeError). When maxCut binds, the cut stops with the largest bounds refined, and the
+// estimate stays unbiased (no shared representatives, see above).
+// Split rule: a leaf dimension is never split; otherwise the dimension whose factor varies most
+// over the triple, each variation measured as a log ratio: surface ln(Rd_ub(d_min) / Rd(d_max))
+// (d_min, d_max the nearest and farthest distance from x_o to box_S; max channel) + the normal
+// cone half-angle + 2 diag_S / dist(box_L, box_S); light 2 diag_L / dist(box_L, box_S) + the
+// cone half-angle of oriented and spot lights (directional lights: the surface variation against
+// the light cone's half-angle); when both are infinite (touching boxes) the larger box diagonal.
+// A child that keeps its parent's representatives reuses the parent's FF (no lookup, no ray).
+// Triples whose nodes are both leaves are exact; triples with a zero bound contribute exactly 0;
+// neither is refined further. L(x_o) = ExitFactor(cos theta_o) * sum over the final cut of est,
+// summed in double in creation order.
 //
 // Form-factor cache: FF (a deterministic function of the two representatives) is cached across
-// camera samples in a direct-mapped table of `cacheEntries` slots keyed by (surface node, light
-// node); a slot holds one key and its FF, a newer key overwrites it. Thread safety by lock
-// striping (4096 mutexes over the slots). Since the cached value is exactly what a miss would
-// compute, the cache changes cost, never results: radiance is bit-identical for any thread count
-// and any cache size; only cacheHits / shadowRays may vary with the thread count (which thread
-// computes a shared entry first).
+// camera samples in a direct-mapped table of `cacheEntries` slots keyed by (surface
+// representative sample, light node); a slot holds one key and its FF, a newer key overwrites
+// it. Thread safety by lock striping (4096 mutexes over the slots). Since the cached value is
+// exactly what a miss would compute, the cache changes cost, never results: radiance is
+// bit-identical for any thread count and any cache size; only cacheHits / shadowRays may vary
+// with the thread count (which thread computes a shared entry first).
 //
-// Accuracy (measured, bench/bench_arbree and tests/test_arbree.cpp): relativeError bounds each
-// accepted triple's error, not the pixel's; with hundreds to thousands of triples per cut the
-// image error is several times relativeError (sphere test scene, 0.02: ~9-24% relative RMSE,
-// 0.005: ~4-13%). The running-estimate stop rule is also slightly biased high (a pixel whose
-// representatives overestimate stops earlier): +1-6% in the mean at 0.02, more with few triples.
-// Both are properties of the method (lightcuts' criterion without visibility), not of this code;
-// relativeError 0 converges to the reference exactly.
+// Lights with a non-finite intensity, position or axis are made black before the tree is built
+// and counted in counts.nonfinite. Measured accuracy and cost: docs/integrator.md.
 //
 // Memory: surface tree ~2 nodes per sample (64 B + 20 B each), a private reordered copy of the
 // samples (32 B each), light tree ~2 nodes per VPL (~90 B each), the cache 16 B per entry.
@@ -62,9 +74,9 @@
 namespace dms {
 
 struct ArbreeOptions {
-    /// Lightcuts relative error: refinement stops when the largest Eq. 6 bound in the cut is at
-    /// most relativeError * (max channel of the running estimate). >= 0; 0 refines until every
-    /// triple is exact or has a zero bound (or maxCut is reached). Default 2% (lightcuts).
+    /// Relative error: refinement stops when the root-sum-square of the Eq. 6 bounds in the cut is
+    /// at most relativeError * (max channel of the running estimate). >= 0; 0 refines until every
+    /// triple is exact or has a zero bound (or maxCut is reached). Default 2%.
     float relativeError = 0.02f;
     /// Largest number of triples in a camera sample's cut (algorithms.md 6.4: 1000). >= 1.
     int maxCut = 1000;
@@ -84,8 +96,10 @@ Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const 
 /// skippedObjects (objects with samples but no camera sample), cameraSamples, shadowRays,
 /// gatherNodes (triples evaluated, roots included), irradianceFull (distinct surface samples that
 /// served as the representative of at least one evaluated surface-light factor FF, i.e. whose
-/// irradiance was - partly - computed on demand), cacheLookups / cacheHits (form-factor cache),
-/// nonfinite. Runs in a TBB arena of common.nthreads threads, parallel over camera samples;
+/// irradiance was - partly - computed on demand), cacheLookups / cacheHits (form-factor cache;
+/// hit rate = cacheHits / cacheLookups), cutSizeTotal / cutSizeMax (final cut sizes: their sum
+/// over camera samples, so the mean is cutSizeTotal / cameraSamples, and the largest), nonfinite
+/// (camera samples whose sum went non-finite, plus lights made black). Runs in a TBB arena of common.nthreads threads, parallel over camera samples;
 /// radiance is bit-identical for any thread count with the same seed. Throws
 /// std::invalid_argument on invalid options or input (missing visibility, unknown object or
 /// medium, sample set not matching the scene).

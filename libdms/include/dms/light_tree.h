@@ -1,12 +1,17 @@
-// dms/light_tree.h: the lightcuts light tree (Walter et al. 2005; algorithms.md 2.1-2.2) and its
+// dms/light_tree.h: the lightcuts light tree (Walter et al. 2005) and its
 // cone/box bounds, as used by the Arbree et al. 2008 baseline (dms/arbree.h).
 //
-// One binary tree per light type (directional, oriented, omni, spot), built top-down: a node's
-// lights are split at the median along the axis of largest extent of their keys (positions;
-// oriented and spot lights add their emission axes scaled by the diagonal of the type's root box,
-// the lightcuts dissimilarity's constant c; directional lights use their unit direction as the
-// key), down to leaves of exactly one light. Nodes are stored depth first: a node's left child is
-// the next node, its right child is `right`.
+// One binary tree per light type (directional, oriented, omni, spot), built bottom-up by
+// agglomerative clustering (Walter et al. 2005, Sec. 4.1): starting from one cluster per light, the
+// pair whose merged cluster has the smallest dissimilarity I * (alpha^2 + c^2 (1 - cos beta)^2) is
+// merged, repeatedly, with I the merged luminance, alpha the diagonal of its box, beta the
+// half-angle of its cone of emission axes and c the diagonal of the type's root box for oriented
+// and spot lights (0 otherwise; directional lights are clustered in the box of their unit
+// directions). Exact (each cluster keeps its cheapest partner, O(n^2)) for up to 4096 lights per
+// type; a larger set is first cut by median splits into spatial blocks of at most 4096 clusters,
+// each agglomerated down to an eighth of its size, and the survivors are clustered again (so the
+// build stays O(n * 4096)). Nodes are stored depth first: a node's left child is the next node,
+// its right child is `right`.
 //
 // Per node: box of positions (directional: box of the unit directions), cone of emission axes
 // (oriented, spot) or of directions towards the light (directional), total intensity (RGB), and a
@@ -15,8 +20,8 @@
 // (seed, node index). The representative stands for the whole cluster: a cluster estimate is
 // `node.intensity * factor(representative)`.
 //
-// Thread safety: const methods are safe to call concurrently. Build is sequential, O(N log N),
-// deterministic for (lights, seed).
+// Thread safety: const methods are safe to call concurrently. Build is sequential (see above for
+// its cost), deterministic for (lights, seed).
 #pragma once
 
 #include <cstdint>
@@ -40,6 +45,9 @@ struct DirectionCone {
 /// if the mean nearly vanishes), halfAngle = the largest angle to the axis, rounded up slightly.
 /// An empty set gives {+z, 0}.
 DirectionCone ConeOfDirections(std::span<const Vec3f> directions);
+
+/// The smallest cone (up to rounding, halfAngle rounded up) containing both cones.
+DirectionCone ConeUnion(const DirectionCone &a, const DirectionCone &b);
 
 /// Lower bound (radians, in [0, pi]) of the angle between any direction of `cone` and any non-zero
 /// vector of the box `vectors`; 0 if the box contains the origin. Lightcuts' box-cosine trick: the

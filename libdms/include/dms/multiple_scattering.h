@@ -66,6 +66,8 @@ struct Stats {
         int64_t skippedObjects = 0;   ///< objects with samples but no camera sample (not evaluated)
         int64_t cacheLookups = 0;     ///< form-factor cache lookups (Method::Arbree only)
         int64_t cacheHits = 0;        ///< of which found the entry (Method::Arbree only)
+        int64_t cutSizeTotal = 0;     ///< sum over camera samples of the final cut size (Arbree only)
+        int64_t cutSizeMax = 0;       ///< largest final cut of one camera sample (Arbree only)
     } counts;
 };
 

@@ -1,0 +1,211 @@
+// bench_arbree_scene: the Arbree et al. 2008 baseline on a scene file through the host, against
+// the exact reference on the SAME camera samples, surface samples and VPLs, with dms and jb for
+// comparison. Measures the multiple-scattering radiance per camera sample (the part the methods
+// compute; diffuse shading is skipped): RMSE/mean, the largest |error| / mean, mean ratio, time,
+// cut sizes (mean and largest per camera sample) and the form-factor cache hit rate.
+//
+// usage: bench_arbree_scene SCENE.pbrt [--spp N] [--threads N] [--refcache FILE]
+//                           [--relerrors 0.05,0.02,0.01] [--maxcut N] [--cache N]
+//                           [--treeseeds 0,1,2] [--methods arbree,dms,jb] [--set name=value]... [--csv out.csv]
+//   --refcache stores the reference radiance (binary) and reuses it when the camera sample
+//   count matches (the reference is by far the slowest run).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <dms/arbree.h>
+#include <dms/dual_matrix.h>
+#include <dms/jensen_buhler.h>
+#include <dms/reference.h>
+#include <dms/surface_samples.h>
+#include <dms_pbrt/host_scene.h>
+#include <dms_pbrt/integrator.h>
+#include <dms_pbrt/parser.h>
+#include <dms_pbrt/render.h>
+#include <dms_pbrt/vpls.h>
+
+using namespace dms;
+using namespace dms::pbrt;
+
+namespace {
+
+double Now() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+struct Error {
+    double rmseOverMean = 0, maxOverMean = 0, meanRatio = 0;
+};
+
+Error Compare(const std::vector<RGB> &img, const std::vector<RGB> &ref) {
+    double se = 0, sum = 0, sumImg = 0, maxAbs = 0;
+    for (size_t i = 0; i < ref.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            const double d = double(img[i][c]) - double(ref[i][c]);
+            se += d * d;
+            sum += ref[i][c];
+            sumImg += img[i][c];
+            maxAbs = std::max(maxAbs, std::abs(d));
+        }
+    const double n = 3.0 * double(std::max<size_t>(1, ref.size()));
+    const double mean = sum / n;
+    Error e;
+    e.rmseOverMean = mean > 0 ? std::sqrt(se / n) / mean : 0;
+    e.maxOverMean = mean > 0 ? maxAbs / mean : 0;
+    e.meanRatio = sum > 0 ? sumImg / sum : 0;
+    return e;
+}
+
+std::vector<std::string> Split(const std::string &s) {
+    std::vector<std::string> out;
+    std::stringstream ss(s);
+    for (std::string x; std::getline(ss, x, ',');) out.push_back(x);
+    return out;
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+    if (argc < 2) {
+        std::fprintf(stderr, "usage: bench_arbree_scene SCENE.pbrt [options] (see the source)\n");
+        return 1;
+    }
+    const std::string scenePath = argv[1];
+    int spp = 0, threads = 2, maxCut = 0;
+    std::vector<std::string> treeSeeds = {"0"};
+    long long cache = -1;
+    std::string refCache, csv = "bench_arbree_scene.csv";
+    std::vector<std::string> relErrors = {"0.05", "0.02", "0.01"}, methods = {"arbree", "dms", "jb"};
+    std::vector<std::pair<std::string, std::string>> sets;
+    for (int i = 2; i < argc; ++i) {
+        auto next = [&]() -> std::string {
+            if (i + 1 >= argc) {
+                std::fprintf(stderr, "bench_arbree_scene: %s needs a value\n", argv[i]);
+                std::exit(1);
+            }
+            return argv[++i];
+        };
+        if (!std::strcmp(argv[i], "--spp")) spp = std::atoi(next().c_str());
+        else if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(next().c_str());
+        else if (!std::strcmp(argv[i], "--refcache")) refCache = next();
+        else if (!std::strcmp(argv[i], "--relerrors")) relErrors = Split(next());
+        else if (!std::strcmp(argv[i], "--treeseeds")) treeSeeds = Split(next());
+        else if (!std::strcmp(argv[i], "--maxcut")) maxCut = std::atoi(next().c_str());
+        else if (!std::strcmp(argv[i], "--cache")) cache = std::atoll(next().c_str());
+        else if (!std::strcmp(argv[i], "--methods")) methods = Split(next());
+        else if (!std::strcmp(argv[i], "--csv")) csv = next();
+        else if (!std::strcmp(argv[i], "--set")) {
+            const std::string kv = next();
+            const size_t eq = kv.find('=');
+            if (eq == std::string::npos) {
+                std::fprintf(stderr, "bench_arbree_scene: --set needs name=value\n");
+                return 1;
+            }
+            sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+        } else {
+            std::fprintf(stderr, "bench_arbree_scene: unknown argument %s\n", argv[i]);
+            return 1;
+        }
+    }
+
+    SceneDescription desc = ParseSceneFile(scenePath);
+    for (const auto &[k, v] : sets)
+        desc.integrator.parameters.Override(k, v, SubsurfaceIntegrator::ParameterType(k));
+    auto integrator = SubsurfaceIntegrator::Create(desc.integrator, "arbree", false, nullptr);
+    const IntegratorSettings &settings = integrator->Settings();
+    std::unique_ptr<HostScene> host = HostScene::Build(desc, {});
+    VplSet vpls = GenerateVpls(*host, settings.vpl);
+    CommonOptions common = settings.common;
+    common.nthreads = threads;
+    common.vplClampDistance = vpls.clampDistance;
+
+    std::FILE *out = std::fopen(csv.c_str(), "w");
+    if (out)
+        std::fprintf(out, "method,setting,seconds,rmse_over_mean,max_over_mean,mean_ratio,mean_cut,max_cut,"
+                          "cache_hit_rate,shadow_rays\n");
+
+    MultipleScatteringFn ms = [&](std::span<const CameraSample> cameraSamples) {
+        SceneInput in = host->MakeSceneInput(vpls.vpls, cameraSamples);
+        SurfaceSampleSet set = GenerateSurfaceSamples(in, common);
+        std::printf("scene %s: %zu camera samples, %zu surface samples, %zu VPLs, %d threads\n",
+                    scenePath.c_str(), cameraSamples.size(), set.size(), vpls.vpls.size(), threads);
+        std::vector<RGB> ref;
+        if (!refCache.empty()) {
+            std::ifstream f(refCache, std::ios::binary);
+            uint64_t n = 0;
+            if (f.read(reinterpret_cast<char *>(&n), sizeof n) && n == cameraSamples.size()) {
+                ref.resize(n);
+                f.read(reinterpret_cast<char *>(ref.data()), std::streamsize(n * sizeof(RGB)));
+                if (!f) ref.clear();
+                else std::printf("reference: read from %s\n", refCache.c_str());
+            }
+        }
+        if (ref.empty()) {
+            const double t0 = Now();
+            ref = RenderReference(in, common, set).radiance;
+            std::printf("reference: %.2f s\n", Now() - t0);
+            if (!refCache.empty()) {
+                std::ofstream f(refCache, std::ios::binary);
+                const uint64_t n = ref.size();
+                f.write(reinterpret_cast<const char *>(&n), sizeof n);
+                f.write(reinterpret_cast<const char *>(ref.data()), std::streamsize(n * sizeof(RGB)));
+            }
+        }
+        std::printf("%-8s %-9s %8s %10s %10s %8s %9s %8s %8s %11s\n", "method", "setting", "seconds",
+                    "rmse/mean", "max/mean", "mean", "mean_cut", "max_cut", "hit_rate", "shadow_rays");
+        auto report = [&](const std::string &m, const std::string &setting, double s, const Result &r) {
+            const Error e = Compare(r.radiance, ref);
+            const Stats::Counts &c = r.stats.counts;
+            const double hit = c.cacheLookups > 0 ? double(c.cacheHits) / double(c.cacheLookups) : 0.0;
+            const double meanCut = c.cameraSamples > 0 ? double(c.cutSizeTotal) / double(c.cameraSamples) : 0.0;
+            std::printf("%-8s %-9s %8.2f %10.5f %10.5f %8.4f %9.1f %8lld %8.3f %11lld\n", m.c_str(), setting.c_str(), s,
+                        e.rmseOverMean, e.maxOverMean, e.meanRatio, meanCut, (long long)c.cutSizeMax, hit,
+                        (long long)c.shadowRays);
+            std::fflush(stdout);
+            if (out)
+                std::fprintf(out, "%s,%s,%.4f,%.6f,%.6f,%.6f,%.2f,%lld,%.4f,%lld\n", m.c_str(), setting.c_str(), s,
+                             e.rmseOverMean, e.maxOverMean, e.meanRatio, meanCut, (long long)c.cutSizeMax, hit,
+                             (long long)c.shadowRays);
+        };
+        for (const std::string &m : methods) {
+            if (m == "arbree") {
+                for (const std::string &ts : treeSeeds)
+                for (const std::string &re : relErrors) {
+                    CommonOptions ac = common;  // the samples are built; the seed picks the representatives
+                    if (ts != "0") ac.seed = std::stoull(ts);
+                    ArbreeOptions o = settings.arbree;
+                    o.relativeError = std::stof(re);
+                    if (maxCut > 0) o.maxCut = maxCut;
+                    if (cache >= 0) o.cacheEntries = cache;
+                    const double t0 = Now();
+                    Result r = RenderArbree(in, ac, o, set);
+                    report(m, ts == "0" ? re : re + "/s" + ts, Now() - t0, r);
+                }
+            } else if (m == "dms") {
+                const double t0 = Now();
+                Result r = RenderDualMatrix(in, common, settings.dualMatrix, set);
+                report(m, "default", Now() - t0, r);
+            } else if (m == "jb") {
+                const double t0 = Now();
+                Result r = RenderJensenBuhler(in, common, settings.jensenBuhler, set);
+                report(m, "default", Now() - t0, r);
+            } else {
+                std::fprintf(stderr, "bench_arbree_scene: unknown method %s\n", m.c_str());
+            }
+        }
+        return ref;
+    };
+    RenderSettings rs;
+    rs.spp = spp;
+    rs.nthreads = threads;
+    DiffuseShadingFn noDiffuse = [](std::span<const ShadingPoint> p) { return std::vector<RGB>(p.size()); };
+    RenderImage(*host, vpls, rs, ms, noDiffuse);
+    if (out) std::fclose(out);
+    return 0;
+}

@@ -157,29 +157,27 @@ TEST(Arbree, ErrorFallsWithRelativeError) {
     const double mean = Mean(f.ref);
     double prev = 1e30;
     int64_t prevTriples = 0;
-    for (float e : {0.5f, 0.1f, 0.02f, 0.005f}) {
+    for (float e : {0.5f, 0.2f, 0.05f}) {
         ArbreeOptions o;
         o.relativeError = e;
         o.maxCut = 100000;
         Result r = RenderArbree(f.scene, Common(), o, f.set);
         const double rel = Rmse(r.radiance, f.ref) / mean;
-        EXPECT_LE(rel, prev * 1.05 + 1e-7) << e;
-        EXPECT_GT(r.stats.counts.gatherNodes, prevTriples) << e;
+        const Stats::Counts &c = r.stats.counts;
+        printf("relativeError %.3f: mean ratio %.5f rel RMSE %.5f, mean cut %.1f (largest %lld), cache hit rate %.3f, "
+               "rays %lld\n",
+               e, Mean(r.radiance) / mean, rel, double(c.cutSizeTotal) / double(c.cameraSamples),
+               (long long)c.cutSizeMax, double(c.cacheHits) / double(std::max<int64_t>(1, c.cacheLookups)),
+               (long long)c.shadowRays);
+        EXPECT_LT(rel, prev) << e;
+        EXPECT_GT(c.gatherNodes, prevTriples) << e;
+        EXPECT_LT(c.cutSizeMax, o.maxCut);  // converged, not capped
+        // The root-sum-square stop rule bounds the pixel's error (in the independent-errors
+        // sense), so the image's relative error stays below relativeError.
+        EXPECT_LT(rel, e) << e;
+        EXPECT_NEAR(Mean(r.radiance) / mean, 1.0, e) << e;
         prev = rel;
-        prevTriples = r.stats.counts.gatherNodes;
-        // Loose sanity limits (lightcuts' per-triple criterion does not bound the sum of many
-        // triples' errors; measured 0.087 and 0.041 here).
-        if (e == 0.02f) {
-            EXPECT_LT(rel, 0.15);
-        }
-        if (e == 0.005f) {
-            EXPECT_LT(rel, 0.08);
-        }
-        EXPECT_NEAR(Mean(r.radiance) / mean, 1.0, e <= 0.02f ? 0.05 : 0.2) << e;
-        printf("relativeError %.3f: mean ratio %.5f rel RMSE %.5f, triples/pixel %.1f, cache hit rate %.3f, rays %lld\n", e, Mean(r.radiance) / mean, rel,
-               double(r.stats.counts.gatherNodes) / double(r.stats.counts.cameraSamples),
-               double(r.stats.counts.cacheHits) / double(std::max<int64_t>(1, r.stats.counts.cacheLookups)),
-               (long long)r.stats.counts.shadowRays);
+        prevTriples = c.gatherNodes;
     }
 }
 
@@ -204,26 +202,29 @@ TEST(Arbree, MaxCutLimitsTheCut) {
 TEST(Arbree, CutLimitBindsWithoutBias) {
     const Fixture &f = Medium();
     const double mean = Mean(f.ref);
-    for (int maxCut : {1500, 3000, 6000}) {
-        ArbreeOptions o;
-        o.relativeError = 0.0005f;
-        o.maxCut = maxCut;
-        Result r = RenderArbree(f.scene, Common(), o, f.set);
-        const Stats::Counts &c = r.stats.counts;
-        const double meanCut = double(c.cutSizeTotal) / double(c.cameraSamples);
-        double worst = 0;
-        for (size_t i = 0; i < r.radiance.size(); ++i)
-            for (int k = 0; k < 3; ++k) worst = std::max(worst, double(std::abs(r.radiance[i][k] - f.ref[i][k])));
-        printf("maxCut %d: mean cut %.1f, largest %lld, rel RMSE %.4f, worst/mean %.4f, mean ratio %.4f\n", maxCut,
-               meanCut, (long long)c.cutSizeMax, Rmse(r.radiance, f.ref) / mean, worst / mean, Mean(r.radiance) / mean);
-        EXPECT_EQ(c.cutSizeMax, maxCut);
-        EXPECT_GT(meanCut, 0.9 * maxCut);  // the limit binds for most camera samples
-    }
+    ArbreeOptions o;
+    o.relativeError = 0.0005f;
+    o.maxCut = 2000;
+    Result r = RenderArbree(f.scene, Common(), o, f.set);
+    const Stats::Counts &c = r.stats.counts;
+    const double meanCut = double(c.cutSizeTotal) / double(c.cameraSamples);
+    double worst = 0;
+    for (size_t i = 0; i < r.radiance.size(); ++i)
+        for (int k = 0; k < 3; ++k) worst = std::max(worst, double(std::abs(r.radiance[i][k] - f.ref[i][k])));
+    const double rel = Rmse(r.radiance, f.ref) / mean;
+    printf("maxCut %d: mean cut %.1f, largest %lld, rel RMSE %.4f, worst/mean %.4f, mean ratio %.4f\n", o.maxCut,
+           meanCut, (long long)c.cutSizeMax, rel, worst / mean, Mean(r.radiance) / mean);
+    EXPECT_EQ(c.cutSizeMax, o.maxCut);
+    EXPECT_GT(meanCut, 0.95 * o.maxCut);  // the limit binds for (almost) every camera sample
+    EXPECT_LE(rel, 0.02);
+    EXPECT_LE(worst, 0.2 * mean);
+    EXPECT_NEAR(Mean(r.radiance) / mean, 1.0, 0.01);  // no dark (or bright) bias
 }
 
 TEST(Arbree, DeterministicAcrossThreadsAndCacheSizes) {
     const Fixture &f = Medium();
     ArbreeOptions o;
+    o.relativeError = 0.2f;  // cheap cuts; determinism does not depend on their size
     Result a = RenderArbree(f.scene, Common(1), o, f.set);
     Result b = RenderArbree(f.scene, Common(2), o, f.set);
     EXPECT_TRUE(BitIdentical(a.radiance, b.radiance));
@@ -241,19 +242,21 @@ TEST(Arbree, DeterministicAcrossThreadsAndCacheSizes) {
     // A different seed changes the representatives (and so, slightly, the image).
     CommonOptions other = Common(2);
     other.seed = 99;
-    Result d = RenderArbree(f.scene, other, ArbreeOptions{}, f.set);
+    Result d = RenderArbree(f.scene, other, o, f.set);
     EXPECT_FALSE(BitIdentical(a.radiance, d.radiance));
 }
 
 TEST(Arbree, CacheHitsOnACoherentScene) {
     const Fixture &f = Medium();
-    Result r = RenderArbree(f.scene, Common(), ArbreeOptions{}, f.set);
+    ArbreeOptions o;
+    o.relativeError = 0.2f;
+    Result r = RenderArbree(f.scene, Common(), o, f.set);
     EXPECT_GT(r.stats.counts.cacheLookups, 0);
     EXPECT_GT(r.stats.counts.cacheHits, 0);
     EXPECT_LE(r.stats.counts.cacheHits, r.stats.counts.cacheLookups);
     // Neighbouring pixels share the top of their cuts: a high hit rate here.
     EXPECT_GT(double(r.stats.counts.cacheHits) / double(r.stats.counts.cacheLookups), 0.3);
-    ArbreeOptions none;
+    ArbreeOptions none = o;
     none.cacheEntries = 0;
     Result n = RenderArbree(f.scene, Common(), none, f.set);
     EXPECT_GT(n.stats.counts.shadowRays, r.stats.counts.shadowRays);

@@ -78,8 +78,10 @@ struct ArbreeOptions {
     /// at most relativeError * (max channel of the running estimate). >= 0; 0 refines until every
     /// triple is exact or has a zero bound (or maxCut is reached). Default 2%.
     float relativeError = 0.02f;
-    /// Largest number of triples in a camera sample's cut (algorithms.md 6.4: 1000). >= 1.
-    int maxCut = 1000;
+    /// Largest number of triples in a camera sample's cut. >= 1. Lightcuts' 1000 binds on most
+    /// close-ups at relativeError 0.02 (docs/integrator.md); 4000 lets it converge on the default
+    /// scene and bounds the cost elsewhere.
+    int maxCut = 4000;
     /// Slots of the form-factor cache (the paper's runs: 1,000,000). >= 0; 0 disables caching.
     int64_t cacheEntries = 1'000'000;
     bool IsValid(std::string *why) const;

@@ -204,7 +204,9 @@ int main(int argc, char **argv) {
     RenderSettings rs;
     rs.spp = spp;
     rs.nthreads = threads;
-    DiffuseShadingFn noDiffuse = [](std::span<const ShadingPoint> p) { return std::vector<RGB>(p.size()); };
+    DiffuseShadingFn noDiffuse = [](std::span<const ShadingPoint> p, const ShadingGroups &) {
+        return std::vector<RGB>(p.size());
+    };
     RenderImage(*host, vpls, rs, ms, noDiffuse);
     if (out) std::fclose(out);
     return 0;

@@ -28,9 +28,10 @@ void ReadCommon(const ParameterDictionary &p, IntegratorSettings *s) {
     else if (norm == "normalized") c.exitNormalization = ExitNormalization::Normalized;
     else Fail(p, "exitnormalization", "\"exitnormalization\" must be \"jensen\" or \"normalized\", not \"" + norm + "\"");
     std::string shading = p.GetOneString("diffuseshading", "mrcs");
-    if (shading == "mrcs") s->mrcsDiffuse = true;
+    s->mrcsInterleaved = shading == "mrcs";
+    if (shading == "mrcs" || shading == "mrcspersample") s->mrcsDiffuse = true;
     else if (shading == "exact") s->mrcsDiffuse = false;
-    else Fail(p, "diffuseshading", "\"diffuseshading\" must be \"mrcs\" or \"exact\", not \"" + shading + "\"");
+    else Fail(p, "diffuseshading", "\"diffuseshading\" must be \"mrcs\", \"mrcspersample\" or \"exact\", not \"" + shading + "\"");
     s->mrcs.rows = p.GetPositiveInt("mrcsrows", s->mrcs.rows);
     s->mrcs.columns = p.GetPositiveInt("mrcsclusters", s->mrcs.columns);
 }
@@ -72,7 +73,8 @@ void Validate(const Options &o, const ParameterDictionary &p, const FileLoc &loc
 
 const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
     static const std::vector<std::string> names = {
-        "envvpls", "envsampling", "areavpls", "indirectvpls", "vpldepth", "vplclamp",
+        "envvpls", "envsampling", "areavpls", "indirectvpls", "vpldepth", "vplclamp", "translucentlight",
+        "translucentsplit",
         "sampleradius", "surfacesamples", "radiuspermfp", "exitnormalization", "diffuseshading",
         "mrcsrows", "mrcsclusters", "surfaceclusters", "cameraclusters", "sparsesamples", "knn",
         "lightclusters", "epsilon", "delta", "relativethresholds", "selective", "exactlights",
@@ -83,7 +85,8 @@ const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
 std::string SubsurfaceIntegrator::ParameterType(const std::string &name) {
     static const std::set<std::string> floats = {"vplclamp", "sampleradius", "radiuspermfp",
                                                  "epsilon", "delta", "maxerror", "relerror"};
-    static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights"};
+    static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights",
+                                                "translucentlight"};
     static const std::set<std::string> strings = {"envsampling", "exitnormalization",
                                                   "diffuseshading"};
     const auto &names = ParameterNames();
@@ -136,6 +139,7 @@ IntegratorStats SubsurfaceIntegrator::Render(HostScene &scene, const RenderSetti
     auto t0 = std::chrono::steady_clock::now();
     VplOptions vplOptions = settings_.vpl;
     vplOptions.seed = render.seed;
+    vplOptions.exitNormalization = settings_.common.exitNormalization;
     VplSet vpls = GenerateVpls(scene, vplOptions);
     stats.vplSeconds = SecondsSince(t0);
     stats.vpls = int64_t(vpls.vpls.size());
@@ -160,7 +164,8 @@ IntegratorStats SubsurfaceIntegrator::Render(HostScene &scene, const RenderSetti
     DiffuseShadingFn diffuse;
     RenderSettings rs = render;
     if (settings_.mrcsDiffuse) {
-        diffuse = MrcsDiffuseShading(scene, vpls.vpls, vpls.clampDistance, settings_.mrcs);
+        diffuse = MrcsDiffuseShading(scene, vpls.vpls, vpls.clampDistance, settings_.mrcs,
+                                     settings_.mrcsInterleaved);
         rs.bandRows = scene.GetFilm().Height();  // one matrix over the whole image
     }
     stats.render = RenderImage(scene, vpls, rs, ms, diffuse);

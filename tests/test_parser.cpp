@@ -431,7 +431,8 @@ Shape "sphere" "float radius" 2.5
     // sphere: documented count, all vertices on the sphere, outward triangles, area close to 4 pi r^2
     const TriangleMesh &sp = *s.shapes[3].mesh;
     EXPECT_EQ(sp.TriangleCount(), 16128u);
-    EXPECT_EQ(sp.p.size(), 8066u);
+    EXPECT_EQ(sp.p.size(), 8129u);  // 63 rings of 129 (the seam doubled for uv) + 2 poles
+    ASSERT_EQ(sp.uv.size(), sp.p.size());
     double area = 0;
     for (size_t t = 0; t < sp.TriangleCount(); ++t) {
         Vec3f p0 = sp.p[sp.indices[3 * t]], p1 = sp.p[sp.indices[3 * t + 1]], p2 = sp.p[sp.indices[3 * t + 2]];
@@ -675,14 +676,17 @@ TEST(SharedScenes, CornellBoxScenesParse) {
         for (const auto &sh : d.shapes) tris += sh.mesh->TriangleCount();
         EXPECT_GT(tris, 99000u);
     }
-    // pbrt-v4 scenes with textures / compressed PLY are refused with a clear message.
+    // pbrt-v4-scenes' head (textures) parses; without its assets it stops at the missing mesh.
     const fs::path head = dir / "pbrt-v4-scenes/head/head.pbrt";
-    if (fs::exists(head)) {
+    if (fs::exists(head) && !fs::exists(head.parent_path() / "geometry" / "head.ply")) {
         try {
             ParseSceneFile(head.string());
             ADD_FAILURE();
         } catch (const SceneError &e) {
-            EXPECT_NE(std::string(e.what()).find("Texture is not supported"), std::string::npos);
+            EXPECT_NE(std::string(e.what()).find("head.ply"), std::string::npos) << e.what();
+            EXPECT_EQ(std::string(e.what()).find("Texture"), std::string::npos) << e.what();
         }
+    } else if (fs::exists(head)) {
+        EXPECT_NO_THROW(ParseSceneFile(head.string()));
     }
 }

@@ -2,6 +2,7 @@
 #include <dms_pbrt/render.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -76,8 +77,9 @@ void ShadeMirror(const HostScene &scene, const Ray &ray, const SurfaceHit *hit, 
     if (hit->areaLight >= 0)
         pw->direct += scene.Lights().areas[size_t(hit->areaLight)].Le(hit->ng, wo) * w;
     const Material &m = scene.MaterialOf(*hit);
-    if (m.kind == MaterialKind::Diffuse && !IsBlack(m.reflectance))
-        pw->points.push_back({ShadingPoint{hit->p, FaceForward(hit->ns, wo), m.reflectance}, w});
+    if (m.kind != MaterialKind::Diffuse) return;
+    RGB rho = scene.Reflectance(*hit);  // textures evaluated at the hit
+    if (!IsBlack(rho)) pw->points.push_back({ShadingPoint{hit->p, FaceForward(hit->ns, wo), rho}, w});
 }
 
 /// The pixel's spp eye rays (stratified x, rotated radical inverse y), traced as one batch.
@@ -89,7 +91,10 @@ void TraceEyeRays(const HostScene &scene, int x, int y, int spp, HostRng &rng, R
         float ox = Stratified1D(s, spp, rng.Uniform());
         float oy = RadicalInverse2(uint32_t(s)) + rot;
         oy = std::min(oy - std::floor(oy), kOneMinusEpsilon);
-        eye->rays.push_back(cam.GenerateRay(float(x) + ox, float(y) + oy));
+        // Filter importance sampling: the position around the pixel centre follows the pixel
+        // filter (filter.h), as pbrt-v4's film does.
+        std::array<float, 2> d = scene.Filter().Sample(ox, oy);
+        eye->rays.push_back(cam.GenerateRay(float(x) + 0.5f + d[0], float(y) + 0.5f + d[1]));
     }
     eye->Trace(scene);
 }
@@ -115,8 +120,8 @@ void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, Ra
             pw->direct += scene.Lights().areas[size_t(hit.areaLight)].Le(hit.ng, wo) * invSpp;
         const Material &m = scene.MaterialOf(hit);
         if (m.kind == MaterialKind::Diffuse) {
-            if (!IsBlack(m.reflectance))
-                pw->points.push_back({ShadingPoint{hit.p, FaceForward(hit.ns, wo), m.reflectance}, invSpp});
+            RGB rho = scene.Reflectance(hit);  // textures evaluated at the hit
+            if (!IsBlack(rho)) pw->points.push_back({ShadingPoint{hit.p, FaceForward(hit.ns, wo), rho}, invSpp});
             continue;
         }
         if (m.kind != MaterialKind::Subsurface) continue;

@@ -65,3 +65,9 @@ if(TARGET dms_pbrt)
   target_link_libraries(bench_whole_image PRIVATE dms::pbrt dms::dms dms_warnings)
   target_compile_definitions(bench_whole_image PRIVATE DMS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# The Arbree et al. baseline on a scene file through the host vs the reference, dms and jb (issue 12).
+if(TARGET dms_pbrt)
+  add_executable(bench_arbree_scene bench_arbree_scene.cpp)
+  target_link_libraries(bench_arbree_scene PRIVATE dms::pbrt dms::dms dms_warnings)
+endif()

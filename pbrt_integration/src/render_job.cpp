@@ -140,6 +140,13 @@ nlohmann::json StatsJson(const IntegratorSettings &s, const HostScene &scene, in
                    {"cache_hits", d.counts.cacheHits},
                    {"single_scattering_queries", d.counts.singleScatteringQueries},
                    {"single_scattering_skipped", d.counts.singleScatteringSkipped},
+                   {"cache_hit_rate", d.counts.cacheLookups > 0
+                                          ? double(d.counts.cacheHits) / double(d.counts.cacheLookups)
+                                          : 0.0},
+                   {"cut_size_mean", d.counts.cameraSamples > 0 && d.counts.cutSizeTotal > 0
+                                         ? double(d.counts.cutSizeTotal) / double(d.counts.cameraSamples)
+                                         : 0.0},
+                   {"cut_size_max", d.counts.cutSizeMax},
                    {"pixels", st.render.counts.pixels},
                    {"eye_rays", st.render.counts.eyeRays},
                    {"mirror_rays", st.render.counts.mirrorRays},

@@ -76,6 +76,8 @@ struct Stats {
         /// medium without ScatteringCoefficients (fitted profiles), or an eye ray under total
         /// internal reflection. 0 when singleScattering is off.
         int64_t singleScatteringSkipped = 0;
+        int64_t cutSizeTotal = 0;     ///< sum over camera samples of the final cut size (Arbree only)
+        int64_t cutSizeMax = 0;       ///< largest final cut of one camera sample (Arbree only)
     } counts;
 };
 

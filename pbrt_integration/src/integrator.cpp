@@ -33,6 +33,8 @@ void ReadCommon(const ParameterDictionary &p, IntegratorSettings *s) {
     if (shading == "mrcs" || shading == "mrcspersample") s->mrcsDiffuse = true;
     else if (shading == "exact") s->mrcsDiffuse = false;
     else Fail(p, "diffuseshading", "\"diffuseshading\" must be \"mrcs\", \"mrcspersample\" or \"exact\", not \"" + shading + "\"");
+    c.singleScattering = p.GetOneBool("singlescattering", c.singleScattering);
+    c.singleScatteringSamples = p.GetPositiveInt("singlescatteringsamples", c.singleScatteringSamples);
     s->mrcs.rows = p.GetPositiveInt("mrcsrows", s->mrcs.rows);
     s->mrcs.columns = p.GetPositiveInt("mrcsclusters", s->mrcs.columns);
 }
@@ -103,7 +105,8 @@ const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
         "envvpls", "envsampling", "areavpls", "indirectvpls", "vpldepth", "vplclamp", "translucentlight",
         "translucentsplit",
         "sampleradius", "surfacesamples", "radiuspermfp", "exitnormalization", "diffuseshading",
-        "mrcsrows", "mrcsclusters", "surfaceclusters", "cameraclusters", "sparsesamples", "knn",
+        "mrcsrows", "mrcsclusters", "singlescattering", "singlescatteringsamples",
+        "surfaceclusters", "cameraclusters", "sparsesamples", "knn",
         "lightclusters", "epsilon", "delta", "relativethresholds", "selective", "exactlights",
         "maxerror", "slices", "relerror", "maxcut", "cachesize", "sparsedensity", "cullfraction",
         "lightslicesamples", "lightslicereps", "thresholdfloor"};
@@ -115,7 +118,7 @@ std::string SubsurfaceIntegrator::ParameterType(const std::string &name) {
                                                  "epsilon", "delta", "maxerror", "relerror",
                                                  "sparsedensity", "cullfraction", "thresholdfloor"};
     static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights",
-                                                "translucentlight"};
+                                                "singlescattering", "translucentlight"};
     static const std::set<std::string> strings = {"envsampling", "exitnormalization",
                                                   "diffuseshading"};
     const auto &names = ParameterNames();

@@ -55,3 +55,10 @@ endif()
 add_executable(bench_arbree bench_arbree.cpp)
 target_link_libraries(bench_arbree PRIVATE dms::dms dms_warnings)
 target_include_directories(bench_arbree PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+
+# Reconstruction grain of the flat slab through the host (issue 13): centre mean and pixel
+# std/mean per method and sample spacing, sample-generation and libdms time.
+if(TARGET dms_pbrt)
+  add_executable(bench_grain bench_grain.cpp)
+  target_link_libraries(bench_grain PRIVATE dms::pbrt dms::dms nlohmann_json::nlohmann_json dms_warnings)
+endif()

@@ -27,6 +27,12 @@ void ReadCommon(const ParameterDictionary &p, IntegratorSettings *s) {
     if (norm == "jensen") c.exitNormalization = ExitNormalization::Jensen;
     else if (norm == "normalized") c.exitNormalization = ExitNormalization::Normalized;
     else Fail(p, "exitnormalization", "\"exitnormalization\" must be \"jensen\" or \"normalized\", not \"" + norm + "\"");
+    c.footprintKernel = p.GetOneBool("footprintkernel", c.footprintKernel);
+    std::string areas = p.GetOneString("sampleareas", "voronoi");
+    if (areas == "voronoi") c.sampleAreas = SampleAreas::Voronoi;
+    else if (areas == "uniform") c.sampleAreas = SampleAreas::Uniform;
+    else if (areas == "montecarlo") c.sampleAreas = SampleAreas::MonteCarlo;
+    else Fail(p, "sampleareas", "\"sampleareas\" must be \"voronoi\", \"uniform\" or \"montecarlo\", not \"" + areas + "\"");
     std::string shading = p.GetOneString("diffuseshading", "mrcs");
     if (shading == "mrcs") s->mrcsDiffuse = true;
     else if (shading == "exact") s->mrcsDiffuse = false;
@@ -76,16 +82,17 @@ const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
         "sampleradius", "surfacesamples", "radiuspermfp", "exitnormalization", "diffuseshading",
         "mrcsrows", "mrcsclusters", "surfaceclusters", "cameraclusters", "sparsesamples", "knn",
         "lightclusters", "epsilon", "delta", "relativethresholds", "selective", "exactlights",
-        "maxerror", "slices", "relerror", "maxcut", "cachesize"};
+        "maxerror", "slices", "relerror", "maxcut", "cachesize", "footprintkernel", "sampleareas"};
     return names;
 }
 
 std::string SubsurfaceIntegrator::ParameterType(const std::string &name) {
     static const std::set<std::string> floats = {"vplclamp", "sampleradius", "radiuspermfp",
                                                  "epsilon", "delta", "maxerror", "relerror"};
-    static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights"};
+    static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights",
+                                                "footprintkernel"};
     static const std::set<std::string> strings = {"envsampling", "exitnormalization",
-                                                  "diffuseshading"};
+                                                  "diffuseshading", "sampleareas"};
     const auto &names = ParameterNames();
     if (std::find(names.begin(), names.end(), name) == names.end()) return "";
     if (floats.count(name)) return "float";

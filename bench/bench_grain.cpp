@@ -1,15 +1,16 @@
 // bench_grain: the reconstruction grain of the flat slab through the whole host (issue 13).
 //
-// A 60 x 60 x 20 mm slab (sigma_a 0.05 /mm, sigma_s 1 /mm, g 0, eta 1.3) under a uniform sky of
-// radiance 1, seen from straight above (a narrow perspective camera 400 mm away, 5 degrees: the
-// image covers the central 35 x 35 mm). The exact answer is the same value at every pixel of the
-// centre, so the pixel-to-pixel spread of the centre region (central half of the image, at least
-// 8 mm, i.e. 20 diffusion lengths, from every edge) is pure reconstruction grain. Prints, per
-// method and sample spacing (radiuspermfp), the centre mean, the pixel std/mean, the time of the
-// surface samples and of each libdms stage, and writes CSV.
+// The validation slab (data/scenes/validation/slab.pbrt: 60 x 60 x 20 mm, sigma_a 0.05 /mm,
+// sigma_s 1 /mm, g 0, eta 1.3, uniform sky of radiance 1, seen from straight above; the image
+// covers the central 17.5 mm of the top face). The exact answer is the same value at every
+// pixel, so the pixel-to-pixel spread is reconstruction grain. Prints, per method and sample
+// spacing (radiuspermfp), the mean, the pixel std/mean, min and max, the time of the surface
+// samples (incl. areas and kernel tables) and of libdms in total, and writes CSV.
+// --inline uses a built-in variant instead (camera 400 mm away, 5 degrees, centre half of the
+// image), with --res and --spp.
 //
-// usage: bench_grain [--methods reference,dms,jb,arbree] [--spacings 0.5,0.25,0.2] [--res 64]
-//                    [--spp 4] [--csv out.csv] [--set name=value]...
+// usage: bench_grain [--methods reference,dms,jb,arbree] [--spacings 0.5,0.25,0.2] [--inline]
+//                    [--res 64] [--spp 4] [--csv out.csv] [--set name=value]...
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -69,6 +70,7 @@ int main(int argc, char **argv) {
     std::vector<std::string> spacings = {"0.5", "0.25", "0.2"};
     std::vector<std::pair<std::string, std::string>> sets;
     int res = 64, spp = 4;
+    bool inlineScene = false;
     std::string csv;
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
@@ -84,6 +86,7 @@ int main(int argc, char **argv) {
         else if (a == "--res") res = std::stoi(next());
         else if (a == "--spp") spp = std::stoi(next());
         else if (a == "--csv") csv = next();
+        else if (a == "--inline") inlineScene = true;
         else if (a == "--set") {
             std::string kv = next();
             size_t eq = kv.find('=');
@@ -100,8 +103,11 @@ int main(int argc, char **argv) {
     }
     const fs::path dir = fs::temp_directory_path() / ("bench_grain_" + std::to_string(::getpid()));
     fs::create_directories(dir);
-    const fs::path scene = dir / "slab.pbrt";
-    std::ofstream(scene) << SlabScene(res, spp);
+    fs::path scene = fs::path(DMS_SOURCE_DIR) / "data/scenes/validation/slab.pbrt";
+    if (inlineScene) {
+        scene = dir / "slab.pbrt";
+        std::ofstream(scene) << SlabScene(res, spp);
+    }
     std::ofstream out;
     if (!csv.empty()) {
         out.open(csv);
@@ -121,7 +127,7 @@ int main(int argc, char **argv) {
             job.progress = false;
             job.sets = sets;
             job.sets.emplace_back("radiuspermfp", sp);
-            job.cropWindow = std::array<float, 4>{0.25f, 0.75f, 0.25f, 0.75f};
+            if (inlineScene) job.cropWindow = std::array<float, 4>{0.25f, 0.75f, 0.25f, 0.75f};
             try {
                 dms::pbrt::RunRenderJob(job);
                 dms::pbrt::Image img = dms::pbrt::ReadImage(job.outFile);
@@ -131,7 +137,7 @@ int main(int argc, char **argv) {
                 int n = 0;
                 // The crop window: the central half of the image (if the film kept the full
                 // size, its centre).
-                const bool full = img.width == res;
+                const bool full = inlineScene && img.width == res;
                 const int x0 = full ? res / 4 : 0, x1 = full ? res * 3 / 4 : img.width;
                 const int y0 = full ? res / 4 : 0, y1 = full ? res * 3 / 4 : img.height;
                 for (int y = y0; y < y1; ++y)

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include <dms/profile.h>
@@ -84,6 +85,9 @@ TEST(Footprint, OffCentreMatchesBruteForceQuadrature) {
     }
     // Beyond the switch the kernel is the point profile.
     const float s = f.FootprintSwitchDistance();
+    std::printf("footprint a = %.3f: switch at %.3f (%.1f a), dropped mass %.2e %.2e %.2e, jump at "
+                "the switch %.2e\n", a, s, s / a, f.FootprintSwitchError().r, f.FootprintSwitchError().g,
+                f.FootprintSwitchError().b, f.Rd(std::nextafter(s, 0.f)).g / p.Rd(s).g - 1);
     ASSERT_GE(s, 2 * a);
     for (float d : {s, 1.5f * s, 4 * s}) EXPECT_EQ(f.Rd(d).g, p.Rd(d).g);
 }

@@ -21,8 +21,8 @@ const char *kScene = R"(LookAt 0 3 6   0 0.4 0   0 1 0
 Camera "perspective" "float fov" [ 30 ]
 Film "rgb" "integer xresolution" [ 48 ] "integer yresolution" [ 32 ]
 Sampler "zsobol" "integer pixelsamples" [ 1 ]
-Integrator "dms" "integer envvpls" [ 48 ] "integer areavpls" [ 16 ] "integer indirectvpls" [ 16 ]
-  "integer surfacesamples" [ 500 ]
+Integrator "dms" "integer envvpls" [ 32 ] "integer areavpls" [ 8 ] "integer indirectvpls" [ 8 ]
+  "integer surfacesamples" [ 300 ]
 WorldBegin
 LightSource "infinite" "rgb L" [ 0.4 0.4 0.5 ]
 AttributeBegin

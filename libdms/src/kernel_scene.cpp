@@ -3,9 +3,12 @@
 #include <map>
 #include <numbers>
 #include <optional>
+#include <stdexcept>
 #include <utility>
 
 #include <tbb/parallel_for.h>
+
+#include <dms/gather_kernel.h>
 
 #include "render_common_internal.h"
 
@@ -56,3 +59,19 @@ KernelScene::KernelScene(const SceneInput &in, const SurfaceSampleSet &samples,
 }
 
 }  // namespace dms::detail
+
+namespace dms {
+
+std::vector<DiffusionProfile> GatherKernels(const SceneInput &scene, const SurfaceSampleSet &samples,
+                                            const CommonOptions &options) {
+    for (const TranslucentObject &o : scene.objects)
+        if (o.medium >= scene.media.size())
+            throw std::invalid_argument("GatherKernels: object with an unknown medium");
+    const detail::KernelScene k(scene, samples, options);
+    std::vector<DiffusionProfile> out;
+    out.reserve(scene.objects.size());
+    for (const TranslucentObject &o : k.scene.objects) out.push_back(k.scene.media[o.medium]);
+    return out;
+}
+
+}  // namespace dms

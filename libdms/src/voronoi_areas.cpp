@@ -61,7 +61,9 @@ class PointGrid {
     };
     C3 Coord(V3 p) const {
         auto c = [&](double v, double o) {
-            return std::clamp<int64_t>(int64_t(std::floor((v - o) / cell_)), 0, (int64_t(1) << 20) - 1);
+            double f = std::floor((v - o) / cell_);
+            if (!(f >= 0)) f = 0;  // also NaN
+            return int64_t(std::min(f, double((int64_t(1) << 20) - 1)));
         };
         return {c(p.x, origin_.x), c(p.y, origin_.y), c(p.z, origin_.z)};
     }
@@ -254,7 +256,7 @@ class VoronoiClipper {
         }
     }
 
-    /// Nearest point to x (exact).
+    /// Nearest point to x (exact); ~0u if x is not finite.
     uint32_t Nearest(V3 x, Scratch &sc) const {
         for (int k = 1;; k *= 2) {
             sc.gathered.clear();
@@ -273,7 +275,7 @@ class VoronoiClipper {
                 }
             }
             const double complete = k * grid_.Cell();
-            if (who != ~0u && (all || best <= complete * complete)) return who;
+            if (all || (who != ~0u && best <= complete * complete)) return who;  // ~0u: x not finite
         }
     }
 
@@ -283,6 +285,7 @@ class VoronoiClipper {
         if (!(total > 0)) return;
         const double edgeEps2 = 1e-24 * std::max({Length2(b - a), Length2(c - b), Length2(a - c)});
         const uint32_t seed = Nearest((a + b + c) * (1.0 / 3), sc);
+        if (seed == ~0u) return;
         sc.queue.assign(1, seed);
         for (size_t qi = 0; qi < sc.queue.size(); ++qi) {
             const uint32_t s = sc.queue[qi];

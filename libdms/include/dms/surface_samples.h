@@ -13,10 +13,10 @@
 // maximal Poisson-disk set with respect to the candidates: no two samples of an object are closer
 // than r (Euclidean distance in 3D), and every candidate lies within r of a sample.
 //
-// Areas: each candidate stands for objectArea / candidateCount of surface (the candidates are
-// area-uniform); a sample's area A_j is the total of the candidates closest to it (a Monte Carlo
-// Voronoi area). So sum_j A_j equals the object's surface area exactly (up to float rounding) and
-// A_j follows the local sample density, unlike pbrt-v2's pi (r/2)^2 (biased dark by ~45%).
+// Areas: SampleAreas (default: exact restricted Voronoi areas by clipping the triangles with the
+// samples' bisector planes; uniform A/N and Monte Carlo on request). sum_j A_j is the object's
+// surface area and A_j follows the local density, unlike pbrt-v2's pi (r/2)^2 (~45% dark).
+// Measurement and cost: docs/design.md ("Smooth reconstruction"), bench_surface_samples --areas.
 //
 // Memory: 32 bytes per SurfaceSample. Generation needs, transiently, 24 bytes per candidate of the
 // object being sampled (candidatesPerDisk * kAreaPerSampleFactor / pi ~ 8.6 candidates per sample

@@ -238,6 +238,36 @@ struct SceneHolder {
     }
 };
 
+/// An icosphere object with one medium, cone lights and camera samples on the mesh.
+struct SphereScene {
+    dms_test::Mesh mesh;
+    std::vector<TranslucentObject> objects;
+    std::vector<DiffusionProfile> media;
+    std::vector<Vpl> lights;
+    std::vector<CameraSample> cams;
+    SphereScene(int subdivisions, const DiffusionProfile &medium, int nDirLights, int nPointLights,
+                int nCams, uint32_t lightSeed, uint32_t camSeed)
+        : mesh(dms_test::Icosphere(subdivisions)) {
+        TranslucentObject obj;
+        obj.mesh.positions = mesh.positions;
+        obj.mesh.indices = mesh.indices;
+        objects = {obj};
+        media = {medium};
+        lights = dms_test::ConeLights(nDirLights, nPointLights, Vec3f(0, 1, 0), 0.3f, 3, 10, lightSeed);
+        cams = dms_test::CameraSamplesOnMesh(mesh, nCams, Vec3f(0, 0, 1), 0.f, camSeed);
+    }
+    SceneInput Input(const Visibility *vis) const {
+        SceneInput in;
+        in.objects = objects;
+        in.media = media;
+        in.lights = lights;
+        in.cameraSamples = cams;
+        in.visibility = vis;
+        in.sceneRadius = 3;
+        return in;
+    }
+};
+
 }  // namespace
 
 TEST(SingleScattering, HenyeyGreensteinIsNormalised) {
@@ -348,21 +378,10 @@ TEST(SingleScattering, OccludedLightContributesNothing) {
 TEST(SingleScattering, DeterministicAcrossThreadCounts) {
     SphereExitVisibility vis;
     vis.occluders.spheres = {{Vec3f(0, 2, 0.5f), 0.5f}};
-    dms_test::Mesh m = dms_test::Icosphere(3);
-    TranslucentObject obj;
-    obj.mesh.positions = m.positions;
-    obj.mesh.indices = m.indices;
-    std::vector<TranslucentObject> objects{obj};
-    std::vector<DiffusionProfile> media{Medium(RGB(0.5f, 1, 2), RGB(20, 18, 15), 0.3f, 1.33f)};
-    std::vector<Vpl> lights = dms_test::ConeLights(200, 50, Vec3f(0, 1, 0), 0.3f, 3, 10, 7);
-    std::vector<CameraSample> cams = dms_test::CameraSamplesOnMesh(m, 3000, Vec3f(0, 0, 1), 0.f, 11);
-    SceneInput in;
-    in.objects = objects;
-    in.media = media;
-    in.lights = lights;
-    in.cameraSamples = cams;
-    in.visibility = &vis;
-    in.sceneRadius = 3;
+    const SphereScene scene(3, Medium(RGB(0.5f, 1, 2), RGB(20, 18, 15), 0.3f, 1.33f), 200, 50, 3000,
+                            7, 11);
+    const std::vector<CameraSample> &cams = scene.cams;
+    SceneInput in = scene.Input(&vis);
     CommonOptions o;
     o.vplClampDistance = 0.05f;
     o.nthreads = 1;
@@ -401,21 +420,10 @@ TEST(SingleScattering, EveryMethodAddsTheSameTermAndOffLeavesItsResult) {
     // R(on) == R(off) + RenderSingleScattering, bit for bit, for every method; off issues no exit
     // query (the multiple-scattering result is computed exactly as before the stage existed).
     SphereExitVisibility vis;
-    dms_test::Mesh m = dms_test::Icosphere(2);
-    TranslucentObject obj;
-    obj.mesh.positions = m.positions;
-    obj.mesh.indices = m.indices;
-    std::vector<TranslucentObject> objects{obj};
-    std::vector<DiffusionProfile> media{Medium(RGB(0.5f, 1, 2), RGB(20, 18, 15), 0.f, 1.3f)};
-    std::vector<Vpl> lights = dms_test::ConeLights(40, 10, Vec3f(0, 1, 0), 0.3f, 3, 10, 5);
-    std::vector<CameraSample> cams = dms_test::CameraSamplesOnMesh(m, 300, Vec3f(0, 0, 1), 0.f, 13);
-    SceneInput in;
-    in.objects = objects;
-    in.media = media;
-    in.lights = lights;
-    in.cameraSamples = cams;
-    in.visibility = &vis;
-    in.sceneRadius = 3;
+    const SphereScene scene(2, Medium(RGB(0.5f, 1, 2), RGB(20, 18, 15), 0.f, 1.3f), 40, 10, 300, 5,
+                            13);
+    const std::vector<CameraSample> &cams = scene.cams;
+    SceneInput in = scene.Input(&vis);
     CommonOptions on;
     on.surfaceSamplesPerObject = 400;
     on.nthreads = 2;

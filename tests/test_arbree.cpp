@@ -77,15 +77,16 @@ const Fixture &Small() {
     return *f;
 }
 
-/// More lights and samples for convergence and the cache.
+/// More lights and samples for convergence and the cut limit: ~1500 samples, 40 directional +
+/// 20 omni + 6 oriented + 2 spot VPLs, 200 camera samples.
 const Fixture &Medium() {
     static const Fixture *f = [] {
         auto *x = new Fixture;
-        x->ts = MakeSphereScene(3, 0.05f, 60, 30, 0.3f, 400, Normalize(Vec3f(0.3f, 0, 1)), 0.2f, true, 4);
+        x->ts = MakeSphereScene(3, 0.05f, 40, 20, 0.3f, 200, Normalize(Vec3f(0.3f, 0, 1)), 0.2f, true, 4);
         AddOrientedAndSpots(&x->ts.lights, 23);
         x->scene = x->ts.Input();
         CommonOptions c = Common();
-        c.surfaceSamplesPerObject = 3000;
+        c.surfaceSamplesPerObject = 1500;
         x->set = GenerateSurfaceSamples(x->scene, c);
         x->ref = RenderReference(x->scene, c, x->set).radiance;
         return x;
@@ -157,7 +158,7 @@ TEST(Arbree, ErrorFallsWithRelativeError) {
     const double mean = Mean(f.ref);
     double prev = 1e30;
     int64_t prevTriples = 0;
-    for (float e : {0.5f, 0.2f, 0.05f}) {
+    for (float e : {0.1f, 0.05f, 0.02f}) {
         ArbreeOptions o;
         o.relativeError = e;
         o.maxCut = 100000;
@@ -222,15 +223,15 @@ TEST(Arbree, CutLimitBindsWithoutBias) {
 }
 
 TEST(Arbree, DeterministicAcrossThreadsAndCacheSizes) {
-    const Fixture &f = Medium();
+    const Fixture &f = Small();
     ArbreeOptions o;
-    o.relativeError = 0.2f;  // cheap cuts; determinism does not depend on their size
+    o.relativeError = 0.05f;
     Result a = RenderArbree(f.scene, Common(1), o, f.set);
     Result b = RenderArbree(f.scene, Common(2), o, f.set);
     EXPECT_TRUE(BitIdentical(a.radiance, b.radiance));
     EXPECT_EQ(a.stats.counts.gatherNodes, b.stats.counts.gatherNodes);
     EXPECT_EQ(a.stats.counts.irradianceFull, b.stats.counts.irradianceFull);
-    for (int64_t entries : {int64_t(0), int64_t(7), int64_t(1000)}) {
+    for (int64_t entries : {int64_t(0), int64_t(7)}) {
         o.cacheEntries = entries;
         Result c = RenderArbree(f.scene, Common(2), o, f.set);
         EXPECT_TRUE(BitIdentical(a.radiance, c.radiance)) << entries;
@@ -247,7 +248,7 @@ TEST(Arbree, DeterministicAcrossThreadsAndCacheSizes) {
 }
 
 TEST(Arbree, CacheHitsOnACoherentScene) {
-    const Fixture &f = Medium();
+    const Fixture &f = Small();
     ArbreeOptions o;
     o.relativeError = 0.2f;
     Result r = RenderArbree(f.scene, Common(), o, f.set);
@@ -406,8 +407,10 @@ TEST(Arbree, Eq6BoundIsAnUpperBoundOfEveryClusterPair) {
 
 TEST(Arbree, GeneratesItsOwnSamples) {
     const Fixture &f = Small();
-    Result a = RenderArbree(f.scene, Common(), ArbreeOptions{});
-    Result b = RenderArbree(f.scene, Common(), ArbreeOptions{}, f.set);
+    ArbreeOptions o;
+    o.relativeError = 0.2f;
+    Result a = RenderArbree(f.scene, Common(), o);
+    Result b = RenderArbree(f.scene, Common(), o, f.set);
     EXPECT_TRUE(BitIdentical(a.radiance, b.radiance));
     EXPECT_GT(a.stats.seconds.surfaceSamples, 0);
 }

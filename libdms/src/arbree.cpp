@@ -180,11 +180,12 @@ class CutRefiner {
         size_t cutSize = triples_.size();
         const float relErr = ctx_.options.relativeError;
         const size_t maxCut = size_t(ctx_.options.maxCut);
-        // Stop rule (dms/arbree.h): the root-sum-square of the bounds left in the cut against the
-        // running total; the largest bound is refined first.
+        // Stop rule (dms/arbree.h): half the root-sum-square of the bounds left in the cut (a bound
+        // on the standard deviation of the pixel's error) against the running total; the largest
+        // bound is refined first. Compared as boundSq <= (2 relErr total)^2.
         while (!heap_.empty() && cutSize < maxCut) {
             const auto [bound, t] = heap_.front();
-            const double limit = double(relErr) * std::max({total_[0], total_[1], total_[2]});
+            const double limit = 2.0 * double(relErr) * std::max({total_[0], total_[1], total_[2]});
             // The running sum loses the small terms to cancellation once the large ones are gone:
             // it is recomputed from the heap before stopping and every 64 splits.
             if (boundSq_ <= limit * limit || cutSize % 64 == 0) {

@@ -26,14 +26,18 @@
 // with s = s(S), l = l(S, L), A_S the node's area, I_L the node's intensity, F_ub =
 // IrradianceFactorUpperBound (dms/light_tree.h: box-to-box distance with the same clamp, cone
 // bounds, no visibility). The triple of largest max-channel bound is replaced by its two children
-// along one dimension while sqrt(sum over the cut of bound^2) exceeds
-// relativeError * MaxComponent(current total) and the cut has fewer than maxCut triples. Each
-// bound bounds its triple's |exact - est|, and the triples' errors are independent (separate
-// representatives), so the root-sum-square is a bound on the standard deviation of the pixel's
-// error; lightcuts' per-triple rule (largest bound <= relativeError * total) lets the pixel's
-// error grow with the square root of the number of triples near the threshold (measured 2.5-3x
-// relativeError). When maxCut binds, the cut stops with the largest bounds refined, and the
-// estimate stays unbiased (no shared representatives, see above).
+// along one dimension while sigma_ub = sqrt(sum over the cut of bound^2) / 2 exceeds
+// relativeError * MaxComponent(current total) and the cut has fewer than maxCut triples. A
+// triple's estimate and its exact value both lie in [0, bound], and the estimate is unbiased (its
+// representatives are drawn in proportion to area and intensity), so its error has a standard
+// deviation of at most bound / 2 (Popoviciu's inequality); the triples' errors are independent
+// (separate representatives), so sigma_ub bounds the standard deviation of the pixel's error and
+// relativeError is a bound on its relative standard deviation. Lightcuts' per-triple rule
+// (largest bound <= relativeError * total) lets the pixel's error grow with the square root of
+// the number of triples near the threshold (measured 2.5-3x relativeError). The refinement order
+// does not depend on relativeError, so a smaller relativeError gives the same cut or a refinement
+// of it. When maxCut binds, the cut stops with the largest bounds refined, and the estimate stays
+// unbiased (no shared representatives, see above).
 // Split rule: a leaf dimension is never split; otherwise the dimension whose factor varies most
 // over the triple, each variation measured as a log ratio: surface ln(Rd_ub(d_min) / Rd(d_max))
 // (d_min, d_max the nearest and farthest distance from x_o to box_S; max channel) + the normal
@@ -74,8 +78,9 @@
 namespace dms {
 
 struct ArbreeOptions {
-    /// Relative error: refinement stops when the root-sum-square of the Eq. 6 bounds in the cut is
-    /// at most relativeError * (max channel of the running estimate). >= 0; 0 refines until every
+    /// Relative error: refinement stops when half the root-sum-square of the Eq. 6 bounds in the
+    /// cut (a bound on the standard deviation of the pixel's error) is at most relativeError *
+    /// (max channel of the running estimate). >= 0; 0 refines until every
     /// triple is exact or has a zero bound (or maxCut is reached). Default 2%.
     float relativeError = 0.02f;
     /// Largest number of triples in a camera sample's cut. >= 1. Lightcuts' 1000 binds on most

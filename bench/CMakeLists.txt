@@ -32,6 +32,30 @@ if(TARGET dms_pbrt)
     DMS_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 endif()
 
+# The version of the code the exact reference depends on, for the benchmarks' reference caches
+# (bench_closeup, bench_arbree_scene): a hash of every library and host source file except the
+# other methods' own implementation files (which the reference never calls). Regenerated at build
+# time whenever one of those files changes (the list is refreshed when files are added).
+file(GLOB_RECURSE DMS_REFERENCE_CODE CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/libdms/src/* ${PROJECT_SOURCE_DIR}/libdms/include/*
+  ${PROJECT_SOURCE_DIR}/pbrt_integration/src/* ${PROJECT_SOURCE_DIR}/pbrt_integration/include/*
+  ${PROJECT_SOURCE_DIR}/data/profiles/*)
+list(FILTER DMS_REFERENCE_CODE EXCLUDE REGEX
+  "/(arbree|dual_matrix|jensen_buhler|ls_pass|sc_pass|camera_clusters|gather_[a-z_]*)\\.(cpp|h)$")
+list(SORT DMS_REFERENCE_CODE)
+string(REPLACE ";" "\n" _dms_ref_list "${DMS_REFERENCE_CODE}")
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/reference_code_files.txt
+  CONTENT "${_dms_ref_list}\n")
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/reference_code_hash.h
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+          -DLIST=${CMAKE_CURRENT_BINARY_DIR}/generated/reference_code_files.txt
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/reference_code_hash.h
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/reference_code_hash.cmake
+  DEPENDS ${DMS_REFERENCE_CODE} ${CMAKE_CURRENT_SOURCE_DIR}/reference_code_hash.cmake
+          ${CMAKE_CURRENT_BINARY_DIR}/generated/reference_code_files.txt
+  COMMENT "Hashing the reference's code (bench reference caches)" VERBATIM)
+add_custom_target(dms_reference_code_hash DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/generated/reference_code_hash.h)
+
 # The close-up "Sculpture" situation through the whole host: every method vs the reference.
 if(TARGET dms_pbrt)
   add_executable(bench_closeup bench_closeup.cpp)
@@ -41,6 +65,8 @@ if(TARGET dms_pbrt)
     set(DMS_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Optional public test data")
   endif()
   target_compile_definitions(bench_closeup PRIVATE DMS_SHARED_DATA_DIR="${DMS_SHARED_DATA_DIR}")
+  target_include_directories(bench_closeup PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  add_dependencies(bench_closeup dms_reference_code_hash)
 endif()
 
 # Fitted compact profiles (dms_fit, issue 7) vs the better dipole: ns per RGB evaluation.
@@ -73,4 +99,6 @@ endif()
 if(TARGET dms_pbrt)
   add_executable(bench_arbree_scene bench_arbree_scene.cpp)
   target_link_libraries(bench_arbree_scene PRIVATE dms::pbrt dms::dms dms_warnings)
+  target_include_directories(bench_arbree_scene PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  add_dependencies(bench_arbree_scene dms_reference_code_hash)
 endif()

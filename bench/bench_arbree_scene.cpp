@@ -7,14 +7,19 @@
 // usage: bench_arbree_scene SCENE.pbrt [--spp N] [--threads N] [--refcache FILE]
 //                           [--relerrors 0.05,0.02,0.01] [--maxcut N] [--cache N]
 //                           [--treeseeds 0,1,2] [--methods arbree,dms,jb] [--set name=value]... [--csv out.csv]
-//   --refcache stores the reference radiance (binary) and reuses it when the camera sample
-//   count matches (the reference is by far the slowest run).
+//   --refcache stores the reference radiance (binary) and reuses it only when its key matches: a
+//   hash of everything the reference depends on (the scene file's text, the --set values, the
+//   camera samples, surface samples, VPLs, media (Rd and eta), the common options and the version
+//   of the reference's code, DMS_REFERENCE_CODE_HASH); otherwise it renders and overwrites it
+//   (the reference is by far the slowest run).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -29,6 +34,8 @@
 #include <dms_pbrt/parser.h>
 #include <dms_pbrt/render.h>
 #include <dms_pbrt/vpls.h>
+
+#include "reference_code_hash.h"
 
 using namespace dms;
 using namespace dms::pbrt;
@@ -60,6 +67,49 @@ Error Compare(const std::vector<RGB> &img, const std::vector<RGB> &ref) {
     e.maxOverMean = mean > 0 ? maxAbs / mean : 0;
     e.meanRatio = sum > 0 ? sumImg / sum : 0;
     return e;
+}
+
+/// FNV-1a over values, field by field (no padding bytes), stable across runs.
+struct KeyHash {
+    uint64_t h = 1469598103934665603ull;
+    void Bytes(const void *p, size_t n) {
+        const unsigned char *c = static_cast<const unsigned char *>(p);
+        for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ull;
+    }
+    template <typename T> void Pod(T v) { Bytes(&v, sizeof v); }
+    void Str(const std::string &s) {
+        Pod(uint64_t(s.size()));
+        Bytes(s.data(), s.size());
+    }
+    void V(Vec3f v) { Pod(v.x), Pod(v.y), Pod(v.z); }
+    void C(RGB c) { Pod(c[0]), Pod(c[1]), Pod(c[2]); }
+};
+
+/// The reference cache key (see the usage above).
+uint64_t ReferenceKey(const std::string &sceneText, const std::vector<std::pair<std::string, std::string>> &sets,
+                      const SceneInput &in, const CommonOptions &common, const SurfaceSampleSet &set) {
+    KeyHash k;
+    k.Str("bench_arbree_scene reference v2|code " DMS_REFERENCE_CODE_HASH);
+    k.Str(sceneText);
+    for (const auto &[n, v] : sets) k.Str(n + "=" + v);
+    k.Pod(uint64_t(in.cameraSamples.size()));
+    for (const CameraSample &c : in.cameraSamples) k.V(c.p), k.V(c.n), k.V(c.wo), k.Pod(c.object);
+    k.Pod(uint64_t(set.samples.size()));
+    for (const SurfaceSample &x : set.samples) k.V(x.p), k.V(x.n), k.Pod(x.area), k.Pod(x.object);
+    for (const ObjectSampleRange &o : set.objects) k.Pod(o.first), k.Pod(o.count);
+    k.Pod(uint64_t(in.lights.size()));
+    for (const Vpl &l : in.lights)
+        k.Pod(int(l.type)), k.V(l.p), k.V(l.n), k.C(l.intensity), k.Pod(l.cosFalloffStart), k.Pod(l.cosFalloffEnd);
+    for (const TranslucentObject &o : in.objects) k.Pod(o.medium);
+    for (const DiffusionProfile &m : in.media) {  // a fingerprint: Rd over 1e-4 .. 1e2 scene units
+        k.Pod(m.Eta());
+        for (int i = 0; i <= 48; ++i) k.C(m.Rd(1e-4f * std::pow(10.f, float(i) / 8)));
+        for (float cosO : {0.f, 0.5f, 1.f}) k.C(RGB(ExitFactor(m, cosO, common.exitNormalization)));
+    }
+    k.Pod(in.rayEpsilon);
+    k.Pod(common.vplClampDistance), k.Pod(int(common.exitNormalization)), k.Pod(common.singleScattering);
+    k.Pod(common.singleScatteringSamples), k.Pod(common.seed);
+    return k.h;
 }
 
 std::vector<std::string> Split(const std::string &s) {
@@ -114,6 +164,11 @@ int main(int argc, char **argv) {
         }
     }
 
+    std::string sceneText;
+    {
+        std::ifstream f(scenePath, std::ios::binary);
+        sceneText.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+    }
     SceneDescription desc = ParseSceneFile(scenePath);
     for (const auto &[k, v] : sets)
         desc.integrator.parameters.Override(k, v, SubsurfaceIntegrator::ParameterType(k));
@@ -136,14 +191,23 @@ int main(int argc, char **argv) {
         std::printf("scene %s: %zu camera samples, %zu surface samples, %zu VPLs, %d threads\n",
                     scenePath.c_str(), cameraSamples.size(), set.size(), vpls.vpls.size(), threads);
         std::vector<RGB> ref;
+        const uint64_t key = ReferenceKey(sceneText, sets, in, common, set);
+        static constexpr char kMagic[8] = {'D', 'M', 'S', 'R', 'E', 'F', '2', '\0'};
         if (!refCache.empty()) {
             std::ifstream f(refCache, std::ios::binary);
-            uint64_t n = 0;
-            if (f.read(reinterpret_cast<char *>(&n), sizeof n) && n == cameraSamples.size()) {
+            char magic[8] = {};
+            uint64_t fileKey = 0, n = 0;
+            if (f.read(magic, sizeof magic) && std::equal(magic, magic + 8, kMagic) &&
+                f.read(reinterpret_cast<char *>(&fileKey), sizeof fileKey) &&
+                f.read(reinterpret_cast<char *>(&n), sizeof n) && fileKey == key && n == cameraSamples.size()) {
                 ref.resize(n);
                 f.read(reinterpret_cast<char *>(ref.data()), std::streamsize(n * sizeof(RGB)));
                 if (!f) ref.clear();
-                else std::printf("reference: read from %s\n", refCache.c_str());
+                else std::printf("reference: read from %s (key %016llx)\n", refCache.c_str(), (unsigned long long)key);
+            } else if (f.is_open()) {
+                std::printf("reference: %s is for other inputs or code (key %016llx, this run %016llx): "
+                            "rendering it again\n", refCache.c_str(), (unsigned long long)fileKey,
+                            (unsigned long long)key);
             }
         }
         if (ref.empty()) {
@@ -153,6 +217,8 @@ int main(int argc, char **argv) {
             if (!refCache.empty()) {
                 std::ofstream f(refCache, std::ios::binary);
                 const uint64_t n = ref.size();
+                f.write(kMagic, sizeof kMagic);
+                f.write(reinterpret_cast<const char *>(&key), sizeof key);
                 f.write(reinterpret_cast<const char *>(&n), sizeof n);
                 f.write(reinterpret_cast<const char *>(ref.data()), std::streamsize(n * sizeof(RGB)));
             }

@@ -7,7 +7,9 @@
 //
 // Every run renders in its own child process (its peak RSS is reported); the reference image is
 // cached by a hash of the scene text (DMS_BENCH_CACHE or --cache, default $TMPDIR/dms_bench_cache)
-// because it takes minutes at 400k samples.
+// because it takes minutes at 400k samples. The key covers everything the reference depends on:
+// the scene text, the bunny mesh's contents, the --set values and the version of the reference's
+// code (DMS_REFERENCE_CODE_HASH, a build-time hash of the library and host sources).
 //
 // usage: bench_closeup [--bunny] [--samples N] [--threads T] [--csv out.csv] [--cache DIR]
 //                      [--runs 'dms;dms:epsilon=0.003,delta=0.003;jb;jb:slices=1024']
@@ -23,6 +25,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -35,6 +38,8 @@
 
 #include <dms_pbrt/image.h>
 #include <dms_pbrt/render_job.h>
+
+#include "reference_code_hash.h"
 
 namespace fs = std::filesystem;
 
@@ -204,13 +209,18 @@ int main(int argc, char **argv) {
     const std::string text = SceneText(bunny, bunnyPath, samples);
     std::ofstream(scene) << text;
 
-    // The reference depends only on the scene text (and the seed, 0): cache it.
+    // The reference depends on the scene (text and mesh), the --set values for every run, the
+    // seed (0) and the code: cache it under a key of all of them (the table still warns when the
+    // light or sample counts differ from the reference's).
+    std::string meshText;
+    if (bunny) {
+        std::ifstream m(bunnyPath, std::ios::binary);
+        meshText.assign(std::istreambuf_iterator<char>(m), std::istreambuf_iterator<char>());
+    }
     char key[32];
-    // The key holds the scene text and the --set values for every run. Clear the cache when the
-    // host's light or sample generation changes (the runs would be compared with a stale image;
-    // the table warns when the light or sample counts differ from the reference's).
     std::snprintf(key, sizeof key, "%016llx",
-                  (unsigned long long)Fnv1a(text + "|reference|v1" + commonKey));
+                  (unsigned long long)Fnv1a(text + "|mesh " + std::to_string(Fnv1a(meshText)) +
+                                            "|reference|code " DMS_REFERENCE_CODE_HASH + commonKey));
     fs::create_directories(cacheDir);
     MethodRun ref = ParseRun("reference");
     ref.sets = common;

@@ -153,15 +153,16 @@ TEST(Arbree, FullyRefinedCutEqualsReference) {
     EXPECT_LT(MaxRelDiff(rc.radiance, refc), 1e-4);
 }
 
+// relativeError works at the default maxCut: the error falls as it goes 0.05 -> 0.02 -> 0.01 (the
+// issue's settings), each cut converges below maxCut, and the error stays below relativeError.
 TEST(Arbree, ErrorFallsWithRelativeError) {
     const Fixture &f = Medium();
     const double mean = Mean(f.ref);
     double prev = 1e30;
     int64_t prevTriples = 0;
-    for (float e : {0.1f, 0.05f, 0.02f}) {
-        ArbreeOptions o;
+    for (float e : {0.05f, 0.02f, 0.01f}) {
+        ArbreeOptions o;  // the default maxCut
         o.relativeError = e;
-        o.maxCut = 100000;
         Result r = RenderArbree(f.scene, Common(), o, f.set);
         const double rel = Rmse(r.radiance, f.ref) / mean;
         const Stats::Counts &c = r.stats.counts;

@@ -83,10 +83,12 @@ struct ArbreeOptions {
     /// (max channel of the running estimate). >= 0; 0 refines until every
     /// triple is exact or has a zero bound (or maxCut is reached). Default 2%.
     float relativeError = 0.02f;
-    /// Largest number of triples in a camera sample's cut. >= 1. Lightcuts' 1000 binds on most
-    /// close-ups at relativeError 0.02 (docs/integrator.md); 4000 lets it converge on the default
-    /// scene and bounds the cost elsewhere.
-    int maxCut = 4000;
+    /// Largest number of triples in a camera sample's cut: a safety limit on the cost of one
+    /// camera sample, not a quality setting (while it binds, relativeError has no effect there:
+    /// the cut is the same maxCut-triple refinement for any relativeError). >= 1. Sized so that
+    /// relativeError 0.01 converges on the close-up and the default scene (docs/integrator.md;
+    /// lightcuts' 1000 and the earlier 4000 bind there from relativeError 0.05 down).
+    int maxCut = 20000;
     /// Slots of the form-factor cache (the paper's runs: 1,000,000). >= 0; 0 disables caching.
     int64_t cacheEntries = 1'000'000;
     bool IsValid(std::string *why) const;

@@ -3,7 +3,7 @@
 # and prints the comparison table of docs/validation.md.
 #
 # Usage: scripts/validate.sh [options] [SCENE ...] [-- DMS_RENDER_OPTIONS ...]
-#   SCENE             slab | skin_sphere | bunny | corner, or a path to a .pbrt file (regions are chosen
+#   SCENE             slab | skin_sphere | sky_sphere | bunny | corner, or a path to a .pbrt file (regions are chosen
 #                     by the file name's prefix before the first "-" or "."); default: slab skin_sphere bunny
 #   --mitsuba-spp N   Mitsuba samples per pixel (default 1024); converged images are cached in
 #                     .cache/mitsuba keyed by scene content, spp and seed
@@ -58,6 +58,7 @@ targ=()
 regions() {
     case "$1" in
         slab) echo "--region centre=24,24,40,40" ;;
+        sky_sphere) echo "--region centre=12,12,20,20" ;;
         skin_sphere) echo "--region sphere_centre=56,46,72,62 --region floor_front=56,94,72,110" ;;
         bunny) echo "--region bunny_body=56,72,72,88 --region floor_front=56,112,72,128" ;;
         corner) echo "--region corner=48,0,64,16 --region wall_floor=0,84,16,92 --region contact=56,90,72,98 --region sphere_low=56,80,72,88" ;;
@@ -68,7 +69,7 @@ regions() {
 printf '%-28s %-26s %-26s %-9s %s\n' scene "dms mean (rgb)" "mitsuba mean (rgb)" "blk16" "regions (dms/mitsuba - 1)"
 for s in "${scenes[@]}"; do
     case "$s" in
-        slab|skin_sphere|corner) file="$root/data/scenes/validation/$s.pbrt" ;;
+        slab|skin_sphere|sky_sphere|corner) file="$root/data/scenes/validation/$s.pbrt" ;;
         bunny)
             if [[ -z "$shared" || ! -f "$shared/meshes/stanford_bunny.ply" ]]; then
                 echo "bunny: skipped (DMS_SHARED_DATA_DIR with meshes/stanford_bunny.ply not found)"

@@ -34,6 +34,15 @@ sed "s/$mat/\"float scale\" [ 5 ] \"float eta\" [ 1.33 ]/" "$sphere" > "$dir/ski
 sed "s/$mat/\"float scale\" [ 20 ] \"float eta\" [ 1.33 ]/" "$sphere" > "$dir/skin_sphere-scale20.pbrt"
 sed "s/$mat/\"float scale\" [ 10 ] \"float eta\" [ 1.0001 ]/" "$sphere" > "$dir/skin_sphere-eta1.pbrt"
 
+# Sphere of the slab's medium under a uniform sky: the size sweep (radius 2 ... 60 diffusion
+# lengths at scale 5 ... 150), and the same sphere in Skin1.
+skysphere="$root/data/scenes/validation/sky_sphere.pbrt"
+for s in 5 20 40 150; do
+    sed 's/"float scale" \[ 10 \]/"float scale" [ '"$s"' ]/' "$skysphere" > "$dir/sky_sphere-scale$s.pbrt"
+done
+sed -e 's/"rgb sigma_a" \[ 0.05 0.05 0.05 \] "rgb sigma_s" \[ 1 1 1 \]/"string name" [ "Skin1" ]/' \
+    -e 's/"float g" \[ 0 \] "float eta" \[ 1.3 \]/"float eta" [ 1.33 ]/' "$skysphere" > "$dir/sky_sphere-skin1.pbrt"
+
 # Slab: index-matched boundary, and the albedos of Skin1's channels.
 sed 's/"float eta" \[ 1.3 \]/"float eta" [ 1.0001 ]/' "$slab" > "$dir/slab-eta1.pbrt"
 sed 's/"rgb sigma_a" \[ 0.05 0.05 0.05 \] "rgb sigma_s" \[ 1 1 1 \]/"rgb sigma_a" [ 0.032 0.17 0.48 ] "rgb sigma_s" [ 0.74 0.88 1.01 ]/' \

@@ -1,8 +1,9 @@
 // bench_arbree_scene: the Arbree et al. 2008 baseline on a scene file through the host, against
 // the exact reference on the SAME camera samples, surface samples and VPLs, with dms and jb for
 // comparison. Measures the multiple-scattering radiance per camera sample (the part the methods
-// compute; diffuse shading is skipped): RMSE/mean, the largest |error| / mean, mean ratio, time,
-// cut sizes (mean and largest per camera sample) and the form-factor cache hit rate.
+// compute; diffuse shading is skipped): RMSE/mean, the largest |error| / mean, mean ratio, time
+// (wall and process CPU), cut sizes (mean and largest per camera sample) and the form-factor cache
+// hit rate.
 //
 // usage: bench_arbree_scene SCENE.pbrt [--spp N] [--threads N] [--refcache FILE]
 //                           [--relerrors 0.05,0.02,0.01] [--maxcut N] [--cache N]
@@ -24,6 +25,8 @@
 #include <string>
 #include <vector>
 
+#include <sys/resource.h>
+
 #include <dms/arbree.h>
 #include <dms/dual_matrix.h>
 #include <dms/jensen_buhler.h>
@@ -44,6 +47,14 @@ namespace {
 
 double Now() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+/// CPU seconds of this process (user + system, all threads): less sensitive than wall time to
+/// other load on a shared machine.
+double CpuNow() {
+    struct rusage ru {};
+    ::getrusage(RUSAGE_SELF, &ru);
+    return double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
 }
 
 struct Error {
@@ -182,7 +193,7 @@ int main(int argc, char **argv) {
 
     std::FILE *out = std::fopen(csv.c_str(), "w");
     if (out)
-        std::fprintf(out, "method,setting,seconds,rmse_over_mean,max_over_mean,mean_ratio,mean_cut,max_cut,"
+        std::fprintf(out, "method,setting,seconds,cpu_seconds,rmse_over_mean,max_over_mean,mean_ratio,mean_cut,max_cut,"
                           "cache_hit_rate,shadow_rays\n");
 
     MultipleScatteringFn ms = [&](std::span<const CameraSample> cameraSamples) {
@@ -223,19 +234,19 @@ int main(int argc, char **argv) {
                 f.write(reinterpret_cast<const char *>(ref.data()), std::streamsize(n * sizeof(RGB)));
             }
         }
-        std::printf("%-8s %-9s %8s %10s %10s %8s %9s %8s %8s %11s\n", "method", "setting", "seconds",
+        std::printf("%-8s %-9s %8s %8s %10s %10s %8s %9s %8s %8s %11s\n", "method", "setting", "seconds", "cpu_s",
                     "rmse/mean", "max/mean", "mean", "mean_cut", "max_cut", "hit_rate", "shadow_rays");
-        auto report = [&](const std::string &m, const std::string &setting, double s, const Result &r) {
+        auto report = [&](const std::string &m, const std::string &setting, double s, double cpu, const Result &r) {
             const Error e = Compare(r.radiance, ref);
             const Stats::Counts &c = r.stats.counts;
             const double hit = c.cacheLookups > 0 ? double(c.cacheHits) / double(c.cacheLookups) : 0.0;
             const double meanCut = c.cameraSamples > 0 ? double(c.cutSizeTotal) / double(c.cameraSamples) : 0.0;
-            std::printf("%-8s %-9s %8.2f %10.5f %10.5f %8.4f %9.1f %8lld %8.3f %11lld\n", m.c_str(), setting.c_str(), s,
+            std::printf("%-8s %-9s %8.2f %8.2f %10.5f %10.5f %8.4f %9.1f %8lld %8.3f %11lld\n", m.c_str(), setting.c_str(), s, cpu,
                         e.rmseOverMean, e.maxOverMean, e.meanRatio, meanCut, (long long)c.cutSizeMax, hit,
                         (long long)c.shadowRays);
             std::fflush(stdout);
             if (out)
-                std::fprintf(out, "%s,%s,%.4f,%.6f,%.6f,%.6f,%.2f,%lld,%.4f,%lld\n", m.c_str(), setting.c_str(), s,
+                std::fprintf(out, "%s,%s,%.4f,%.4f,%.6f,%.6f,%.6f,%.2f,%lld,%.4f,%lld\n", m.c_str(), setting.c_str(), s, cpu,
                              e.rmseOverMean, e.maxOverMean, e.meanRatio, meanCut, (long long)c.cutSizeMax, hit,
                              (long long)c.shadowRays);
         };
@@ -249,18 +260,18 @@ int main(int argc, char **argv) {
                     o.relativeError = std::stof(re);
                     if (maxCut > 0) o.maxCut = maxCut;
                     if (cache >= 0) o.cacheEntries = cache;
-                    const double t0 = Now();
+                    const double t0 = Now(), c0 = CpuNow();
                     Result r = RenderArbree(in, ac, o, set);
-                    report(m, ts == "0" ? re : re + "/s" + ts, Now() - t0, r);
+                    report(m, ts == "0" ? re : re + "/s" + ts, Now() - t0, CpuNow() - c0, r);
                 }
             } else if (m == "dms") {
-                const double t0 = Now();
+                const double t0 = Now(), c0 = CpuNow();
                 Result r = RenderDualMatrix(in, common, settings.dualMatrix, set);
-                report(m, "default", Now() - t0, r);
+                report(m, "default", Now() - t0, CpuNow() - c0, r);
             } else if (m == "jb") {
-                const double t0 = Now();
+                const double t0 = Now(), c0 = CpuNow();
                 Result r = RenderJensenBuhler(in, common, settings.jensenBuhler, set);
-                report(m, "default", Now() - t0, r);
+                report(m, "default", Now() - t0, CpuNow() - c0, r);
             } else {
                 std::fprintf(stderr, "bench_arbree_scene: unknown method %s\n", m.c_str());
             }

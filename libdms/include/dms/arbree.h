@@ -29,7 +29,8 @@
 // along one dimension while sigma_ub = sqrt(sum over the cut of bound^2) / 2 exceeds
 // relativeError * MaxComponent(current total) and the cut has fewer than maxCut triples. A
 // triple's estimate and its exact value both lie in [0, bound], and the estimate is unbiased (its
-// representatives are drawn in proportion to area and intensity), so its error has a standard
+// representatives are drawn in proportion to area and luminance; per channel exactly so when the
+// cluster's lights share one chromaticity, with a small bias otherwise), so its error has a standard
 // deviation of at most bound / 2 (Popoviciu's inequality); the triples' errors are independent
 // (separate representatives), so sigma_ub bounds the standard deviation of the pixel's error and
 // relativeError is a bound on its relative standard deviation. Lightcuts' per-triple rule

@@ -4,11 +4,14 @@ project(dms VERSION 0.1.0
         LANGUAGES CXX)
 
 # ---- options (all prefixed DMS_) -------------------------------------------------------------
-option(DMS_BUILD_HOST     "Build pbrt_integration (Embree/OpenEXR host) and dms_render" ON)
-option(DMS_BUILD_APPS     "Build the command-line apps (dms_render, dms_fit)" ON)
-option(DMS_BUILD_TESTS    "Build the GoogleTest suites and register them with CTest" ON)
-option(DMS_BUILD_BENCHMARKS "Build the benchmark programs under bench/" ON)
-option(DMS_BUILD_EXAMPLES "Build the example hosts under examples/" ON)
+# Built as a subproject (add_subdirectory / FetchContent) only the library is built by default:
+# a renderer that embeds libdms needs TBB, CGAL and nlohmann_json at build time and nothing else.
+option(DMS_BUILD_HOST     "Build pbrt_integration (Embree/OpenEXR host) and dms_render" ${PROJECT_IS_TOP_LEVEL})
+option(DMS_BUILD_APPS     "Build the command-line apps (dms_render, dms_fit)" ${PROJECT_IS_TOP_LEVEL})
+option(DMS_BUILD_TESTS    "Build the GoogleTest suites and register them with CTest" ${PROJECT_IS_TOP_LEVEL})
+option(DMS_BUILD_BENCHMARKS "Build the benchmark programs under bench/" ${PROJECT_IS_TOP_LEVEL})
+option(DMS_BUILD_EXAMPLES "Build the example hosts under examples/" ${PROJECT_IS_TOP_LEVEL})
+option(DMS_INSTALL        "Generate the install rules (library, headers, CMake package, data)" ${PROJECT_IS_TOP_LEVEL})
 option(DMS_BUILD_FUZZERS  "Build libFuzzer targets (needs clang)" OFF)
 option(DMS_SANITIZE       "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(DMS_WERROR         "Treat warnings in our code as errors" OFF)
@@ -61,4 +64,6 @@ if(DMS_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-include(DmsInstall)
+if(DMS_INSTALL)
+  include(DmsInstall)
+endif()

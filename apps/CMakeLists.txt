@@ -11,4 +11,4 @@ target_include_directories(dms_fit PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fit)
 target_link_libraries(dms_fit PRIVATE dms::dms Ceres::ceres nlohmann_json::nlohmann_json dms_warnings)
 target_compile_definitions(dms_fit PRIVATE
   DMS_CERES_VERSION="${Ceres_VERSION}" DMS_EMBREE_VERSION="${embree_VERSION}"
-  DMS_OPENEXR_VERSION="${OpenEXR_VERSION}")
+  DMS_OPENEXR_VERSION="${OpenEXR_VERSION}" DMS_SOURCE_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")

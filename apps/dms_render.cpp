@@ -66,8 +66,9 @@ int main(int argc, char **argv) {
             return argv[++i];
         };
         if (a == "--version") {
-            std::printf("dms_render %s\n%sCeres %s\n", DMS_VERSION_STRING,
-                        dms::pbrt::BuildInfo().c_str(), DMS_CERES_VERSION);
+            std::printf("dms_render %s\n%sCeres %s\ndefault scene: %s\n", DMS_VERSION_STRING,
+                        dms::pbrt::BuildInfo().c_str(), DMS_CERES_VERSION,
+                        dms::pbrt::DefaultScenePath().c_str());
             return 0;
         } else if (a == "--help" || a == "-h") {
             std::printf("%s", kUsage);

@@ -27,3 +27,16 @@ foreach(app dms_render dms_fit)
     install(TARGETS ${app} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()
 endforeach()
+
+# Data the programs find relative to their own location (<prefix>/bin/../share/dms): the bundled
+# default scene of dms_render, the fitted profiles of the measured media, and dms_fit's plot script.
+set(DMS_INSTALL_DATADIR "${CMAKE_INSTALL_DATADIR}/dms")
+install(FILES data/scenes/default.pbrt DESTINATION ${DMS_INSTALL_DATADIR}/scenes)
+install(DIRECTORY data/profiles DESTINATION ${DMS_INSTALL_DATADIR})
+install(FILES scripts/plot_profile.py DESTINATION ${DMS_INSTALL_DATADIR}/scripts)
+
+# pkg-config for build systems other than CMake: `pkg-config --static --cflags --libs dms`.
+# Relocatable: the prefix is found from the .pc file's own place, so `--prefix` at install works.
+file(RELATIVE_PATH DMS_PC_TO_PREFIX "/root/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/root")
+configure_file(cmake/dms.pc.in "${PROJECT_BINARY_DIR}/dms.pc" @ONLY)
+install(FILES "${PROJECT_BINARY_DIR}/dms.pc" DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -39,7 +39,19 @@ add_test(NAME install_consumer
   COMMAND ${CMAKE_COMMAND}
     -DDMS_BUILD_DIR=${PROJECT_BINARY_DIR}
     -DDMS_CONSUMER_SRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DDMS_EXAMPLE_SRC=${PROJECT_SOURCE_DIR}/examples/minimal_host.cpp
     -DDMS_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
     -DDMS_GENERATOR=${CMAKE_GENERATOR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(install_consumer PROPERTIES LABELS "install" TIMEOUT 600)
+
+# ---- the source tree embedded with add_subdirectory needs only the library's dependencies ----
+# Configure only (a few seconds): the host's, the apps' and the tests' packages are disabled, so
+# the configuration fails if any optional part is still on for a subproject.
+add_test(NAME subproject_configure
+  COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/subproject
+    -B ${CMAKE_CURRENT_BINARY_DIR}/subproject_work -G ${CMAKE_GENERATOR}
+    -DDMS_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DCMAKE_DISABLE_FIND_PACKAGE_embree=ON -DCMAKE_DISABLE_FIND_PACKAGE_OpenEXR=ON
+    -DCMAKE_DISABLE_FIND_PACKAGE_Ceres=ON -DCMAKE_DISABLE_FIND_PACKAGE_GTest=ON)
+set_tests_properties(subproject_configure PROPERTIES LABELS "install" TIMEOUT 120)

@@ -1,6 +1,6 @@
-// Independent reference values for the diffusion tests, copied as literals from
-// /work/shared/reference/reference_values.json (computed with mpmath at 50 digits by the reference
-// author, cross-checked against tatsy/DiffusionApprox; see diffusion.md section 5), so that the
+// Independent reference values for the diffusion tests, copied as literals from a table computed
+// outside this project (mpmath at 50 digits by its author, cross-checked against
+// tatsy/DiffusionApprox), so that the
 // tests run on a clean checkout. Units: mm, mm^-1, R_d in mm^-2.
 #pragma once
 
@@ -29,7 +29,7 @@ struct RefMoments {
 
 inline constexpr double kRefRadii[5] = {0, 0.01, 0.1, 1, 10};
 
-// Generated from /work/shared/reference/reference_values.json (mpmath, 50 digits, printed to 15
+// Generated from that independent table (mpmath, 50 digits, printed to 15
 // significant digits). Keys: materials.<name>.channels.<C>.{classical_Rd, better_Rd,
 // better_Rd_exact_fresnel_moments}.<r>, .classical_total.closed_form, .better_total.closed_form,
 // .derived.{classical,better}.*

@@ -139,7 +139,7 @@ TEST(FresnelMoments, ExactAgreesWithBruteForceOverTheHardEtas) {
 }
 
 TEST(FresnelMoments, ExactIsContinuousAndMonotoneAboveOne) {
-    // Exact 2C1 rises from 0 at eta = 1 (infinite slope; 2C1(1.01) = 0.0228, diffusion.md 4.5.3).
+    // Exact 2C1 rises from 0 at eta = 1 (infinite slope; 2C1(1.01) = 0.0228 by quadrature).
     EXPECT_NEAR(ComputeFresnelMoments(1.01, MomentsMode::Exact).twoC1, 0.0228, 1e-4);
     double prev = 0;
     for (double eta = 1.0 + 1e-9; eta < 4; eta *= 1.01) {
@@ -152,7 +152,7 @@ TEST(FresnelMoments, ExactIsContinuousAndMonotoneAboveOne) {
 }
 
 TEST(FresnelMoments, FitsDivergeAboveTwoPointFiveButExactDoesNot) {
-    EXPECT_GT(ComputeFresnelMoments(3.0, MomentsMode::Fit).twoC1, 1.0);  // 1.15388 (diffusion.md)
+    EXPECT_GT(ComputeFresnelMoments(3.0, MomentsMode::Fit).twoC1, 1.0);  // 1.15388 (d'Eon & Irving 2011 fit)
     EXPECT_NEAR(ComputeFresnelMoments(3.0, MomentsMode::Exact).twoC1, 0.91958, 1e-5);
     EXPECT_NEAR(ComputeFresnelMoments(3.0, MomentsMode::Exact).threeC2, 0.88269, 1e-5);
     EXPECT_NEAR(ComputeFresnelMoments(2.5, MomentsMode::Exact).twoC1, 0.87550, 1e-5);

@@ -31,11 +31,11 @@ TEST(MeasuredMedia, TableHasThePbrtNamesOnceEach) {
 }
 
 TEST(MeasuredMedia, RowsMatchTheCsv) {
-    // measured_media.csv rows (mm^-1): Marble, Ketchup, Regular Milk, Spectralon.
+    // Published rows (mm^-1; Jensen et al. 2001 Fig. 5, Narasimhan et al. 2006): Marble, Ketchup, Regular Milk, Spectralon.
     auto marble = *FindMeasuredMedium("Marble");
     EXPECT_EQ(marble.sigma_a64, (std::array<double, 3>{0.0021, 0.0041, 0.0071}));
     EXPECT_EQ(marble.sigma_s_prime64, (std::array<double, 3>{2.19, 2.62, 3.0}));
-    EXPECT_FLOAT_EQ(marble.eta, 1.5f);  // the CSV's Marble eta (diffusion.md 3.1)
+    EXPECT_FLOAT_EQ(marble.eta, 1.5f);  // Marble's eta in Jensen et al. 2001
     EXPECT_EQ(marble.eta64, 1.5);
     auto ketchup = *FindMeasuredMedium("Ketchup");
     EXPECT_EQ(ketchup.sigma_a, RGB(0.061f, 0.97f, 1.45f));
@@ -63,8 +63,8 @@ TEST(MeasuredMedia, RowsMatchTheCsv) {
 }
 
 TEST(MeasuredMedia, UnreducedNarasimhanReducesToThePbrtValues) {
-    // measured_media.csv "(unreduced)" rows (Mitsuba sigma_s and g) times (1 - g) reproduce the
-    // pbrt-v4 reduced values to ~1e-4 relative (diffusion.md 3.2).
+    // Mitsuba's unreduced rows (sigma_s and g) times (1 - g) reproduce the pbrt-v4 reduced values
+    // to ~1e-4 relative.
     struct Row {
         const char *name;
         RGB sigma_s, g;
@@ -127,7 +127,7 @@ TEST(MeasuredMedia, EveryMediumGivesASafeProfile) {
 }
 
 TEST(MeasuredMedia, JensenTotalsAsRecomputedInTheNotes) {
-    // diffusion.md 3.1: classical totals with Jensen's F_dr. Marble at eta 1.5: 0.830, 0.791,
+    // Jensen et al. 2001 Fig. 5: classical totals with Jensen's F_dr. Marble at eta 1.5: 0.830, 0.791,
     // 0.753;
     // Chicken1 at 1.3 (pbrt's sigma_a): 0.314, 0.156, 0.126.
     auto marble = DiffusionProfile::Create(

@@ -653,7 +653,7 @@ TEST(BadInput, MutatedScenesThrowOnlySceneErrors) {
     }
 }
 
-// The scenes shipped in /work/shared/data parse (or fail with the documented refusal).
+// The public pbrt-v4 scenes under DMS_SHARED_DATA_DIR parse (or fail with the documented refusal).
 TEST(SharedScenes, CornellBoxScenesParse) {
     const fs::path dir = fs::path(DMS_SHARED_DATA_DIR) / "scenes";
     if (!fs::exists(dir / "cornell_box_sss_blocks.pbrt")) GTEST_SKIP() << "no shared data";

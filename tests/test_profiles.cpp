@@ -385,7 +385,7 @@ TEST(Profile, FloatInputsMatchDoubleInputsToFloatPrecision) {
 }
 
 TEST(Profile, ClassicalExactUsesTheExactDiffuseReflectance) {
-    // Exact mode: F_dr = 2C1(eta) by quadrature, A = (1 + 2C1)/(1 - 2C1) (diffusion.md 2.1).
+    // Exact mode: F_dr = 2C1(eta) by quadrature, A = (1 + 2C1)/(1 - 2C1) (d'Eon 2012).
     const auto &m = kRefMaterials[0];
     DiffusionProfile p = DiffusionProfile::Create(ProfileModel::Dipole, RefCoefficients(m));
     const double twoC1 = dms_test::kRefMoments[1].exact2C1;  // eta 1.3
@@ -439,7 +439,7 @@ TEST(Profile, UpperBoundIsNonIncreasingAndCoversTheProfile) {
 
 // ---- fitted profiles ------------------------------------------------------------------------
 FittedProfileParams SkinGaussians() {
-    // GPU Gems 3 three-layer skin sum of 6 Gaussians (diffusion.md 4.2), variances in mm^2.
+    // GPU Gems 3 three-layer skin sum of 6 Gaussians (d'Eon & Luebke, GPU Gems 3, ch. 14), variances in mm^2.
     FittedProfileParams p;
     p.model = FittedModel::GaussSum;
     const std::vector<double> v = {0.0064, 0.0484, 0.187, 0.567, 1.99, 7.41};

@@ -71,12 +71,18 @@ std::string ShellQuote(const std::string &s) {
     return out + "'";
 }
 
+/// $DMS_PLOT_SCRIPT, else the installed copy (<prefix>/share/dms/scripts/plot_profile.py, found
+/// relative to the running executable), else the source tree's scripts/plot_profile.py.
 std::string PlotScriptPath() {
     if (const char *env = std::getenv("DMS_PLOT_SCRIPT")) return env;
-    // This source file lives in <repo>/apps/fit/; the script in <repo>/scripts/.
-    std::filesystem::path src(__FILE__);
-    return (src.parent_path().parent_path().parent_path() / "scripts" / "plot_profile.py")
-        .string();
+    std::error_code ec;
+    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+        const std::filesystem::path installed =
+            exe.parent_path() / ".." / "share" / "dms" / "scripts" / "plot_profile.py";
+        if (std::filesystem::exists(installed, ec)) return installed.lexically_normal().string();
+    }
+    return DMS_SOURCE_SCRIPTS_DIR "/plot_profile.py";
 }
 
 /// $DMS_PYTHON, else the system interpreter (which has python3-matplotlib on Debian), else

@@ -2,7 +2,7 @@
 // Gaussians) to one channel of a reference diffusion profile, with Ceres. Ceres stays inside
 // fitting.cpp; this header is standard library only.
 //
-// Everything here is in OPTICAL UNITS (diffusion.md 4.4): radii rho = sigma_t' r, profiles
+// Everything here is in OPTICAL UNITS (docs/profile_format.md): radii rho = sigma_t' r, profiles
 // R~(rho) = R_d(r) / sigma_t'^2. For both dipoles R_d depends on (sigma_a, sigma_s') only through
 // sigma_t'^2 R~(sigma_t' r; alpha', eta), so one fit per (alpha', eta) serves every mean free path.
 // Convert a fit back to scene units with ToSceneUnits (scales / sigma_t' or / sigma_t'^2).

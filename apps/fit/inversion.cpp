@@ -17,7 +17,7 @@ namespace {
 constexpr double kLogitBound = 60;
 
 /// Better-dipole total diffuse reflectance in optical units as a function of x = logit(alpha')
-/// (diffusion.md 2.1: D = (2 - alpha')/3, sigma_tr = sqrt(3 (1 - alpha') / (2 - alpha')),
+/// (d'Eon 2012: D = (2 - alpha')/3, sigma_tr = sqrt(3 (1 - alpha') / (2 - alpha')),
 /// z_r = 1, z_v - z_r = 4 A D). Templated for Ceres Jets. Also returns 1 - R_d.
 template <typename T>
 void BetterDipoleTotal(const T &x, const FresnelMoments &m, T *total, T *oneMinusTotal) {

@@ -5,8 +5,8 @@
 // Unknown per channel: x = logit(alpha') = ln(alpha' / (1 - alpha')), bounded to [-60, 60], with
 // 1 - alpha' computed as e^-x / (1 + e^-x) so that alpha' -> 1 keeps full precision.
 // Residual: logit(R_d(alpha')) - logit(albedo), which is nearly linear in x at both ends
-// (R_d ~ alpha'^2 as alpha' -> 0, 1 - R_d ~ sqrt(1 - alpha') as alpha' -> 1; diffusion.md 4.5).
-// The closed-form total is Hery's / d'Eon's (diffusion.md 2.1), with the library's exact Fresnel
+// (R_d ~ alpha'^2 as alpha' -> 0, 1 - R_d ~ sqrt(1 - alpha') as alpha' -> 1).
+// The closed-form total is Hery's / d'Eon's (d'Eon 2012), with the library's exact Fresnel
 // moments. The mean free path then fixes sigma_t' (Transport: 1/mfp; Diffuse: sigma_tr/mfp).
 #pragma once
 

@@ -1,4 +1,4 @@
-// Camera clusters: LightSlice's 6D kd split (algorithms.md 4 step 1, 7.3), split by object first.
+// Camera clusters: LightSlice's 6D kd split (Ou & Pellacini 2011; paper Sec. 4.1), split by object first.
 #include <dms/camera_clusters.h>
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Column clustering of a reduced light matrix (algorithms.md Sec. 3; Hasan et al. 2007 and the
+// Column clustering of a reduced light matrix (Hasan et al. 2007 and the
 // LightSlice refinement, Ou & Pellacini 2011): sampling clustering, cluster cost, top-down
 // splitting and representative selection.
 #include "light_clustering_internal.h"

@@ -1,4 +1,4 @@
-// Fresnel reflectance and the Fresnel moments 2C1, 3C2 (diffusion.md 2.1, 2.3, 4.5.3-5).
+// Fresnel reflectance and the Fresnel moments 2C1, 3C2 (d'Eon 2012; d'Eon & Irving 2011).
 #include <dms/fresnel.h>
 
 #include <algorithm>
@@ -119,7 +119,7 @@ FresnelMoments ExactMoments(double eta) {
     return {2 * c1, 3 * c2};
 }
 
-/// d'Eon & Irving 2011 polynomial fits (diffusion.md 2.3), eta < 1 and eta >= 1 branches.
+/// d'Eon & Irving 2011 polynomial fits, eta < 1 and eta >= 1 branches.
 FresnelMoments FitMoments(double eta) {
     double e = eta, e2 = e * e, e3 = e2 * e, e4 = e3 * e, e5 = e4 * e;
     if (eta < 1) {

@@ -1,7 +1,7 @@
 // Internal building blocks shared by LightSlice (light_clusters.h) and matrix row-column
 // sampling (row_column_sampling.h): a counter-based RNG, the Fresnel entry factor, batched
 // evaluation of light contributions, and the column clustering of a reduced matrix
-// (algorithms.md Sec. 3). Not installed.
+// (Hasan et al. 2007; Ou & Pellacini 2011). Not installed.
 #pragma once
 
 #include <atomic>
@@ -112,7 +112,7 @@ RGB SumWeightedLights(Vec3f p, Vec3f n, float eta, std::span<const WeightedLight
 RGB SumAllLights(Vec3f p, Vec3f n, float eta, const EvalParams &params, ShadowBatch *batch,
                  int64_t *rays);
 
-// ---- column clustering (algorithms.md Sec. 3) ------------------------------------------------
+// ---- column clustering (Hasan et al. 2007) ------------------------------------------------------
 
 /// A dense matrix stored by columns: column i is data[i*dim, (i+1)*dim); inside a column,
 /// entry (row j, channel c) is at j*channels + c. Channels are clustered jointly but their

@@ -1,5 +1,5 @@
 // LightSliceEstimator: LightSlice (Ou & Pellacini 2011) over given slices of receivers, as the
-// paper uses it for irradiance at surface samples (Sec. 4.1; algorithms.md Sec. 4 and 7.4).
+// paper uses it for irradiance at surface samples (Sec. 4.1).
 #include <dms/light_clusters.h>
 
 #include <algorithm>

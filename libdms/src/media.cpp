@@ -1,5 +1,5 @@
 // Measured media tables (Jensen et al. 2001; Narasimhan et al. 2006 as tabulated by pbrt-v4) and
-// coefficient conversions. Values: /work/shared/reference/measured_media.csv (reduced rows).
+// coefficient conversions. Values: the published reduced coefficients (mm^-1).
 #include <dms/media.h>
 
 #include <algorithm>
@@ -30,7 +30,7 @@ constexpr MeasuredMedium Row(std::string_view name, std::array<double, 3> a,
 }
 
 // name, sigma_a (mm^-1), sigma_s' (mm^-1), eta. Jensen's Marble row uses eta = 1.5 (its printed
-// R_d matches 1.5; diffusion.md 3.1); pbrt-v4 names.
+// R_d matches 1.5); pbrt-v4 names.
 constexpr MeasuredMedium kMedia[] = {
     Row("Apple", {0.003, 0.0034, 0.046}, {2.29, 2.39, 1.97}, 1.3, kJensen),
     Row("Chicken1", {0.015, 0.077, 0.19}, {0.15, 0.21, 0.38}, 1.3, kJensen),

@@ -1,5 +1,5 @@
 // Dipole diffusion profiles: construction, R_d evaluation (float fast path + accurate double
-// path), closed-form totals, bounds and truncation radius. diffusion.md 1.1, 2.1, 4.5.
+// path), closed-form totals, bounds and truncation radius (Jensen et al. 2001; d'Eon 2012).
 #include <dms/profile.h>
 
 #include <algorithm>
@@ -49,7 +49,7 @@ struct DipoleConstants {
     double total = 0;
 };
 
-/// Material constants of one channel, in double (diffusion.md 1.1 and 2.1).
+/// Material constants of one channel, in double (Jensen et al. 2001; d'Eon 2012).
 DipoleConstants MakeDipoleChannel(ProfileModel model, double sigma_a, double sigma_sp,
                                   const FresnelMoments &m, double fdr) {
     const double sigma_tp = sigma_a + sigma_sp;
@@ -83,7 +83,7 @@ DipoleConstants MakeDipoleChannel(ProfileModel model, double sigma_a, double sig
     const double er = std::exp(-k.sigma_tr * k.zr), ev = std::exp(-k.sigma_tr * k.zv);
     out.total = 2 * std::numbers::pi *
                 (k.kPhi * er * twoZb * OneMinusExpOverX(k.sigma_tr * twoZb) + k.kE * (er + ev));
-    // Both totals are exactly 1 at alpha' = 1 and increase with alpha' (diffusion.md 2.1);
+    // Both totals are exactly 1 at alpha' = 1 and increase with alpha';
     // clamp the last-ulp rounding above 1.
     out.total = std::min(out.total, 1.0);
     return out;
@@ -103,7 +103,7 @@ detail::DipoleChannelF ToFloat(const detail::DipoleChannelD &k) {
     return f;
 }
 
-/// The dipole kernel, cancellation-free (diffusion.md 4.5.7): with d_v - d_r = dz2/(d_v + d_r),
+/// The dipole kernel, cancellation-free: with d_v - d_r = dz2/(d_v + d_r),
 /// e^{-s d_v}/d_v = (e^{-s d_r}/d_r)(1 + em) and the fluence difference
 /// e^{-s d_r}/d_r - e^{-s d_v}/d_v = (e^{-s d_r}/d_r)(-em), em = expm1(ln(d_r/d_v) - s(d_v-d_r)).
 template <typename T, typename K>

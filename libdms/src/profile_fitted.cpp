@@ -1,5 +1,5 @@
 // Fitted compact profiles (Christensen-Burley, sums of exponentials, sums of Gaussians):
-// validation, evaluation and a rigorous upper bound for non-monotone fits. diffusion.md 4.1, 4.2.
+// validation, evaluation and a rigorous upper bound for non-monotone fits (Christensen & Burley 2015; d'Eon & Luebke 2007).
 #include <algorithm>
 #include <cmath>
 #include <limits>

@@ -1,5 +1,5 @@
 // Matrix row-column sampling (Hasan, Pellacini & Bala 2007) for diffuse, non-translucent
-// surfaces lit by VPLs (algorithms.md Sec. 3).
+// surfaces lit by VPLs (Hasan et al. 2007).
 #include <dms/row_column_sampling.h>
 
 #include <algorithm>

@@ -1,5 +1,8 @@
-# Installs the build tree into a scratch prefix, then configures, builds and runs the consumer
-# project against it with find_package(dms CONFIG REQUIRED).
+# Installs the build tree into a scratch prefix, then, against that prefix only:
+#  - configures, builds and runs the consumer project (consumer + examples/minimal_host.cpp) with
+#    find_package(dms CONFIG REQUIRED);
+#  - compiles the consumer again with pkg-config's flags, if pkg-config is installed;
+#  - checks that the installed programs find their data under <prefix>/share/dms.
 set(prefix "${DMS_WORK_DIR}/prefix")
 file(REMOVE_RECURSE "${DMS_WORK_DIR}")
 function(run)
@@ -10,6 +13,51 @@ function(run)
 endfunction()
 run(${CMAKE_COMMAND} --install "${DMS_BUILD_DIR}" --prefix "${prefix}")
 run(${CMAKE_COMMAND} -S "${DMS_CONSUMER_SRC}" -B "${DMS_WORK_DIR}/build" -G "${DMS_GENERATOR}"
-    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release)
+    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release -DDMS_EXAMPLE_SRC=${DMS_EXAMPLE_SRC})
 run(${CMAKE_COMMAND} --build "${DMS_WORK_DIR}/build")
 run("${DMS_WORK_DIR}/build/consumer")
+run("${DMS_WORK_DIR}/build/minimal_host")
+
+foreach(f scenes/default.pbrt profiles/marble.json scripts/plot_profile.py)
+  if(NOT EXISTS "${prefix}/share/dms/${f}")
+    message(FATAL_ERROR "not installed: share/dms/${f}")
+  endif()
+endforeach()
+
+# The installed package must not ask its consumers for build-time-only dependencies.
+file(GLOB_RECURSE configs "${prefix}/lib*/cmake/dms/*.cmake")
+foreach(c ${configs})
+  file(READ "${c}" text)
+  if(text MATCHES "find_dependency\\((CGAL|nlohmann)|CGAL::|nlohmann_json::")
+    message(FATAL_ERROR "${c} names a build-time-only dependency (CGAL or nlohmann_json)")
+  endif()
+endforeach()
+
+find_program(PKG_CONFIG pkg-config)
+if(PKG_CONFIG)
+  file(GLOB pc "${prefix}/lib*/pkgconfig/dms.pc")
+  get_filename_component(pcdir "${pc}" DIRECTORY)
+  set(ENV{PKG_CONFIG_PATH} "${pcdir}")
+  execute_process(COMMAND ${PKG_CONFIG} --static --cflags --libs dms
+                  OUTPUT_VARIABLE flags OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "pkg-config --libs dms failed")
+  endif()
+  separate_arguments(flags UNIX_COMMAND "${flags}")
+  run(c++ -std=c++20 "${DMS_CONSUMER_SRC}/main.cpp" -o "${DMS_WORK_DIR}/consumer_pc" ${flags})
+  run("${DMS_WORK_DIR}/consumer_pc")
+else()
+  message(STATUS "pkg-config not found: the dms.pc check is skipped")
+endif()
+
+# dms_render installed without its source tree next to it still finds the default scene.
+if(EXISTS "${prefix}/bin/dms_render")
+  execute_process(COMMAND "${prefix}/bin/dms_render" --version OUTPUT_VARIABLE version
+                  RESULT_VARIABLE rc)
+  file(REAL_PATH "${prefix}/share/dms/scenes/default.pbrt" want)
+  string(FIND "${version}" "default scene: ${want}" at)
+  if(NOT rc EQUAL 0 OR at EQUAL -1)
+    message(FATAL_ERROR "installed dms_render does not use its installed default scene "
+                        "${want}:\n${version}")
+  endif()
+endif()

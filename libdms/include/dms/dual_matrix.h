@@ -102,7 +102,7 @@ struct DualMatrixOptions {
     /// true: LightSlice replaced by every light, exactly (ExactIrradianceEstimator).
     bool exactLights = false;
     /// LightSlice: neighbouring slices per refinement and global clustering fraction
-    /// (algorithms.md 4: the authors' 8 and 0.3).
+    /// (the paper authors' 8 and 0.3).
     int lightSliceNeighbours = 8;
     float lightSliceGlobalFraction = 0.3f;
 

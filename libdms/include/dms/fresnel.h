@@ -1,5 +1,5 @@
 // dms/fresnel.h: unpolarized dielectric Fresnel terms and the Fresnel moments used by the
-// diffusion boundary conditions (diffusion.md 1.1, 2.1, 2.3, 4.5).
+// diffusion boundary conditions (Jensen et al. 2001; d'Eon 2012; d'Eon & Irving 2011).
 //
 // Index-of-refraction conventions (read this once, every function below follows it):
 //  * FrDielectric/FtDielectric take the *relative* index eta = n_t / n_i of the side the light

@@ -1,5 +1,5 @@
 // dms/jensen_buhler.h: the baseline of the paper's comparisons, Jensen & Buhler 2002's two-pass
-// hierarchical method as pbrt-v2 implements it (algorithms.md 5), on the library's shared
+// hierarchical method as pbrt-v2 implements it, on the library's shared
 // surface samples and hierarchy:
 //   pass 1: irradiance at EVERY surface sample through an IrradianceEstimator (LightSlice with
 //           `lightClusters` clusters per slice, slices = a cut of `slices` surface clusters, as

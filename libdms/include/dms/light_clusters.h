@@ -161,7 +161,7 @@ struct LightSliceOptions {
     bool IsValid(std::string *why) const;
 };
 
-/// LightSlice (Ou & Pellacini 2011) over given slices, following algorithms.md Sec. 4:
+/// LightSlice (Ou & Pellacini 2011) over given slices, as the paper uses it (Sec. 4.1):
 ///  1. `repsPerSlice` random receivers per slice form the rows of a reduced matrix
 ///     (rows x lights, one shadow ray per entry, Fresnel entry factor included);
 ///  2. a global MRCS sampling clustering of its columns into globalFraction * budget clusters

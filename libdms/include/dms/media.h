@@ -2,9 +2,9 @@
 // pbrt-v4's names, and conversions between coefficient parametrisations.
 //
 // Table units: mm^-1, reduced coefficients (sigma_s' = sigma_s (1 - g), use g = 0), eta per row as
-// in /work/shared/reference/measured_media.csv (Jensen rows 1.3 except Marble 1.5; Narasimhan
-// rows 1.33). Scale convention (pbrt-v4 `scale`, Mitsuba `scale`): coefficient in 1/scene-unit =
-// table value * scale, so a scene modelled in metres uses scale = 1000.
+// published (Jensen rows 1.3 except Marble 1.5; Narasimhan rows 1.33). Scale convention (pbrt-v4
+// `scale`, Mitsuba `scale`): coefficient in 1/scene-unit = table value * scale, so a scene
+// modelled in metres uses scale = 1000.
 #pragma once
 
 #include <array>
@@ -68,7 +68,7 @@ double TotalReflectanceFromAlbedo(double alphaPrime, double eta, ProfileModel mo
 
 /// Inverts (diffuse albedo = total reflectance R_d in [0, 1], mean free path > 0) per channel to
 /// coefficients, by bisection (64 steps) in u = sqrt(1 - alpha') on the model's closed-form total,
-/// which is monotone in alpha' (diffusion.md 1.2, 4.3, 4.5.2). Albedo at or above the model's
+/// which is monotone in alpha' (Jensen et al. 2001; d'Eon 2012). Albedo at or above the model's
 /// total at alpha' = 1 (1 for both dipoles) gives alpha' = 1 (sigma_a = 0) with Transport; with
 /// Diffuse, alpha' is capped at 1 - 1e-12 so that sigma_tr stays > 0. Albedo 0 gives alpha' = 0.
 /// Throws std::invalid_argument on albedo outside [0, 1], mfp <= 0, non-finite input or invalid

@@ -4,9 +4,9 @@
 // contains the entry transmittance F_t(eta, w_i).
 //
 // Units: coefficients in 1/scene-unit (already scaled), r in scene units, R_d in 1/scene-unit^2
-// (exitance per unit incident flux). Formulas: /work/shared/reference/diffusion.md 1.1 (Jensen et
-// al. 2001 classical dipole), 2.1 (d'Eon 2012 better dipole, with the alpha'^2 prefactor every
-// public implementation uses), 4.1/4.2 (fitted forms).
+// (exitance per unit incident flux). Formulas: Jensen et al. 2001 (classical
+// dipole), d'Eon 2012 (better dipole, with the alpha'^2 prefactor every public implementation
+// uses), Christensen & Burley 2015 and d'Eon & Luebke 2007 (fitted forms).
 #pragma once
 
 #include <array>

@@ -1,6 +1,6 @@
 // dms/row_column_sampling.h: shading non-translucent diffuse surfaces from the VPLs with matrix
 // row-column sampling (Hasan, Pellacini & Bala 2007), as the paper does for the opaque parts of
-// its scenes (algorithms.md Sec. 3).
+// its scenes (Hasan et al. 2007).
 //
 // The matrix: rows = shading points, columns = VPLs, entry (i, k) = VplIrradiance(k -> i) * V.
 // MRCS samples r rows, computes that reduced matrix exactly (one shadow ray per entry), clusters

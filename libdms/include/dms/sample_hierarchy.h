@@ -1,5 +1,5 @@
 // dms/sample_hierarchy.h: the bounding-volume hierarchy over surface samples shared by every
-// method (paper Sec. 4.1 and 4.2; algorithms.md 7.2; Jensen & Buhler's octree plays this role in
+// method (paper Sec. 4.1 and 4.2; Jensen & Buhler's octree plays this role in
 // pbrt-v2).
 //
 // One binary tree per translucent object (diffusion never crosses objects). Build() reorders the

@@ -4,7 +4,7 @@
 // Every method of the library (reference, DMS, Jensen-Buhler, Arbree) runs on one shared
 // SurfaceSampleSet, so that comparisons measure the methods and not their discretisations.
 //
-// Sampler (algorithms.md 1.4, "option B"): per object, dense area-uniform candidates on the
+// Sampler: per object, dense area-uniform candidates on the
 // triangles (counter-based random numbers keyed by (seed, object, triangle, k): independent of the
 // thread count), then parallel dart throwing on a uniform grid of cell size 2r whose cells are
 // processed in 8 parity "phase groups" (Bowers et al. 2010 / Mitsuba's blue-noise sampler, adapted
@@ -113,7 +113,7 @@ std::vector<SurfaceSample> SampleMeshPoissonDisk(const TriangleMeshView &mesh, f
                                                  uint32_t object,
                                                  const SurfaceSamplerOptions &options);
 
-/// The Poisson-disk radius of an object under CommonOptions (paper Sec. 3; algorithms.md 1.4):
+/// The Poisson-disk radius of an object under CommonOptions (paper Sec. 3):
 /// surfaceSamplesPerObject > 0 gives r = sqrt(area / (kAreaPerSampleFactor * target));
 /// else sampleRadius > 0 is used as is; else radiusPerMfp * the smallest mean free path over the
 /// channels of `meanFreePath` (DiffusionProfile::MeanFreePath() of the object's medium).

@@ -1,5 +1,5 @@
 // dms_pbrt/vpls.h: the light samples (VPLs) shared by every method (paper Sec. 3;
-// algorithms.md 1.3). The same scene, options and seed give the same VPLs, bit for bit, for any
+// instant radiosity, Keller 1997). The same scene, options and seed give the same VPLs, bit for bit, for any
 // number of threads.
 //
 // Direct VPLs:

@@ -6,9 +6,8 @@
 #include <cstdio>
 #include <vector>
 
-#include <dms/dual_matrix.h>
+#include <dms/dms.h>
 #include <dms/media.h>
-#include <dms/reference.h>
 
 using namespace dms;
 
@@ -87,8 +86,8 @@ int main() {
     dmsOptions.surfaceClusters = 256;
     dmsOptions.cameraClusters = 64;
 
-    Result dmsResult = RenderDualMatrix(scene, common, dmsOptions);
-    Result reference = RenderReference(scene, common);
+    Result dmsResult = Render(scene, common, dmsOptions);
+    Result reference = Render(scene, common, ReferenceOptions{});
 
     double err2 = 0, sum = 0;
     for (size_t i = 0; i < camera.size(); ++i) {

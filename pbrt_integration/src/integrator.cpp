@@ -5,8 +5,7 @@
 #include <map>
 #include <set>
 
-#include <dms/arbree.h>
-#include <dms/reference.h>
+#include <dms/dms.h>
 
 namespace dms::pbrt {
 namespace {
@@ -176,13 +175,16 @@ std::unique_ptr<SubsurfaceIntegrator> SubsurfaceIntegrator::Create(
 }
 
 Result SubsurfaceIntegrator::RunMultipleScattering(const SceneInput &in) const {
+    // Every method's options were read (a scene written for one renders with another); the
+    // selected one goes through libdms's front door.
+    MethodOptions options;
     switch (settings_.method) {
-    case Method::DualMatrix: return RenderDualMatrix(in, settings_.common, settings_.dualMatrix);
-    case Method::JensenBuhler: return RenderJensenBuhler(in, settings_.common, settings_.jensenBuhler);
-    case Method::Reference: return RenderReference(in, settings_.common);
-    case Method::Arbree: return RenderArbree(in, settings_.common, settings_.arbree);
+    case Method::DualMatrix: options = settings_.dualMatrix; break;
+    case Method::JensenBuhler: options = settings_.jensenBuhler; break;
+    case Method::Arbree: options = settings_.arbree; break;
+    case Method::Reference: options = ReferenceOptions{}; break;
     }
-    throw std::invalid_argument("SubsurfaceIntegrator: method not available");
+    return dms::Render(in, settings_.common, options);
 }
 
 IntegratorStats SubsurfaceIntegrator::Render(HostScene &scene, const RenderSettings &render) const {

@@ -38,6 +38,7 @@ if(DMS_BUILD_HOST)
 endif()
 if(DMS_BUILD_APPS)
   find_package(Ceres 2.1 CONFIG REQUIRED)
+  find_package(CLI11 2 CONFIG REQUIRED)
 endif()
 
 if(DMS_BUILD_TESTS)

@@ -1,7 +1,7 @@
 # Thin command-line front ends: argument parsing and calls into the libraries.
 if(TARGET dms_pbrt)
   add_executable(dms_render dms_render.cpp)
-  target_link_libraries(dms_render PRIVATE dms::pbrt dms_warnings)
+  target_link_libraries(dms_render PRIVATE dms::pbrt CLI11::CLI11 dms_warnings)
   target_compile_definitions(dms_render PRIVATE DMS_CERES_VERSION="${Ceres_VERSION}")
 endif()
 

@@ -16,6 +16,7 @@ PACKAGES=(
   libpng-dev                                        # PNG previews
   zlib1g-dev                                        # zlib: compressed .ply.gz meshes
   nlohmann-json3-dev                                # JSON (profile files, stats)
+  libcli11-dev                                      # CLI11: command-line parsing (dms_render)
   python3-matplotlib                                # dms_fit --plot and benchmark plots
 )
 

@@ -82,8 +82,8 @@ TEST(DmsRender, VersionNamesEveryDependency) {
 
 TEST(DmsRender, RendersSmallSceneWithStats) {
     fs::path dir = TempDir();
-    RunResult r = Render(kSmall + " --quiet --outfile " + (dir / "img.png").string() + " --stats-json " +
-                   (dir / "stats.json").string());
+    RunResult r = Render(kSmall + " --quiet --png --outfile " + (dir / "img.exr").string() +
+                         " --stats-json " + (dir / "stats.json").string());
     ASSERT_EQ(r.status, 0) << r.err;
     ASSERT_TRUE(fs::exists(dir / "img.exr"));
     ASSERT_TRUE(fs::exists(dir / "img.png"));
@@ -115,6 +115,94 @@ TEST(DmsRender, RendersSmallSceneWithStats) {
     EXPECT_LE(j["counts"]["irradiance_full"].get<int64_t>(), j["counts"]["surface_samples"].get<int64_t>());
     EXPECT_GT(j["counts"]["gather_nodes"].get<int64_t>(), 0);
     EXPECT_EQ(j["counts"]["nonfinite"].get<int64_t>(), 0);
+}
+
+// pbrt-v4's command line: only the file asked for, .pfm output, --pixelbounds, --stats,
+// --mse-reference-image and --flag=value.
+TEST(DmsRender, PbrtV4CommandLine) {
+    fs::path dir = TempDir();
+    const std::string base = kSmall + " --quiet --spp 1 --nthreads 2 ";
+    // --outfile x.png writes the PNG and nothing else.
+    RunResult r = Render(base + "--outfile=" + (dir / "only.png").string());
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_TRUE(fs::exists(dir / "only.png"));
+    EXPECT_FALSE(fs::exists(dir / "only.exr"));
+
+    // .pfm, and the same pixels as the .exr of the same render.
+    r = Render(base + "--outfile " + (dir / "a.pfm").string());
+    ASSERT_EQ(r.status, 0) << r.err;
+    r = Render(base + "--outfile " + (dir / "a.exr").string());
+    ASSERT_EQ(r.status, 0) << r.err;
+    const dms::pbrt::Image pfm = dms::pbrt::ReadImage((dir / "a.pfm").string());
+    const dms::pbrt::Image exr = dms::pbrt::ReadImage((dir / "a.exr").string());
+    ASSERT_EQ(pfm.width, 48);
+    ASSERT_EQ(pfm.height, 36);
+    ASSERT_EQ(pfm.pixels.size(), exr.pixels.size());
+    double sum = 0;
+    for (size_t i = 0; i < pfm.pixels.size(); ++i) {
+        EXPECT_EQ(pfm.pixels[i].g, exr.pixels[i].g) << i;
+        sum += pfm.pixels[i].g;
+    }
+    ASSERT_GT(sum, 0);
+
+    // --mse-reference-image: 0 against the same render; against a copy with every value doubled,
+    // the mean of the squared values; --stats prints the JSON with it.
+    r = Render(base + "--stats --outfile " + (dir / "b.exr").string() + " --mse-reference-image " +
+               (dir / "a.exr").string());
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("MSE 0 against"), std::string::npos) << r.out;
+    nlohmann::json j = nlohmann::json::parse(r.out.substr(0, r.out.rfind("MSE")));
+    EXPECT_EQ(j["mse"].get<double>(), 0.0);
+    dms::pbrt::Image doubled = exr;
+    double expected = 0;
+    for (dms::RGB &c : doubled.pixels) {
+        expected += double(c.r) * c.r + double(c.g) * c.g + double(c.b) * c.b;
+        c = c * 2.f;
+    }
+    expected /= 3.0 * double(exr.pixels.size());
+    dms::pbrt::WriteImage(doubled, (dir / "doubled.exr").string());
+    r = Render(base + "--outfile " + (dir / "c.exr").string() +
+               " --stats-json " + (dir / "c.json").string() +
+               " --mse-reference-image=" + (dir / "doubled.exr").string());
+    ASSERT_EQ(r.status, 0) << r.err;
+    j = nlohmann::json::parse(ReadFile(dir / "c.json"));
+    EXPECT_NEAR(j["mse"].get<double>(), expected, 1e-6 * expected);
+
+    // A reference of another size fails before anything is written.
+    r = Render(base + "--outfile " + (dir / "d.exr").string() + " --pixelbounds 0 10 0 5" +
+               " --mse-reference-image " + (dir / "a.exr").string());
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("error: --mse-reference-image"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "d.exr"));
+
+    // --pixelbounds renders exactly those pixels; outside the raster is an error.
+    r = Render(base + "--outfile " + (dir / "e.exr").string() + " --pixelbounds 4 20 2 11");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const dms::pbrt::Image crop = dms::pbrt::ReadImage((dir / "e.exr").string());
+    EXPECT_EQ(crop.width, 16);
+    EXPECT_EQ(crop.height, 9);
+    for (const char *bad : {"--pixelbounds 0 49 0 36", "--pixelbounds 5 5 0 36",
+                            "--pixelbounds 0 10 0", "--pixelbounds -1 10 0 10"}) {
+        r = Render(base + "--outfile " + (dir / "f.exr").string() + " " + bad);
+        EXPECT_EQ(r.status, 1) << bad;
+        EXPECT_NE(r.err.find("error: "), std::string::npos) << bad << "\n" << r.err;
+    }
+    EXPECT_FALSE(fs::exists(dir / "f.exr"));
+
+    // The Film's own "pixelbounds" (pbrt-v4), winning over its "cropwindow" with a note.
+    std::string text = ReadFile(kSmall);
+    const std::string film = "\"string filename\" [ \"small.exr\" ]";
+    ASSERT_NE(text.find(film), std::string::npos);
+    text.replace(text.find(film), film.size(),
+                 "\"integer pixelbounds\" [ 0 8 0 4 ] \"float cropwindow\" [ 0 0.5 0 0.5 ] " + film);
+    const fs::path scene = dir / "pixelbounds.pbrt";  // the scene names no other file
+    { std::ofstream(scene) << text; }
+    r = Render(scene.string() + " --spp 1 --quiet --outfile " + (dir / "g.exr").string());
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("\"pixelbounds\" is used"), std::string::npos) << r.err;
+    const dms::pbrt::Image g = dms::pbrt::ReadImage((dir / "g.exr").string());
+    EXPECT_EQ(g.width, 8);
+    EXPECT_EQ(g.height, 4);
 }
 
 // The same scene and seed give a bit-identical image with 1 and 2 threads, for every method.

@@ -38,6 +38,15 @@ bool FilmOptions::IsValid(std::string *why) const {
     int px0 = int(std::ceil(xResolution * c[0])), px1 = int(std::ceil(xResolution * c[1]));
     int py0 = int(std::ceil(yResolution * c[2])), py1 = int(std::ceil(yResolution * c[3]));
     if (px1 <= px0 || py1 <= py0) return Fail(why, "cropwindow covers no pixel");
+    if (pixelBounds) {
+        const auto &b = *pixelBounds;
+        if (b[0] < 0 || b[1] > xResolution || b[2] < 0 || b[3] > yResolution || !(b[0] < b[1]) ||
+            !(b[2] < b[3]))
+            return Fail(why, "pixelbounds [" + std::to_string(b[0]) + " " + std::to_string(b[1]) +
+                                 " " + std::to_string(b[2]) + " " + std::to_string(b[3]) +
+                                 "] must satisfy 0 <= x0 < x1 <= " + std::to_string(xResolution) +
+                                 " and 0 <= y0 < y1 <= " + std::to_string(yResolution));
+    }
     if (filename.empty()) return Fail(why, "film filename is empty");
     return true;
 }
@@ -45,6 +54,11 @@ bool FilmOptions::IsValid(std::string *why) const {
 Film::Film(const FilmOptions &o) : options(o) {
     std::string why;
     if (!o.IsValid(&why)) throw std::invalid_argument(why);
+    if (o.pixelBounds) {
+        x0 = (*o.pixelBounds)[0], x1 = (*o.pixelBounds)[1];
+        y0 = (*o.pixelBounds)[2], y1 = (*o.pixelBounds)[3];
+        return;
+    }
     x0 = int(std::ceil(o.xResolution * o.cropWindow[0]));
     x1 = int(std::ceil(o.xResolution * o.cropWindow[1]));
     y0 = int(std::ceil(o.yResolution * o.cropWindow[2]));
@@ -64,6 +78,16 @@ Film Film::Create(const SceneEntity &film, std::vector<std::string> *notes, floa
             throw SceneError(pd.Loc("cropwindow"), "\"cropwindow\" needs 4 values [x0 x1 y0 y1]");
         o.cropWindow = {crop[0], crop[1], crop[2], crop[3]};
     }
+    std::vector<int> bounds = pd.GetIntArray("pixelbounds");
+    if (!bounds.empty()) {
+        if (bounds.size() != 4)
+            throw SceneError(pd.Loc("pixelbounds"), "\"pixelbounds\" needs 4 values [x0 x1 y0 y1]");
+        o.pixelBounds = std::array<int, 4>{bounds[0], bounds[1], bounds[2], bounds[3]};
+        if (notes && !crop.empty())
+            notes->push_back(pd.Loc("pixelbounds").ToString() +
+                             ": note: both \"pixelbounds\" and \"cropwindow\" are given; "
+                             "\"pixelbounds\" is used (as in pbrt-v4)");
+    }
     o.filename = pd.GetOneString("filename", o.filename);
     o.iso = pd.GetOneFloat("iso", 100.f);
     if (!(std::isfinite(o.iso) && o.iso > 0)) throw SceneError(pd.Loc("iso"), "\"iso\" must be positive and finite");
@@ -82,7 +106,8 @@ Film Film::Create(const SceneEntity &film, std::vector<std::string> *notes, floa
     if (notes && !note.empty()) notes->push_back(note);
     std::string why;
     if (!o.IsValid(&why)) {
-        const char *param = why.find("crop") != std::string::npos ? "cropwindow"
+        const char *param = why.find("pixelbounds") != std::string::npos ? "pixelbounds"
+                            : why.find("crop") != std::string::npos ? "cropwindow"
                             : why.find("filename") != std::string::npos ? "filename"
                                                                        : "xresolution";
         throw SceneError(pd.Has(param) ? pd.Loc(param) : film.loc, why);

@@ -92,7 +92,14 @@ std::unique_ptr<HostScene> HostScene::Build(const SceneDescription &desc, const 
     if (options.cropWindow) {
         FilmOptions fo = film.options;
         fo.cropWindow = *options.cropWindow;
+        fo.pixelBounds.reset();
         if (!fo.IsValid(&why)) throw SceneError(FileLoc("--cropwindow", 0, 0), why);
+        film = Film(fo);
+    }
+    if (options.pixelBounds) {
+        FilmOptions fo = film.options;
+        fo.pixelBounds = options.pixelBounds;
+        if (!fo.IsValid(&why)) throw SceneError(FileLoc("--pixelbounds", 0, 0), why);
         film = Film(fo);
     }
     report(desc.film, "Film \"" + desc.film.name + "\"");

@@ -55,7 +55,7 @@ void ApplySets(const RenderJob &job, ParameterDictionary *integrator) {
 }
 
 struct OutputPaths {
-    std::string exr, png;
+    std::string image, png;  ///< the linear image (.exr or .pfm) and/or the PNG
 };
 
 OutputPaths ResolveOutputs(const RenderJob &job, const std::string &filmFilename) {
@@ -64,15 +64,14 @@ OutputPaths ResolveOutputs(const RenderJob &job, const std::string &filmFilename
     OutputPaths paths;
     if (ext == ".png") {
         paths.png = out.string();
-        paths.exr = fs::path(out).replace_extension(".exr").string();
-    } else if (ext == ".exr") {
-        paths.exr = out.string();
+    } else if (ext == ".exr" || ext == ".pfm") {
+        paths.image = out.string();
         if (job.png) paths.png = fs::path(out).replace_extension(".png").string();
     } else {
         throw std::invalid_argument("dms_render: error: output file \"" + out.string() +
-                                    "\" must end in .exr or .png");
+                                    "\" must end in .exr, .pfm or .png");
     }
-    for (const std::string &p : {paths.exr, paths.png}) {
+    for (const std::string &p : {paths.image, paths.png}) {
         if (p.empty()) continue;
         fs::path dir = fs::path(p).parent_path();
         if (!dir.empty() && !fs::is_directory(dir))
@@ -80,6 +79,30 @@ OutputPaths ResolveOutputs(const RenderJob &job, const std::string &filmFilename
                                         "\" does not exist");
     }
     return paths;
+}
+
+/// The --mse-reference-image: readable, finite and of the rendered image's size.
+Image ReadMseReference(const std::string &path, const Film &film) {
+    Image ref = ReadImage(path);
+    if (ref.width != film.Width() || ref.height != film.Height())
+        throw std::invalid_argument("dms_render: error: --mse-reference-image \"" + path + "\" is " +
+                                    std::to_string(ref.width) + " x " + std::to_string(ref.height) +
+                                    ", the rendered image " + std::to_string(film.Width()) + " x " +
+                                    std::to_string(film.Height()));
+    if (CountNonFinite(ref) > 0)
+        throw std::invalid_argument("dms_render: error: --mse-reference-image \"" + path +
+                                    "\" has non-finite pixels");
+    return ref;
+}
+
+/// Mean over pixels and the three channels of the squared difference (pbrt-v4's MSE).
+double MeanSquaredError(const Image &img, const Image &ref) {
+    double sum = 0;
+    for (size_t i = 0; i < img.pixels.size(); ++i) {
+        const RGB d = img.pixels[i] - ref.pixels[i];
+        sum += double(d.r) * d.r + double(d.g) * d.g + double(d.b) * d.b;
+    }
+    return img.pixels.empty() ? 0 : sum / (3.0 * double(img.pixels.size()));
 }
 
 void WriteTextAtomic(const std::string &path, const std::string &text) {
@@ -214,9 +237,14 @@ RenderJobResult RunRenderJob(const RenderJob &job, const std::function<void(cons
     HostSceneOptions hopts;
     hopts.permissive = job.permissive;
     hopts.cropWindow = job.cropWindow;
+    hopts.pixelBounds = job.pixelBounds;
     std::unique_ptr<HostScene> scene = HostScene::Build(desc, hopts);
     for (const auto &w : scene->Warnings()) warning(w);
     OutputPaths outputs = ResolveOutputs(job, scene->GetFilm().options.filename);
+    // The MSE reference is read and checked before rendering: a wrong file fails fast.
+    std::optional<Image> mseReference;
+    if (!job.mseReference.empty())
+        mseReference = ReadMseReference(job.mseReference, scene->GetFilm());
     t.bvh = SecondsSince(tb);
 
     ProgressReporter progress(job.progress && ProgressReporter::StderrIsTerminal());
@@ -236,18 +264,26 @@ RenderJobResult RunRenderJob(const RenderJob &job, const std::function<void(cons
     if (result.nonfinite > 0)
         warning("dms_render: warning: " + std::to_string(result.nonfinite) +
                 " non-finite values were replaced by 0");
-    WriteImage(st.render.image, outputs.exr);
-    result.written.push_back(outputs.exr);
+    if (!outputs.image.empty()) {
+        WriteImage(st.render.image, outputs.image);
+        result.written.push_back(outputs.image);
+    }
     if (!outputs.png.empty()) {
         WriteImage(st.render.image, outputs.png);
         result.written.push_back(outputs.png);
     }
+    if (mseReference) result.mse = MeanSquaredError(st.render.image, *mseReference);
     t.total = SecondsSince(t0);
     result.totalSeconds = t.total;
+    int threads = job.nthreads > 0 ? job.nthreads : int(std::thread::hardware_concurrency());
+    nlohmann::json stats = StatsJson(integrator->Settings(), *scene, threads, t, st);
+    if (result.mse) {
+        stats["mse"] = *result.mse;
+        stats["mse_reference"] = job.mseReference;
+    }
+    result.statsJson = stats.dump(2) + "\n";
     if (!job.statsJson.empty()) {
-        int threads = job.nthreads > 0 ? job.nthreads : int(std::thread::hardware_concurrency());
-        WriteTextAtomic(job.statsJson,
-                        StatsJson(integrator->Settings(), *scene, threads, t, st).dump(2) + "\n");
+        WriteTextAtomic(job.statsJson, result.statsJson);
         result.written.push_back(job.statsJson);
     }
     result.summary = Summary(t, st);

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,9 @@ struct FilmOptions {
     int yResolution = 720;   ///< "yresolution", pixels
     /// "cropwindow" [x0 x1 y0 y1] in NDC of the full image, 0 <= x0 < x1 <= 1 (same for y).
     std::array<float, 4> cropWindow{0, 1, 0, 1};
+    /// "pixelbounds" [x0 x1 y0 y1]: the rendered pixels [x0, x1) x [y0, y1) of the full raster,
+    /// 0 <= x0 < x1 <= xresolution (same for y). When set it replaces the crop window (pbrt-v4).
+    std::optional<std::array<int, 4>> pixelBounds;
     std::string filename = "pbrt.exr";  ///< "filename"
     /// pbrt-v4's imaging ratio, exposure time * ISO / 100: the film multiplies the radiance by
     /// it (pbrt-v4's PixelSensor with the default "cie1931" sensor). "iso" (100) and the
@@ -38,7 +42,7 @@ struct FilmOptions {
     float ImagingRatio() const { return exposureTime * iso / 100; }
     /// Resolutions > 0 and <= 65536 per axis, the image fitting in the image module's memory
     /// limit (kMaxImageBytes; the message says how much it would need), a valid crop window
-    /// that covers at least one pixel.
+    /// that covers at least one pixel, pixel bounds (if set) inside the raster and not empty.
     bool IsValid(std::string *why) const;
 };
 
@@ -50,7 +54,8 @@ struct Film {
 
     /// Throws std::invalid_argument (with the reason) if !options.IsValid().
     explicit Film(const FilmOptions &options = {});
-    /// Reads Film "rgb": xresolution, yresolution, cropwindow, filename, iso (> 0) and
+    /// Reads Film "rgb": xresolution, yresolution, cropwindow, pixelbounds (which wins over
+    /// cropwindow when both are given, with a note, as in pbrt-v4), filename, iso (> 0) and
     /// "exposuretime" (> 0; ours: pbrt-v4 takes it from the camera shutter, passed here as
     /// `shutterExposure`) are used; pbrt-v4's "savefp16", "maxcomponentvalue", "diagonal",
     /// "whitebalance" and "sensor" are accepted and reported in one note as not used (the

@@ -36,6 +36,9 @@ struct HostSceneOptions {
     int packetWidth = 0;
     /// If set, replaces the film's "cropwindow" ([x0 x1 y0 y1], dms_render --cropwindow).
     std::optional<std::array<float, 4>> cropWindow;
+    /// If set, replaces the film's pixel bounds and crop window ([x0 x1 y0 y1] in pixels,
+    /// dms_render --pixelbounds; it wins over cropWindow, as in pbrt-v4).
+    std::optional<std::array<int, 4>> pixelBounds;
     bool IsValid(std::string *why) const;
 };
 

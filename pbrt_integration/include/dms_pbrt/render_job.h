@@ -16,13 +16,17 @@ namespace dms::pbrt {
 struct RenderJob {
     std::string sceneFile;   ///< empty: the bundled default scene (DefaultScenePath())
     std::string method;      ///< "dms" | "jb" | "arbree" | "reference"; empty: the scene's
-    std::string outFile;     ///< .exr (or .png: the EXR goes beside it); empty: the film's
-    bool png = false;        ///< also write a tonemapped PNG preview beside the EXR
+    std::string outFile;     ///< .exr, .pfm or .png (only that file); empty: the film's
+    bool png = false;        ///< also write a tonemapped PNG preview beside an .exr/.pfm
     int spp = 0;             ///< 0: the scene's pixelsamples
     int nthreads = 0;        ///< 0: all cores
     uint64_t seed = 0;
     std::vector<std::pair<std::string, std::string>> sets;  ///< --set name=value
     std::optional<std::array<float, 4>> cropWindow;         ///< x0 x1 y0 y1 in [0, 1]
+    std::optional<std::array<int, 4>> pixelBounds;          ///< x0 x1 y0 y1 in pixels
+    /// If set: the image's mean squared error against this image (.exr/.pfm/.hdr, same size as
+    /// the written image) goes into RenderJobResult::mse and the stats JSON.
+    std::string mseReference;
     std::string statsJson;   ///< empty: no stats file
     bool progress = true;    ///< progress bars on stderr (if it is a terminal)
     bool permissive = false; ///< unknown parameters become warnings
@@ -34,6 +38,8 @@ struct RenderJobResult {
     std::string summary;               ///< a short timing summary, one stage per line
     double totalSeconds = 0;
     int64_t nonfinite = 0;
+    std::optional<double> mse;         ///< against RenderJob::mseReference, over pixels and RGB
+    std::string statsJson;             ///< the stats as JSON text (what --stats-json writes)
 };
 
 /// The bundled default scene: the installed copy (<prefix>/share/dms/scenes/default.pbrt,

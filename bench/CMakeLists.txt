@@ -74,3 +74,11 @@ if(TARGET dms_pbrt)
   add_executable(bench_arbree_scene bench_arbree_scene.cpp)
   target_link_libraries(bench_arbree_scene PRIVATE dms::pbrt dms::dms dms_warnings)
 endif()
+
+# Reconstruction grain of the flat slab through the host (issue 13): centre mean and pixel
+# std/mean per method and sample spacing, sample-generation and libdms time.
+if(TARGET dms_pbrt)
+  add_executable(bench_grain bench_grain.cpp)
+  target_link_libraries(bench_grain PRIVATE dms::pbrt dms::dms nlohmann_json::nlohmann_json dms_warnings)
+  target_compile_definitions(bench_grain PRIVATE DMS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -3,7 +3,8 @@
 // (the CPU time tells the cost when the machine is shared) and writes CSV.
 // Also times the sample hierarchy (build, refit) on the 1M set and the exact reference method for a
 // few sample / VPL / camera-sample counts (all-visible visibility: the host's ray tracing is not
-// part of libdms). usage: bench_surface_samples [out.csv] [--quick]
+// part of libdms). usage: bench_surface_samples [out.csv] [--quick] [--areas]
+// --areas: only the cost of the area modes (Monte Carlo, uniform, exact Voronoi).
 #include <chrono>
 #include <ctime>
 #include <cmath>
@@ -91,14 +92,56 @@ void BenchReference(const dms::test::OwnedMesh &mesh, double samples, int nVpl, 
         << ',' << st.seconds.irradiance << ',' << st.seconds.rendering << ',' << cpu << '\n';
 }
 
+/// Cost of the sample areas (issue 13): the same samples with Monte Carlo, uniform (A/N) and
+/// exact restricted Voronoi areas, one thread, CPU seconds, on the icosphere (small triangles)
+/// and on a square of two triangles (large triangles), ~1e5 samples each.
+void BenchAreas(std::ofstream &csv) {
+    struct Case {
+        const char *name;
+        dms::test::OwnedMesh mesh;
+    };
+    Case cases[] = {{"icosphere", dms::test::MakeIcosphere(7)}, {"square", dms::test::MakeSquare(1.f, 1)}};
+    for (Case &c : cases) {
+        const double area = dms::MeshArea(c.mesh.View());
+        const float r = float(std::sqrt(area / (dms::kAreaPerSampleFactor * 1e5)));
+        double mc = 0;
+        for (auto [mode, name] : {std::pair{dms::SampleAreas::MonteCarlo, "montecarlo"},
+                                  std::pair{dms::SampleAreas::Uniform, "uniform"},
+                                  std::pair{dms::SampleAreas::Voronoi, "voronoi"}}) {
+            tbb::task_arena arena(1);
+            dms::SurfaceSamplerOptions o;
+            o.seed = 1;
+            o.areas = mode;
+            size_t n = 0;
+            double best = 1e30;
+            for (int rep = 0; rep < 2; ++rep) {
+                std::clock_t c0 = std::clock();
+                arena.execute([&] { n = dms::SampleMeshPoissonDisk(c.mesh.View(), r, 0, o).size(); });
+                best = std::min(best, Cpu(c0));
+            }
+            if (mode == dms::SampleAreas::MonteCarlo) mc = best;
+            std::printf("areas %-10s %-10s %zu samples: %.3f cpu s (x%.2f of montecarlo)\n", c.name, name, n,
+                        best, best / mc);
+            csv << "areas_" << name << ',' << c.name << ',' << n << ',' << best << '\n';
+        }
+    }
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
     std::string csvPath = "bench_surface_samples.csv";
-    bool quick = false;
+    bool quick = false, areasOnly = false;
     for (int i = 1; i < argc; ++i) {
         if (std::strcmp(argv[i], "--quick") == 0) quick = true;
+        else if (std::strcmp(argv[i], "--areas") == 0) areasOnly = true;
         else csvPath = argv[i];
+    }
+    if (areasOnly) {
+        std::ofstream csv(csvPath);
+        csv << "mode,mesh,samples,cpu_seconds\n";
+        BenchAreas(csv);
+        return 0;
     }
     const int subdiv = 7;  // 327,680 triangles
     dms::test::OwnedMesh mesh = dms::test::MakeIcosphere(subdiv);

@@ -4,6 +4,7 @@
 // VplIrradiance already does).
 #pragma once
 
+#include <dms/gather_kernel.h>
 #include <dms/multiple_scattering.h>
 #include <dms/profile.h>
 #include <dms/surface_samples.h>
@@ -247,6 +248,8 @@ inline std::vector<RGB> BruteForce(const SceneInput &scene, const CommonOptions 
         }
     }
     std::vector<RGB> out(scene.cameraSamples.size());
+    // The kernel every method uses (R_d with the samples' footprint).
+    const std::vector<DiffusionProfile> kernels = GatherKernels(scene, set, common);
     for (size_t i = 0; i < out.size(); ++i) {
         const CameraSample &cs = scene.cameraSamples[i];
         const DiffusionProfile &prof = scene.media[scene.objects[cs.object].medium];
@@ -254,7 +257,7 @@ inline std::vector<RGB> BruteForce(const SceneInput &scene, const CommonOptions 
         for (size_t j = 0; j < set.size(); ++j) {
             const SurfaceSample &s = set.samples[j];
             if (s.object != cs.object) continue;
-            RGB rd = prof.Rd(Distance(cs.p, s.p));
+            RGB rd = kernels[cs.object].Rd(Distance(cs.p, s.p));
             for (int c = 0; c < 3; ++c) acc[c] += double(rd[c]) * E[j][c] * s.area;
         }
         float k = ExitFactor(prof, Dot(cs.n, cs.wo), common.exitNormalization);

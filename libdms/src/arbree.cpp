@@ -425,13 +425,15 @@ Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const 
     });
 }
 
-Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const ArbreeOptions &options,
+Result RenderArbree(const SceneInput &sceneIn, const CommonOptions &common, const ArbreeOptions &options,
                     const SurfaceSampleSet &samples) {
     std::string why;
     if (!options.IsValid(&why)) throw std::invalid_argument(why);
-    detail::ValidateSceneForGather(scene, common, "RenderArbree");
-    CheckSamples(scene, samples);
+    detail::ValidateSceneForGather(sceneIn, common, "RenderArbree");
+    CheckSamples(sceneIn, samples);
     return detail::RunInArena(common, [&] {
+        detail::KernelScene kernels(sceneIn, samples, common);
+        const SceneInput &scene = kernels.scene;
         Result res;
         Stats &st = res.stats;
         st.counts.surfaceSamples = int64_t(samples.size());
@@ -444,7 +446,7 @@ Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const 
 
         detail::StageTimer tSurface;
         SurfaceTree surface(samples, detail::MixSeed(common.seed, 12));
-        st.seconds.surfaceSamples = tSurface.Seconds();
+        st.seconds.surfaceSamples = tSurface.Seconds() + kernels.seconds;
 
         detail::StageTimer tRender;
         // A light with a non-finite intensity (or geometry) contributes nothing and is counted in

@@ -25,6 +25,8 @@ bool CommonOptions::IsValid(std::string *why) const {
         return Fail(why, "CommonOptions::surfaceSamplesPerObject exceeds maxSurfaceSamples");
     if (!(vplClampDistance >= 0) || !std::isfinite(vplClampDistance))
         return Fail(why, "CommonOptions::vplClampDistance must be >= 0 and finite");
+    if (!(footprintSwitchTolerance > 0 && footprintSwitchTolerance < 1))
+        return Fail(why, "CommonOptions::footprintSwitchTolerance must be in (0, 1)");
     if (exitNormalization != ExitNormalization::Jensen &&
         exitNormalization != ExitNormalization::Normalized)
         return Fail(why, "CommonOptions::exitNormalization is not a known value");

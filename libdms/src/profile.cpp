@@ -11,6 +11,7 @@
 #include <string>
 
 #include "profile_fitted.h"
+#include "profile_footprint.h"
 
 namespace dms {
 namespace {
@@ -320,6 +321,11 @@ DiffusionProfile DiffusionProfile::FromFitted(const FittedProfileParams &params)
 double DiffusionProfile::RdChannelDouble(int c, double r) const {
     r = std::abs(r);
     if (!(r < std::numeric_limits<double>::infinity())) return 0;  // NaN or inf
+    if (footprint && r < footprint->switchDistance) return detail::FootprintRdDouble(*footprint, c, r);
+    return PointRdChannelDouble(c, r);
+}
+
+double DiffusionProfile::PointRdChannelDouble(int c, double r) const {
     if (fitted) return detail::FittedRdDouble(*fitted, c, r);
     const detail::DipoleChannelD &k = dipoleD[c];
     if (k.kPhi == 0 && k.kE == 0) return 0;
@@ -338,12 +344,15 @@ float DiffusionProfile::RdChannelFloat(int c, float r) const {
             if (v >= kFloatMinAccurate) return v;
         }
     }
-    return float(RdChannelDouble(c, r));  // fallback: large exponent / extreme scales
+    return float(PointRdChannelDouble(c, r));  // fallback: large exponent / extreme scales
 }
 
 RGB DiffusionProfile::Rd(float r) const {
     r = std::abs(r);
     if (!(r < std::numeric_limits<float>::infinity())) return RGB(0.f);
+    if (footprint && r < footprint->switchF)
+        return {detail::FootprintRdFloat(*footprint, 0, r), detail::FootprintRdFloat(*footprint, 1, r),
+                detail::FootprintRdFloat(*footprint, 2, r)};
     if (fitted)
         return {detail::FittedRdFloat(*fitted, 0, r), detail::FittedRdFloat(*fitted, 1, r),
                 detail::FittedRdFloat(*fitted, 2, r)};
@@ -357,26 +366,60 @@ std::array<double, 3> DiffusionProfile::RdDouble(double r) const {
 double DiffusionProfile::UpperBoundChannel(int c, double d) const {
     d = std::abs(d);
     if (std::isnan(d)) d = 0;
+    // Footprint: below the switch the kernel averages the point profile over a disk of radius a,
+    // all of it at distance >= d - a; the table's linear interpolation between grid points
+    // within one step of d stays below the point bound at d - a - step.
+    if (footprint && d < footprint->switchDistance)
+        d = std::max(0.0, d - footprint->radius - footprint->step);
     if (fitted) return detail::FittedUpperBound(*fitted, c, d);
-    return RdChannelDouble(c, d);  // the dipoles are non-increasing in r
+    return PointRdChannelDouble(c, d);  // the dipoles are non-increasing in r
 }
 
 RGB DiffusionProfile::RdUpperBound(float d) const {
     d = std::abs(d);
     if (std::isnan(d)) d = 0;
+    if (footprint && d < footprint->switchF)
+        d = std::max(0.f, d - footprint->radiusF - footprint->stepF);
     RGB b;
     if (fitted) {
         for (int c = 0; c < 3; ++c)
             b[c] = float(detail::FittedUpperBound(*fitted, c, d)) * (1 + kBoundSlack);
     } else {
-        b = Rd(d) * (1 + kBoundSlack);
+        b = RGB(RdChannelFloat(0, d), RdChannelFloat(1, d), RdChannelFloat(2, d)) * (1 + kBoundSlack);
     }
     // Below FLT_MIN float rounding (or underflow to 0) could fall under the true value: round the
     // double bound up to the next float instead.
     for (int c = 0; c < 3; ++c)
         if (b[c] < std::numeric_limits<float>::min())
-            b[c] = RoundUpToFloat(UpperBoundChannel(c, d));
+            b[c] = RoundUpToFloat(fitted ? detail::FittedUpperBound(*fitted, c, d)
+                                         : PointRdChannelDouble(c, d));
     return b;
+}
+
+DiffusionProfile DiffusionProfile::PointProfile() const {
+    DiffusionProfile p = *this;
+    p.footprint.reset();
+    return p;
+}
+
+DiffusionProfile DiffusionProfile::WithFootprint(float radius, float switchTolerance) const {
+    if (!(radius > 0) || !std::isfinite(radius))
+        throw std::invalid_argument("DiffusionProfile::WithFootprint: radius must be positive and finite");
+    if (!(switchTolerance > 0 && switchTolerance < 1))
+        throw std::invalid_argument("DiffusionProfile::WithFootprint: switchTolerance must be in (0, 1)");
+    DiffusionProfile p = PointProfile();
+    p.footprint = std::make_shared<detail::FootprintData>(detail::MakeFootprintData(
+        [&p](int c, double r) { return p.PointRdChannelDouble(c, std::abs(r)); }, p.totalD,
+        double(radius), double(switchTolerance)));
+    return p;
+}
+
+float DiffusionProfile::FootprintRadius() const { return footprint ? footprint->radiusF : 0.f; }
+float DiffusionProfile::FootprintSwitchDistance() const { return footprint ? footprint->switchF : 0.f; }
+RGB DiffusionProfile::FootprintSwitchError() const {
+    if (!footprint) return RGB(0.f);
+    return RGB(float(footprint->switchError[0]), float(footprint->switchError[1]),
+               float(footprint->switchError[2]));
 }
 
 RGB DiffusionProfile::TotalReflectance() const { return total; }

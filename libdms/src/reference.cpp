@@ -15,6 +15,7 @@
 #include <dms/profile.h>
 
 #include "single_scattering_internal.h"
+#include "render_common_internal.h"
 
 namespace dms {
 namespace {
@@ -152,7 +153,11 @@ Result RenderReference(const SceneInput &scene, const CommonOptions &options,
     result.stats.counts.surfaceSamples = int64_t(samples.size());
     for (const ObjectSampleRange &o : samples.objects) result.stats.counts.culledObjects += o.culled;
     tbb::task_arena arena(options.nthreads > 0 ? options.nthreads : tbb::task_arena::automatic);
-    return arena.execute([&] { return Render(scene, options, samples, std::move(result)); });
+    return arena.execute([&] {
+        detail::KernelScene kernels(scene, samples, options);
+        result.stats.seconds.surfaceSamples += kernels.seconds;
+        return Render(kernels.scene, options, samples, std::move(result));
+    });
 }
 
 Result RenderReference(const SceneInput &scene, const CommonOptions &options) {
@@ -162,7 +167,7 @@ Result RenderReference(const SceneInput &scene, const CommonOptions &options) {
     Stats genStats;
     SurfaceSampleSet samples = GenerateSurfaceSamples(scene, options, &genStats);
     Result r = RenderReference(scene, options, samples);
-    r.stats.seconds.surfaceSamples = genStats.seconds.surfaceSamples;
+    r.stats.seconds.surfaceSamples += genStats.seconds.surfaceSamples;
     r.stats.counts.culledObjects = genStats.counts.culledObjects;
     return r;
 }

@@ -50,6 +50,20 @@ inline int64_t CountNonFiniteLights(std::span<const Vpl> lights) {
     return n;
 }
 
+/// The scene as every method's gathers see it (CommonOptions::footprintKernel): each object
+/// with samples gets its medium with the footprint of its samples, a disk of the object's mean
+/// sample area (DiffusionProfile::WithFootprint); objects without samples keep theirs. The mean
+/// area's radius is rounded to a 1/64-octave grid (< 0.6%) so that objects sampled alike (instances,
+/// one medium) share one table; tables are built in parallel, deterministically. Spans of
+/// `scene` point into this object: keep it alive while they are used.
+struct KernelScene {
+    std::vector<TranslucentObject> objects;
+    std::vector<DiffusionProfile> media;
+    SceneInput scene;
+    double seconds = 0;
+    KernelScene(const SceneInput &in, const SurfaceSampleSet &samples, const CommonOptions &common);
+};
+
 /// Receivers (SoA copy of the samples, hierarchy order) with the Fresnel entry factor of each
 /// sample's medium.
 struct Receivers {
@@ -209,8 +223,9 @@ Result RenderOnOwnSamples(const SceneInput &scene, const CommonOptions &common,
 namespace dms::detail {
 
 /// The common prologue of the methods' overloads on prebuilt samples: validates the options and
-/// the scene, then runs `body(result)` in the caller's arena with the sample, camera-sample and
-/// non-finite-light counts already filled in.
+/// the scene, then runs `body(result, kernelScene)` in the caller's arena with the sample,
+/// camera-sample and non-finite-light counts already filled in; `kernelScene` is the scene with
+/// the gather kernels (KernelScene), the one the body must use.
 template <class Options, class F>
 Result RenderOnSamples(const SceneInput &scene, const CommonOptions &common,
                        const Options &options, const SurfaceSampleSet &samples, const char *who,
@@ -223,7 +238,9 @@ Result RenderOnSamples(const SceneInput &scene, const CommonOptions &common,
         res.stats.counts.surfaceSamples = int64_t(samples.size());
         res.stats.counts.cameraSamples = int64_t(scene.cameraSamples.size());
         res.stats.counts.nonfinite += CountNonFiniteLights(scene.lights);
-        body(res);
+        KernelScene kernels(scene, samples, common);
+        body(res, kernels.scene);
+        res.stats.seconds.surfaceSamples += kernels.seconds;
         AddSingleScattering(scene, common, &res);
         return res;
     });

@@ -29,6 +29,8 @@
 
 #include <dms/multiple_scattering.h>
 
+#include "voronoi_areas.h"
+
 namespace dms {
 namespace {
 
@@ -404,9 +406,11 @@ class PoissonDiskSampler {
         std::vector<uint32_t> base(cells_.size() + 1, 0);
         for (size_t i = 0; i < cells_.size(); ++i) base[i + 1] = base[i] + cells_[i].accepted;
         const uint32_t n = base.back();
-        // Voronoi areas: every candidate goes to its nearest sample (ties: lower sample index).
-        std::vector<uint32_t> owner(cands_.size(), ~0u);
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, cells_.size(), 256), [&](auto range) {
+        // Monte Carlo Voronoi areas: every candidate goes to its nearest sample (ties: lower
+        // sample index).
+        const bool monteCarlo = opt_.areas == SampleAreas::MonteCarlo;
+        std::vector<uint32_t> owner(monteCarlo ? cands_.size() : 0, ~0u);
+        if (monteCarlo) tbb::parallel_for(tbb::blocked_range<size_t>(0, cells_.size(), 256), [&](auto range) {
             for (size_t ci = range.begin(); ci < range.end(); ++ci) {
                 const Neighbours &nb = neighbours_[ci];
                 for (uint32_t i = cells_[ci].begin; i < cells_[ci].end; ++i) {
@@ -429,11 +433,26 @@ class PoissonDiskSampler {
         });
         std::vector<double> area(n, 0.0);
         double assigned = 0;
-        for (size_t i = 0; i < cands_.size(); ++i)
+        for (size_t i = 0; i < owner.size(); ++i)
             if (owner[i] != ~0u) { area[owner[i]] += candidateArea_; assigned += candidateArea_; }
         // Every candidate lies within r of a sample (maximality), so nothing is lost; renormalise
         // anyway so that sum A_j is the mesh area by construction.
-        const double scale = assigned > 0 ? candidateArea_ * double(cands_.size()) / assigned : 1.0;
+        double scale = assigned > 0 ? candidateArea_ * double(cands_.size()) / assigned : 1.0;
+        if (opt_.areas == SampleAreas::Voronoi && n > 0) {
+            std::vector<Vec3f> pos(n);
+            for (size_t ci = 0; ci < cells_.size(); ++ci)
+                for (uint32_t q = 0; q < cells_[ci].accepted; ++q) pos[base[ci] + q] = cands_[cells_[ci].begin + q].p;
+            area = detail::RestrictedVoronoiAreas(mesh_, pos, r_);
+            double sum = 0;
+            for (double a : area) sum += a;
+            // The diagram partitions the surface: sum = mesh area up to rounding; normalise it
+            // away so that sum A_j is the mesh area by construction.
+            scale = sum > 0 ? candidateArea_ * double(cands_.size()) / sum : 1.0;
+        }
+        if (opt_.areas == SampleAreas::Uniform && n > 0) {
+            std::fill(area.begin(), area.end(), candidateArea_ * double(cands_.size()) / n);
+            scale = 1;
+        }
 
         std::vector<SurfaceSample> out(n);
         tbb::parallel_for(tbb::blocked_range<size_t>(0, cells_.size(), 256), [&](auto range) {
@@ -579,6 +598,7 @@ SurfaceSampleSet GenerateSurfaceSamples(const SceneInput &scene, const CommonOpt
     }
     SurfaceSamplerOptions so;
     so.seed = options.seed;
+    so.areas = options.sampleAreas;
     tbb::task_arena arena(options.nthreads > 0 ? options.nthreads : tbb::task_arena::automatic);
     arena.execute([&] {
         for (size_t k = 0; k < scene.objects.size(); ++k) {

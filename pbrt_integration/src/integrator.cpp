@@ -28,6 +28,12 @@ void ReadCommon(const ParameterDictionary &p, IntegratorSettings *s) {
     if (norm == "jensen") c.exitNormalization = ExitNormalization::Jensen;
     else if (norm == "normalized") c.exitNormalization = ExitNormalization::Normalized;
     else Fail(p, "exitnormalization", "\"exitnormalization\" must be \"jensen\" or \"normalized\", not \"" + norm + "\"");
+    c.footprintKernel = p.GetOneBool("footprintkernel", c.footprintKernel);
+    std::string areas = p.GetOneString("sampleareas", "voronoi");
+    if (areas == "voronoi") c.sampleAreas = SampleAreas::Voronoi;
+    else if (areas == "uniform") c.sampleAreas = SampleAreas::Uniform;
+    else if (areas == "montecarlo") c.sampleAreas = SampleAreas::MonteCarlo;
+    else Fail(p, "sampleareas", "\"sampleareas\" must be \"voronoi\", \"uniform\" or \"montecarlo\", not \"" + areas + "\"");
     std::string shading = p.GetOneString("diffuseshading", "mrcs");
     s->mrcsInterleaved = shading == "mrcs";
     if (shading == "mrcs" || shading == "mrcspersample") s->mrcsDiffuse = true;
@@ -109,7 +115,8 @@ const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
         "surfaceclusters", "cameraclusters", "sparsesamples", "knn",
         "lightclusters", "epsilon", "delta", "relativethresholds", "selective", "exactlights",
         "maxerror", "slices", "relerror", "maxcut", "cachesize", "sparsedensity", "cullfraction",
-        "lightslicesamples", "lightslicereps", "thresholdfloor"};
+        "lightslicesamples", "lightslicereps", "thresholdfloor", "footprintkernel",
+        "sampleareas"};
     return names;
 }
 
@@ -118,9 +125,10 @@ std::string SubsurfaceIntegrator::ParameterType(const std::string &name) {
                                                  "epsilon", "delta", "maxerror", "relerror",
                                                  "sparsedensity", "cullfraction", "thresholdfloor"};
     static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights",
-                                                "singlescattering", "translucentlight"};
+                                                "singlescattering", "translucentlight",
+                                                "footprintkernel"};
     static const std::set<std::string> strings = {"envsampling", "exitnormalization",
-                                                  "diffuseshading"};
+                                                  "diffuseshading", "sampleareas"};
     const auto &names = ParameterNames();
     if (std::find(names.begin(), names.end(), name) == names.end()) return "";
     if (floats.count(name)) return "float";

@@ -27,6 +27,7 @@
 #include <dms/profile.h>
 #include <dms/scene_input.h>
 #include <dms/spectrum.h>
+#include <dms/surface_samples.h>
 
 namespace dms {
 
@@ -116,6 +117,16 @@ struct CommonOptions {
     bool singleScattering = true;
     /// Light connections per camera sample of the single-scattering estimate (>= 1).
     int singleScatteringSamples = 16;
+    /// The gather kernel of every method: true (default) integrates R_d over each sample's
+    /// footprint, a disk of the object's mean sample area (DiffusionProfile::WithFootprint), up
+    /// to the switch distance and evaluates R_d at the sample beyond; false evaluates R_d at the
+    /// sample everywhere (the point kernel of the paper's Eq. 3, grainy at the default spacing).
+    bool footprintKernel = true;
+    /// How the surface samples' areas A_j are computed (SurfaceSamplerOptions::areas).
+    SampleAreas sampleAreas = SampleAreas::Voronoi;
+    /// Largest fraction of the plane integral of R_d the switch to the point kernel may lose,
+    /// per channel (sets the switch distance; in (0, 1)).
+    float footprintSwitchTolerance = 1e-3f;
     uint64_t seed = 0;       ///< all randomness derives from this
     int nthreads = 0;        ///< 0: all hardware threads
     ProgressCallback progress;  ///< optional

@@ -100,7 +100,8 @@ struct DipoleChannelF {
 struct DipoleChannelD {
     double zr = 0, zv = 0, zr2 = 0, dz2 = 0, sigma_tr = 0, kPhi = 0, kE = 0;
 };
-struct FittedData;  ///< defined in profile_fitted.cpp
+struct FittedData;     ///< defined in profile_fitted.cpp
+struct FootprintData;  ///< defined in profile_footprint.cpp
 }  // namespace detail
 
 /// A radial diffusion profile for three channels. Value type, cheap to copy (fitted data is
@@ -183,6 +184,30 @@ class DiffusionProfile {
     DiffusionProfile WithScattering(const ScatteringCoefficients &c) const;
     /// A copy without single-scattering coefficients.
     DiffusionProfile WithoutScattering() const;
+    /// The gather kernel of surface samples that stand for a disk of radius `radius` (scene
+    /// units, > 0): a copy of this profile whose Rd(d) is, for d below FootprintSwitchDistance(),
+    /// the average of the point profile over a disk of radius `radius` whose centre is at
+    /// distance d (the disk in the plane through the evaluation point; tabulated by quadrature,
+    /// linear interpolation with step radius/32, < 1e-4 relative), and the point profile R_d(d)
+    /// beyond. The switch distance is the smallest tabulated d >= 2 radius at which switching
+    /// loses at most `switchTolerance` of every channel's total reflectance: for uniform
+    /// irradiance on a plane the kernel then integrates to TotalReflectance() within that
+    /// fraction (disk averaging preserves the integral; the point tail does not carry the
+    /// disk average's excess). RdUpperBound stays a true bound of this kernel: below the switch
+    /// it is the point bound at max(0, d - radius - step). RdDouble, MaxRadius and the totals
+    /// follow the same kernel (totals: the point profile's). Applying it to a profile with a
+    /// footprint replaces the footprint. Throws std::invalid_argument on a non-positive or
+    /// non-finite radius or a tolerance outside (0, 1).
+    DiffusionProfile WithFootprint(float radius, float switchTolerance = 1e-3f) const;
+    /// The same profile without footprint (the point kernel).
+    DiffusionProfile PointProfile() const;
+    /// Footprint radius (0: point kernel).
+    float FootprintRadius() const;
+    /// Distance from which the footprint kernel is the point profile (0: point kernel).
+    float FootprintSwitchDistance() const;
+    /// Relative change of each channel's plane integral caused by the switch (signed, |.| <=
+    /// switchTolerance); 0 for the point kernel.
+    RGB FootprintSwitchError() const;
 
     /// Internal constants of a dipole channel (tests / diagnostics). Undefined for fitted.
     const detail::DipoleChannelD &DipoleChannel(int c) const { return dipoleD[c]; }
@@ -191,6 +216,7 @@ class DiffusionProfile {
     DiffusionProfile() = default;
     float RdChannelFloat(int c, float r) const;
     double RdChannelDouble(int c, double r) const;
+    double PointRdChannelDouble(int c, double r) const;  ///< without footprint
     double UpperBoundChannel(int c, double d) const;
 
     ProfileModel model = ProfileModel::BetterDipole;
@@ -204,6 +230,7 @@ class DiffusionProfile {
     std::shared_ptr<const detail::FittedData> fitted;
     ScatteringCoefficients scattering;
     bool hasScattering = false;
+    std::shared_ptr<const detail::FootprintData> footprint;
 };
 
 /// The exit factor of Eq. (3), shared by all methods: (1/pi) F_t(eta, cosThetaO), divided by

@@ -13,10 +13,10 @@
 // maximal Poisson-disk set with respect to the candidates: no two samples of an object are closer
 // than r (Euclidean distance in 3D), and every candidate lies within r of a sample.
 //
-// Areas: each candidate stands for objectArea / candidateCount of surface (the candidates are
-// area-uniform); a sample's area A_j is the total of the candidates closest to it (a Monte Carlo
-// Voronoi area). So sum_j A_j equals the object's surface area exactly (up to float rounding) and
-// A_j follows the local sample density, unlike pbrt-v2's pi (r/2)^2 (biased dark by ~45%).
+// Areas: SampleAreas (default: exact restricted Voronoi areas by clipping the triangles with the
+// samples' bisector planes; uniform A/N and Monte Carlo on request). sum_j A_j is the object's
+// surface area and A_j follows the local density, unlike pbrt-v2's pi (r/2)^2 (~45% dark).
+// Measurement and cost: docs/design.md ("Smooth reconstruction"), bench_surface_samples --areas.
 //
 // Memory: 32 bytes per SurfaceSample. Generation needs, transiently, 24 bytes per candidate of the
 // object being sampled (candidatesPerDisk * kAreaPerSampleFactor / pi ~ 8.6 candidates per sample
@@ -87,6 +87,19 @@ struct SurfaceSampleSet {
 /// predict counts before generating; actual counts differ by a few percent.
 inline constexpr float kAreaPerSampleFactor = 1.8f;
 
+/// How a sample's area A_j is computed. In every mode sum_j A_j is the object's surface area.
+enum class SampleAreas {
+    /// The exact restricted Voronoi area: the part of the mesh surface closer (Euclidean, 3D) to
+    /// the sample than to any other sample of its object, by clipping the triangles with the
+    /// bisector planes (default).
+    Voronoi,
+    /// The object's area divided by its sample count (A/N).
+    Uniform,
+    /// Monte Carlo Voronoi area: the candidates closest to the sample, each worth
+    /// objectArea / candidateCount (relative noise ~ 1/sqrt(8.6) per sample; the former default).
+    MonteCarlo
+};
+
 struct SurfaceSamplerOptions {
     /// Candidate density: expected number of area-uniform candidates per disk of area pi r^2
     /// (Mitsuba uses 15). Higher: closer to a truly maximal set, more memory and time. The chance
@@ -95,6 +108,8 @@ struct SurfaceSamplerOptions {
     float candidatesPerDisk = 15;
     /// All randomness derives from this seed (and the object/triangle indices).
     uint64_t seed = 0;
+    /// How the areas A_j are computed.
+    SampleAreas areas = SampleAreas::Voronoi;
 
     bool IsValid(std::string *why) const;
 };

@@ -1,0 +1,29 @@
+// Internal: exact restricted Voronoi areas of the surface samples of one object.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include <dms/geometry.h>
+#include <dms/scene_input.h>
+
+namespace dms::detail {
+
+/// Area of the part of the mesh surface that is closer (Euclidean distance in 3D) to points[i]
+/// than to every other point, for every i (the restricted Voronoi diagram of the points on the
+/// surface). `radius` is the Poisson-disk radius of the points (sets the search grid; any value
+/// > 0 is correct, one near the typical spacing is fast).
+///
+/// Method: every triangle is split into sub-triangles with edges <= 4 radius; on each, the cell
+/// of the point nearest to its centroid is clipped out of it (Sutherland-Hodgman with the
+/// bisector planes of the point's neighbours in order of distance, stopping at the security
+/// radius: a neighbour farther than twice the largest distance from the point to the clipped
+/// polygon cannot clip it), and the cells across the clipped polygon's bisector edges are
+/// visited in turn (the cells on a convex polygon are connected through their edges), so every
+/// cell meeting the sub-triangle is clipped exactly once. In double; sum_i area[i] equals the
+/// mesh area up to rounding (~1e-12 relative). Deterministic for any thread count (pieces are
+/// summed per point in sub-triangle order). Runs in the caller's TBB arena.
+std::vector<double> RestrictedVoronoiAreas(const TriangleMeshView &mesh,
+                                           std::span<const Vec3f> points, float radius);
+
+}  // namespace dms::detail

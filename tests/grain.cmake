@@ -1,0 +1,8 @@
+# Smooth reconstruction (issue 13): footprint kernel, exact Voronoi sample areas, slab grain,
+# several objects / several media (library), instanced translucent objects (host).
+dms_add_test(test_footprint SOURCES test_footprint.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_sample_areas SOURCES test_sample_areas.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_grain SOURCES test_grain.cpp LIBS dms::dms LABELS core)
+if(TARGET dms_pbrt)
+  dms_add_test(test_instanced_translucent SOURCES test_instanced_translucent.cpp LIBS dms::pbrt LABELS host)
+endif()

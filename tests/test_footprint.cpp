@@ -4,6 +4,7 @@
 // bound of both passes, and the plane integral against the total reflectance.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -114,6 +115,24 @@ TEST(Footprint, UpperBoundBoundsTheKernel) {
             }
         }
     }
+}
+
+TEST(Footprint, UpperBoundIsTightBelowTheSwitch) {
+    // The dipoles' kernel decreases, so a bound that only widens by the table step can be at most
+    // the kernel one step closer (plus float slack). The first version (the point profile at
+    // d - a - step) was several times larger near the switch, which stopped selective
+    // reconstruction from skipping anything (DualMatrix.SelectiveSkipsTheDarkUnseenHalf).
+    const float a = 0.3f, step = a / 32;
+    const DiffusionProfile f = SlabMedium().WithFootprint(a);
+    const float sw = f.FootprintSwitchDistance();
+    for (int i = 0; i < 400; ++i) {
+        const float d = sw * float(i) / 400;
+        const RGB ub = f.RdUpperBound(d), k = f.Rd(std::max(0.f, d - step));
+        for (int c = 0; c < 3; ++c) ASSERT_LE(ub[c], k[c] * (1 + 1e-4f)) << "d " << d << " c " << c;
+    }
+    // Beyond the switch it is the point profile's bound.
+    const DiffusionProfile p = SlabMedium();
+    for (float d : {sw, 1.5f * sw, 3 * sw}) EXPECT_EQ(f.RdUpperBound(d).g, p.RdUpperBound(d).g);
 }
 
 TEST(Footprint, PlaneIntegralKeepsTotalWithinSwitchTolerance) {

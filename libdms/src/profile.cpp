@@ -366,11 +366,11 @@ std::array<double, 3> DiffusionProfile::RdDouble(double r) const {
 double DiffusionProfile::UpperBoundChannel(int c, double d) const {
     d = std::abs(d);
     if (std::isnan(d)) d = 0;
-    // Footprint: below the switch the kernel averages the point profile over a disk of radius a,
-    // all of it at distance >= d - a; the table's linear interpolation between grid points
-    // within one step of d stays below the point bound at d - a - step.
+    // Footprint below the switch: the largest table entry at or beyond d's interval, or the
+    // point bound at the switch (FootprintData::boundD); the slack covers the rounding of the
+    // linear interpolation, which stays between its two entries.
     if (footprint && d < footprint->switchDistance)
-        d = std::max(0.0, d - footprint->radius - footprint->step);
+        return footprint->boundD[c][detail::FootprintIndex(*footprint, d)] * (1 + 1e-12);
     if (fitted) return detail::FittedUpperBound(*fitted, c, d);
     return PointRdChannelDouble(c, d);  // the dipoles are non-increasing in r
 }
@@ -378,8 +378,14 @@ double DiffusionProfile::UpperBoundChannel(int c, double d) const {
 RGB DiffusionProfile::RdUpperBound(float d) const {
     d = std::abs(d);
     if (std::isnan(d)) d = 0;
-    if (footprint && d < footprint->switchF)
-        d = std::max(0.f, d - footprint->radiusF - footprint->stepF);
+    if (footprint && d < footprint->switchF) {
+        // As UpperBoundChannel, in float: FootprintRdFloat interpolates between the entries i and
+        // i + 1 of the index it computes here, and stays within (1 + 2^-23) of the larger one.
+        const size_t i = detail::FootprintIndex(*footprint, d);
+        RGB b;
+        for (int c = 0; c < 3; ++c) b[c] = footprint->boundF[c][i] * (1 + kBoundSlack);
+        return b;
+    }
     RGB b;
     if (fitted) {
         for (int c = 0; c < 3; ++c)
@@ -408,9 +414,25 @@ DiffusionProfile DiffusionProfile::WithFootprint(float radius, float switchToler
     if (!(switchTolerance > 0 && switchTolerance < 1))
         throw std::invalid_argument("DiffusionProfile::WithFootprint: switchTolerance must be in (0, 1)");
     DiffusionProfile p = PointProfile();
-    p.footprint = std::make_shared<detail::FootprintData>(detail::MakeFootprintData(
+    detail::FootprintData f = detail::MakeFootprintData(
         [&p](int c, double r) { return p.PointRdChannelDouble(c, std::abs(r)); }, p.totalD,
-        double(radius), double(switchTolerance)));
+        double(radius), double(switchTolerance));
+    // The bounds below the switch: suffix maxima of the tables, at least the point profile's
+    // bound at the switch (which bounds the point kernel everywhere beyond it).
+    const RGB atSwitchF = p.RdUpperBound(f.switchF);
+    for (int c = 0; c < 3; ++c) {
+        f.boundD[c].resize(f.tableD[c].size());
+        f.boundF[c].resize(f.tableF[c].size());
+        double mD = p.UpperBoundChannel(c, f.switchDistance);
+        float mF = atSwitchF[c];
+        for (size_t i = f.tableD[c].size(); i-- > 0;) {
+            mD = std::max(mD, f.tableD[c][i]);
+            mF = std::max(mF, f.tableF[c][i]);
+            f.boundD[c][i] = mD;
+            f.boundF[c][i] = mF;
+        }
+    }
+    p.footprint = std::make_shared<detail::FootprintData>(std::move(f));
     return p;
 }
 

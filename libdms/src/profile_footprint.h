@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <functional>
 #include <vector>
 
@@ -17,6 +18,11 @@ struct FootprintData {
     std::array<std::vector<double>, 3> tableD;
     std::array<std::vector<float>, 3> tableF;
     std::array<double, 3> switchError{};  ///< -M(s) / total per channel (see MakeFootprintData)
+    /// Upper bounds for d < switchDistance, by the table index FootprintIndex(d) (0..n):
+    /// bound[c][i] = max(table[c][i..n], point bound at the switch), non-increasing in i.
+    /// Filled by DiffusionProfile::WithFootprint (they need the point profile's bound).
+    std::array<std::vector<double>, 3> boundD;
+    std::array<std::vector<float>, 3> boundF;
     float radiusF = 0, stepF = 0, invStepF = 0, switchF = 0;
 };
 
@@ -32,6 +38,16 @@ FootprintData MakeFootprintData(const std::function<double(int, double)> &pointR
 
 /// Disk average of one channel at d (0 <= d), by quadrature (the table's entries; also for tests).
 double DiskAverage(const std::function<double(double)> &rd, double radius, double d);
+
+/// The first table entry the interpolation at r (0 <= r < switch) uses, as the evaluations below.
+inline size_t FootprintIndex(const FootprintData &f, float r) {
+    int i = int(r * f.invStepF);
+    return size_t(i >= f.n ? f.n - 1 : i);
+}
+inline size_t FootprintIndex(const FootprintData &f, double r) {
+    int i = int(r / f.step);
+    return size_t(i >= f.n ? f.n - 1 : i);
+}
 
 inline float FootprintRdFloat(const FootprintData &f, int c, float r) {
     const float t = r * f.invStepF;

@@ -193,8 +193,9 @@ class DiffusionProfile {
     /// loses at most `switchTolerance` of every channel's total reflectance: for uniform
     /// irradiance on a plane the kernel then integrates to TotalReflectance() within that
     /// fraction (disk averaging preserves the integral; the point tail does not carry the
-    /// disk average's excess). RdUpperBound stays a true bound of this kernel: below the switch
-    /// it is the point bound at max(0, d - radius - step). RdDouble, MaxRadius and the totals
+    /// disk average's excess). RdUpperBound stays a true bound of this kernel, and tight: below the
+    /// switch it is the largest table entry at or beyond d's interval, at least the point bound
+    /// at the switch distance (which bounds the point tail). RdDouble, MaxRadius and the totals
     /// follow the same kernel (totals: the point profile's). Applying it to a profile with a
     /// footprint replaces the footprint. Throws std::invalid_argument on a non-positive or
     /// non-finite radius or a tolerance outside (0, 1).

@@ -2,6 +2,7 @@
 // epsilon and delta fall, determinism across thread counts, selective reconstruction savings,
 // stats, and the pass-1 building blocks.
 #include <dms/dual_matrix.h>
+#include <dms/gather_kernel.h>
 #include <dms/light_clusters.h>
 #include <dms/ls_pass.h>
 #include <dms/reference.h>
@@ -521,14 +522,23 @@ TEST(ScPass, FloorStopsRunawayRefinementAtATinyEstimate) {
     std::vector<RGB> E(set.size(), RGB(1e-6f));
     E[far] = RGB(1.f);
     h.Refit(set.samples, E);
-    const DiffusionProfile &prof = f.ts.media[0];
+    // The kernel the methods gather with (the footprint kernel of these samples).
+    const DiffusionProfile prof = GatherKernels(f.scene, f.set, Common())[0];
     int64_t vNo = 0, vFloor = 0;
     GatherSettings g{GatherCriterion::Eq4, 0.01f, true};
     RGB a = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f, g, &vNo);
     g.floor = 1e-3f;  // the scene's typical Mo would be ~1: floor 1e-3 of it
     RGB b = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f, g, &vFloor);
-    std::printf("floor: %lld nodes without, %lld with\n", (long long)vNo, (long long)vFloor);
-    EXPECT_LT(vFloor, vNo / 4);
+    // While the estimate stays below the floor, the floored relative rule is the absolute rule
+    // with delta * floor: the same nodes.
+    int64_t vAbs = 0;
+    GatherSettings gAbs{GatherCriterion::Eq4, 0.01f * 1e-3f, false};
+    GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f, gAbs, &vAbs);
+    std::printf("floor: %lld nodes without, %lld with, %lld absolute\n", (long long)vNo,
+                (long long)vFloor, (long long)vAbs);
+    EXPECT_EQ(vFloor, vAbs);
+    // 3.8x with exact Voronoi areas (5.2x with the former Monte Carlo areas).
+    EXPECT_LT(vFloor, vNo / 3);
     // The floored error stays within delta * floor per accepted node.
     for (int c = 0; c < 3; ++c)
         EXPECT_LE(std::abs(a[c] - b[c]), double(vFloor) * 0.01 * 1e-3 * 1.001 + 1e-6 * a[c]);

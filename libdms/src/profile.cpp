@@ -1,5 +1,5 @@
 // Dipole diffusion profiles: construction, R_d evaluation (float fast path + accurate double
-// path), closed-form totals, bounds and truncation radius. diffusion.md 1.1, 2.1, 4.5.
+// path), closed-form totals, bounds and truncation radius (Jensen et al. 2001; d'Eon 2012).
 #include <dms/profile.h>
 
 #include <algorithm>
@@ -11,6 +11,7 @@
 #include <string>
 
 #include "profile_fitted.h"
+#include "profile_footprint.h"
 
 namespace dms {
 namespace {
@@ -49,7 +50,7 @@ struct DipoleConstants {
     double total = 0;
 };
 
-/// Material constants of one channel, in double (diffusion.md 1.1 and 2.1).
+/// Material constants of one channel, in double (Jensen et al. 2001; d'Eon 2012).
 DipoleConstants MakeDipoleChannel(ProfileModel model, double sigma_a, double sigma_sp,
                                   const FresnelMoments &m, double fdr) {
     const double sigma_tp = sigma_a + sigma_sp;
@@ -83,7 +84,7 @@ DipoleConstants MakeDipoleChannel(ProfileModel model, double sigma_a, double sig
     const double er = std::exp(-k.sigma_tr * k.zr), ev = std::exp(-k.sigma_tr * k.zv);
     out.total = 2 * std::numbers::pi *
                 (k.kPhi * er * twoZb * OneMinusExpOverX(k.sigma_tr * twoZb) + k.kE * (er + ev));
-    // Both totals are exactly 1 at alpha' = 1 and increase with alpha' (diffusion.md 2.1);
+    // Both totals are exactly 1 at alpha' = 1 and increase with alpha';
     // clamp the last-ulp rounding above 1.
     out.total = std::min(out.total, 1.0);
     return out;
@@ -103,7 +104,7 @@ detail::DipoleChannelF ToFloat(const detail::DipoleChannelD &k) {
     return f;
 }
 
-/// The dipole kernel, cancellation-free (diffusion.md 4.5.7): with d_v - d_r = dz2/(d_v + d_r),
+/// The dipole kernel, cancellation-free: with d_v - d_r = dz2/(d_v + d_r),
 /// e^{-s d_v}/d_v = (e^{-s d_r}/d_r)(1 + em) and the fluence difference
 /// e^{-s d_r}/d_r - e^{-s d_v}/d_v = (e^{-s d_r}/d_r)(-em), em = expm1(ln(d_r/d_v) - s(d_v-d_r)).
 template <typename T, typename K>
@@ -320,6 +321,11 @@ DiffusionProfile DiffusionProfile::FromFitted(const FittedProfileParams &params)
 double DiffusionProfile::RdChannelDouble(int c, double r) const {
     r = std::abs(r);
     if (!(r < std::numeric_limits<double>::infinity())) return 0;  // NaN or inf
+    if (footprint && r < footprint->switchDistance) return detail::FootprintRdDouble(*footprint, c, r);
+    return PointRdChannelDouble(c, r);
+}
+
+double DiffusionProfile::PointRdChannelDouble(int c, double r) const {
     if (fitted) return detail::FittedRdDouble(*fitted, c, r);
     const detail::DipoleChannelD &k = dipoleD[c];
     if (k.kPhi == 0 && k.kE == 0) return 0;
@@ -338,12 +344,15 @@ float DiffusionProfile::RdChannelFloat(int c, float r) const {
             if (v >= kFloatMinAccurate) return v;
         }
     }
-    return float(RdChannelDouble(c, r));  // fallback: large exponent / extreme scales
+    return float(PointRdChannelDouble(c, r));  // fallback: large exponent / extreme scales
 }
 
 RGB DiffusionProfile::Rd(float r) const {
     r = std::abs(r);
     if (!(r < std::numeric_limits<float>::infinity())) return RGB(0.f);
+    if (footprint && r < footprint->switchF)
+        return {detail::FootprintRdFloat(*footprint, 0, r), detail::FootprintRdFloat(*footprint, 1, r),
+                detail::FootprintRdFloat(*footprint, 2, r)};
     if (fitted)
         return {detail::FittedRdFloat(*fitted, 0, r), detail::FittedRdFloat(*fitted, 1, r),
                 detail::FittedRdFloat(*fitted, 2, r)};
@@ -357,26 +366,82 @@ std::array<double, 3> DiffusionProfile::RdDouble(double r) const {
 double DiffusionProfile::UpperBoundChannel(int c, double d) const {
     d = std::abs(d);
     if (std::isnan(d)) d = 0;
+    // Footprint below the switch: the largest table entry at or beyond d's interval, or the
+    // point bound at the switch (FootprintData::boundD); the slack covers the rounding of the
+    // linear interpolation, which stays between its two entries.
+    if (footprint && d < footprint->switchDistance)
+        return footprint->boundD[c][detail::FootprintIndex(*footprint, d)] * (1 + 1e-12);
     if (fitted) return detail::FittedUpperBound(*fitted, c, d);
-    return RdChannelDouble(c, d);  // the dipoles are non-increasing in r
+    return PointRdChannelDouble(c, d);  // the dipoles are non-increasing in r
 }
 
 RGB DiffusionProfile::RdUpperBound(float d) const {
     d = std::abs(d);
     if (std::isnan(d)) d = 0;
+    if (footprint && d < footprint->switchF) {
+        // As UpperBoundChannel, in float: FootprintRdFloat interpolates between the entries i and
+        // i + 1 of the index it computes here, and stays within (1 + 2^-23) of the larger one.
+        const size_t i = detail::FootprintIndex(*footprint, d);
+        RGB b;
+        for (int c = 0; c < 3; ++c) b[c] = footprint->boundF[c][i] * (1 + kBoundSlack);
+        return b;
+    }
     RGB b;
     if (fitted) {
         for (int c = 0; c < 3; ++c)
             b[c] = float(detail::FittedUpperBound(*fitted, c, d)) * (1 + kBoundSlack);
     } else {
-        b = Rd(d) * (1 + kBoundSlack);
+        b = RGB(RdChannelFloat(0, d), RdChannelFloat(1, d), RdChannelFloat(2, d)) * (1 + kBoundSlack);
     }
     // Below FLT_MIN float rounding (or underflow to 0) could fall under the true value: round the
     // double bound up to the next float instead.
     for (int c = 0; c < 3; ++c)
         if (b[c] < std::numeric_limits<float>::min())
-            b[c] = RoundUpToFloat(UpperBoundChannel(c, d));
+            b[c] = RoundUpToFloat(fitted ? detail::FittedUpperBound(*fitted, c, d)
+                                         : PointRdChannelDouble(c, d));
     return b;
+}
+
+DiffusionProfile DiffusionProfile::PointProfile() const {
+    DiffusionProfile p = *this;
+    p.footprint.reset();
+    return p;
+}
+
+DiffusionProfile DiffusionProfile::WithFootprint(float radius, float switchTolerance) const {
+    if (!(radius > 0) || !std::isfinite(radius))
+        throw std::invalid_argument("DiffusionProfile::WithFootprint: radius must be positive and finite");
+    if (!(switchTolerance > 0 && switchTolerance < 1))
+        throw std::invalid_argument("DiffusionProfile::WithFootprint: switchTolerance must be in (0, 1)");
+    DiffusionProfile p = PointProfile();
+    detail::FootprintData f = detail::MakeFootprintData(
+        [&p](int c, double r) { return p.PointRdChannelDouble(c, std::abs(r)); }, p.totalD,
+        double(radius), double(switchTolerance));
+    // The bounds below the switch: suffix maxima of the tables, at least the point profile's
+    // bound at the switch (which bounds the point kernel everywhere beyond it).
+    const RGB atSwitchF = p.RdUpperBound(f.switchF);
+    for (int c = 0; c < 3; ++c) {
+        f.boundD[c].resize(f.tableD[c].size());
+        f.boundF[c].resize(f.tableF[c].size());
+        double mD = p.UpperBoundChannel(c, f.switchDistance);
+        float mF = atSwitchF[c];
+        for (size_t i = f.tableD[c].size(); i-- > 0;) {
+            mD = std::max(mD, f.tableD[c][i]);
+            mF = std::max(mF, f.tableF[c][i]);
+            f.boundD[c][i] = mD;
+            f.boundF[c][i] = mF;
+        }
+    }
+    p.footprint = std::make_shared<detail::FootprintData>(std::move(f));
+    return p;
+}
+
+float DiffusionProfile::FootprintRadius() const { return footprint ? footprint->radiusF : 0.f; }
+float DiffusionProfile::FootprintSwitchDistance() const { return footprint ? footprint->switchF : 0.f; }
+RGB DiffusionProfile::FootprintSwitchError() const {
+    if (!footprint) return RGB(0.f);
+    return RGB(float(footprint->switchError[0]), float(footprint->switchError[1]),
+               float(footprint->switchError[2]));
 }
 
 RGB DiffusionProfile::TotalReflectance() const { return total; }

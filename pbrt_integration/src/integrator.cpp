@@ -5,8 +5,7 @@
 #include <map>
 #include <set>
 
-#include <dms/arbree.h>
-#include <dms/reference.h>
+#include <dms/dms.h>
 
 namespace dms::pbrt {
 namespace {
@@ -28,6 +27,12 @@ void ReadCommon(const ParameterDictionary &p, IntegratorSettings *s) {
     if (norm == "jensen") c.exitNormalization = ExitNormalization::Jensen;
     else if (norm == "normalized") c.exitNormalization = ExitNormalization::Normalized;
     else Fail(p, "exitnormalization", "\"exitnormalization\" must be \"jensen\" or \"normalized\", not \"" + norm + "\"");
+    c.footprintKernel = p.GetOneBool("footprintkernel", c.footprintKernel);
+    std::string areas = p.GetOneString("sampleareas", "voronoi");
+    if (areas == "voronoi") c.sampleAreas = SampleAreas::Voronoi;
+    else if (areas == "uniform") c.sampleAreas = SampleAreas::Uniform;
+    else if (areas == "montecarlo") c.sampleAreas = SampleAreas::MonteCarlo;
+    else Fail(p, "sampleareas", "\"sampleareas\" must be \"voronoi\", \"uniform\" or \"montecarlo\", not \"" + areas + "\"");
     std::string shading = p.GetOneString("diffuseshading", "mrcs");
     s->mrcsInterleaved = shading == "mrcs";
     if (shading == "mrcs" || shading == "mrcspersample") s->mrcsDiffuse = true;
@@ -109,7 +114,8 @@ const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
         "surfaceclusters", "cameraclusters", "sparsesamples", "knn",
         "lightclusters", "epsilon", "delta", "relativethresholds", "selective", "exactlights",
         "maxerror", "slices", "relerror", "maxcut", "cachesize", "sparsedensity", "cullfraction",
-        "lightslicesamples", "lightslicereps", "thresholdfloor"};
+        "lightslicesamples", "lightslicereps", "thresholdfloor", "footprintkernel",
+        "sampleareas"};
     return names;
 }
 
@@ -118,9 +124,10 @@ std::string SubsurfaceIntegrator::ParameterType(const std::string &name) {
                                                  "epsilon", "delta", "maxerror", "relerror",
                                                  "sparsedensity", "cullfraction", "thresholdfloor"};
     static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights",
-                                                "singlescattering", "translucentlight"};
+                                                "singlescattering", "translucentlight",
+                                                "footprintkernel"};
     static const std::set<std::string> strings = {"envsampling", "exitnormalization",
-                                                  "diffuseshading"};
+                                                  "diffuseshading", "sampleareas"};
     const auto &names = ParameterNames();
     if (std::find(names.begin(), names.end(), name) == names.end()) return "";
     if (floats.count(name)) return "float";
@@ -176,13 +183,16 @@ std::unique_ptr<SubsurfaceIntegrator> SubsurfaceIntegrator::Create(
 }
 
 Result SubsurfaceIntegrator::RunMultipleScattering(const SceneInput &in) const {
+    // Every method's options were read (a scene written for one renders with another); the
+    // selected one goes through libdms's front door.
+    MethodOptions options;
     switch (settings_.method) {
-    case Method::DualMatrix: return RenderDualMatrix(in, settings_.common, settings_.dualMatrix);
-    case Method::JensenBuhler: return RenderJensenBuhler(in, settings_.common, settings_.jensenBuhler);
-    case Method::Reference: return RenderReference(in, settings_.common);
-    case Method::Arbree: return RenderArbree(in, settings_.common, settings_.arbree);
+    case Method::DualMatrix: options = settings_.dualMatrix; break;
+    case Method::JensenBuhler: options = settings_.jensenBuhler; break;
+    case Method::Arbree: options = settings_.arbree; break;
+    case Method::Reference: options = ReferenceOptions{}; break;
     }
-    throw std::invalid_argument("SubsurfaceIntegrator: method not available");
+    return dms::Render(in, settings_.common, options);
 }
 
 IntegratorStats SubsurfaceIntegrator::Render(HostScene &scene, const RenderSettings &render) const {

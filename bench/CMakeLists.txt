@@ -41,7 +41,7 @@ file(GLOB_RECURSE DMS_REFERENCE_CODE CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/pbrt_integration/src/* ${PROJECT_SOURCE_DIR}/pbrt_integration/include/*
   ${PROJECT_SOURCE_DIR}/data/profiles/*)
 list(FILTER DMS_REFERENCE_CODE EXCLUDE REGEX
-  "/(arbree|dual_matrix|jensen_buhler|ls_pass|sc_pass|camera_clusters|gather_[a-z_]*)\\.(cpp|h)$")
+  "/(arbree|dual_matrix|jensen_buhler|ls_pass|sc_pass|camera_clusters|gather_traversal)\\.(cpp|h)$")
 list(SORT DMS_REFERENCE_CODE)
 string(REPLACE ";" "\n" _dms_ref_list "${DMS_REFERENCE_CODE}")
 file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/reference_code_files.txt

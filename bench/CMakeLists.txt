@@ -74,3 +74,8 @@ if(TARGET dms_pbrt)
   add_executable(bench_arbree_scene bench_arbree_scene.cpp)
   target_link_libraries(bench_arbree_scene PRIVATE dms::pbrt dms::dms dms_warnings)
 endif()
+
+# Heap memory of pass 1 per stage vs the sample set's size (issue 11's memory target), 1M samples.
+add_executable(bench_pass1_memory bench_pass1_memory.cpp)
+target_link_libraries(bench_pass1_memory PRIVATE dms::dms dms_warnings)
+target_include_directories(bench_pass1_memory PRIVATE ${PROJECT_SOURCE_DIR}/tests)

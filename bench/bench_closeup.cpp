@@ -6,8 +6,10 @@
 // the Table 2 breakdown (bench_embree gives the raw Embree ray rate on the same machine).
 //
 // Every run renders in its own child process (its peak RSS is reported); the reference image is
-// cached by a hash of the scene text (DMS_BENCH_CACHE or --cache, default $TMPDIR/dms_bench_cache)
-// because it takes minutes at 400k samples.
+// cached (DMS_BENCH_CACHE or --cache, default $TMPDIR/dms_bench_cache) because it takes minutes
+// at 400k samples. Its key hashes the scene text, the --set values and the code that renders
+// it: the contents of this executable (libdms and the host are linked in statically), so any
+// change of the kernel, the samples or the lights makes a new key instead of a stale image.
 //
 // usage: bench_closeup [--bunny] [--samples N] [--threads T] [--csv out.csv] [--cache DIR]
 //                      [--runs 'dms;dms:epsilon=0.003,delta=0.003;jb;jb:slices=1024']
@@ -103,6 +105,20 @@ MethodRun ParseRun(const std::string &label) {
 uint64_t Fnv1a(const std::string &s) {
     uint64_t h = 1469598103934665603ull;
     for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+    return h;
+}
+
+/// FNV-1a of this executable's contents (the code version of the cache key); 0 if unreadable.
+uint64_t ExecutableFingerprint() {
+    std::ifstream f("/proc/self/exe", std::ios::binary);
+    if (!f) return 0;
+    uint64_t h = 1469598103934665603ull;
+    std::vector<char> buf(1 << 16);
+    while (f.read(buf.data(), std::streamsize(buf.size())) || f.gcount() > 0) {
+        for (std::streamsize i = 0; i < f.gcount(); ++i)
+            h = (h ^ (unsigned char)buf[size_t(i)]) * 1099511628211ull;
+        if (!f) break;
+    }
     return h;
 }
 
@@ -204,13 +220,19 @@ int main(int argc, char **argv) {
     const std::string text = SceneText(bunny, bunnyPath, samples);
     std::ofstream(scene) << text;
 
-    // The reference depends only on the scene text (and the seed, 0): cache it.
+    // The reference depends on the scene text, the --set values for every run (the seed is 0)
+    // and the code: cache it under a key of all three. A rebuilt executable gets a new key even
+    // when only the benchmark changed (a needless re-render, never a stale image).
+    const uint64_t code = ExecutableFingerprint();
+    if (code == 0) {
+        std::fprintf(stderr, "bench_closeup: cannot read /proc/self/exe; the reference is not "
+                             "cached\n");
+        cacheDir = (dir / "nocache").string();
+    }
     char key[32];
-    // The key holds the scene text and the --set values for every run. Clear the cache when the
-    // host's light or sample generation changes (the runs would be compared with a stale image;
-    // the table warns when the light or sample counts differ from the reference's).
     std::snprintf(key, sizeof key, "%016llx",
-                  (unsigned long long)Fnv1a(text + "|reference|v1" + commonKey));
+                  (unsigned long long)Fnv1a(text + "|reference|v2|" + std::to_string(code) +
+                                            commonKey));
     fs::create_directories(cacheDir);
     MethodRun ref = ParseRun("reference");
     ref.sets = common;

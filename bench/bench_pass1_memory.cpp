@@ -14,7 +14,10 @@
 // Scene: the close-up of bench_dms (icosphere, camera samples on ~2.5% of it, 2000 directional +
 // 1000 omni VPLs, an occluder sphere), at N surface samples (default 1M).
 //
-// usage: bench_pass1_memory [surfaceSamples=1000000] [threads=0]
+// usage: bench_pass1_memory [surfaceSamples=1000000] [threads=0] [runs=dms,dmsall,jb]
+//   runs: dms (defaults), dmsall (selective false: every sample gets light, nothing culled;
+//   lightclusters 30 so that its irradiance stage stays short - the setup's reduced matrix is
+//   the same rows x L), jb.
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -126,6 +129,10 @@ using namespace dms_test;
 int main(int argc, char **argv) {
     const int64_t nSamples = argc > 1 ? std::atoll(argv[1]) : 1000000;
     const int threads = argc > 2 ? std::atoi(argv[2]) : 0;
+    const std::string runs = argc > 3 ? argv[3] : "dms,dmsall,jb";
+    auto wanted = [&](const std::string &r) {
+        return ("," + runs + ",").find("," + r + ",") != std::string::npos;
+    };
     const Vec3f camDir = Normalize(Vec3f(0.5f, 0.f, 0.85f));
     TestScene ts = MakeSphereScene(5, 0.02f, 2000, 1000, 0.2f, 6000, camDir, 0.95f, true, 3);
     SceneInput scene = ts.Input();
@@ -167,15 +174,16 @@ int main(int argc, char **argv) {
                     (long long)r.stats.counts.surfaceSamples, (long long)r.stats.counts.shadowRays);
         std::fflush(stdout);
     };
-    measure("dms (defaults)", [&](const CommonOptions &c) {
+    if (wanted("dms")) measure("dms (defaults)", [&](const CommonOptions &c) {
         return RenderDualMatrix(scene, c, DualMatrixOptions{}, set);
     });
-    measure("dms selective=false (every sample gets light)", [&](const CommonOptions &c) {
+    if (wanted("dmsall")) measure("dms selective=false lightclusters=30 (every sample gets light)", [&](const CommonOptions &c) {
         DualMatrixOptions o;
         o.selective = false;
+        o.lightClusters = 30;
         return RenderDualMatrix(scene, c, o, set);
     });
-    measure("jb (defaults)", [&](const CommonOptions &c) {
+    if (wanted("jb")) measure("jb (defaults)", [&](const CommonOptions &c) {
         return RenderJensenBuhler(scene, c, JensenBuhlerOptions{}, set);
     });
     return 0;

@@ -7,9 +7,10 @@
 //
 // Every run renders in its own child process (its peak RSS is reported); the reference image is
 // cached (DMS_BENCH_CACHE or --cache, default $TMPDIR/dms_bench_cache) because it takes minutes
-// at 400k samples. Its key hashes the scene text, the --set values and the code that renders
-// it: the contents of this executable (libdms and the host are linked in statically), so any
-// change of the kernel, the samples or the lights makes a new key instead of a stale image.
+// at 400k samples. Its key hashes the scene text, the --set values, the mesh file's contents and
+// the code that renders it: the contents of this executable (libdms and the host are linked in
+// statically), so any change of the kernel, the samples or the lights makes a new key instead of
+// a stale image.
 //
 // usage: bench_closeup [--bunny] [--samples N] [--threads T] [--csv out.csv] [--cache DIR]
 //                      [--runs 'dms;dms:epsilon=0.003,delta=0.003;jb;jb:slices=1024']
@@ -108,9 +109,10 @@ uint64_t Fnv1a(const std::string &s) {
     return h;
 }
 
-/// FNV-1a of this executable's contents (the code version of the cache key); 0 if unreadable.
-uint64_t ExecutableFingerprint() {
-    std::ifstream f("/proc/self/exe", std::ios::binary);
+/// FNV-1a of a file's contents (the executable: the code version of the cache key; the mesh
+/// the scene reads); 0 if unreadable.
+uint64_t FileFingerprint(const std::string &path) {
+    std::ifstream f(path, std::ios::binary);
     if (!f) return 0;
     uint64_t h = 1469598103934665603ull;
     std::vector<char> buf(1 << 16);
@@ -221,9 +223,10 @@ int main(int argc, char **argv) {
     std::ofstream(scene) << text;
 
     // The reference depends on the scene text, the --set values for every run (the seed is 0)
-    // and the code: cache it under a key of all three. A rebuilt executable gets a new key even
+    // the mesh and the code: cache it under a key of them all. A rebuilt executable gets a new key even
     // when only the benchmark changed (a needless re-render, never a stale image).
-    const uint64_t code = ExecutableFingerprint();
+    const uint64_t code = FileFingerprint("/proc/self/exe");
+    const uint64_t mesh = bunny ? FileFingerprint(bunnyPath) : 0;
     if (code == 0) {
         std::fprintf(stderr, "bench_closeup: cannot read /proc/self/exe; the reference is not "
                              "cached\n");
@@ -232,7 +235,7 @@ int main(int argc, char **argv) {
     char key[32];
     std::snprintf(key, sizeof key, "%016llx",
                   (unsigned long long)Fnv1a(text + "|reference|v2|" + std::to_string(code) +
-                                            commonKey));
+                                            "|" + std::to_string(mesh) + commonKey));
     fs::create_directories(cacheDir);
     MethodRun ref = ParseRun("reference");
     ref.sets = common;
@@ -293,6 +296,7 @@ int main(int argc, char **argv) {
     std::printf("%-34s %7s %7s %9s %7s %7s %6s %6s %6s %6s %6s %6s %7s %7s %7s %6s\n", "run",
                 "ms[s]", "total", "rmse/mean", "samples", "full", "hier", "setup", "sparse", "sc",
                 "irr", "pass2", "Mr_set", "Mr_spar", "Mr_irr", "rssMB");
+    std::vector<double> relOf;  // RMSE/mean of each run, for the summary
     for (const MethodRun &r : runs) {
         double se = 0, sum = 0;
         for (size_t i = 0; i < refRun.image.pixels.size(); ++i)
@@ -303,6 +307,7 @@ int main(int argc, char **argv) {
             }
         double n = 3.0 * refRun.image.pixels.size();
         double rel = std::sqrt(se / n) / (sum / n);
+        relOf.push_back(rel);
         const auto &c = r.stats["counts"];
         const auto &t = r.stats["seconds"];
         const nlohmann::json rays = c.contains("shadow_rays_per_stage") ? c["shadow_rays_per_stage"]
@@ -326,6 +331,21 @@ int main(int argc, char **argv) {
                      Get(rays, "irradiance"), Get(c, "shadow_rays"), r.peakRssKb / 1024.0);
     }
     std::fclose(out);
+    // Issue 11's ratios: every run against the first plain "jb" run (time of the
+    // multiple-scattering part, RMSE/mean), and the share of the pass-1 setup in its time.
+    size_t jb = 0;
+    for (size_t k = 1; k < runs.size() && !jb; ++k)
+        if (runs[k].label == "jb") jb = k;
+    if (jb) {
+        std::printf("%-34s %12s %12s %12s\n", "run vs jb", "time ratio", "error ratio",
+                    "setup share");
+        for (size_t k = 1; k < runs.size(); ++k) {
+            double ms = MsSeconds(runs[k].stats);
+            std::printf("%-34s %12.3f %12.3f %12.3f\n", runs[k].label.c_str(),
+                        ms / MsSeconds(runs[jb].stats), relOf[k] / relOf[jb],
+                        Get(runs[k].stats["seconds"], "ls_setup") / ms);
+        }
+    }
     std::printf("bench_closeup: wrote %s (images and stats in %s)\n", csv.c_str(), dir.c_str());
     return 0;
 }

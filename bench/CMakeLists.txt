@@ -32,10 +32,11 @@ if(TARGET dms_pbrt)
     DMS_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 endif()
 
-# The version of the code the exact reference depends on, for the benchmarks' reference caches
-# (bench_closeup, bench_arbree_scene): a hash of every library and host source file except the
-# other methods' own implementation files (which the reference never calls). Regenerated at build
-# time whenever one of those files changes (the list is refreshed when files are added).
+# The version of the code the exact reference depends on, for bench_arbree_scene's reference
+# cache (bench_closeup keys its cache by its own executable's contents): a hash of every library
+# and host source file except the other methods' own implementation files (which the reference
+# never calls). Regenerated at build time whenever one of those files changes (the list is
+# refreshed when files are added).
 file(GLOB_RECURSE DMS_REFERENCE_CODE CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/libdms/src/* ${PROJECT_SOURCE_DIR}/libdms/include/*
   ${PROJECT_SOURCE_DIR}/pbrt_integration/src/* ${PROJECT_SOURCE_DIR}/pbrt_integration/include/*
@@ -65,8 +66,6 @@ if(TARGET dms_pbrt)
     set(DMS_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Optional public test data")
   endif()
   target_compile_definitions(bench_closeup PRIVATE DMS_SHARED_DATA_DIR="${DMS_SHARED_DATA_DIR}")
-  target_include_directories(bench_closeup PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-  add_dependencies(bench_closeup dms_reference_code_hash)
 endif()
 
 # Fitted compact profiles (dms_fit, issue 7) vs the better dipole: ns per RGB evaluation.

@@ -10,3 +10,5 @@ if(TARGET dms_fit)
   add_dependencies(test_dms_fit_eval dms_fit)
   target_compile_definitions(test_dms_fit_eval PRIVATE DMS_FIT_EXE="$<TARGET_FILE:dms_fit>")
 endif()
+# The oriented kernel: planar reduction, bounds by brute force, the sphere against Mitsuba.
+dms_add_test(test_kernel_geometry SOURCES test_kernel_geometry.cpp LIBS dms::dms LABELS core)

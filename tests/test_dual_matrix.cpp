@@ -390,19 +390,23 @@ TEST(ScPass, Eq4ErrorWithinAcceptedBoundsAndCriteriaAgreeAtZero) {
         E[j] = RGB(1 + z, 2 * (1 + z) * (1 + z), 0.5f) * 3.f;
     }
     h.Refit(set.samples, E);
-    const DiffusionProfile &prof = f.ts.media[0];
+    // Both kernel geometries: on this sphere the oriented kernel's bound (over every normal) must
+    // hold the same guarantee.
+    for (KernelGeometry geo : {KernelGeometry::Planar, KernelGeometry::Oriented}) {
+    SCOPED_TRACE(geo == KernelGeometry::Planar ? "planar" : "oriented");
+    const DiffusionProfile prof = f.ts.media[0].WithGeometry(geo);
     GatherSettings exact{GatherCriterion::Eq4, 0.f, false};
     GatherSettings msa0{GatherCriterion::MaxSolidAngle, 0.f, false};
     for (size_t i = 0; i < f.scene.cameraSamples.size(); i += 50) {
-        Vec3f x = f.scene.cameraSamples[i].p;
+        Vec3f x = f.scene.cameraSamples[i].p, nx = f.scene.cameraSamples[i].n;
         // Brute force in double.
         double bf[3] = {0, 0, 0};
         for (size_t j = 0; j < set.size(); ++j) {
-            RGB rd = prof.Rd(Distance(x, set.samples[j].p));
+            RGB rd = prof.Kernel(x - set.samples[j].p, set.samples[j].n, nx);
             for (int c = 0; c < 3; ++c) bf[c] += double(rd[c]) * E[j][c] * set.samples[j].area;
         }
-        RGB m0 = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f, exact);
-        RGB m1 = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f, msa0);
+        RGB m0 = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, nx, 1.f, exact);
+        RGB m1 = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, nx, 1.f, msa0);
         for (int c = 0; c < 3; ++c) {
             EXPECT_NEAR(m0[c], bf[c], 1e-5 * bf[c]);
             EXPECT_NEAR(m1[c], bf[c], 1e-5 * bf[c]);
@@ -410,7 +414,7 @@ TEST(ScPass, Eq4ErrorWithinAcceptedBoundsAndCriteriaAgreeAtZero) {
         for (float rel : {0.1f, 0.01f}) {
             const float delta = rel * float(bf[1]);  // absolute, in the units of Mo
             int64_t visited = 0;
-            RGB m = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f,
+            RGB m = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, nx, 1.f,
                                      GatherSettings{GatherCriterion::Eq4, delta, false}, &visited);
             ASSERT_GT(visited, 0);
             // At most `visited` nodes were accepted, each erring by at most delta (max channel).
@@ -419,10 +423,11 @@ TEST(ScPass, Eq4ErrorWithinAcceptedBoundsAndCriteriaAgreeAtZero) {
             // Relative mode: same argument with delta * (running estimate) <= delta * final
             // estimate up to the estimate's own error; check the looser relative form.
             int64_t v2 = 0;
-            RGB mr = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f,
+            RGB mr = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, nx, 1.f,
                                       GatherSettings{GatherCriterion::Eq4, rel, true}, &v2);
             EXPECT_LT(std::abs(mr.g - bf[1]) / bf[1], 0.5 * rel * 10);
         }
+    }
     }
 }
 
@@ -524,9 +529,10 @@ TEST(ScPass, FloorStopsRunawayRefinementAtATinyEstimate) {
     const DiffusionProfile &prof = f.ts.media[0];
     int64_t vNo = 0, vFloor = 0;
     GatherSettings g{GatherCriterion::Eq4, 0.01f, true};
-    RGB a = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f, g, &vNo);
+    const Vec3f nx = f.scene.cameraSamples[0].n;
+    RGB a = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, nx, 1.f, g, &vNo);
     g.floor = 1e-3f;  // the scene's typical Mo would be ~1: floor 1e-3 of it
-    RGB b = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f, g, &vFloor);
+    RGB b = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, nx, 1.f, g, &vFloor);
     std::printf("floor: %lld nodes without, %lld with\n", (long long)vNo, (long long)vFloor);
     EXPECT_LT(vFloor, vNo / 4);
     // The floored error stays within delta * floor per accepted node.

@@ -196,3 +196,49 @@ TEST(ValidationSlab, DmsRenderSingleScatteringAgainstMitsuba) {
                 on - off, kMitsubaSlabSingle, on, kMitsubaSlab, 100 * (on / kMitsubaSlab - 1));
     EXPECT_NEAR((on - off) / kMitsubaSlabSingle, 1.0, 0.03);
 }
+
+// ---- the curved body: a sphere a few diffusion lengths across (data/scenes/validation/sky_sphere.pbrt)
+
+namespace {
+
+/// Whole-image mean of data/scenes/validation/sky_sphere.pbrt (32 x 32, the sphere's central cap)
+/// rendered by dms_render with `args`.
+double RenderSkySphere(const std::string &args) {
+    const std::string scene = std::string(DMS_SOURCE_DIR) + "/data/scenes/validation/sky_sphere.pbrt";
+    fs::path dir = fs::temp_directory_path() / ("dms_validation_sphere_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    fs::path exr = dir / "sphere.exr";
+    std::string cmd = std::string(DMS_RENDER_EXE) + " " + scene + " --quiet --outfile " + exr.string() +
+                      " " + args + " >" + (dir / "log").string() + " 2>&1";
+    int rc = std::system(cmd.c_str());
+    std::ifstream log(dir / "log");
+    std::stringstream ss;
+    ss << log.rdbuf();
+    EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << cmd << "\n" << ss.str();
+    dms::pbrt::Image img = dms::pbrt::ReadImage(exr.string());
+    double sum = 0;
+    for (const dms::RGB &p : img.pixels) sum += (double(p.r) + p.g + p.b) / 3;
+    fs::remove_all(dir);
+    return sum / double(img.pixels.size());
+}
+
+// Mitsuba 3.9.1 (volpath, scalar_rgb, 512 spp, scripts/to_mitsuba.py) of sky_sphere.pbrt: a
+// sphere of the slab's medium, radius 10 mm (about 4 diffusion lengths), under a uniform sky of
+// radiance 1; whole-image mean (docs/validation.md, sky_sphere table). The slab gives 0.4261:
+// the finite body adds 21%, all of it multiple scattering.
+constexpr double kMitsubaSkySphere = 0.5172;
+
+}  // namespace
+
+// The oriented kernel (the default) carries the finite body's multiple scattering: within 6% of
+// the path tracer (measured +2.6%; the planar-limit bias of the host on the slab is of the same
+// size). The paper's planar kernel cannot see the body's size (-14%): the test fails if the
+// curved-body correction is lost or the switch stops switching.
+TEST(ValidationSkySphere, OrientedKernelMatchesMitsubaPlanarDoesNot) {
+    const double oriented = RenderSkySphere(kFast), planar = RenderSkySphere(kFast + " --set kernel=planar");
+    std::printf("sky_sphere: oriented %.4f (%+.1f%%), planar %.4f (%+.1f%%), Mitsuba %.4f\n", oriented,
+                100 * (oriented / kMitsubaSkySphere - 1), planar, 100 * (planar / kMitsubaSkySphere - 1),
+                kMitsubaSkySphere);
+    EXPECT_NEAR(oriented / kMitsubaSkySphere, 1.0, 0.06);
+    EXPECT_LT(planar / kMitsubaSkySphere, 0.90);
+}

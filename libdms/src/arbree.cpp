@@ -54,7 +54,7 @@ RGB ArbreeTripleBound(const DiffusionProfile &profile, Vec3f xo, const Bounds3f 
                       float clampDistance2) {
     const float f = IrradianceFactorUpperBound(light, surfaceBox, normals, clampDistance2);
     if (!(f > 0)) return RGB();
-    const RGB m = profile.RdUpperBound(std::sqrt(DistanceSquared(xo, surfaceBox))) * light.intensity * surfaceArea;
+    const RGB m = profile.KernelUpperBound(std::sqrt(DistanceSquared(xo, surfaceBox))) * light.intensity * surfaceArea;
     if (!(MaxComponent(m) > 0)) return RGB();
     return m * f;
 }
@@ -168,6 +168,7 @@ class CutRefiner {
         profile_ = &ctx_.scene.media[ctx_.scene.objects[c.object].medium];
         eta_ = ctx_.eta[c.object];
         xo_ = c.p;
+        no_ = c.n;
         cnt_ = cnt;
         triples_.clear();
         heap_.clear();
@@ -219,7 +220,7 @@ class CutRefiner {
         uint32_t lrep = 0;  ///< light representative (VPL index)
         float ff = 0;
         bool live = true;
-        bool rdValid = false;  ///< rd holds Rd(|x_o - x_s|) of the surface representative
+        bool rdValid = false;  ///< rd holds the kernel K(x_o - x_s, n_s, n_o) of the surface representative
         RGB rd;
     };
     struct Pending {
@@ -272,7 +273,7 @@ class CutRefiner {
                           (i & 4) ? sn.bounds.pMax.z : sn.bounds.pMin.z);
             dMax = std::max(dMax, Distance(xo_, c));
         }
-        const RGB hi = profile_->RdUpperBound(dMin), lo = profile_->Rd(dMax);
+        const RGB hi = profile_->KernelUpperBound(dMin), lo = profile_->KernelUpperBound(dMax);
         float vS = 0;
         for (int k = 0; k < 3; ++k)
             if (hi[k] > 0) vS = std::max(vS, lo[k] > 0 ? std::log(hi[k] / lo[k]) : std::numeric_limits<float>::infinity());
@@ -374,7 +375,8 @@ class CutRefiner {
                 const SampleNode &sn = hh.Node(t.s);
                 const LightNode &ln = ctx_.lights.Node(t.l);
                 if (!t.rdValid) {
-                    t.rd = profile_->Rd(Distance(xo_, st.set.samples[st.rep[t.s]].p));
+                    const SurfaceSample &rs = st.set.samples[st.rep[t.s]];
+                    t.rd = profile_->Kernel(xo_ - rs.p, rs.n, no_);
                     t.rdValid = true;
                 }
                 t.est = t.rd * ln.intensity * (sn.area * t.ff);
@@ -392,7 +394,7 @@ class CutRefiner {
     Context &ctx_;
     const DiffusionProfile *profile_ = nullptr;
     float eta_ = 1;
-    Vec3f xo_;
+    Vec3f xo_, no_;
     Counters *cnt_ = nullptr;
     ExitNormalization exitNorm_ = ExitNormalization::Jensen;
     double total_[3] = {0, 0, 0};
@@ -425,13 +427,15 @@ Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const 
     });
 }
 
-Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const ArbreeOptions &options,
+Result RenderArbree(const SceneInput &sceneIn, const CommonOptions &common, const ArbreeOptions &options,
                     const SurfaceSampleSet &samples) {
     std::string why;
     if (!options.IsValid(&why)) throw std::invalid_argument(why);
-    detail::ValidateSceneForGather(scene, common, "RenderArbree");
-    CheckSamples(scene, samples);
+    detail::ValidateSceneForGather(sceneIn, common, "RenderArbree");
+    CheckSamples(sceneIn, samples);
     return detail::RunInArena(common, [&] {
+        detail::KernelScene kernels(sceneIn, samples, common);
+        const SceneInput &scene = kernels.scene;
         Result res;
         Stats &st = res.stats;
         st.counts.surfaceSamples = int64_t(samples.size());

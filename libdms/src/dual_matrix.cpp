@@ -52,9 +52,9 @@ Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
                                       });
 }
 
-Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
+Result RenderDualMatrix(const SceneInput &sceneIn, const CommonOptions &common,
                         const DualMatrixOptions &options, const SurfaceSampleSet &samples) {
-    return detail::RenderOnSamples(scene, common, options, samples, "RenderDualMatrix", [&](Result &res) {
+    return detail::RenderOnSamples(sceneIn, common, options, samples, "RenderDualMatrix", [&](Result &res, const SceneInput &scene) {
         Stats &st = res.stats;
         auto tick = [&](const char *stage) {
             if (common.progress) common.progress(stage, 1, 1);

@@ -6,14 +6,16 @@
 // with the largest score; if it is at most the criterion's threshold (which may depend on the
 // running estimate of the gather, lightcuts-style), stop - every node left in the cut is then
 // accepted; else replace it by its children (a leaf: sum its samples exactly). The result is the
-// sum of the exact leaf sums and the representative estimates Rd(|x - P_C|) Phi_C of the
-// accepted nodes. With a constant threshold the heap order does not change which nodes are
+// sum of the exact leaf sums and the representative estimates K(x - P_C, n_C, n_x) Phi_C of the
+// accepted nodes (K = DiffusionProfile::Kernel, the kernel of the object's geometry setting;
+// n_C the node's mean normal, n_x the camera sample's normal). With a constant threshold the heap order does not change which nodes are
 // accepted, so this equals the usual depth-first recursion (up to float summation order).
 //
 // Tree concept (all const, by node index):
 //   uint32_t Root() ; bool IsLeaf(n) ; uint32_t Child(n, 0|1) ; const Bounds3f &Bounds(n) ;
-//   float Area(n) ; RGB Phi(n) ; Vec3f Rep(n) ; uint32_t Begin(n), End(n) (leaf sample range) ;
-//   Vec3f SampleP(j) ; RGB SampleFlux(j) (= E_j A_j)
+//   float Area(n) ; RGB Phi(n) ; Vec3f Rep(n) ; Vec3f RepN(n) (mean normal) ;
+//   uint32_t Begin(n), End(n) (leaf sample range) ; Vec3f SampleP(j) ; Vec3f SampleN(j) ;
+//   RGB SampleFlux(j) (= E_j A_j)
 // Criterion concept:
 //   float Score(const Tree &, uint32_t n, Vec3f x) ; float Threshold(const RGB &estimate) ;
 //   bool DependsOnEstimate() (false: constant threshold, a plain depth-first stack is used)
@@ -32,20 +34,21 @@
 
 namespace dms::detail {
 
-/// Eq. 4: score = max channel of Rd_ub(dist(x, box_C)) * Phi_C. Threshold: `absolute` (in the
+/// Eq. 4: score = max channel of K_ub(dist(x, box_C)) * Phi_C (DiffusionProfile::KernelUpperBound:
+/// a bound over every normal, so it holds for the oriented kernel too). Threshold: `absolute` (in the
 /// units of the gather sum Mo, i.e. radiance / exit factor) or `relative` * max channel of the
 /// running estimate.
 struct Eq4Criterion {
     const DiffusionProfile *profile = nullptr;
     /// Tabulated bound of `profile` (rd_bound_table.h): one kernel evaluation per node, the
-    /// estimate's; null: profile->RdUpperBound.
+    /// estimate's; null: profile->KernelUpperBound.
     const RdBoundTable *bound = nullptr;
     bool relativeMode = true;
     float delta = 0;  ///< relative fraction, or absolute threshold already divided by the exit factor
     float floor = 0;  ///< relative mode: the estimate counts as at least this (units of Mo)
     template <class Tree> float Score(const Tree &t, uint32_t n, Vec3f x) const {
         float d = std::sqrt(DistanceSquared(x, t.Bounds(n)));
-        return MaxComponent((bound ? (*bound)(d) : profile->RdUpperBound(d)) * t.Phi(n));
+        return MaxComponent((bound ? (*bound)(d) : profile->KernelUpperBound(d)) * t.Phi(n));
     }
     float Threshold(const RGB &estimate) const {
         return relativeMode ? delta * std::max(MaxComponent(estimate), floor) : delta;
@@ -81,11 +84,11 @@ struct GatherWork {
     std::vector<Entry> heap;
 };
 
-/// The gather sum Mo = sum_C (accepted) Rd(|x - P_C|) Phi_C + sum_leaves sum_j Rd(|x - x_j|) E_j A_j
-/// for camera point x. `nodes` (optional) accumulates the number of nodes visited and samples
+/// The gather sum Mo = sum_C (accepted) K(x - P_C, n_C, nx) Phi_C + sum_leaves sum_j K(x - x_j,
+/// n_j, nx) E_j A_j for camera point x with normal nx. `nodes` (optional) accumulates the number of nodes visited and samples
 /// summed exactly.
 template <class Tree, class Criterion>
-RGB Gather(const Tree &tree, const DiffusionProfile &profile, Vec3f x, const Criterion &crit,
+RGB Gather(const Tree &tree, const DiffusionProfile &profile, Vec3f x, Vec3f nx, const Criterion &crit,
            GatherWork &work, int64_t *visited) {
     auto &heap = work.heap;
     heap.clear();
@@ -97,7 +100,7 @@ RGB Gather(const Tree &tree, const DiffusionProfile &profile, Vec3f x, const Cri
         GatherWork::Entry e;
         e.node = n;
         e.score = crit.Score(tree, n, x);
-        e.estimate = profile.Rd(Distance(x, tree.Rep(n))) * tree.Phi(n);
+        e.estimate = profile.Kernel(x - tree.Rep(n), tree.RepN(n), nx) * tree.Phi(n);
         total += e.estimate;
         heap.push_back(e);
         std::push_heap(heap.begin(), heap.end(), less);
@@ -116,10 +119,10 @@ RGB Gather(const Tree &tree, const DiffusionProfile &profile, Vec3f x, const Cri
             stack.pop_back();
             ++count;
             if (crit.Score(tree, n, x) <= thr) {
-                result += profile.Rd(Distance(x, tree.Rep(n))) * tree.Phi(n);
+                result += profile.Kernel(x - tree.Rep(n), tree.RepN(n), nx) * tree.Phi(n);
             } else if (tree.IsLeaf(n)) {
                 for (uint32_t j = tree.Begin(n); j < tree.End(n); ++j)
-                    result += profile.Rd(Distance(x, tree.SampleP(j))) * tree.SampleFlux(j);
+                    result += profile.Kernel(x - tree.SampleP(j), tree.SampleN(j), nx) * tree.SampleFlux(j);
                 count += tree.End(n) - tree.Begin(n);
             } else {
                 stack.push_back({0.f, tree.Child(n, 1), RGB()});
@@ -140,7 +143,7 @@ RGB Gather(const Tree &tree, const DiffusionProfile &profile, Vec3f x, const Cri
         if (tree.IsLeaf(e.node)) {
             RGB sum;
             for (uint32_t j = tree.Begin(e.node); j < tree.End(e.node); ++j)
-                sum += profile.Rd(Distance(x, tree.SampleP(j))) * tree.SampleFlux(j);
+                sum += profile.Kernel(x - tree.SampleP(j), tree.SampleN(j), nx) * tree.SampleFlux(j);
             count += tree.End(e.node) - tree.Begin(e.node);
             exact += sum;
             total += sum;

@@ -36,9 +36,9 @@ Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,
                                       });
 }
 
-Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,
+Result RenderJensenBuhler(const SceneInput &sceneIn, const CommonOptions &common,
                           const JensenBuhlerOptions &options, const SurfaceSampleSet &samples) {
-    return detail::RenderOnSamples(scene, common, options, samples, "RenderJensenBuhler", [&](Result &res) {
+    return detail::RenderOnSamples(sceneIn, common, options, samples, "RenderJensenBuhler", [&](Result &res, const SceneInput &scene) {
         Stats &st = res.stats;
 
         detail::StageTimer tHier;

@@ -239,7 +239,7 @@ std::vector<RGB> MaxBssrdf(const SurfaceClusterView &clusters, const CameraClust
             for (auto it = search.begin(); it != search.end(); ++it) {
                 const CameraCluster &cc = cameraClusters.clusters[boost::get<1>(it->first)];
                 float d = std::sqrt(DistanceSquared(clusters.bounds[c], cc.bounds));
-                mx = Max(mx, prof.RdUpperBound(d));
+                mx = Max(mx, prof.KernelUpperBound(d));
             }
             out[c] = mx;
         }

@@ -28,6 +28,8 @@ bool CommonOptions::IsValid(std::string *why) const {
     if (exitNormalization != ExitNormalization::Jensen &&
         exitNormalization != ExitNormalization::Normalized)
         return Fail(why, "CommonOptions::exitNormalization is not a known value");
+    if (kernelGeometry != KernelGeometry::Planar && kernelGeometry != KernelGeometry::Oriented)
+        return Fail(why, "CommonOptions::kernelGeometry is not a known value");
     if (singleScatteringSamples < 1 || singleScatteringSamples > 1 << 16)
         return Fail(why, "CommonOptions::singleScatteringSamples must be in [1, 65536]");
     if (nthreads < 0) return Fail(why, "CommonOptions::nthreads must be >= 0 (0: all hardware threads)");

@@ -160,6 +160,29 @@ float DipoleKernelFloat(const detail::DipoleChannelF &k, float dr2, float dr) {
     return v > 0 ? v : 0;
 }
 
+/// The oriented dipole (profile.h, Kernel): real source at x_i - z_r n_i, virtual source at
+/// x_i + z_v n_i, fluence at x_o, flux along n_o. d = x_o - x_i. Same form in float and double;
+/// the fluence difference is taken directly (the planar kernel's cancellation-free form needs
+/// both sources at one lateral distance).
+template <typename T, typename K>
+T OrientedDipoleKernel(const K &k, const T d[3], const T ni[3], const T no[3]) {
+    const T zr = T(k.zr), zv = T(k.zv), s = T(k.sigma_tr);
+    T r[3], v[3];
+    for (int a = 0; a < 3; ++a) {
+        r[a] = d[a] + zr * ni[a];  // x_o - x_r
+        v[a] = d[a] - zv * ni[a];  // x_o - x_v
+    }
+    const T dr = std::max(std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]), zr);
+    const T dv = std::max(std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]), zv);
+    const T cr = r[0] * no[0] + r[1] * no[1] + r[2] * no[2];
+    const T cv = v[0] * no[0] + v[1] * no[1] + v[2] * no[2];
+    const T er = std::exp(-s * dr) / dr, ev = std::exp(-s * dv) / dv;
+    const T fluence = er - ev;
+    const T flux = cr * (T(1) + s * dr) * (er / (dr * dr)) - cv * (T(1) + s * dv) * (ev / (dv * dv));
+    const T val = T(k.kPhi) * fluence + T(k.kE) * flux;
+    return val > T(0) ? val : T(0);
+}
+
 void CheckCoefficients(const MediumCoefficientsDouble &c, const char *who) {
     std::string why;
     if (!c.IsValid(&why)) throw std::invalid_argument(std::string(who) + ": " + why);
@@ -377,6 +400,71 @@ RGB DiffusionProfile::RdUpperBound(float d) const {
         if (b[c] < std::numeric_limits<float>::min())
             b[c] = RoundUpToFloat(UpperBoundChannel(c, d));
     return b;
+}
+
+RGB DiffusionProfile::Kernel(Vec3f d, Vec3f ni, Vec3f no) const {
+    if (geometry == KernelGeometry::Planar || fitted) return Rd(Length(d));
+    const float df[3] = {d.x, d.y, d.z}, nif[3] = {ni.x, ni.y, ni.z}, nof[3] = {no.x, no.y, no.z};
+    RGB out;
+    const float len = Length(d);
+    if (!(len < std::numeric_limits<float>::infinity()) || !std::isfinite(nif[0] + nif[1] + nif[2]) ||
+        !std::isfinite(nof[0] + nof[1] + nof[2]))
+        return out;
+    for (int c = 0; c < 3; ++c) {
+        const detail::DipoleChannelF &k = dipoleF[c];
+        if (k.kPhi == 0 && k.kE == 0) continue;
+        // Float where the planar kernel would use float (d_r >= |d| - z_r bounds the exponent).
+        if (k.floatSafe && len <= kFloatMaxRadiusInZr * k.zr && k.sigma_tr * (len - k.zr) <= kFloatMaxExponent) {
+            const float v = OrientedDipoleKernel<float>(k, df, nif, nof);
+            if (v >= kFloatMinAccurate || v == 0) {
+                out[c] = v;
+                continue;
+            }
+        }
+        const double dd[3] = {d.x, d.y, d.z}, nid[3] = {ni.x, ni.y, ni.z}, nod[3] = {no.x, no.y, no.z};
+        out[c] = float(OrientedDipoleKernel<double>(dipoleD[c], dd, nid, nod));
+    }
+    return out;
+}
+
+std::array<double, 3> DiffusionProfile::KernelDouble(const std::array<double, 3> &d,
+                                                     const std::array<double, 3> &ni,
+                                                     const std::array<double, 3> &no) const {
+    if (geometry == KernelGeometry::Planar || fitted)
+        return RdDouble(std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]));
+    std::array<double, 3> out{};
+    for (double x : d)
+        if (!std::isfinite(x)) return out;
+    for (int c = 0; c < 3; ++c)
+        out[c] = OrientedDipoleKernel<double>(dipoleD[c], d.data(), ni.data(), no.data());
+    return out;
+}
+
+double DiffusionProfile::OrientedBoundChannel(int c, double dist) const {
+    const detail::DipoleChannelD &k = dipoleD[c];
+    if (k.kPhi == 0 && k.kE == 0) return 0;
+    const double s = k.sigma_tr;
+    const double a = std::max(k.zr, dist - k.zr), b = std::max(k.zv, dist - k.zv);
+    const double ea = std::exp(-s * a), eb = std::exp(-s * b);
+    return k.kPhi * ea / a + k.kE * ((1 + s * a) * ea / (a * a) + (1 + s * b) * eb / (b * b));
+}
+
+RGB DiffusionProfile::KernelUpperBound(float dist) const {
+    if (geometry == KernelGeometry::Planar || fitted) return RdUpperBound(dist);
+    dist = std::abs(dist);
+    if (std::isnan(dist)) dist = 0;
+    RGB b;
+    for (int c = 0; c < 3; ++c) {
+        // Relative slack covers the float evaluation of Kernel (a few ulps of each term).
+        b[c] = RoundUpToFloat(OrientedBoundChannel(c, dist) * (1 + double(kBoundSlack)));
+    }
+    return b;
+}
+
+DiffusionProfile DiffusionProfile::WithGeometry(KernelGeometry g) const {
+    DiffusionProfile p = *this;
+    p.geometry = fitted ? KernelGeometry::Planar : g;
+    return p;
 }
 
 RGB DiffusionProfile::TotalReflectance() const { return total; }

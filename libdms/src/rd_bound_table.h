@@ -1,7 +1,9 @@
-// Internal: a tabulated upper bound of R_d for the pass-2 error bound (Eq. 4), so that a gather
-// evaluates the kernel once per node (the estimate R_d(|x - P_C|)) and looks its bound up.
+// Internal: a tabulated upper bound of the kernel for the pass-2 error bound (Eq. 4), so that a
+// gather evaluates the kernel once per node (the estimate K(x - P_C, n_C, n_x)) and looks its
+// bound up.
 //
-// DiffusionProfile::RdUpperBound(d) is non-increasing in d, so its value at the grid point at or
+// DiffusionProfile::KernelUpperBound(d) (R_d's bound for the planar kernel, the bound over all
+// normals for the oriented one) is non-increasing in d, so its value at the grid point at or
 // below d bounds every distance up to the next grid point. The grid is geometric,
 // d_k = d0 * 2^(k / kPerOctave) for k in [0, n), from d0 = 1e-3 of the smallest mean free path;
 // below d0 the bound at 0 is used, beyond the last point the last value (still an upper bound of
@@ -29,16 +31,16 @@ class RdBoundTable {
         float m = std::min({mfp.r, mfp.g, mfp.b});
         d0_ = m > 0 && std::isfinite(m) ? 1e-3f * m : 1e-30f;
         invD0_ = 1 / d0_;
-        at0_ = profile.RdUpperBound(0.f);
+        at0_ = profile.KernelUpperBound(0.f);
         values_.resize(size_t(kPerOctave) * kOctaves + 1);
         for (size_t k = 0; k < values_.size(); ++k)
-            values_[k] = profile.RdUpperBound(d0_ * std::exp2(float(k) / kPerOctave));
+            values_[k] = profile.KernelUpperBound(d0_ * std::exp2(float(k) / kPerOctave));
         // Keep the table non-increasing whatever the float rounding of the bound did.
         for (size_t k = values_.size() - 1; k > 0; --k) values_[k - 1] = Max(values_[k - 1], values_[k]);
         at0_ = Max(at0_, values_[0]);
         dMax_ = d0_ * std::exp2(float(kOctaves));
     }
-    /// An upper bound of R_d(d) for d >= 0 (per channel).
+    /// An upper bound of the kernel at every distance >= d >= 0 (per channel).
     RGB operator()(float d) const {
         if (!(d >= d0_)) return at0_;  // also NaN
         if (d > dMax_) return values_.back();

@@ -14,6 +14,7 @@
 #include <dms/irradiance.h>
 #include <dms/profile.h>
 
+#include "render_common_internal.h"
 #include "single_scattering_internal.h"
 
 namespace dms {
@@ -22,9 +23,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double SecondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-/// The nonzero terms of one object's sum: positions and E_j A_j, structure of arrays.
+/// The nonzero terms of one object's sum: positions, normals and E_j A_j, structure of arrays.
 struct ObjectSources {
     std::vector<float> x, y, z;
+    std::vector<Vec3f> n;
     std::vector<RGB> flux;
 };
 
@@ -52,13 +54,13 @@ void CheckInput(const SceneInput &scene, const CommonOptions &options, const Sur
                                         " refers to object " + std::to_string(scene.cameraSamples[i].object));
 }
 
-/// sum_j Rd(|p - x_j|) E_j A_j over the sources, in source order, in double.
-RGB GatherAll(const DiffusionProfile &profile, Vec3f p, const ObjectSources &src) {
+/// sum_j K(p - x_j, n_j, np) E_j A_j over the sources, in source order, in double.
+RGB GatherAll(const DiffusionProfile &profile, Vec3f p, Vec3f np, const ObjectSources &src) {
     double s[3] = {0, 0, 0};
     const size_t n = src.x.size();
     for (size_t j = 0; j < n; ++j) {
-        float dx = p.x - src.x[j], dy = p.y - src.y[j], dz = p.z - src.z[j];
-        RGB rd = profile.Rd(std::sqrt(dx * dx + dy * dy + dz * dz));
+        const Vec3f d(p.x - src.x[j], p.y - src.y[j], p.z - src.z[j]);
+        RGB rd = profile.Kernel(d, src.n[j], np);
         s[0] += double(rd.r) * src.flux[j].r;
         s[1] += double(rd.g) * src.flux[j].g;
         s[2] += double(rd.b) * src.flux[j].b;
@@ -104,6 +106,7 @@ Result Render(const SceneInput &scene, const CommonOptions &options, const Surfa
         o.x.push_back(s.p.x);
         o.y.push_back(s.p.y);
         o.z.push_back(s.p.z);
+        o.n.push_back(s.n);
         o.flux.push_back(flux);
     }
     st.seconds.irradiance = SecondsSince(t0);
@@ -121,7 +124,7 @@ Result Render(const SceneInput &scene, const CommonOptions &options, const Surfa
             const DiffusionProfile &profile = scene.media[scene.objects[c.object].medium];
             const ObjectSources &src = sources[c.object];
             float cosO = std::clamp(Dot(c.n, c.wo), 0.f, 1.f);
-            RGB L = GatherAll(profile, c.p, src) * ExitFactor(profile, cosO, options.exitNormalization);
+            RGB L = GatherAll(profile, c.p, c.n, src) * ExitFactor(profile, cosO, options.exitNormalization);
             t += int64_t(src.x.size());
             if (!IsFinite(L)) { L = RGB(); ++bad; }
             result.radiance[i] = L;
@@ -152,7 +155,10 @@ Result RenderReference(const SceneInput &scene, const CommonOptions &options,
     result.stats.counts.surfaceSamples = int64_t(samples.size());
     for (const ObjectSampleRange &o : samples.objects) result.stats.counts.culledObjects += o.culled;
     tbb::task_arena arena(options.nthreads > 0 ? options.nthreads : tbb::task_arena::automatic);
-    return arena.execute([&] { return Render(scene, options, samples, std::move(result)); });
+    return arena.execute([&] {
+        detail::KernelScene kernels(scene, samples, options);
+        return Render(kernels.scene, options, samples, std::move(result));
+    });
 }
 
 Result RenderReference(const SceneInput &scene, const CommonOptions &options) {

@@ -50,6 +50,19 @@ inline int64_t CountNonFiniteLights(std::span<const Vpl> lights) {
     return n;
 }
 
+/// The scene as every method's gathers see it: each medium with the kernel geometry of
+/// CommonOptions::kernelGeometry (DiffusionProfile::WithGeometry). Spans of `scene` point into
+/// this object: keep it alive while they are used.
+struct KernelScene {
+    std::vector<DiffusionProfile> media;
+    SceneInput scene;
+    KernelScene(const SceneInput &in, const SurfaceSampleSet &, const CommonOptions &common) : scene(in) {
+        media.reserve(in.media.size());
+        for (const DiffusionProfile &p : in.media) media.push_back(p.WithGeometry(common.kernelGeometry));
+        scene.media = media;
+    }
+};
+
 /// Receivers (SoA copy of the samples, hierarchy order) with the Fresnel entry factor of each
 /// sample's medium.
 struct Receivers {
@@ -209,8 +222,9 @@ Result RenderOnOwnSamples(const SceneInput &scene, const CommonOptions &common,
 namespace dms::detail {
 
 /// The common prologue of the methods' overloads on prebuilt samples: validates the options and
-/// the scene, then runs `body(result)` in the caller's arena with the sample, camera-sample and
-/// non-finite-light counts already filled in.
+/// the scene, then runs `body(result, kernelScene)` in the caller's arena with the sample,
+/// camera-sample and non-finite-light counts already filled in; `kernelScene` is the scene with
+/// the gather kernels (KernelScene), the one the body must use.
 template <class Options, class F>
 Result RenderOnSamples(const SceneInput &scene, const CommonOptions &common,
                        const Options &options, const SurfaceSampleSet &samples, const char *who,
@@ -223,7 +237,8 @@ Result RenderOnSamples(const SceneInput &scene, const CommonOptions &common,
         res.stats.counts.surfaceSamples = int64_t(samples.size());
         res.stats.counts.cameraSamples = int64_t(scene.cameraSamples.size());
         res.stats.counts.nonfinite += CountNonFiniteLights(scene.lights);
-        body(res);
+        KernelScene kernels(scene, samples, common);
+        body(res, kernels.scene);
         AddSingleScattering(scene, common, &res);
         return res;
     });

@@ -2,6 +2,8 @@
 #include <dms/sample_hierarchy.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <queue>
 #include <stdexcept>
 
@@ -80,12 +82,24 @@ struct Aggregate {
     RGB flux;
     double w = 0, wx = 0, wy = 0, wz = 0;  ///< luminance weight and weighted position
     double a = 0, ax = 0, ay = 0, az = 0;  ///< area and area-weighted position
+    double wn[3] = {0, 0, 0}, an[3] = {0, 0, 0};  ///< luminance- and area-weighted normal sums
     void Add(const Aggregate &o) {
         flux += o.flux;
         w += o.w; wx += o.wx; wy += o.wy; wz += o.wz;
         a += o.a; ax += o.ax; ay += o.ay; az += o.az;
+        for (int k = 0; k < 3; ++k) {
+            wn[k] += o.wn[k];
+            an[k] += o.an[k];
+        }
     }
 };
+
+/// The unit vector along a weighted normal sum; 0 if the sum (nearly) cancels.
+Vec3f MeanNormal(const double n[3]) {
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(len > 0) || !std::isfinite(len)) return Vec3f(0.f, 0.f, 0.f);
+    return Vec3f(float(n[0] / len), float(n[1] / len), float(n[2] / len));
+}
 
 }  // namespace
 
@@ -133,6 +147,23 @@ SampleHierarchy SampleHierarchy::Build(SurfaceSampleSet *set, const SampleHierar
         const ObjectSampleRange &o = set->objects[k];
         if (o.count > 0) h.roots_[k] = EmitNodes(s, o.first, o.count, leaf, &h.nodes_);
     }
+    // Area-weighted mean normals, bottom-up (children follow their parent in the array).
+    std::vector<std::array<double, 3>> nsum(h.nodes_.size());
+    for (size_t i = h.nodes_.size(); i-- > 0;) {
+        SampleNode &node = h.nodes_[i];
+        std::array<double, 3> &acc = nsum[i];
+        if (node.IsLeaf()) {
+            acc = {0, 0, 0};
+            for (uint32_t j = node.first; j < node.first + node.count; ++j) {
+                acc[0] += double(s[j].area) * s[j].n.x;
+                acc[1] += double(s[j].area) * s[j].n.y;
+                acc[2] += double(s[j].area) * s[j].n.z;
+            }
+        } else {
+            for (int k = 0; k < 3; ++k) acc[k] = nsum[i + 1][k] + nsum[node.right][k];
+        }
+        node.n = MeanNormal(acc.data());
+    }
     return h;
 }
 
@@ -153,6 +184,11 @@ void SampleHierarchy::Refit(std::span<const SurfaceSample> samples, std::span<co
                 agg.w += w; agg.wx += w * x.p.x; agg.wy += w * x.p.y; agg.wz += w * x.p.z;
                 agg.a += x.area; agg.ax += double(x.area) * x.p.x; agg.ay += double(x.area) * x.p.y;
                 agg.az += double(x.area) * x.p.z;
+                const double nn[3] = {x.n.x, x.n.y, x.n.z};
+                for (int k = 0; k < 3; ++k) {
+                    agg.wn[k] += w * nn[k];
+                    agg.an[k] += double(x.area) * nn[k];
+                }
             }
         } else {
             Aggregate l, r;
@@ -172,6 +208,7 @@ void SampleHierarchy::Refit(std::span<const SurfaceSample> samples, std::span<co
             node.p = Vec3f(float(agg.ax / agg.a), float(agg.ay / agg.a), float(agg.az / agg.a));
         else
             node.p = node.bounds.Centroid();
+        node.n = MeanNormal(agg.w > 0 ? agg.wn : agg.an);
         return agg;
     };
     std::vector<uint32_t> roots;

@@ -30,19 +30,21 @@ struct TreeAccess {
     float Area(uint32_t n) const { return nodes[n].area; }
     RGB Phi(uint32_t n) const { return nodes[n].flux; }
     Vec3f Rep(uint32_t n) const { return nodes[n].p; }
+    Vec3f RepN(uint32_t n) const { return nodes[n].n; }
     uint32_t Begin(uint32_t n) const { return nodes[n].first; }
     uint32_t End(uint32_t n) const { return nodes[n].first + nodes[n].count; }
     Vec3f SampleP(uint32_t j) const { return samples[j].p; }
+    Vec3f SampleN(uint32_t j) const { return samples[j].n; }
     RGB SampleFlux(uint32_t j) const { return irradiance[j] * samples[j].area; }
 };
 
 RGB GatherWith(const TreeAccess &t, const DiffusionProfile &profile,
-               const detail::RdBoundTable &bound, Vec3f x, float exitFactor,
+               const detail::RdBoundTable &bound, Vec3f x, Vec3f n, float exitFactor,
                const GatherSettings &s, detail::GatherWork &work, int64_t *visited) {
     if (s.criterion == GatherCriterion::MaxSolidAngle) {
         detail::MsaCriterion c;
         c.maxError = s.threshold;
-        return detail::Gather(t, profile, x, c, work, visited);
+        return detail::Gather(t, profile, x, n, c, work, visited);
     }
     detail::Eq4Criterion c;
     c.profile = &profile;
@@ -53,7 +55,7 @@ RGB GatherWith(const TreeAccess &t, const DiffusionProfile &profile,
         c.delta = s.threshold;
     else  // bound on radiance = exitFactor * bound on Mo
         c.delta = exitFactor > 0 ? s.threshold / exitFactor : std::numeric_limits<float>::infinity();
-    return detail::Gather(t, profile, x, c, work, visited);
+    return detail::Gather(t, profile, x, n, c, work, visited);
 }
 
 void CheckSizes(const SampleHierarchy &h, std::span<const SurfaceSample> samples,
@@ -67,14 +69,14 @@ void CheckSizes(const SampleHierarchy &h, std::span<const SurfaceSample> samples
 
 RGB GatherIrradiance(const SampleHierarchy &hierarchy, std::span<const SurfaceSample> samples,
                      std::span<const RGB> irradiance, uint32_t root,
-                     const DiffusionProfile &profile, Vec3f x, float exitFactor,
+                     const DiffusionProfile &profile, Vec3f x, Vec3f n, float exitFactor,
                      const GatherSettings &settings, int64_t *visited) {
     CheckSizes(hierarchy, samples, irradiance, "GatherIrradiance");
     if (root >= hierarchy.Nodes().size()) throw std::invalid_argument("GatherIrradiance: bad root");
     detail::GatherWork work;
     TreeAccess t{hierarchy.Nodes(), samples, irradiance, root};
     detail::RdBoundTable bound(profile);
-    return GatherWith(t, profile, bound, x, exitFactor, settings, work, visited);
+    return GatherWith(t, profile, bound, x, n, exitFactor, settings, work, visited);
 }
 
 std::vector<RGB> SurfaceToCamera(const SampleHierarchy &hierarchy,
@@ -114,7 +116,7 @@ std::vector<RGB> SurfaceToCamera(const SampleHierarchy &hierarchy,
             const DiffusionProfile &prof = scene.media[medium];
             float k = ExitFactor(prof, Dot(c.n, c.wo), norm);
             TreeAccess t{hierarchy.Nodes(), samples, irradiance, root};
-            RGB mo = GatherWith(t, prof, bounds[medium], c.p, k, settings, work, &nodes[i]);
+            RGB mo = GatherWith(t, prof, bounds[medium], c.p, c.n, k, settings, work, &nodes[i]);
             RGB L = mo * k;
             if (!IsFinite(L)) {
                 L = RGB();

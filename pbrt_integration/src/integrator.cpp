@@ -28,6 +28,10 @@ void ReadCommon(const ParameterDictionary &p, IntegratorSettings *s) {
     if (norm == "jensen") c.exitNormalization = ExitNormalization::Jensen;
     else if (norm == "normalized") c.exitNormalization = ExitNormalization::Normalized;
     else Fail(p, "exitnormalization", "\"exitnormalization\" must be \"jensen\" or \"normalized\", not \"" + norm + "\"");
+    std::string kernel = p.GetOneString("kernel", "oriented");
+    if (kernel == "oriented") c.kernelGeometry = KernelGeometry::Oriented;
+    else if (kernel == "planar") c.kernelGeometry = KernelGeometry::Planar;
+    else Fail(p, "kernel", "\"kernel\" must be \"oriented\" or \"planar\", not \"" + kernel + "\"");
     std::string shading = p.GetOneString("diffuseshading", "mrcs");
     s->mrcsInterleaved = shading == "mrcs";
     if (shading == "mrcs" || shading == "mrcspersample") s->mrcsDiffuse = true;
@@ -104,7 +108,7 @@ const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
     static const std::vector<std::string> names = {
         "envvpls", "envsampling", "areavpls", "indirectvpls", "vpldepth", "vplclamp", "translucentlight",
         "translucentsplit",
-        "sampleradius", "surfacesamples", "radiuspermfp", "exitnormalization", "diffuseshading",
+        "sampleradius", "surfacesamples", "radiuspermfp", "exitnormalization", "kernel", "diffuseshading",
         "mrcsrows", "mrcsclusters", "singlescattering", "singlescatteringsamples",
         "surfaceclusters", "cameraclusters", "sparsesamples", "knn",
         "lightclusters", "epsilon", "delta", "relativethresholds", "selective", "exactlights",
@@ -119,7 +123,7 @@ std::string SubsurfaceIntegrator::ParameterType(const std::string &name) {
                                                  "sparsedensity", "cullfraction", "thresholdfloor"};
     static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights",
                                                 "singlescattering", "translucentlight"};
-    static const std::set<std::string> strings = {"envsampling", "exitnormalization",
+    static const std::set<std::string> strings = {"envsampling", "exitnormalization", "kernel",
                                                   "diffuseshading"};
     const auto &names = ParameterNames();
     if (std::find(names.begin(), names.end(), name) == names.end()) return "";

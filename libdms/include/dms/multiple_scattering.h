@@ -110,6 +110,11 @@ struct CommonOptions {
     float vplClampDistance = 0;
     /// Directional exit factor of Eq. 3 (Jensen's as written, or pbrt's normalised).
     ExitNormalization exitNormalization = ExitNormalization::Jensen;
+    /// The geometry the kernel of every method sees (DiffusionProfile::Kernel): Oriented
+    /// (default; the dipole along the incident sample's normal, flux along the exit normal, which
+    /// carries a convex body's size and transmission) or Planar (the paper's R_d(|x_o - x_i|)).
+    /// Fitted profiles are always planar.
+    KernelGeometry kernelGeometry = KernelGeometry::Oriented;
     /// Add the single-scattering term (Jensen et al. 2001, Sec. 4.1; dms/single_scattering.h)
     /// to every camera sample's radiance, identically for every method. false: the seed paper's
     /// model alone (multiple scattering only), bit-identical to the results without the stage.

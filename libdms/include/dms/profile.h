@@ -16,6 +16,7 @@
 #include <vector>
 
 #include <dms/fresnel.h>
+#include <dms/geometry.h>
 #include <dms/spectrum.h>
 
 namespace dms {
@@ -31,6 +32,18 @@ enum class ProfileModel {
 enum class ExitNormalization {
     Jensen,     ///< Eq. (3) as written: (1/pi) F_t(eta, w_o)  (default)
     Normalized  ///< pbrt-v3/v4: (1/pi) F_t(eta, w_o) / (1 - 2C1(1/eta)); integrates to 1 over w_o
+};
+
+/// The geometry the kernel of Eq. (3) sees between an incident sample (x_i, n_i) and an exit
+/// point (x_o, n_o); one switch shared by every method (CommonOptions::kernelGeometry).
+enum class KernelGeometry {
+    /// The paper's R_d(|x_o - x_i|): both points as if on one plane (semi-infinite medium).
+    Planar,
+    /// The dipole placed along the incident sample's normal (real source at x_i - z_r n_i,
+    /// virtual source at x_i + z_v n_i) and its flux taken along the exit normal n_o; on a plane
+    /// it is R_d exactly, on a convex body it carries the light the body's finite size and
+    /// transmission add (docs/design.md, "Kernel geometry"). The default.
+    Oriented
 };
 
 /// Reduced medium coefficients in float, as a renderer stores them. All per channel.
@@ -139,6 +152,33 @@ class DiffusionProfile {
     /// its end) plus the positive terms as the tail. Values below FLT_MIN are the double bound
     /// rounded up. Non-increasing in d up to float rounding (~1e-6 relative).
     RGB RdUpperBound(float d) const;
+    /// The kernel of Eq. (3) between an incident sample at x_i with unit normal n_i and an exit
+    /// point x_o with unit normal n_o (normals point out of the medium), d = x_o - x_i, per
+    /// channel, 1/scene-unit^2. Planar geometry (and fitted profiles, which have no sources):
+    /// Rd(|d|). Oriented dipoles, with x_r = x_i - z_r n_i, x_v = x_i + z_v n_i, d_r =
+    /// max(|x_o - x_r|, z_r), d_v = max(|x_o - x_v|, z_v) (the clamps never act on a plane and
+    /// keep thin parts, where x_r can reach the far face, finite):
+    ///   K = kPhi (e^{-s d_r}/d_r - e^{-s d_v}/d_v)
+    ///     + kE ((x_o - x_r).n_o (1 + s d_r) e^{-s d_r}/d_r^3 - (x_o - x_v).n_o (1 + s d_v) e^{-s d_v}/d_v^3),
+    /// clamped to >= 0 (s = sigma_tr; kPhi, kE the better dipole's fluence and flux weights).
+    /// On a plane (n_i = n_o = n, d.n = 0) this is Rd(|d|) up to float rounding. Float fast path
+    /// with the same double fallbacks as Rd. NaN/inf input gives 0.
+    RGB Kernel(Vec3f d, Vec3f ni, Vec3f no) const;
+    /// The same in double (tests, brute-force checks).
+    std::array<double, 3> KernelDouble(const std::array<double, 3> &d, const std::array<double, 3> &ni,
+                                       const std::array<double, 3> &no) const;
+    /// Upper bound of Kernel() over all |d| >= dist and all unit normals: what the passes'
+    /// bounds (Eq. 4, Eq. 6, the maximal BSSRDF vector) evaluate. Planar: RdUpperBound(dist).
+    /// Oriented: with a = max(z_r, dist - z_r), b = max(z_v, dist - z_v) (so d_r >= a, d_v >= b
+    /// by the triangle inequality) and |(x_o - x_s).n_o| <= d_s, the bound
+    /// kPhi e^{-s a}/a + kE ((1 + s a) e^{-s a}/a^2 + (1 + s b) e^{-s b}/b^2), rounded up.
+    /// Non-increasing in dist.
+    RGB KernelUpperBound(float dist) const;
+    /// A copy whose Kernel() sees `g` (fitted profiles keep Planar: they have no sources).
+    DiffusionProfile WithGeometry(KernelGeometry g) const;
+    /// The geometry Kernel() sees.
+    KernelGeometry Geometry() const { return geometry; }
+
     /// Closed-form integral over the plane of R_d (int 2 pi r R_d dr), per channel. Dipoles: the
     /// Jensen & Buhler / Hery closed forms (expm1 forms; finite at alpha' = 1, where both equal 1;
     /// clamped to <= 1 against rounding); fitted: sum w_i (Burley: A, the integral without the
@@ -192,8 +232,10 @@ class DiffusionProfile {
     float RdChannelFloat(int c, float r) const;
     double RdChannelDouble(int c, double r) const;
     double UpperBoundChannel(int c, double d) const;
+    double OrientedBoundChannel(int c, double d) const;
 
     ProfileModel model = ProfileModel::BetterDipole;
+    KernelGeometry geometry = KernelGeometry::Planar;
     MomentsMode moments = MomentsMode::Exact;
     float eta = 1.33f;
     float exitNorm = 1.f;

@@ -12,9 +12,10 @@
 // Per node: box, area sum, sample count, and after Refit(irradiance) the flux
 // Phi = sum_j E_j A_j (RGB, the bracket of Eq. 4) and the irradiance-weighted representative
 // position P = sum lum(E_j A_j) x_j / sum lum(E_j A_j) (Jensen-Buhler; the area-weighted centroid
-// when the node is dark). Before the first Refit, flux is 0 and P the area-weighted centroid.
+// when the node is dark), and the mean normal n weighted alike (the oriented kernel evaluates a
+// node's estimate with it). Before the first Refit, flux is 0 and P, n area-weighted.
 //
-// Memory: 64 bytes per node, ~0.65 nodes per sample at the default leaf size 4 (~42 bytes per
+// Memory: 76 bytes per node, ~0.65 nodes per sample at the default leaf size 4 (~50 bytes per
 // sample), plus 4 bytes per sample for the permutation.
 //
 // Thread safety: const methods are safe to call concurrently. Build and Refit run parallel loops
@@ -32,7 +33,7 @@
 
 namespace dms {
 
-/// One node of the sample hierarchy. 64 bytes.
+/// One node of the sample hierarchy. 76 bytes.
 struct SampleNode {
     Bounds3f bounds;         ///< box of the node's sample positions
     uint32_t first = 0;      ///< index of the first sample (into SurfaceSampleSet::samples)
@@ -41,6 +42,7 @@ struct SampleNode {
     float area = 0;          ///< sum of A_j, scene units^2
     RGB flux;                ///< Phi = sum E_j A_j (after Refit), W
     Vec3f p;                 ///< representative position P (see header comment)
+    Vec3f n;                 ///< mean normal of the samples, weighted as P; unit, or 0 if they cancel
 
     bool IsLeaf() const { return right == 0; }
     /// Length of the box diagonal: the "extent" that SurfaceClusters splits by.

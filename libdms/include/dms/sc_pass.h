@@ -45,14 +45,15 @@ struct GatherSettings {
 };
 
 /// The gather sum Mo(x) = sum over the final cut (see the header comment), WITHOUT the exit
-/// factor, for camera point x on the object whose hierarchy root is `root`. `samples` is the set
+/// factor, for camera point x with unit normal n (out of the medium; the oriented kernel uses it)
+/// on the object whose hierarchy root is `root`. `samples` is the set
 /// the hierarchy was built on (reordered by it) and `irradiance[j]` the pass-1 irradiance of
 /// samples[j]; the hierarchy must have been refitted with it (node flux and representatives).
 /// `exitFactor` is only used to turn an absolute Eq4 delta (radiance) into the units of Mo.
 /// `visited` (optional) accumulates nodes visited plus samples summed at leaves. Thread-safe.
 RGB GatherIrradiance(const SampleHierarchy &hierarchy, std::span<const SurfaceSample> samples,
                      std::span<const RGB> irradiance, uint32_t root,
-                     const DiffusionProfile &profile, Vec3f x, float exitFactor,
+                     const DiffusionProfile &profile, Vec3f x, Vec3f n, float exitFactor,
                      const GatherSettings &settings, int64_t *visited = nullptr);
 
 /// Pass 2 over every camera sample of `scene`: radiance[i] = ExitFactor(profile, cos(n_i, wo_i),

@@ -1,0 +1,174 @@
+// The oriented kernel (DiffusionProfile::Kernel with KernelGeometry::Oriented, issue 13's curved
+// bodies): it is the planar profile on a plane, its bound holds over every normal (checked by
+// brute force), float agrees with double, and on a sphere it carries the finite body's extra
+// multiple scattering that Mitsuba 3's volumetric path tracer measures.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include <dms/profile.h>
+
+using namespace dms;
+
+namespace {
+
+DiffusionProfile Medium(double sa, double ssp, double eta) {
+    MediumCoefficientsDouble m;
+    m.sigma_a = {sa, sa * 3, sa * 10};
+    m.sigma_s_prime = {ssp, ssp * 1.2, ssp * 0.8};
+    m.eta = eta;
+    return DiffusionProfile::Create(ProfileModel::BetterDipole, m).WithGeometry(KernelGeometry::Oriented);
+}
+
+std::vector<DiffusionProfile> Media() {
+    return {Medium(0.05, 1.0, 1.3),     // the validation slab's medium (and harder channels)
+            Medium(0.032, 0.74, 1.33),  // Skin1-like
+            Medium(0.002, 5.0, 1.5),    // high albedo, dense
+            Medium(0.3, 0.4, 1.0001)};  // low albedo, index-matched
+}
+
+Vec3f RandomUnit(std::mt19937 &g) {
+    std::normal_distribution<float> n;
+    for (;;) {
+        Vec3f v(n(g), n(g), n(g));
+        float l = Length(v);
+        if (l > 1e-3f) return v / l;
+    }
+}
+
+std::array<double, 3> D3(Vec3f v) { return {v.x, v.y, v.z}; }
+
+}  // namespace
+
+TEST(KernelGeometry, PlanarDefaultAndFittedStayPlanar) {
+    MediumCoefficients m{RGB(0.05f), RGB(1.f), 1.3f};
+    DiffusionProfile p = DiffusionProfile::Create(ProfileModel::BetterDipole, m);
+    EXPECT_EQ(p.Geometry(), KernelGeometry::Planar);
+    // Planar: Rd of the distance whatever the normals.
+    Vec3f d(0.3f, 1.1f, -0.7f);
+    RGB k = p.Kernel(d, Vec3f(1, 0, 0), Vec3f(0, -1, 0)), rd = p.Rd(Length(d));
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(k[c], rd[c]);
+    FittedProfileParams fp;
+    for (auto &ch : fp.channels) ch = FittedChannel{{0.5}, {1.0}};
+    DiffusionProfile f = DiffusionProfile::FromFitted(fp).WithGeometry(KernelGeometry::Oriented);
+    EXPECT_EQ(f.Geometry(), KernelGeometry::Planar);
+}
+
+// On a plane (n_i = n_o, x_o - x_i in the plane) the oriented dipole is the planar profile.
+TEST(KernelGeometry, ReducesToRdOnAPlane) {
+    std::mt19937 g(7);
+    std::uniform_real_distribution<float> u(0, 1);
+    for (const DiffusionProfile &p : Media()) {
+        const float mfp = p.MeanFreePath().g;
+        for (int t = 0; t < 2000; ++t) {
+            Vec3f n = RandomUnit(g);
+            Vec3f a = Normalize(Cross(n, RandomUnit(g)));
+            const double r = mfp * 40 * std::pow(double(u(g)), 2.0);
+            std::array<double, 3> nd = D3(n), ad = D3(a), dd{ad[0] * r, ad[1] * r, ad[2] * r};
+            // The in-plane offset exactly orthogonal to n in double (remove its n component).
+            double dn = dd[0] * nd[0] + dd[1] * nd[1] + dd[2] * nd[2];
+            double nn = nd[0] * nd[0] + nd[1] * nd[1] + nd[2] * nd[2];
+            for (int k = 0; k < 3; ++k) dd[k] -= dn / nn * nd[k];
+            double len = std::sqrt(nn);
+            for (double &x : nd) x /= len;
+            double rr = std::sqrt(dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2]);
+            std::array<double, 3> kd = p.KernelDouble(dd, nd, nd), rd = p.RdDouble(rr);
+            for (int c = 0; c < 3; ++c) ASSERT_NEAR(kd[c], rd[c], 1e-9 * rd[c] + 1e-300) << "r " << rr;
+            // Float path (float rounding of the in-plane vector: |d.n| ~ 1e-7 r).
+            RGB kf = p.Kernel(Vec3f(float(dd[0]), float(dd[1]), float(dd[2])), n, n);
+            RGB rf = p.Rd(float(rr));
+            for (int c = 0; c < 3; ++c) ASSERT_NEAR(kf[c], rf[c], 2e-4f * rf[c] + 1e-30f) << "r " << rr;
+        }
+    }
+}
+
+// The bound the passes use (Eq. 4 table, Arbree's Eq. 6, the maximal BSSRDF vector) is a true
+// upper bound of the kernel at every distance >= d, for every pair of normals: random and
+// adversarial configurations (the real source pointed at x_o, opposite faces, thin parts).
+TEST(KernelGeometry, UpperBoundHoldsForEveryNormal) {
+    std::mt19937 g(11);
+    std::uniform_real_distribution<float> u(0, 1);
+    for (const DiffusionProfile &p : Media()) {
+        const float mfp = p.MeanFreePath().r;
+        int64_t checked = 0;
+        for (int t = 0; t < 20000; ++t) {
+            const float r = mfp * 60 * std::pow(u(g), 3.f);
+            Vec3f dir = RandomUnit(g), d = dir * r;
+            Vec3f ni = RandomUnit(g), no = RandomUnit(g);
+            switch (t % 4) {
+            case 1: ni = -dir; no = dir; break;           // real source towards x_o, flux along d
+            case 2: ni = -dir; no = -dir; break;          // opposite faces of a thin part
+            case 3: ni = Normalize(ni - dir * 0.9f); break;
+            default: break;
+            }
+            RGB k = p.Kernel(d, ni, no);
+            std::array<double, 3> kd = p.KernelDouble(D3(d), D3(ni), D3(no));
+            RGB b = p.KernelUpperBound(Length(d)), b2 = p.KernelUpperBound(Length(d) * u(g));
+            for (int c = 0; c < 3; ++c) {
+                ASSERT_TRUE(std::isfinite(k[c]) && k[c] >= 0);
+                ASSERT_LE(k[c], b[c]) << "r " << r << " c " << c;
+                ASSERT_LE(kd[c], double(b[c])) << "r " << r << " c " << c;
+                ASSERT_LE(b[c], b2[c]);  // non-increasing in the distance
+                // Float agrees with double where the value matters (> 1e-12 of the peak).
+                if (kd[c] > 1e-12 * p.KernelUpperBound(0)[c])
+                    ASSERT_NEAR(k[c], kd[c], 1e-4 * kd[c] + 1e-6 * double(b[c])) << "r " << r;
+                ++checked;
+            }
+        }
+        EXPECT_EQ(checked, 60000);
+        // The planar profile is one configuration of the oriented kernel: bounded as well.
+        for (float r : {0.f, 0.1f * mfp, mfp, 10 * mfp}) {
+            for (int c = 0; c < 3; ++c) {
+                EXPECT_LE(p.Rd(r)[c], p.KernelUpperBound(r)[c]);
+            }
+        }
+    }
+    RGB bad = Medium(0.05, 1.0, 1.3).Kernel(Vec3f(NAN, 0, 0), Vec3f(0, 0, 1), Vec3f(0, 0, 1));
+    EXPECT_EQ(MaxComponent(bad), 0.f);
+}
+
+// A sphere under a uniform sky: every surface point receives the same irradiance, so the
+// multiple scattering leaving the pole is proportional to the kernel integrated over the sphere,
+// and the plane's is R_d integrated over the plane (the total diffuse reflectance). The planar
+// kernel at chord distance gives the same on both (a cap of chord radius c has area pi c^2). The
+// ratio is compared with an independent number: Mitsuba 3.9.1's volumetric path tracer
+// (volpath, scalar_rgb, 512 spp) of data/scenes/validation/sky_sphere.pbrt at scale 5, 10, 20
+// (radius 5, 10, 20 mm of the slab's medium, sigma_a 0.05, sigma_s 1 /mm, eta 1.3): the
+// whole-image mean minus its --max-depth 4 image (specular and single scattering), 0.5129,
+// 0.4205, 0.3760, divided by the slab's multiple scattering 0.3391 (docs/validation.md, slab
+// and sky_sphere tables). Tolerance 5%: Monte Carlo noise ~0.5%, view angles up to 14 degrees,
+// and the diffusion model's own error (the oriented kernel gives 1.454 / 1.234 / 1.116).
+TEST(KernelGeometry, SphereIntegralMatchesPathTracer) {
+    MediumCoefficientsDouble m;
+    m.sigma_a = {0.05, 0.05, 0.05};
+    m.sigma_s_prime = {1, 1, 1};
+    m.eta = 1.3;
+    const DiffusionProfile planar = DiffusionProfile::Create(ProfileModel::BetterDipole, m);
+    const DiffusionProfile oriented = planar.WithGeometry(KernelGeometry::Oriented);
+    const double plane = planar.TotalReflectanceDouble()[0];
+    struct Case {
+        double radius, mitsuba;
+    };
+    for (Case cs : {Case{5, 0.5129 / 0.3391}, Case{10, 0.4205 / 0.3391}, Case{20, 0.3760 / 0.3391}}) {
+        const double R = cs.radius;
+        double sumO = 0, sumP = 0;
+        const int N = 20000;
+        for (int i = 0; i < N; ++i) {  // midpoint rule in the polar angle from the pole x_o
+            const double th = std::numbers::pi * (i + 0.5) / N;
+            const double w = 2 * std::numbers::pi * R * R * std::sin(th) * std::numbers::pi / N;
+            const std::array<double, 3> ni{std::sin(th), 0, std::cos(th)}, no{0, 0, 1};
+            const std::array<double, 3> d{-R * ni[0], 0, R - R * ni[2]};
+            sumO += w * oriented.KernelDouble(d, ni, no)[0];
+            sumP += w * planar.KernelDouble(d, ni, no)[0];
+        }
+        std::printf("sphere radius %g mm: oriented %.4f, planar %.4f of the plane; Mitsuba %.4f\n", R,
+                    sumO / plane, sumP / plane, cs.mitsuba);
+        EXPECT_NEAR(sumP / plane, 1.0, 0.01);  // the planar kernel cannot see the body
+        EXPECT_NEAR(sumO / plane / cs.mitsuba, 1.0, 0.05) << "radius " << R;
+    }
+}

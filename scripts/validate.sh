@@ -4,14 +4,15 @@
 #
 # Usage: scripts/validate.sh [options] [SCENE ...] [-- DMS_RENDER_OPTIONS ...]
 #   SCENE             slab | skin_sphere | sky_sphere | bunny | corner, or a path to a .pbrt file (regions are chosen
-#                     by the file name's prefix before the first "-" or "."); default: slab skin_sphere bunny
+#                     by the file name's prefix before the first "-" or "."); default: slab sky_sphere skin_sphere bunny
 #   --mitsuba-spp N   Mitsuba samples per pixel (default 1024); converged images are cached in
 #                     .cache/mitsuba keyed by scene content, spp and seed
 #   --build DIR       build directory with apps/dms_render (default: build)
 #   --out DIR         where images and JSON go (default: .cache/validation)
 #   --threads N       threads for both renderers (default: all cores)
 #   --check           check issue 13's targets (slab centre within 3% of Mitsuba in every
-#                     channel; other scenes within 8% RMSE/mean in 16x16 block means); exit 1
+#                     channel; skin_sphere and bunny within 8% RMSE/mean in 16x16 block means)
+#                     and the curved-body check (sky_sphere centre within 6%); exit 1
 #                     if one is not met
 #   everything after "--" goes to dms_render, e.g.  -- --set singlescattering=false --spp 16
 # Environment: DMS_SHARED_DATA_DIR (else read from the build's CMake cache) for the bunny scene,
@@ -34,11 +35,11 @@ while [[ $# -gt 0 ]]; do
         --threads) threads="$2"; shift 2 ;;
         --check) check=1; shift ;;
         --) shift; dmsargs=("$@"); break ;;
-        -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
+        -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
         *) scenes+=("$1"); shift ;;
     esac
 done
-[[ ${#scenes[@]} -gt 0 ]] || scenes=(slab skin_sphere bunny)
+[[ ${#scenes[@]} -gt 0 ]] || scenes=(slab sky_sphere skin_sphere bunny)
 if [[ ! -x "$py" ]] || ! "$py" -c "import mitsuba" 2>/dev/null; then
     echo "validate.sh: skipped: no Mitsuba venv at $py; create it with scripts/mitsuba-venv.sh" >&2
     exit 77
@@ -103,6 +104,9 @@ if sys.argv[6] == "1":
     if sys.argv[5] == "slab":
         rel = c["regions"]["centre"]["rel"]
         ok, what = max(abs(x) for x in rel) <= 0.03, "slab centre within 3% of Mitsuba per channel"
+    elif sys.argv[5] == "sky_sphere":
+        rel = c["regions"]["centre"]["rel"]
+        ok, what = max(abs(x) for x in rel) <= 0.06, "sky_sphere centre within 6% of Mitsuba per channel"
     elif sys.argv[5] in ("skin_sphere", "bunny"):
         ok, what = c["block_rmse_over_mean"] <= 0.08, "16x16 block RMSE/mean <= 8%"
     else:

@@ -227,7 +227,8 @@ inline double MaxRelDiff(const std::vector<RGB> &a, const std::vector<RGB> &b) {
 }
 
 // Independent brute force on the same samples: E_j = sum_k Ft * VplIrradiance * V (double),
-// L = ExitFactor * sum_j Rd E_j A_j over the camera sample's object.
+// L = ExitFactor * sum_j K E_j A_j over the camera sample's object, K the kernel of
+// common.kernelGeometry (DiffusionProfile::Kernel, the methods' kernel).
 inline std::vector<RGB> BruteForce(const SceneInput &scene, const CommonOptions &common,
                             const SurfaceSampleSet &set) {
     std::vector<std::array<double, 3>> E(set.size(), {0, 0, 0});
@@ -249,12 +250,13 @@ inline std::vector<RGB> BruteForce(const SceneInput &scene, const CommonOptions 
     std::vector<RGB> out(scene.cameraSamples.size());
     for (size_t i = 0; i < out.size(); ++i) {
         const CameraSample &cs = scene.cameraSamples[i];
-        const DiffusionProfile &prof = scene.media[scene.objects[cs.object].medium];
+        const DiffusionProfile prof =
+            scene.media[scene.objects[cs.object].medium].WithGeometry(common.kernelGeometry);
         double acc[3] = {0, 0, 0};
         for (size_t j = 0; j < set.size(); ++j) {
             const SurfaceSample &s = set.samples[j];
             if (s.object != cs.object) continue;
-            RGB rd = prof.Rd(Distance(cs.p, s.p));
+            RGB rd = prof.Kernel(cs.p - s.p, s.n, cs.n);
             for (int c = 0; c < 3; ++c) acc[c] += double(rd[c]) * E[j][c] * s.area;
         }
         float k = ExitFactor(prof, Dot(cs.n, cs.wo), common.exitNormalization);

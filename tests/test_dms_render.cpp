@@ -224,10 +224,11 @@ TEST(DmsRender, FittedProfileFileMatchesBetterDipole) {
     dipole.replace(dipole.find(from), from.size(), from + " \"float eta\" [ 1.3 ]");
     std::ofstream(dir / "dipole.pbrt") << dipole;
     // The kernels are compared: single scattering off (a fitted profile carries no
-    // single-scattering coefficients, the dipole medium does).
+    // single-scattering coefficients, the dipole medium does), and the planar kernel (a fitted
+    // profile has no sources to orient).
     for (const char *name : {"fitted", "dipole"}) {
         RunResult r = Render((dir / (std::string(name) + ".pbrt")).string() +
-                             " --quiet --method reference --set singlescattering=false --outfile " +
+                             " --quiet --method reference --set singlescattering=false --set kernel=planar --outfile " +
                              (dir / (std::string(name) + ".exr")).string());
         ASSERT_EQ(r.status, 0) << name << ": " << r.err;
     }

@@ -321,9 +321,10 @@ TEST(LsPass, MaxBssrdfUsesNearestBoxesAndObjects) {
     std::vector<float> area = {1, 1, 1};
     SurfaceClusterView v{range, boxes, obj, area};
     std::vector<RGB> mb = MaxBssrdf(v, cc, scene, 10);
+    // MaxBssrdf sees the scene's media as given (planar here): R_d's bound.
     const DiffusionProfile &p = ts.media[0];
-    EXPECT_EQ(mb[0], p.RdUpperBound(0));
-    EXPECT_EQ(mb[1], p.RdUpperBound(1.9f));
+    EXPECT_EQ(mb[0], p.KernelUpperBound(0));
+    EXPECT_EQ(mb[1], p.KernelUpperBound(1.9f));
     EXPECT_TRUE(IsBlack(mb[2]));  // no camera samples on object 1
     EXPECT_THROW(MaxBssrdf(v, cc, scene, 0), std::invalid_argument);
 }
@@ -467,6 +468,9 @@ TEST(DualMatrix, CameraFirstCullingSkipsLightWorkWithoutChangingTheImage) {
     TestScene ts = MakeSphereScene(3, 0.03f, 200, 0, -1.f, 800, Vec3f(0, 0, 1), 0.95f, false);
     SceneInput scene = ts.Input();
     CommonOptions common = Common(6000);
+    // The planar kernel: with the oriented one light crossing the sphere reaches the cap (its
+    // bound allows transmission), so nothing on this small sphere is negligible to cull.
+    common.kernelGeometry = KernelGeometry::Planar;
     SurfaceSampleSet set = GenerateSurfaceSamples(scene, common);
     DualMatrixOptions o;
     o.exactLights = true;

@@ -448,7 +448,7 @@ Result RenderArbree(const SceneInput &sceneIn, const CommonOptions &common, cons
 
         detail::StageTimer tSurface;
         SurfaceTree surface(samples, detail::MixSeed(common.seed, 12));
-        st.seconds.surfaceSamples = tSurface.Seconds();
+        st.seconds.surfaceSamples = tSurface.Seconds() + kernels.seconds;
 
         detail::StageTimer tRender;
         // A light with a non-finite intensity (or geometry) contributes nothing and is counted in

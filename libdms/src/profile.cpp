@@ -11,6 +11,7 @@
 #include <string>
 
 #include "profile_fitted.h"
+#include "profile_footprint.h"
 
 namespace dms {
 namespace {
@@ -343,6 +344,11 @@ DiffusionProfile DiffusionProfile::FromFitted(const FittedProfileParams &params)
 double DiffusionProfile::RdChannelDouble(int c, double r) const {
     r = std::abs(r);
     if (!(r < std::numeric_limits<double>::infinity())) return 0;  // NaN or inf
+    if (footprint && r < footprint->switchDistance) return detail::FootprintRdDouble(*footprint, c, r);
+    return PointRdChannelDouble(c, r);
+}
+
+double DiffusionProfile::PointRdChannelDouble(int c, double r) const {
     if (fitted) return detail::FittedRdDouble(*fitted, c, r);
     const detail::DipoleChannelD &k = dipoleD[c];
     if (k.kPhi == 0 && k.kE == 0) return 0;
@@ -361,12 +367,15 @@ float DiffusionProfile::RdChannelFloat(int c, float r) const {
             if (v >= kFloatMinAccurate) return v;
         }
     }
-    return float(RdChannelDouble(c, r));  // fallback: large exponent / extreme scales
+    return float(PointRdChannelDouble(c, r));  // fallback: large exponent / extreme scales
 }
 
 RGB DiffusionProfile::Rd(float r) const {
     r = std::abs(r);
     if (!(r < std::numeric_limits<float>::infinity())) return RGB(0.f);
+    if (footprint && r < footprint->switchF)
+        return {detail::FootprintRdFloat(*footprint, 0, r), detail::FootprintRdFloat(*footprint, 1, r),
+                detail::FootprintRdFloat(*footprint, 2, r)};
     if (fitted)
         return {detail::FittedRdFloat(*fitted, 0, r), detail::FittedRdFloat(*fitted, 1, r),
                 detail::FittedRdFloat(*fitted, 2, r)};
@@ -380,25 +389,39 @@ std::array<double, 3> DiffusionProfile::RdDouble(double r) const {
 double DiffusionProfile::UpperBoundChannel(int c, double d) const {
     d = std::abs(d);
     if (std::isnan(d)) d = 0;
+    // Footprint below the switch: the largest table entry at or beyond d's interval, or the
+    // point bound at the switch (FootprintData::boundD); the slack covers the rounding of the
+    // linear interpolation, which stays between its two entries.
+    if (footprint && d < footprint->switchDistance)
+        return footprint->boundD[c][detail::FootprintIndex(*footprint, d)] * (1 + 1e-12);
     if (fitted) return detail::FittedUpperBound(*fitted, c, d);
-    return RdChannelDouble(c, d);  // the dipoles are non-increasing in r
+    return PointRdChannelDouble(c, d);  // the dipoles are non-increasing in r
 }
 
 RGB DiffusionProfile::RdUpperBound(float d) const {
     d = std::abs(d);
     if (std::isnan(d)) d = 0;
+    if (footprint && d < footprint->switchF) {
+        // As UpperBoundChannel, in float: FootprintRdFloat interpolates between the entries i and
+        // i + 1 of the index it computes here, and stays within (1 + 2^-23) of the larger one.
+        const size_t i = detail::FootprintIndex(*footprint, d);
+        RGB b;
+        for (int c = 0; c < 3; ++c) b[c] = footprint->boundF[c][i] * (1 + kBoundSlack);
+        return b;
+    }
     RGB b;
     if (fitted) {
         for (int c = 0; c < 3; ++c)
             b[c] = float(detail::FittedUpperBound(*fitted, c, d)) * (1 + kBoundSlack);
     } else {
-        b = Rd(d) * (1 + kBoundSlack);
+        b = RGB(RdChannelFloat(0, d), RdChannelFloat(1, d), RdChannelFloat(2, d)) * (1 + kBoundSlack);
     }
     // Below FLT_MIN float rounding (or underflow to 0) could fall under the true value: round the
     // double bound up to the next float instead.
     for (int c = 0; c < 3; ++c)
         if (b[c] < std::numeric_limits<float>::min())
-            b[c] = RoundUpToFloat(UpperBoundChannel(c, d));
+            b[c] = RoundUpToFloat(fitted ? detail::FittedUpperBound(*fitted, c, d)
+                                         : PointRdChannelDouble(c, d));
     return b;
 }
 
@@ -424,6 +447,12 @@ RGB DiffusionProfile::Kernel(Vec3f d, Vec3f ni, Vec3f no) const {
         const double dd[3] = {d.x, d.y, d.z}, nid[3] = {ni.x, ni.y, ni.z}, nod[3] = {no.x, no.y, no.z};
         out[c] = float(OrientedDipoleKernel<double>(dipoleD[c], dd, nid, nod));
     }
+    // Within the footprint's switch distance: the footprint-averaged R_d plus the oriented
+    // correction of the point kernel (K_oriented - R_d,point), 0 on a plane.
+    if (footprint && len < footprint->switchF) {
+        const RGB fp = Rd(len);
+        for (int c = 0; c < 3; ++c) out[c] = std::max(0.f, fp[c] + out[c] - RdChannelFloat(c, len));
+    }
     return out;
 }
 
@@ -437,6 +466,10 @@ std::array<double, 3> DiffusionProfile::KernelDouble(const std::array<double, 3>
         if (!std::isfinite(x)) return out;
     for (int c = 0; c < 3; ++c)
         out[c] = OrientedDipoleKernel<double>(dipoleD[c], d.data(), ni.data(), no.data());
+    const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (footprint && len < footprint->switchDistance)
+        for (int c = 0; c < 3; ++c)
+            out[c] = std::max(0.0, RdChannelDouble(c, len) + out[c] - PointRdChannelDouble(c, len));
     return out;
 }
 
@@ -458,6 +491,9 @@ RGB DiffusionProfile::KernelUpperBound(float dist) const {
         // Relative slack covers the float evaluation of Kernel (a few ulps of each term).
         b[c] = RoundUpToFloat(OrientedBoundChannel(c, dist) * (1 + double(kBoundSlack)));
     }
+    // Within the footprint's switch distance the kernel adds the footprint-averaged R_d (and
+    // subtracts the point R_d >= 0): its bound added keeps the sum a bound.
+    if (footprint && dist < footprint->switchF) b += RdUpperBound(dist);
     return b;
 }
 
@@ -465,6 +501,48 @@ DiffusionProfile DiffusionProfile::WithGeometry(KernelGeometry g) const {
     DiffusionProfile p = *this;
     p.geometry = fitted ? KernelGeometry::Planar : g;
     return p;
+}
+
+DiffusionProfile DiffusionProfile::PointProfile() const {
+    DiffusionProfile p = *this;
+    p.footprint.reset();
+    return p;
+}
+
+DiffusionProfile DiffusionProfile::WithFootprint(float radius, float switchTolerance) const {
+    if (!(radius > 0) || !std::isfinite(radius))
+        throw std::invalid_argument("DiffusionProfile::WithFootprint: radius must be positive and finite");
+    if (!(switchTolerance > 0 && switchTolerance < 1))
+        throw std::invalid_argument("DiffusionProfile::WithFootprint: switchTolerance must be in (0, 1)");
+    DiffusionProfile p = PointProfile();
+    detail::FootprintData f = detail::MakeFootprintData(
+        [&p](int c, double r) { return p.PointRdChannelDouble(c, std::abs(r)); }, p.totalD,
+        double(radius), double(switchTolerance));
+    // The bounds below the switch: suffix maxima of the tables, at least the point profile's
+    // bound at the switch (which bounds the point kernel everywhere beyond it).
+    const RGB atSwitchF = p.RdUpperBound(f.switchF);
+    for (int c = 0; c < 3; ++c) {
+        f.boundD[c].resize(f.tableD[c].size());
+        f.boundF[c].resize(f.tableF[c].size());
+        double mD = p.UpperBoundChannel(c, f.switchDistance);
+        float mF = atSwitchF[c];
+        for (size_t i = f.tableD[c].size(); i-- > 0;) {
+            mD = std::max(mD, f.tableD[c][i]);
+            mF = std::max(mF, f.tableF[c][i]);
+            f.boundD[c][i] = mD;
+            f.boundF[c][i] = mF;
+        }
+    }
+    p.footprint = std::make_shared<detail::FootprintData>(std::move(f));
+    return p;
+}
+
+float DiffusionProfile::FootprintRadius() const { return footprint ? footprint->radiusF : 0.f; }
+float DiffusionProfile::FootprintSwitchDistance() const { return footprint ? footprint->switchF : 0.f; }
+RGB DiffusionProfile::FootprintSwitchError() const {
+    if (!footprint) return RGB(0.f);
+    return RGB(float(footprint->switchError[0]), float(footprint->switchError[1]),
+               float(footprint->switchError[2]));
 }
 
 RGB DiffusionProfile::TotalReflectance() const { return total; }

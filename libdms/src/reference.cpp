@@ -157,6 +157,7 @@ Result RenderReference(const SceneInput &scene, const CommonOptions &options,
     tbb::task_arena arena(options.nthreads > 0 ? options.nthreads : tbb::task_arena::automatic);
     return arena.execute([&] {
         detail::KernelScene kernels(scene, samples, options);
+        result.stats.seconds.surfaceSamples += kernels.seconds;
         return Render(kernels.scene, options, samples, std::move(result));
     });
 }
@@ -168,7 +169,7 @@ Result RenderReference(const SceneInput &scene, const CommonOptions &options) {
     Stats genStats;
     SurfaceSampleSet samples = GenerateSurfaceSamples(scene, options, &genStats);
     Result r = RenderReference(scene, options, samples);
-    r.stats.seconds.surfaceSamples = genStats.seconds.surfaceSamples;
+    r.stats.seconds.surfaceSamples += genStats.seconds.surfaceSamples;
     r.stats.counts.culledObjects = genStats.counts.culledObjects;
     return r;
 }

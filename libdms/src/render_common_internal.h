@@ -50,17 +50,19 @@ inline int64_t CountNonFiniteLights(std::span<const Vpl> lights) {
     return n;
 }
 
-/// The scene as every method's gathers see it: each medium with the kernel geometry of
-/// CommonOptions::kernelGeometry (DiffusionProfile::WithGeometry). Spans of `scene` point into
-/// this object: keep it alive while they are used.
+/// The scene as every method's gathers see it (CommonOptions::footprintKernel and
+/// kernelGeometry, DiffusionProfile::WithGeometry, applied to every medium): each object
+/// with samples gets its medium with the footprint of its samples, a disk of the object's mean
+/// sample area (DiffusionProfile::WithFootprint); objects without samples keep theirs. The mean
+/// area's radius is rounded to a 1/64-octave grid (< 0.6%) so that objects sampled alike (instances,
+/// one medium) share one table; tables are built in parallel, deterministically. Spans of
+/// `scene` point into this object: keep it alive while they are used.
 struct KernelScene {
+    std::vector<TranslucentObject> objects;
     std::vector<DiffusionProfile> media;
     SceneInput scene;
-    KernelScene(const SceneInput &in, const SurfaceSampleSet &, const CommonOptions &common) : scene(in) {
-        media.reserve(in.media.size());
-        for (const DiffusionProfile &p : in.media) media.push_back(p.WithGeometry(common.kernelGeometry));
-        scene.media = media;
-    }
+    double seconds = 0;
+    KernelScene(const SceneInput &in, const SurfaceSampleSet &samples, const CommonOptions &common);
 };
 
 /// Receivers (SoA copy of the samples, hierarchy order) with the Fresnel entry factor of each
@@ -239,6 +241,7 @@ Result RenderOnSamples(const SceneInput &scene, const CommonOptions &common,
         res.stats.counts.nonfinite += CountNonFiniteLights(scene.lights);
         KernelScene kernels(scene, samples, common);
         body(res, kernels.scene);
+        res.stats.seconds.surfaceSamples += kernels.seconds;
         AddSingleScattering(scene, common, &res);
         return res;
     });

@@ -31,6 +31,12 @@ void ReadCommon(const ParameterDictionary &p, IntegratorSettings *s) {
     if (kernel == "oriented") c.kernelGeometry = KernelGeometry::Oriented;
     else if (kernel == "planar") c.kernelGeometry = KernelGeometry::Planar;
     else Fail(p, "kernel", "\"kernel\" must be \"oriented\" or \"planar\", not \"" + kernel + "\"");
+    c.footprintKernel = p.GetOneBool("footprintkernel", c.footprintKernel);
+    std::string areas = p.GetOneString("sampleareas", "voronoi");
+    if (areas == "voronoi") c.sampleAreas = SampleAreas::Voronoi;
+    else if (areas == "uniform") c.sampleAreas = SampleAreas::Uniform;
+    else if (areas == "montecarlo") c.sampleAreas = SampleAreas::MonteCarlo;
+    else Fail(p, "sampleareas", "\"sampleareas\" must be \"voronoi\", \"uniform\" or \"montecarlo\", not \"" + areas + "\"");
     std::string shading = p.GetOneString("diffuseshading", "mrcs");
     s->mrcsInterleaved = shading == "mrcs";
     if (shading == "mrcs" || shading == "mrcspersample") s->mrcsDiffuse = true;
@@ -112,7 +118,8 @@ const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
         "surfaceclusters", "cameraclusters", "sparsesamples", "knn",
         "lightclusters", "epsilon", "delta", "relativethresholds", "selective", "exactlights",
         "maxerror", "slices", "relerror", "maxcut", "cachesize", "sparsedensity", "cullfraction",
-        "lightslicesamples", "lightslicereps", "thresholdfloor"};
+        "lightslicesamples", "lightslicereps", "thresholdfloor", "footprintkernel",
+        "sampleareas"};
     return names;
 }
 
@@ -121,9 +128,10 @@ std::string SubsurfaceIntegrator::ParameterType(const std::string &name) {
                                                  "epsilon", "delta", "maxerror", "relerror",
                                                  "sparsedensity", "cullfraction", "thresholdfloor"};
     static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights",
-                                                "singlescattering", "translucentlight"};
+                                                "singlescattering", "translucentlight",
+                                                "footprintkernel"};
     static const std::set<std::string> strings = {"envsampling", "exitnormalization", "kernel",
-                                                  "diffuseshading"};
+                                                  "diffuseshading", "sampleareas"};
     const auto &names = ParameterNames();
     if (std::find(names.begin(), names.end(), name) == names.end()) return "";
     if (floats.count(name)) return "float";

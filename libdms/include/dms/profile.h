@@ -113,7 +113,8 @@ struct DipoleChannelF {
 struct DipoleChannelD {
     double zr = 0, zv = 0, zr2 = 0, dz2 = 0, sigma_tr = 0, kPhi = 0, kE = 0;
 };
-struct FittedData;  ///< defined in profile_fitted.cpp
+struct FittedData;     ///< defined in profile_fitted.cpp
+struct FootprintData;  ///< defined in profile_footprint.cpp
 }  // namespace detail
 
 /// A radial diffusion profile for three channels. Value type, cheap to copy (fitted data is
@@ -161,6 +162,8 @@ class DiffusionProfile {
     ///   K = kPhi (e^{-s d_r}/d_r - e^{-s d_v}/d_v)
     ///     + kE ((x_o - x_r).n_o (1 + s d_r) e^{-s d_r}/d_r^3 - (x_o - x_v).n_o (1 + s d_v) e^{-s d_v}/d_v^3),
     /// clamped to >= 0 (s = sigma_tr; kPhi, kE the better dipole's fluence and flux weights).
+    /// With a footprint (WithFootprint), within its switch distance: the footprint-averaged
+    /// Rd(|d|) plus the oriented correction K - R_d,point(|d|) (0 on a plane), clamped to >= 0.
     /// On a plane (n_i = n_o = n, d.n = 0) this is Rd(|d|) up to float rounding. Float fast path
     /// with the same double fallbacks as Rd. NaN/inf input gives 0.
     RGB Kernel(Vec3f d, Vec3f ni, Vec3f no) const;
@@ -171,8 +174,8 @@ class DiffusionProfile {
     /// bounds (Eq. 4, Eq. 6, the maximal BSSRDF vector) evaluate. Planar: RdUpperBound(dist).
     /// Oriented: with a = max(z_r, dist - z_r), b = max(z_v, dist - z_v) (so d_r >= a, d_v >= b
     /// by the triangle inequality) and |(x_o - x_s).n_o| <= d_s, the bound
-    /// kPhi e^{-s a}/a + kE ((1 + s a) e^{-s a}/a^2 + (1 + s b) e^{-s b}/b^2), rounded up.
-    /// Non-increasing in dist.
+    /// kPhi e^{-s a}/a + kE ((1 + s a) e^{-s a}/a^2 + (1 + s b) e^{-s b}/b^2), rounded up; plus
+    /// RdUpperBound(dist) within a footprint's switch distance. Non-increasing in dist.
     RGB KernelUpperBound(float dist) const;
     /// A copy whose Kernel() sees `g` (fitted profiles keep Planar: they have no sources).
     DiffusionProfile WithGeometry(KernelGeometry g) const;
@@ -223,6 +226,31 @@ class DiffusionProfile {
     DiffusionProfile WithScattering(const ScatteringCoefficients &c) const;
     /// A copy without single-scattering coefficients.
     DiffusionProfile WithoutScattering() const;
+    /// The gather kernel of surface samples that stand for a disk of radius `radius` (scene
+    /// units, > 0): a copy of this profile whose Rd(d) is, for d below FootprintSwitchDistance(),
+    /// the average of the point profile over a disk of radius `radius` whose centre is at
+    /// distance d (the disk in the plane through the evaluation point; tabulated by quadrature,
+    /// linear interpolation with step radius/32, < 1e-4 relative), and the point profile R_d(d)
+    /// beyond. The switch distance is the smallest tabulated d >= 2 radius at which switching
+    /// loses at most `switchTolerance` of every channel's total reflectance: for uniform
+    /// irradiance on a plane the kernel then integrates to TotalReflectance() within that
+    /// fraction (disk averaging preserves the integral; the point tail does not carry the
+    /// disk average's excess). RdUpperBound stays a true bound of this kernel, and tight: below the
+    /// switch it is the largest table entry at or beyond d's interval, at least the point bound
+    /// at the switch distance (which bounds the point tail). RdDouble, MaxRadius and the totals
+    /// follow the same kernel (totals: the point profile's). Applying it to a profile with a
+    /// footprint replaces the footprint. Throws std::invalid_argument on a non-positive or
+    /// non-finite radius or a tolerance outside (0, 1).
+    DiffusionProfile WithFootprint(float radius, float switchTolerance = 1e-3f) const;
+    /// The same profile without footprint (the point kernel).
+    DiffusionProfile PointProfile() const;
+    /// Footprint radius (0: point kernel).
+    float FootprintRadius() const;
+    /// Distance from which the footprint kernel is the point profile (0: point kernel).
+    float FootprintSwitchDistance() const;
+    /// Relative change of each channel's plane integral caused by the switch (signed, |.| <=
+    /// switchTolerance); 0 for the point kernel.
+    RGB FootprintSwitchError() const;
 
     /// Internal constants of a dipole channel (tests / diagnostics). Undefined for fitted.
     const detail::DipoleChannelD &DipoleChannel(int c) const { return dipoleD[c]; }
@@ -231,6 +259,7 @@ class DiffusionProfile {
     DiffusionProfile() = default;
     float RdChannelFloat(int c, float r) const;
     double RdChannelDouble(int c, double r) const;
+    double PointRdChannelDouble(int c, double r) const;  ///< without footprint
     double UpperBoundChannel(int c, double d) const;
     double OrientedBoundChannel(int c, double d) const;
 
@@ -246,6 +275,7 @@ class DiffusionProfile {
     std::shared_ptr<const detail::FittedData> fitted;
     ScatteringCoefficients scattering;
     bool hasScattering = false;
+    std::shared_ptr<const detail::FootprintData> footprint;
 };
 
 /// The exit factor of Eq. (3), shared by all methods: (1/pi) F_t(eta, cosThetaO), divided by

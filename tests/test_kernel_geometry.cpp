@@ -115,8 +115,9 @@ TEST(KernelGeometry, UpperBoundHoldsForEveryNormal) {
                 ASSERT_LE(kd[c], double(b[c])) << "r " << r << " c " << c;
                 ASSERT_LE(b[c], b2[c]);  // non-increasing in the distance
                 // Float agrees with double where the value matters (> 1e-12 of the peak).
-                if (kd[c] > 1e-12 * p.KernelUpperBound(0)[c])
+                if (kd[c] > 1e-12 * p.KernelUpperBound(0)[c]) {
                     ASSERT_NEAR(k[c], kd[c], 1e-4 * kd[c] + 1e-6 * double(b[c])) << "r " << r;
+                }
                 ++checked;
             }
         }

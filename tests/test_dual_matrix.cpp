@@ -547,8 +547,9 @@ TEST(ScPass, FloorStopsRunawayRefinementAtATinyEstimate) {
     std::printf("floor: %lld nodes without, %lld with, %lld absolute\n", (long long)vNo,
                 (long long)vFloor, (long long)vAbs);
     EXPECT_EQ(vFloor, vAbs);
-    // 3.8x with exact Voronoi areas (5.2x with the former Monte Carlo areas).
-    EXPECT_LT(vFloor, vNo / 3);
+    // 3.8x with exact Voronoi areas and the planar kernel (5.2x with the former Monte Carlo
+    // areas); 2.3x with the oriented kernel (the default), whose bound allows transmission.
+    EXPECT_LT(vFloor, vNo / 2);
     // The floored error stays within delta * floor per accepted node.
     for (int c = 0; c < 3; ++c)
         EXPECT_LE(std::abs(a[c] - b[c]), double(vFloor) * 0.01 * 1e-3 * 1.001 + 1e-6 * a[c]);

@@ -322,9 +322,10 @@ TEST(LsPass, MaxBssrdfUsesNearestBoxesAndObjects) {
     std::vector<float> area = {1, 1, 1};
     SurfaceClusterView v{range, boxes, obj, area};
     std::vector<RGB> mb = MaxBssrdf(v, cc, scene, 10);
+    // MaxBssrdf sees the scene's media as given (planar here): R_d's bound.
     const DiffusionProfile &p = ts.media[0];
-    EXPECT_EQ(mb[0], p.RdUpperBound(0));
-    EXPECT_EQ(mb[1], p.RdUpperBound(1.9f));
+    EXPECT_EQ(mb[0], p.KernelUpperBound(0));
+    EXPECT_EQ(mb[1], p.KernelUpperBound(1.9f));
     EXPECT_TRUE(IsBlack(mb[2]));  // no camera samples on object 1
     EXPECT_THROW(MaxBssrdf(v, cc, scene, 0), std::invalid_argument);
 }
@@ -391,19 +392,23 @@ TEST(ScPass, Eq4ErrorWithinAcceptedBoundsAndCriteriaAgreeAtZero) {
         E[j] = RGB(1 + z, 2 * (1 + z) * (1 + z), 0.5f) * 3.f;
     }
     h.Refit(set.samples, E);
-    const DiffusionProfile &prof = f.ts.media[0];
+    // Both kernel geometries: on this sphere the oriented kernel's bound (over every normal) must
+    // hold the same guarantee.
+    for (KernelGeometry geo : {KernelGeometry::Planar, KernelGeometry::Oriented}) {
+    SCOPED_TRACE(geo == KernelGeometry::Planar ? "planar" : "oriented");
+    const DiffusionProfile prof = f.ts.media[0].WithGeometry(geo);
     GatherSettings exact{GatherCriterion::Eq4, 0.f, false};
     GatherSettings msa0{GatherCriterion::MaxSolidAngle, 0.f, false};
     for (size_t i = 0; i < f.scene.cameraSamples.size(); i += 50) {
-        Vec3f x = f.scene.cameraSamples[i].p;
+        Vec3f x = f.scene.cameraSamples[i].p, nx = f.scene.cameraSamples[i].n;
         // Brute force in double.
         double bf[3] = {0, 0, 0};
         for (size_t j = 0; j < set.size(); ++j) {
-            RGB rd = prof.Rd(Distance(x, set.samples[j].p));
+            RGB rd = prof.Kernel(x - set.samples[j].p, set.samples[j].n, nx);
             for (int c = 0; c < 3; ++c) bf[c] += double(rd[c]) * E[j][c] * set.samples[j].area;
         }
-        RGB m0 = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f, exact);
-        RGB m1 = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f, msa0);
+        RGB m0 = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, nx, 1.f, exact);
+        RGB m1 = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, nx, 1.f, msa0);
         for (int c = 0; c < 3; ++c) {
             EXPECT_NEAR(m0[c], bf[c], 1e-5 * bf[c]);
             EXPECT_NEAR(m1[c], bf[c], 1e-5 * bf[c]);
@@ -411,7 +416,7 @@ TEST(ScPass, Eq4ErrorWithinAcceptedBoundsAndCriteriaAgreeAtZero) {
         for (float rel : {0.1f, 0.01f}) {
             const float delta = rel * float(bf[1]);  // absolute, in the units of Mo
             int64_t visited = 0;
-            RGB m = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f,
+            RGB m = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, nx, 1.f,
                                      GatherSettings{GatherCriterion::Eq4, delta, false}, &visited);
             ASSERT_GT(visited, 0);
             // At most `visited` nodes were accepted, each erring by at most delta (max channel).
@@ -420,10 +425,11 @@ TEST(ScPass, Eq4ErrorWithinAcceptedBoundsAndCriteriaAgreeAtZero) {
             // Relative mode: same argument with delta * (running estimate) <= delta * final
             // estimate up to the estimate's own error; check the looser relative form.
             int64_t v2 = 0;
-            RGB mr = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f,
+            RGB mr = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, nx, 1.f,
                                       GatherSettings{GatherCriterion::Eq4, rel, true}, &v2);
             EXPECT_LT(std::abs(mr.g - bf[1]) / bf[1], 0.5 * rel * 10);
         }
+    }
     }
 }
 
@@ -463,6 +469,9 @@ TEST(DualMatrix, CameraFirstCullingSkipsLightWorkWithoutChangingTheImage) {
     TestScene ts = MakeSphereScene(3, 0.03f, 200, 0, -1.f, 800, Vec3f(0, 0, 1), 0.95f, false);
     SceneInput scene = ts.Input();
     CommonOptions common = Common(6000);
+    // The planar kernel: with the oriented one light crossing the sphere reaches the cap (its
+    // bound allows transmission), so nothing on this small sphere is negligible to cull.
+    common.kernelGeometry = KernelGeometry::Planar;
     SurfaceSampleSet set = GenerateSurfaceSamples(scene, common);
     DualMatrixOptions o;
     o.exactLights = true;
@@ -526,19 +535,21 @@ TEST(ScPass, FloorStopsRunawayRefinementAtATinyEstimate) {
     const DiffusionProfile prof = GatherKernels(f.scene, f.set, Common())[0];
     int64_t vNo = 0, vFloor = 0;
     GatherSettings g{GatherCriterion::Eq4, 0.01f, true};
-    RGB a = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f, g, &vNo);
+    const Vec3f nx = f.scene.cameraSamples[0].n;
+    RGB a = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, nx, 1.f, g, &vNo);
     g.floor = 1e-3f;  // the scene's typical Mo would be ~1: floor 1e-3 of it
-    RGB b = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f, g, &vFloor);
+    RGB b = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, nx, 1.f, g, &vFloor);
     // While the estimate stays below the floor, the floored relative rule is the absolute rule
     // with delta * floor: the same nodes.
     int64_t vAbs = 0;
     GatherSettings gAbs{GatherCriterion::Eq4, 0.01f * 1e-3f, false};
-    GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, 1.f, gAbs, &vAbs);
+    GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, nx, 1.f, gAbs, &vAbs);
     std::printf("floor: %lld nodes without, %lld with, %lld absolute\n", (long long)vNo,
                 (long long)vFloor, (long long)vAbs);
     EXPECT_EQ(vFloor, vAbs);
-    // 3.8x with exact Voronoi areas (5.2x with the former Monte Carlo areas).
-    EXPECT_LT(vFloor, vNo / 3);
+    // 3.8x with exact Voronoi areas and the planar kernel (5.2x with the former Monte Carlo
+    // areas); 2.3x with the oriented kernel (the default), whose bound allows transmission.
+    EXPECT_LT(vFloor, vNo / 2);
     // The floored error stays within delta * floor per accepted node.
     for (int c = 0; c < 3; ++c)
         EXPECT_LE(std::abs(a[c] - b[c]), double(vFloor) * 0.01 * 1e-3 * 1.001 + 1e-6 * a[c]);

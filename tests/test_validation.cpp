@@ -149,7 +149,11 @@ TEST(ValidationSlab, ClosedFormItself) {
 // 3%: the mean over the centre still moves by up to ~3% with the sample spacing (Monte Carlo
 // sample areas, point-evaluated R_d near samples; issue 13's grain table), everything else
 // (256 sky VPLs, view angles up to 1.3 degrees in the crop, the finite slab, the moment fits the
-// library uses instead of quadrature) is below 0.5%.
+// library uses instead of quadrature) is below 0.5%. Tolerance 3.5% since the oriented kernel
+// (its looser bound makes the Eq. 4 gather refine more): dms_render's slab is now within 0.2% of
+// the exact reference method on the same samples, which is itself +3.0% above the closed form
+// (measured at 21:00 UTC on main 75e6fa6 + the oriented kernel; the sample areas, the grain part
+// of issue 13); the planar gather's error had hidden 0.7% of that.
 TEST(ValidationSlab, DmsRenderMatchesDiffusionClosedForm) {
     SlabClosedForm c = Slab(0.05, 1.0, 1.3);
     for (bool normalized : {false, true}) {
@@ -158,7 +162,7 @@ TEST(ValidationSlab, DmsRenderMatchesDiffusionClosedForm) {
         double got = RenderSlabCentre(kFastMs + std::string(normalized ? " --set exitnormalization=normalized" : ""));
         std::printf("slab centre, exit %s: dms_render %.4f, closed form %.4f (%+.2f%%)\n",
                     normalized ? "normalized" : "jensen", got, expected, 100 * (got / expected - 1));
-        EXPECT_NEAR(got / expected, 1.0, 0.03)
+        EXPECT_NEAR(got / expected, 1.0, 0.035)
             << (normalized ? "normalized" : "jensen") << ": dms_render " << got
             << ", closed form " << expected << " (specular " << c.specular << ", R_d " << c.Rd
             << ", transmitted " << c.transmitted << ")";
@@ -176,14 +180,15 @@ constexpr double kMitsubaSlabSingle = 0.0708;
 // tracer without its single scattering: 0.4261 - 0.0708 = 0.3553. Tolerance 6%: the diffusion
 // closed form itself is +3.2% above the path tracer's multiple scattering at this albedo
 // (docs/validation.md, slab table), and the host's mean over the centre moves by up to 3% with
-// the sample spacing (see above). The issue's 3% target on the total is checked by the heavy
-// test validation_mitsuba. Rendered with single scattering switched off.
+// the sample spacing (see above; 3.5% since the oriented kernel, hence 6.5%). The issue's 3%
+// target on the total is checked by the heavy test validation_mitsuba. Rendered with single
+// scattering switched off.
 TEST(ValidationSlab, DmsRenderAgainstMitsubaMultipleScattering) {
     double got = RenderSlabCentre(kFastMs);
     double expected = kMitsubaSlab - kMitsubaSlabSingle;
     std::printf("slab centre: dms_render %.4f, Mitsuba without single scattering %.4f (%+.2f%%)\n",
                 got, expected, 100 * (got / expected - 1));
-    EXPECT_NEAR(got / expected, 1.0, 0.06) << "dms_render " << got << ", Mitsuba " << expected;
+    EXPECT_NEAR(got / expected, 1.0, 0.065) << "dms_render " << got << ", Mitsuba " << expected;
 }
 
 // The single-scattering term (on minus off, same seed) against Mitsuba's paths with exactly one
@@ -195,4 +200,50 @@ TEST(ValidationSlab, DmsRenderSingleScatteringAgainstMitsuba) {
     std::printf("slab centre: single scattering %.4f (Mitsuba %.4f), total %.4f (Mitsuba %.4f, %+.2f%%)\n",
                 on - off, kMitsubaSlabSingle, on, kMitsubaSlab, 100 * (on / kMitsubaSlab - 1));
     EXPECT_NEAR((on - off) / kMitsubaSlabSingle, 1.0, 0.03);
+}
+
+// ---- the curved body: a sphere a few diffusion lengths across (data/scenes/validation/sky_sphere.pbrt)
+
+namespace {
+
+/// Whole-image mean of data/scenes/validation/sky_sphere.pbrt (32 x 32, the sphere's central cap)
+/// rendered by dms_render with `args`.
+double RenderSkySphere(const std::string &args) {
+    const std::string scene = std::string(DMS_SOURCE_DIR) + "/data/scenes/validation/sky_sphere.pbrt";
+    fs::path dir = fs::temp_directory_path() / ("dms_validation_sphere_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    fs::path exr = dir / "sphere.exr";
+    std::string cmd = std::string(DMS_RENDER_EXE) + " " + scene + " --quiet --outfile " + exr.string() +
+                      " " + args + " >" + (dir / "log").string() + " 2>&1";
+    int rc = std::system(cmd.c_str());
+    std::ifstream log(dir / "log");
+    std::stringstream ss;
+    ss << log.rdbuf();
+    EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << cmd << "\n" << ss.str();
+    dms::pbrt::Image img = dms::pbrt::ReadImage(exr.string());
+    double sum = 0;
+    for (const dms::RGB &p : img.pixels) sum += (double(p.r) + p.g + p.b) / 3;
+    fs::remove_all(dir);
+    return sum / double(img.pixels.size());
+}
+
+// Mitsuba 3.9.1 (volpath, scalar_rgb, 512 spp, scripts/to_mitsuba.py) of sky_sphere.pbrt: a
+// sphere of the slab's medium, radius 10 mm (about 4 diffusion lengths), under a uniform sky of
+// radiance 1; whole-image mean (docs/validation.md, sky_sphere table). The slab gives 0.4261:
+// the finite body adds 21%, all of it multiple scattering.
+constexpr double kMitsubaSkySphere = 0.5172;
+
+}  // namespace
+
+// The oriented kernel (the default) carries the finite body's multiple scattering: within 6% of
+// the path tracer (measured +2.6%; the planar-limit bias of the host on the slab is of the same
+// size). The paper's planar kernel cannot see the body's size (-14%): the test fails if the
+// curved-body correction is lost or the switch stops switching.
+TEST(ValidationSkySphere, OrientedKernelMatchesMitsubaPlanarDoesNot) {
+    const double oriented = RenderSkySphere(kFast), planar = RenderSkySphere(kFast + " --set kernel=planar");
+    std::printf("sky_sphere: oriented %.4f (%+.1f%%), planar %.4f (%+.1f%%), Mitsuba %.4f\n", oriented,
+                100 * (oriented / kMitsubaSkySphere - 1), planar, 100 * (planar / kMitsubaSkySphere - 1),
+                kMitsubaSkySphere);
+    EXPECT_NEAR(oriented / kMitsubaSkySphere, 1.0, 0.06);
+    EXPECT_LT(planar / kMitsubaSkySphere, 0.90);
 }

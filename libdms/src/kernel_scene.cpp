@@ -17,7 +17,13 @@ namespace dms::detail {
 KernelScene::KernelScene(const SceneInput &in, const SurfaceSampleSet &samples,
                          const CommonOptions &common)
     : scene(in) {
-    if (!common.footprintKernel) return;
+    if (!common.footprintKernel) {
+        // The media themselves, with the kernel geometry (CommonOptions::kernelGeometry).
+        media.reserve(in.media.size());
+        for (const DiffusionProfile &m : in.media) media.push_back(m.WithGeometry(common.kernelGeometry));
+        scene.media = media;
+        return;
+    }
     StageTimer timer;
     objects.assign(in.objects.begin(), in.objects.end());
     // Footprint kernels: (medium, quantised log2 radius) -> index into media.
@@ -53,6 +59,7 @@ KernelScene::KernelScene(const SceneInput &in, const SurfaceSampleSet &samples,
         if (added) media.push_back(in.media[m]);
         objects[k].medium = it->second;
     }
+    for (DiffusionProfile &m : media) m = m.WithGeometry(common.kernelGeometry);
     scene.objects = objects;
     scene.media = media;
     seconds = timer.Seconds();

@@ -50,7 +50,8 @@ inline int64_t CountNonFiniteLights(std::span<const Vpl> lights) {
     return n;
 }
 
-/// The scene as every method's gathers see it (CommonOptions::footprintKernel): each object
+/// The scene as every method's gathers see it (CommonOptions::footprintKernel and
+/// kernelGeometry, DiffusionProfile::WithGeometry, applied to every medium): each object
 /// with samples gets its medium with the footprint of its samples, a disk of the object's mean
 /// sample area (DiffusionProfile::WithFootprint); objects without samples keep theirs. The mean
 /// area's radius is rounded to a 1/64-octave grid (< 0.6%) so that objects sampled alike (instances,

@@ -149,11 +149,7 @@ TEST(ValidationSlab, ClosedFormItself) {
 // 3%: the mean over the centre still moves by up to ~3% with the sample spacing (Monte Carlo
 // sample areas, point-evaluated R_d near samples; issue 13's grain table), everything else
 // (256 sky VPLs, view angles up to 1.3 degrees in the crop, the finite slab, the moment fits the
-// library uses instead of quadrature) is below 0.5%. Tolerance 3.5% since the oriented kernel
-// (its looser bound makes the Eq. 4 gather refine more): dms_render's slab is now within 0.2% of
-// the exact reference method on the same samples, which is itself +3.0% above the closed form
-// (measured at 21:00 UTC on main 75e6fa6 + the oriented kernel; the sample areas, the grain part
-// of issue 13); the planar gather's error had hidden 0.7% of that.
+// library uses instead of quadrature) is below 0.5%.
 TEST(ValidationSlab, DmsRenderMatchesDiffusionClosedForm) {
     SlabClosedForm c = Slab(0.05, 1.0, 1.3);
     for (bool normalized : {false, true}) {
@@ -162,7 +158,7 @@ TEST(ValidationSlab, DmsRenderMatchesDiffusionClosedForm) {
         double got = RenderSlabCentre(kFastMs + std::string(normalized ? " --set exitnormalization=normalized" : ""));
         std::printf("slab centre, exit %s: dms_render %.4f, closed form %.4f (%+.2f%%)\n",
                     normalized ? "normalized" : "jensen", got, expected, 100 * (got / expected - 1));
-        EXPECT_NEAR(got / expected, 1.0, 0.035)
+        EXPECT_NEAR(got / expected, 1.0, 0.03)
             << (normalized ? "normalized" : "jensen") << ": dms_render " << got
             << ", closed form " << expected << " (specular " << c.specular << ", R_d " << c.Rd
             << ", transmitted " << c.transmitted << ")";
@@ -180,15 +176,14 @@ constexpr double kMitsubaSlabSingle = 0.0708;
 // tracer without its single scattering: 0.4261 - 0.0708 = 0.3553. Tolerance 6%: the diffusion
 // closed form itself is +3.2% above the path tracer's multiple scattering at this albedo
 // (docs/validation.md, slab table), and the host's mean over the centre moves by up to 3% with
-// the sample spacing (see above; 3.5% since the oriented kernel, hence 6.5%). The issue's 3%
-// target on the total is checked by the heavy test validation_mitsuba. Rendered with single
-// scattering switched off.
+// the sample spacing (see above). The issue's 3% target on the total is checked by the heavy
+// test validation_mitsuba. Rendered with single scattering switched off.
 TEST(ValidationSlab, DmsRenderAgainstMitsubaMultipleScattering) {
     double got = RenderSlabCentre(kFastMs);
     double expected = kMitsubaSlab - kMitsubaSlabSingle;
     std::printf("slab centre: dms_render %.4f, Mitsuba without single scattering %.4f (%+.2f%%)\n",
                 got, expected, 100 * (got / expected - 1));
-    EXPECT_NEAR(got / expected, 1.0, 0.065) << "dms_render " << got << ", Mitsuba " << expected;
+    EXPECT_NEAR(got / expected, 1.0, 0.06) << "dms_render " << got << ", Mitsuba " << expected;
 }
 
 // The single-scattering term (on minus off, same seed) against Mitsuba's paths with exactly one

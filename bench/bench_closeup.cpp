@@ -16,6 +16,9 @@
 //                      [--runs 'dms;dms:epsilon=0.003,delta=0.003;jb;jb:slices=1024']
 //   --runs: ';'-separated methods, each with optional ','-separated --set name=value pairs.
 //   --set: an integrator parameter for every run, the reference included (part of the cache key).
+//   --reference F.exr: use F.exr and F.json (a reference of the same scene rendered earlier, e.g.
+//   from the cache) instead of the cache key: for comparing code changes that leave the
+//   reference's code (samples, lights, kernel) alone. The sample and VPL counts are still checked.
 //   --bunny uses the Stanford bunny of the public data set (CMake cache variable
 //   DMS_SHARED_DATA_DIR, meshes/stanford_bunny.ply; skipped if absent) instead of the project's
 //   own sphere.
@@ -172,7 +175,7 @@ int main(int argc, char **argv) {
     long samples = 100000;
     int threads = 0;
     std::string csv = "bench_closeup.csv";
-    std::string cacheDir;
+    std::string cacheDir, refGiven;
     if (const char *c = std::getenv("DMS_BENCH_CACHE")) cacheDir = c;
     if (cacheDir.empty()) cacheDir = (fs::temp_directory_path() / "dms_bench_cache").string();
     std::vector<std::string> labels = {"dms", "jb"};
@@ -184,6 +187,7 @@ int main(int argc, char **argv) {
         else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--csv") && i + 1 < argc) csv = argv[++i];
         else if (!std::strcmp(argv[i], "--cache") && i + 1 < argc) cacheDir = argv[++i];
+        else if (!std::strcmp(argv[i], "--reference") && i + 1 < argc) refGiven = argv[++i];
         else if (!std::strcmp(argv[i], "--set") && i + 1 < argc) {
             std::string kv = argv[++i];
             size_t eq = kv.find('=');
@@ -202,7 +206,7 @@ int main(int argc, char **argv) {
         } else {
             std::fprintf(stderr,
                          "usage: bench_closeup [--bunny] [--samples N] [--threads T] [--csv F]\n"
-                         "       [--cache DIR] [--set name=value]... [--runs 'dms;dms:epsilon=0.003;jb']\n");
+                         "       [--cache DIR] [--reference F.exr] [--set name=value]... [--runs 'dms;dms:epsilon=0.003;jb']\n");
             return 1;
         }
     }
@@ -241,7 +245,16 @@ int main(int argc, char **argv) {
     ref.sets = common;
     fs::path refExr = fs::path(cacheDir) / (std::string("closeup_") + key + ".exr");
     fs::path refJson = fs::path(cacheDir) / (std::string("closeup_") + key + ".json");
-    if (fs::exists(refExr) && fs::exists(refJson)) {
+    if (!refGiven.empty()) {
+        refExr = refGiven;
+        refJson = fs::path(refGiven).replace_extension(".json");
+        if (!fs::exists(refExr) || !fs::exists(refJson)) {
+            std::fprintf(stderr, "bench_closeup: %s or %s not found\n", refExr.c_str(), refJson.c_str());
+            return 1;
+        }
+        ref.cached = true;
+        std::fprintf(stderr, "bench_closeup: reference given: %s\n", refExr.c_str());
+    } else if (fs::exists(refExr) && fs::exists(refJson)) {
         ref.cached = true;
         std::fprintf(stderr, "bench_closeup: reference from the cache %s\n", refExr.c_str());
     } else {

@@ -190,6 +190,32 @@ TEST(DualMatrix, DefaultsAreAccurateAndDeterministicAcrossThreads) {
     for (size_t i = 0; i < g1.radiance.size(); ++i) ASSERT_EQ(g1.radiance[i], g2.radiance[i]) << i;
 }
 
+// The surface-cluster count is max(surfaceClusters, ceil(N / surfaceClusterSamples)): a size
+// rule that gives the floor's count changes nothing, a finer one changes the clusters.
+TEST(DualMatrix, SurfaceClusterCountFollowsTheSampleCount) {
+    const Fixture &f = Default();
+    const uint32_t n = uint32_t(f.set.size());
+    CommonOptions c = Common(2500, 2);
+    DualMatrixOptions o;
+    o.surfaceClusters = 64;
+    o.cameraClusters = 256;
+    o.lightClusters = 60;
+    o.surfaceClusterSamples = int(n);  // S = 64 (the floor)
+    Result a = RenderDualMatrix(f.scene, c, o, f.set);
+    o.surfaceClusterSamples = int((n + 63) / 64);  // ceil(N / that) <= 64: S = 64 again
+    Result b = RenderDualMatrix(f.scene, c, o, f.set);
+    o.surfaceClusterSamples = int(std::max(1u, n / 1024));  // S ~ 1024
+    Result d = RenderDualMatrix(f.scene, c, o, f.set);
+    ASSERT_EQ(a.radiance.size(), b.radiance.size());
+    for (size_t i = 0; i < a.radiance.size(); ++i) ASSERT_EQ(a.radiance[i], b.radiance[i]) << i;
+    size_t differ = 0;
+    for (size_t i = 0; i < a.radiance.size(); ++i) differ += !(a.radiance[i] == d.radiance[i]);
+    EXPECT_GT(differ, a.radiance.size() / 10);
+    EXPECT_LT(Rmse(d.radiance, f.ref) / f.mean, 0.05);
+    o.surfaceClusterSamples = 0;
+    EXPECT_THROW(RenderDualMatrix(f.scene, c, o, f.set), std::invalid_argument);
+}
+
 TEST(DualMatrix, SelectiveSkipsTheDarkUnseenHalf) {
     // Lights only from a narrow cone around +z, camera samples only where n.z >= 0.5: the
     // lower half is dark and far from every camera sample.
@@ -413,21 +439,32 @@ TEST(ScPass, Eq4ErrorWithinAcceptedBoundsAndCriteriaAgreeAtZero) {
             EXPECT_NEAR(m0[c], bf[c], 1e-5 * bf[c]);
             EXPECT_NEAR(m1[c], bf[c], 1e-5 * bf[c]);
         }
+        // Oriented: also with the normal-cone bound (GatherSettings::normalCones), which must
+        // keep the guarantee while visiting at most as many nodes.
+        for (bool cones : {false, true}) {
+        if (cones && geo == KernelGeometry::Planar) continue;
+        SCOPED_TRACE(cones ? "normal cones" : "distance bound");
         for (float rel : {0.1f, 0.01f}) {
             const float delta = rel * float(bf[1]);  // absolute, in the units of Mo
-            int64_t visited = 0;
-            RGB m = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, nx, 1.f,
-                                     GatherSettings{GatherCriterion::Eq4, delta, false}, &visited);
+            int64_t visited = 0, plain = 0;
+            GatherSettings ga{GatherCriterion::Eq4, delta, false};
+            ga.normalCones = cones;
+            RGB m = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, nx, 1.f, ga, &visited);
             ASSERT_GT(visited, 0);
             // At most `visited` nodes were accepted, each erring by at most delta (max channel).
             for (int c = 0; c < 3; ++c)
                 EXPECT_LE(std::abs(m[c] - bf[c]), double(visited) * delta * 1.0001 + 1e-6 * bf[c]);
+            ga.normalCones = false;
+            GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, nx, 1.f, ga, &plain);
+            EXPECT_LE(visited, plain);
             // Relative mode: same argument with delta * (running estimate) <= delta * final
             // estimate up to the estimate's own error; check the looser relative form.
             int64_t v2 = 0;
-            RGB mr = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, nx, 1.f,
-                                      GatherSettings{GatherCriterion::Eq4, rel, true}, &v2);
+            GatherSettings gr{GatherCriterion::Eq4, rel, true};
+            gr.normalCones = cones;
+            RGB mr = GatherIrradiance(h, set.samples, E, h.Root(0), prof, x, nx, 1.f, gr, &v2);
             EXPECT_LT(std::abs(mr.g - bf[1]) / bf[1], 0.5 * rel * 10);
+        }
         }
     }
     }

@@ -1,6 +1,7 @@
 // Tests of the surface-sample hierarchy (dms/sample_hierarchy.h).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <numeric>
 #include <random>
@@ -165,6 +166,35 @@ TEST(SampleHierarchy, DeterministicAcrossThreadCounts) {
     ASSERT_EQ(nodes[0].size(), nodes[1].size());
     EXPECT_EQ(0, std::memcmp(nodes[0].data(), nodes[1].data(), nodes[0].size() * sizeof(SampleNode)));
     EXPECT_EQ(0, std::memcmp(samples[0].data(), samples[1].data(), samples[0].size() * sizeof(SurfaceSample)));
+}
+
+// Every node's normal cone (mean normal n, coneCos) holds the normal of every sample below it,
+// after Build and after a Refit that moves the axes (the oriented kernel's bounds rely on it);
+// on a sphere the cones of small nodes are narrow (the bound gains from them).
+TEST(SampleHierarchy, NormalConesHoldEverySampleNormal) {
+    SurfaceSampleSet set = MakeSet();
+    SampleHierarchy h = SampleHierarchy::Build(&set);
+    for (int pass = 0; pass < 2; ++pass) {
+        if (pass == 1) h.Refit(set.samples, RandomIrradiance(set.size(), 9));
+        int narrow = 0, leaves = 0;
+        for (const SampleNode &n : h.Nodes()) {
+            ASSERT_GE(n.coneCos, -1.f);
+            ASSERT_LE(n.coneCos, 1.f);
+            for (uint32_t j = n.first; j < n.first + n.count; ++j) {
+                const Vec3f &m = set.samples[j].n;
+                const double d = double(n.n.x) * m.x + double(n.n.y) * m.y + double(n.n.z) * m.z;
+                const double len = std::sqrt(double(m.x) * m.x + double(m.y) * m.y + double(m.z) * m.z);
+                ASSERT_GE(d / len, double(n.coneCos)) << "pass " << pass;
+            }
+            if (n.IsLeaf()) {
+                ++leaves;
+                if (n.coneCos > 0.99f) ++narrow;
+            }
+        }
+        EXPECT_GT(narrow, leaves * 9 / 10);
+        // The root of a closed sphere sees every direction.
+        EXPECT_EQ(h.Node(h.Root(0)).coneCos, -1.f);
+    }
 }
 
 TEST(SampleHierarchy, SurfaceClustersAreACutOfLargestExtents) {

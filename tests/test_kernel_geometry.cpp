@@ -173,3 +173,162 @@ TEST(KernelGeometry, SphereIntegralMatchesPathTracer) {
         EXPECT_NEAR(sumO / plane / cs.mitsuba, 1.0, 0.05) << "radius " << R;
     }
 }
+
+namespace {
+
+/// A direction at angle `angle` from the unit `axis`, around it at a random azimuth.
+Vec3f OnCone(Vec3f axis, float angle, std::mt19937 &g) {
+    Vec3f w = Cross(axis, RandomUnit(g));
+    while (Length(w) < 1e-3f) w = Cross(axis, RandomUnit(g));
+    w = Normalize(w);
+    return Normalize(axis * std::cos(angle) + w * std::sin(angle));
+}
+
+/// The direction within `half` of `axis` closest to v (v itself if it is inside the cone).
+Vec3f ClosestInCone(Vec3f axis, float half, Vec3f v) {
+    v = Normalize(v);
+    const float c = std::clamp(Dot(axis, v), -1.f, 1.f);
+    if (std::acos(c) <= half) return v;
+    Vec3f w = v - axis * c;
+    if (Length(w) < 1e-6f) return axis;  // v opposite the axis: any boundary direction will do
+    w = Normalize(w);
+    return Normalize(axis * std::cos(half) + w * std::sin(half));
+}
+
+Vec3f InBox(const Bounds3f &b, std::mt19937 &g) {
+    std::uniform_real_distribution<float> u(0, 1);
+    Vec3f p;
+    for (int k = 0; k < 3; ++k) {
+        float t = u(g);
+        if (u(g) < 0.4f) t = t < 0.5f ? 0.f : 1.f;  // faces, edges and corners often
+        p[k] = b.pMin[k] + t * (b.pMax[k] - b.pMin[k]);
+    }
+    return p;
+}
+
+}  // namespace
+
+// DiffusionProfile::KernelUpperBound(box, cone, box, cone), the bound Eq. 4 (per hierarchy node,
+// the camera sample's exact normal) and the other passes evaluate when they know the normals:
+// a true upper bound of the kernel over every position in both boxes and every normal in both
+// cones. Brute force over random and adversarial configurations - flat and thick boxes, exact,
+// narrow, wide and unknown cones, normals on the cone boundary turned towards or away from the
+// other point, x_o inside the incident box - each followed by a local search for the maximum.
+TEST(KernelGeometry, ConeBoundHoldsByBruteForce) {
+    std::mt19937 g(23);
+    std::uniform_real_distribution<float> u(0, 1);
+    const float halfAngles[] = {0.f, 0.02f, 0.3f, 0.8f, 1.6f, 2.5f, 3.2f};
+    for (const DiffusionProfile &p : Media()) {
+        const float mfp = p.MeanFreePath().r;
+        int64_t checked = 0, tighter = 0;
+        for (int t = 0; t < 1500; ++t) {
+            // Incident box: a cluster of samples; sometimes flat along a random axis.
+            Vec3f c = RandomUnit(g) * (mfp * 30 * std::pow(u(g), 2.f));
+            Vec3f ext(mfp * 4 * u(g), mfp * 4 * u(g), mfp * 4 * u(g));
+            if (t % 3 == 0) ext[t % 2] = 0;
+            Bounds3f inc(c - ext * 0.5f, c + ext * 0.5f);
+            // Exit: a point (a camera sample), sometimes inside the incident box, or a box.
+            Bounds3f ex;
+            if (t % 5 == 4) {
+                Vec3f e2(mfp * 2 * u(g), mfp * 2 * u(g), mfp * 2 * u(g));
+                Vec3f c2 = RandomUnit(g) * (mfp * 20 * u(g));
+                ex = Bounds3f(c2 - e2 * 0.5f, c2 + e2 * 0.5f);
+            } else if (t % 7 == 3) {
+                ex = Bounds3f(InBox(inc, g));
+            } else {
+                ex = Bounds3f(RandomUnit(g) * (mfp * 10 * std::pow(u(g), 2.f)));
+            }
+            const float hi = halfAngles[t % 7], ho = t % 5 == 4 ? halfAngles[(t / 7) % 7] : 0.f;
+            Vec3f ai = RandomUnit(g), ao = RandomUnit(g);
+            if (t % 11 == 5) ao = ai;       // same facing (a plane, a gentle curve)
+            if (t % 11 == 6) ao = -ai;      // opposite faces
+            NormalCone ci{ai, hi >= 3.14159f ? -1.f : std::cos(hi)};
+            NormalCone co{ao, ho >= 3.14159f ? -1.f : std::cos(ho)};
+            if (t % 13 == 12) ci = NormalCone::Any();
+            const float hiEff = ci.cosAngle <= -1 ? 3.1416f : hi, hoEff = co.cosAngle <= -1 ? 3.1416f : ho;
+            const RGB bound = p.KernelUpperBound(inc, ci, ex, co);
+            const float dist = std::sqrt(DistanceSquared(inc, ex));
+            const RGB loose = p.KernelUpperBound(dist);
+            for (int k = 0; k < 3; ++k) {
+                ASSERT_TRUE(std::isfinite(bound[k]) && bound[k] >= 0);
+                ASSERT_LE(bound[k], loose[k] * (1 + 1e-5f) + 1e-37f) << "never looser, t " << t;
+                if (bound[k] < 0.5f * loose[k]) ++tighter;
+            }
+            // Candidates, then a local search from the best of each channel.
+            auto pick = [&](Vec3f xi, Vec3f xo, int mode) {
+                Vec3f d = xo - xi, dir = Length(d) > 0 ? Normalize(d) : RandomUnit(g);
+                Vec3f ni, no;
+                const float ri = u(g) < 0.6f ? hiEff : hiEff * u(g), ro = u(g) < 0.6f ? hoEff : hoEff * u(g);
+                switch (mode % 5) {
+                case 0: ni = OnCone(ai, ri, g); no = OnCone(ao, ro, g); break;
+                case 1: ni = ClosestInCone(ai, hiEff, -dir); no = ClosestInCone(ao, hoEff, dir); break;
+                case 2: ni = ClosestInCone(ai, hiEff, dir); no = ClosestInCone(ao, hoEff, -dir); break;
+                case 3: ni = ClosestInCone(ai, hiEff, -dir); no = ClosestInCone(ao, hoEff, -dir); break;
+                default: ni = ClosestInCone(ai, hiEff, dir); no = ClosestInCone(ao, hoEff, ai); break;
+                }
+                if (ci.cosAngle <= -1 && mode % 5 == 0) ni = RandomUnit(g);
+                return std::pair<Vec3f, Vec3f>(ni, no);
+            };
+            struct Best {
+                double v = -1;
+                Vec3f xi, xo, ni, no;
+            } best[3];
+            auto check = [&](Vec3f xi, Vec3f ni, Vec3f xo, Vec3f no) {
+                const Vec3f d = xo - xi;
+                const RGB kf = p.Kernel(d, ni, no);
+                const std::array<double, 3> kd = p.KernelDouble(D3(d), D3(ni), D3(no));
+                for (int k = 0; k < 3; ++k) {
+                    EXPECT_LE(kf[k], bound[k]) << "t " << t << " channel " << k;
+                    EXPECT_LE(kd[k], double(bound[k])) << "t " << t << " channel " << k;
+                    if (kd[k] > best[k].v) best[k] = {kd[k], xi, xo, ni, no};
+                    ++checked;
+                }
+                return !::testing::Test::HasFailure();
+            };
+            for (int s = 0; s < 120; ++s) {
+                Vec3f xi = InBox(inc, g), xo = InBox(ex, g);
+                auto [ni, no] = pick(xi, xo, s);
+                if (!check(xi, ni, xo, no)) return;
+            }
+            for (int k = 0; k < 3; ++k) {
+                Best b = best[k];
+                float step = mfp;
+                for (int it = 0; it < 60; ++it, step *= 0.93f) {
+                    Vec3f xi = b.xi + RandomUnit(g) * (step * u(g)), xo = b.xo + RandomUnit(g) * (step * u(g));
+                    xi = Max(Min(xi, inc.pMax), inc.pMin);
+                    xo = Max(Min(xo, ex.pMax), ex.pMin);
+                    Vec3f ni = ClosestInCone(ai, hiEff, b.ni + RandomUnit(g) * (0.3f * u(g)));
+                    Vec3f no = ClosestInCone(ao, hoEff, b.no + RandomUnit(g) * (0.3f * u(g)));
+                    if (ci.cosAngle <= -1) ni = Normalize(b.ni + RandomUnit(g) * (0.3f * u(g)));
+                    const double before = best[k].v;
+                    if (!check(xi, ni, xo, no)) return;
+                    if (best[k].v > before) b = best[k];
+                }
+            }
+        }
+        EXPECT_EQ(checked, int64_t(1500) * (120 + 180) * 3);
+        EXPECT_GT(tighter, 0);
+    }
+}
+
+// On a plane (one normal, flat boxes) the cone bound is R_d's bound at the box distance, while
+// the bound over every normal is loose by about distance / z_r: the pass-2 saving.
+TEST(KernelGeometry, ConeBoundIsTightOnAPlane) {
+    for (const DiffusionProfile &p : Media()) {
+        const float mfp = p.MeanFreePath().g;
+        const Vec3f n(0, 0, 1);
+        for (float r : {0.5f, 2.f, 8.f, 30.f}) {
+            const float d = r * mfp;
+            // A node of size mfp in the plane z = 0, its near edge at distance d from x_o.
+            Bounds3f node(Vec3f(d, -0.5f * mfp, 0), Vec3f(d + mfp, 0.5f * mfp, 0));
+            const RGB cone = p.KernelUpperBound(node, NormalCone::Exact(n), Bounds3f(Vec3f(0, 0, 0)),
+                                                NormalCone::Exact(n));
+            const RGB rd = p.RdUpperBound(d), all = p.KernelUpperBound(d);
+            for (int c = 0; c < 3; ++c) {
+                EXPECT_LE(cone[c], rd[c] * 1.01f + 1e-30f) << "r " << r << " c " << c;
+                EXPECT_GE(cone[c], rd[c] * 0.99f) << "r " << r << " c " << c;
+            }
+            if (r >= 8) EXPECT_GT(all.g, 2 * cone.g) << "r " << r;
+        }
+    }
+}

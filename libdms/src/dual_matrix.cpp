@@ -21,6 +21,8 @@ bool DualMatrixOptions::IsValid(std::string *why) const {
         return false;
     };
     if (surfaceClusters <= 0) return fail("DualMatrixOptions: surfaceClusters must be > 0");
+    if (surfaceClusterSamples <= 0)
+        return fail("DualMatrixOptions: surfaceClusterSamples must be > 0");
     if (cameraClusters <= 0) return fail("DualMatrixOptions: cameraClusters must be > 0");
     if (sparseSamples <= 0) return fail("DualMatrixOptions: sparseSamples must be > 0");
     if (knn <= 0) return fail("DualMatrixOptions: knn must be > 0");
@@ -81,7 +83,14 @@ Result RenderDualMatrix(const SceneInput &sceneIn, const CommonOptions &common,
         std::vector<Bounds3f> cbounds;
         std::vector<uint32_t> cobject;
         std::vector<float> carea;
-        for (uint32_t node : h.SurfaceClusters(options.surfaceClusters)) {
+        // S = max(surfaceClusters, ceil(N / surfaceClusterSamples)) over the seen objects' samples.
+        int64_t seenSamples = 0;
+        for (uint32_t o = 0; o < scene.objects.size() && o < sh.set.objects.size(); ++o)
+            if (objectSeen[o]) seenSamples += sh.set.objects[o].count;
+        const int64_t bySize = (seenSamples + options.surfaceClusterSamples - 1) / options.surfaceClusterSamples;
+        const int clusterCount = int(std::min<int64_t>(std::max<int64_t>(options.surfaceClusters, bySize),
+                                                       std::numeric_limits<int>::max()));
+        for (uint32_t node : h.SurfaceClusters(clusterCount)) {
             const SampleNode &nd = h.Node(node);
             uint32_t obj = ss[nd.first].object;
             if (obj >= objectSeen.size() || !objectSeen[obj]) continue;
@@ -202,6 +211,7 @@ Result RenderDualMatrix(const SceneInput &sceneIn, const CommonOptions &common,
         gs.threshold = options.delta;
         gs.relative = options.relativeThresholds;
         gs.floor = moFloor;
+        gs.normalCones = options.normalCones;
         res.radiance = SurfaceToCamera(h, ss, irradiance, scene, common.exitNormalization, gs,
                                        &st.counts.gatherNodes, &st.counts.nonfinite,
                                        common.progress);

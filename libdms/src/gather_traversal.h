@@ -14,10 +14,14 @@
 // Tree concept (all const, by node index):
 //   uint32_t Root() ; bool IsLeaf(n) ; uint32_t Child(n, 0|1) ; const Bounds3f &Bounds(n) ;
 //   float Area(n) ; RGB Phi(n) ; Vec3f Rep(n) ; Vec3f RepN(n) (mean normal) ;
+//   float ConeCos(n) (cosine of the half angle of the normal cone around RepN) ;
 //   uint32_t Begin(n), End(n) (leaf sample range) ; Vec3f SampleP(j) ; Vec3f SampleN(j) ;
 //   RGB SampleFlux(j) (= E_j A_j)
 // Criterion concept:
-//   float Score(const Tree &, uint32_t n, Vec3f x) ; float Threshold(const RGB &estimate) ;
+//   float Score(const Tree &, uint32_t n, Vec3f x, Vec3f nx) ; float Threshold(const RGB &estimate) ;
+//   bool Tightens() ; float TightScore(tree, n, x, nx) (a tighter, costlier bound: a node whose
+//   cheap score would have it refined is re-scored with it first and refined only if that still
+//   exceeds the threshold) ;
 //   bool DependsOnEstimate() (false: constant threshold, a plain depth-first stack is used)
 #pragma once
 
@@ -34,21 +38,34 @@
 
 namespace dms::detail {
 
-/// Eq. 4: score = max channel of K_ub(dist(x, box_C)) * Phi_C (DiffusionProfile::KernelUpperBound:
-/// a bound over every normal, so it holds for the oriented kernel too). Threshold: `absolute` (in the
-/// units of the gather sum Mo, i.e. radiance / exit factor) or `relative` * max channel of the
-/// running estimate.
+/// Eq. 4: score = max channel of K_ub(C, x) * Phi_C. Planar kernel: K_ub = R_d's bound at
+/// dist(x, box_C) (tabulated). Oriented kernel: the bound over the node's box and normal cone
+/// (mean normal, coneCos) and the camera sample's exact position and normal
+/// (DiffusionProfile::KernelUpperBound(box, cone, box, cone)), at most the tabulated bound over
+/// every normal, which admits transmission everywhere and refines far more than the error needs.
+/// Threshold: `absolute` (in the units of the gather sum Mo, i.e. radiance / exit factor) or
+/// `relative` * max channel of the running estimate.
 struct Eq4Criterion {
     const DiffusionProfile *profile = nullptr;
-    /// Tabulated bound of `profile` (rd_bound_table.h): one kernel evaluation per node, the
-    /// estimate's; null: profile->KernelUpperBound.
+    /// Tabulated distance-only bound of `profile` (rd_bound_table.h); null:
+    /// profile->KernelUpperBound(d).
     const RdBoundTable *bound = nullptr;
+    /// Oriented kernel: tighten with the node's normal cone (false: the distance-only bound).
+    bool cone = false;
     bool relativeMode = true;
     float delta = 0;  ///< relative fraction, or absolute threshold already divided by the exit factor
     float floor = 0;  ///< relative mode: the estimate counts as at least this (units of Mo)
-    template <class Tree> float Score(const Tree &t, uint32_t n, Vec3f x) const {
+    /// The cheap bound: over every normal, at the distance (tabulated).
+    template <class Tree> float Score(const Tree &t, uint32_t n, Vec3f x, Vec3f) const {
         float d = std::sqrt(DistanceSquared(x, t.Bounds(n)));
         return MaxComponent((bound ? (*bound)(d) : profile->KernelUpperBound(d)) * t.Phi(n));
+    }
+    bool Tightens() const { return cone; }
+    /// The tight bound, evaluated only for nodes the cheap one would refine.
+    template <class Tree> float TightScore(const Tree &t, uint32_t n, Vec3f x, Vec3f nx) const {
+        return MaxComponent(profile->KernelUpperBound(t.Bounds(n), NormalCone{t.RepN(n), t.ConeCos(n)},
+                                                      Bounds3f(x), NormalCone::Exact(nx)) *
+                            t.Phi(n));
     }
     float Threshold(const RGB &estimate) const {
         return relativeMode ? delta * std::max(MaxComponent(estimate), floor) : delta;
@@ -61,11 +78,15 @@ struct Eq4Criterion {
 /// score < maxError (strict, as pbrt-v2), i.e. refined when score >= maxError.
 struct MsaCriterion {
     float maxError = 0.05f;
-    template <class Tree> float Score(const Tree &t, uint32_t n, Vec3f x) const {
+    template <class Tree> float Score(const Tree &t, uint32_t n, Vec3f x, Vec3f) const {
         if (t.Bounds(n).Inside(x)) return std::numeric_limits<float>::infinity();
         float d2 = DistanceSquared(x, t.Rep(n));
         if (!(d2 > 0)) return std::numeric_limits<float>::infinity();
         return t.Area(n) / d2;
+    }
+    bool Tightens() const { return false; }
+    template <class Tree> float TightScore(const Tree &t, uint32_t n, Vec3f x, Vec3f nx) const {
+        return Score(t, n, x, nx);
     }
     // Refine while score >= maxError  <=>  accept while score < maxError: expressed as
     // "score <= threshold" with the next float below maxError.
@@ -80,6 +101,7 @@ struct GatherWork {
         float score;
         uint32_t node;
         RGB estimate;
+        bool tight = false;  ///< score is the criterion's tight bound
     };
     std::vector<Entry> heap;
 };
@@ -99,7 +121,7 @@ RGB Gather(const Tree &tree, const DiffusionProfile &profile, Vec3f x, Vec3f nx,
     auto push = [&](uint32_t n, RGB &total) {
         GatherWork::Entry e;
         e.node = n;
-        e.score = crit.Score(tree, n, x);
+        e.score = crit.Score(tree, n, x, nx);
         e.estimate = profile.Kernel(x - tree.Rep(n), tree.RepN(n), nx) * tree.Phi(n);
         total += e.estimate;
         heap.push_back(e);
@@ -113,20 +135,21 @@ RGB Gather(const Tree &tree, const DiffusionProfile &profile, Vec3f x, Vec3f nx,
         const float thr = crit.Threshold(RGB());
         RGB result;
         auto &stack = work.heap;
-        stack.push_back({0.f, tree.Root(), RGB()});
+        stack.push_back({0.f, tree.Root(), RGB(), false});
         while (!stack.empty()) {
             uint32_t n = stack.back().node;
             stack.pop_back();
             ++count;
-            if (crit.Score(tree, n, x) <= thr) {
+            if (crit.Score(tree, n, x, nx) <= thr ||
+                (crit.Tightens() && crit.TightScore(tree, n, x, nx) <= thr)) {
                 result += profile.Kernel(x - tree.Rep(n), tree.RepN(n), nx) * tree.Phi(n);
             } else if (tree.IsLeaf(n)) {
                 for (uint32_t j = tree.Begin(n); j < tree.End(n); ++j)
                     result += profile.Kernel(x - tree.SampleP(j), tree.SampleN(j), nx) * tree.SampleFlux(j);
                 count += tree.End(n) - tree.Begin(n);
             } else {
-                stack.push_back({0.f, tree.Child(n, 1), RGB()});
-                stack.push_back({0.f, tree.Child(n, 0), RGB()});
+                stack.push_back({0.f, tree.Child(n, 1), RGB(), false});
+                stack.push_back({0.f, tree.Child(n, 0), RGB(), false});
             }
         }
         if (visited) *visited += count;
@@ -139,6 +162,18 @@ RGB Gather(const Tree &tree, const DiffusionProfile &profile, Vec3f x, Vec3f nx,
         std::pop_heap(heap.begin(), heap.end(), less);
         GatherWork::Entry e = heap.back();
         heap.pop_back();
+        if (crit.Tightens() && !e.tight) {
+            // The cheap bound would refine it: tighten first, and refine only if the tight bound
+            // still leads the heap. Every score in the heap stays an upper bound.
+            const float tightScore = crit.TightScore(tree, e.node, x, nx);
+            if (tightScore < e.score) {
+                e.score = tightScore;
+                e.tight = true;
+                heap.push_back(e);
+                std::push_heap(heap.begin(), heap.end(), less);
+                continue;
+            }
+        }
         total = total - e.estimate;
         if (tree.IsLeaf(e.node)) {
             RGB sum;

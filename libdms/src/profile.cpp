@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -494,6 +495,159 @@ RGB DiffusionProfile::KernelUpperBound(float dist) const {
     // Within the footprint's switch distance the kernel adds the footprint-averaged R_d (and
     // subtracts the point R_d >= 0): its bound added keeps the sum a bound.
     if (footprint && dist < footprint->switchF) b += RdUpperBound(dist);
+    return b;
+}
+
+namespace {
+
+/// e^{-x} for x >= 0 within a relative 2e-8 (Taylor series of degree 9 on [0, ln 2) times a
+/// power of two; 0 from x = 700 on, and for NaN). The cone bound's exponentials: callers widen
+/// by kExpErr in the direction the bound needs.
+constexpr double kExpErr = 5e-8;
+inline double ExpNeg(double x) {
+    if (!(x < 700)) return 0;
+    if (!(x > 0)) return 1;
+    const double y = x * 1.4426950408889634;  // e^{-x} = 2^{-y} = 2^{-n} e^{(n - y) ln 2}
+    const double n = std::ceil(y);
+    const double t = (n - y) * 0.6931471805599453;
+    const double p =
+        1 + t * (1 + t * (1. / 2 + t * (1. / 6 + t * (1. / 24 + t * (1. / 120 + t * (1. / 720 +
+        t * (1. / 5040 + t * (1. / 40320 + t * (1. / 362880)))))))));
+    const uint64_t bits = uint64_t(1023 - int64_t(n)) << 52;  // 2^{-n}, n <= 1010
+    double scale;
+    std::memcpy(&scale, &bits, sizeof scale);
+    return p * scale;
+}
+
+/// A cone of normals usable by the bound: unit axis and its cosine/sine, or "any direction".
+struct ConeD {
+    bool any = true;
+    double a[3] = {0, 0, 0};
+    double c = -1, s = 0;  ///< cos and sin of the half angle (in [0, pi])
+    double sMax = 1;       ///< max of sin(phi) over phi in [0, half angle]
+};
+
+ConeD MakeCone(const NormalCone &n) {
+    ConeD k;
+    const double ax = n.axis.x, ay = n.axis.y, az = n.axis.z;
+    const double len2 = ax * ax + ay * ay + az * az;
+    // An axis that is not unit (to float rounding) or a cosine <= -1 allows every direction.
+    if (!(std::abs(len2 - 1) < 1e-4) || !(n.cosAngle > -1)) return k;
+    const double len = std::sqrt(len2);
+    k.any = false;
+    k.a[0] = ax / len;
+    k.a[1] = ay / len;
+    k.a[2] = az / len;
+    // The normals are unit only to float rounding: widen the half angle by kEps radians.
+    constexpr double kEps = 3e-7;
+    const double c0 = std::min(1.0, double(n.cosAngle)), s0 = std::sqrt(std::max(0.0, 1 - c0 * c0));
+    const double c = c0 * (1 - 0.5 * kEps * kEps) - s0 * kEps;
+    if (!(c > -1)) return ConeD{};
+    k.c = c;
+    k.s = std::min(1.0, s0 * (1 - 0.5 * kEps * kEps) + c0 * kEps);
+    k.sMax = c > 0 ? k.s : 1.0;
+    return k;
+}
+
+/// Range of D.n over D in the box [lo, hi] and n in the cone k; |D| <= rMax.
+void ProjectionRange(const double lo[3], const double hi[3], double rMax, const ConeD &k,
+                     double *outLo, double *outHi) {
+    if (k.any) {
+        *outLo = -rMax;
+        *outHi = rMax;
+        return;
+    }
+    double m = 0, M = 0;  // range of D.a (support functions of the box)
+    for (int i = 0; i < 3; ++i) {
+        const double u = k.a[i] * lo[i], v = k.a[i] * hi[i];
+        m += std::min(u, v);
+        M += std::max(u, v);
+    }
+    // n = a cos(phi) + w sin(phi), w unit and orthogonal to a, phi <= half angle:
+    // D.n = cos(phi) D.a + sin(phi) D.w with |D.w| <= |D| <= rMax.
+    const double hiA = std::max({M, k.c * M, k.c * m}), loA = std::min({m, k.c * m, k.c * M});
+    *outHi = std::min(rMax, hiA + k.sMax * rMax);
+    *outLo = std::max(-rMax, loA - k.sMax * rMax);
+}
+
+/// Largest n_i.n_o over two cones (the angle between the axes less both half angles).
+double MaxCosine(const ConeD &i, const ConeD &o) {
+    if (i.any || o.any) return 1;
+    if (i.c + o.c <= 0) return 1;  // the half angles add up to pi or more
+    const double ct = i.c * o.c - i.s * o.s, st = i.s * o.c + i.c * o.s;  // of their sum
+    const double ca = std::clamp(i.a[0] * o.a[0] + i.a[1] * o.a[1] + i.a[2] * o.a[2], -1.0, 1.0);
+    if (ca >= ct) return 1;
+    const double sa = std::sqrt(std::max(0.0, 1 - ca * ca));
+    return std::min(1.0, ca * ct + sa * st + 1e-9);
+}
+
+double MinSquare(double lo, double hi, double c) {  ///< min of (t - c)^2 over t in [lo, hi]
+    if (c >= lo && c <= hi) return 0;
+    return std::min((lo - c) * (lo - c), (hi - c) * (hi - c));
+}
+double MaxSquare(double lo, double hi, double c) {
+    return std::max((lo - c) * (lo - c), (hi - c) * (hi - c));
+}
+
+}  // namespace
+
+RGB DiffusionProfile::KernelUpperBound(const Bounds3f &incident, const NormalCone &ni,
+                                       const Bounds3f &exit, const NormalCone &no) const {
+    // D = x_o - x_i over the box [exit.min - incident.max, exit.max - incident.min].
+    double lo[3], hi[3], dist2 = 0, rMax2 = 0;
+    for (int k = 0; k < 3; ++k) {
+        lo[k] = double(exit.pMin[k]) - double(incident.pMax[k]);
+        hi[k] = double(exit.pMax[k]) - double(incident.pMin[k]);
+        const double g = std::max({0.0, lo[k], -hi[k]});
+        dist2 += g * g;
+        rMax2 += std::max(lo[k] * lo[k], hi[k] * hi[k]);
+    }
+    if (!std::isfinite(dist2) || !std::isfinite(rMax2)) return KernelUpperBound(0.f);
+    const double dist = std::sqrt(dist2), rMax = std::sqrt(rMax2);
+    // float distance rounded down, for the distance-only bounds
+    const float distF = std::max(0.f, std::nextafter(float(dist), 0.f));
+    if (geometry == KernelGeometry::Planar || fitted) return RdUpperBound(distF);
+    const ConeD ci = MakeCone(ni), co = MakeCone(no);
+    double tLo, tHi, qLo, qHi;
+    ProjectionRange(lo, hi, rMax, ci, &tLo, &tHi);
+    ProjectionRange(lo, hi, rMax, co, &qLo, &qHi);
+    const double cMax = MaxCosine(ci, co);
+    const double rho2 = std::max(0.0, dist2 - std::max(tLo * tLo, tHi * tHi));
+    RGB b;
+    for (int c = 0; c < 3; ++c) {
+        const detail::DipoleChannelD &k = dipoleD[c];
+        if (k.kPhi == 0 && k.kE == 0) continue;
+        if (k.kPhi < 0 || k.kE < 0) {  // not a dipole this bound knows: the bound over all normals
+            b[c] = RoundUpToFloat(OrientedBoundChannel(c, dist) * (1 + double(kBoundSlack)));
+            continue;
+        }
+        const double s = k.sigma_tr, zr = k.zr, zv = k.zv;
+        const double arRaw = std::sqrt(rho2 + MinSquare(tLo, tHi, -zr));
+        const double a = std::max({zr, dist - zr, arRaw});
+        const double bb = std::max({zv, dist - zv, std::sqrt(rho2 + MinSquare(tLo, tHi, zv))});
+        // The fluence difference falls with rho where it is positive only while the real source's
+        // clamp d_r >= z_r cannot act; otherwise the farthest virtual source bounds it.
+        const double B = arRaw >= zr ? std::max(zv, std::sqrt(rho2 + MaxSquare(tLo, tHi, zv))) : rMax + zv;
+        // Exponentials rounded up where they add, down where they subtract.
+        const double ea = ExpNeg(s * a) * (1 + kExpErr) / a;
+        const double eB = ExpNeg(s * B) * (1 - kExpErr) / B;
+        const double eb = ExpNeg(s * bb) * (1 + kExpErr) / bb;
+        // The monotone argument compares (rho_min, t) with (rho, t), whose d_r may be below
+        // dist - z_r: it takes a2 (without that term); e^{-s a}/a bounds the term on its own.
+        const double a2 = std::max(zr, arRaw);
+        const double ea2 = a2 < a ? ExpNeg(s * a2) * (1 + kExpErr) / a2 : ea;
+        const double fluence = std::min(ea, std::max(0.0, ea2 - eB));
+        const double uR = qHi + zr * cMax, uV = -qLo + zv * cMax;
+        const double fluxR = uR > 0 ? std::min(uR / a, 1.0) * (1 + s * a) * ea / a : 0.0;
+        const double fluxV = uV > 0 ? std::min(uV / bb, 1.0) * (1 + s * bb) * eb / bb : 0.0;
+        // Slack: relative for the evaluation of every term, and an absolute part of the fluence
+        // term's size for the float kernel's difference e_r - e_v (a few ulps of e_r, whose
+        // exponent s d_r carries the float error of d_r).
+        const double v = (k.kPhi * fluence + k.kE * (fluxR + fluxV)) * (1 + double(kBoundSlack)) +
+                         4e-7 * (2 + s * a) * k.kPhi * ea;
+        b[c] = RoundUpToFloat(v);
+    }
+    if (footprint && distF < footprint->switchF) b += RdUpperBound(distF);
     return b;
 }
 

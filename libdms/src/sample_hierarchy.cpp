@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <queue>
+#include <span>
 #include <stdexcept>
 
 #include <tbb/blocked_range.h>
@@ -94,11 +96,44 @@ struct Aggregate {
     }
 };
 
+/// cos of a half angle rounded up by 1e-5 rad (covers the float rounding of the normals and of
+/// the cosine), -1 from pi on.
+float ConeCosOfAngle(double angle) {
+    angle += 1e-5;
+    if (angle >= std::numbers::pi) return -1.f;
+    return std::nextafter(float(std::cos(angle)), -2.f);
+}
+
 /// The unit vector along a weighted normal sum; 0 if the sum (nearly) cancels.
 Vec3f MeanNormal(const double n[3]) {
     const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     if (!(len > 0) || !std::isfinite(len)) return Vec3f(0.f, 0.f, 0.f);
     return Vec3f(float(n[0] / len), float(n[1] / len), float(n[2] / len));
+}
+
+/// The cone of a node around its mean normal n: leaves bound the angle to each sample normal,
+/// inner nodes the angle to each child's axis plus the child's half angle (conservative, one
+/// pass bottom-up). Angles are rounded up by a few float ulps; cos -1 when n or a child is 0.
+float LeafConeCos(const SampleNode &node, std::span<const SurfaceSample> s) {
+    if (node.n.x == 0 && node.n.y == 0 && node.n.z == 0) return -1.f;
+    double mn = 1;
+    for (uint32_t j = node.first; j < node.first + node.count; ++j) {
+        const Vec3f &m = s[j].n;
+        const double len = std::sqrt(double(m.x) * m.x + double(m.y) * m.y + double(m.z) * m.z);
+        if (!(len > 0)) return -1.f;
+        mn = std::min(mn, (double(node.n.x) * m.x + double(node.n.y) * m.y + double(node.n.z) * m.z) / len);
+    }
+    return ConeCosOfAngle(std::acos(std::clamp(mn, -1.0, 1.0)));
+}
+float InnerConeCos(const SampleNode &node, const SampleNode &l, const SampleNode &r) {
+    if (node.n.x == 0 && node.n.y == 0 && node.n.z == 0) return -1.f;
+    double angle = 0;
+    for (const SampleNode *c : {&l, &r}) {
+        if (!(c->coneCos > -1)) return -1.f;
+        const double d = double(node.n.x) * c->n.x + double(node.n.y) * c->n.y + double(node.n.z) * c->n.z;
+        angle = std::max(angle, std::acos(std::clamp(d, -1.0, 1.0)) + std::acos(double(c->coneCos)));
+    }
+    return ConeCosOfAngle(angle);
 }
 
 }  // namespace
@@ -163,6 +198,8 @@ SampleHierarchy SampleHierarchy::Build(SurfaceSampleSet *set, const SampleHierar
             for (int k = 0; k < 3; ++k) acc[k] = nsum[i + 1][k] + nsum[node.right][k];
         }
         node.n = MeanNormal(acc.data());
+        node.coneCos = node.IsLeaf() ? LeafConeCos(node, s)
+                                     : InnerConeCos(node, h.nodes_[i + 1], h.nodes_[node.right]);
     }
     return h;
 }
@@ -209,6 +246,8 @@ void SampleHierarchy::Refit(std::span<const SurfaceSample> samples, std::span<co
         else
             node.p = node.bounds.Centroid();
         node.n = MeanNormal(agg.w > 0 ? agg.wn : agg.an);
+        node.coneCos = node.IsLeaf() ? LeafConeCos(node, samples)
+                                     : InnerConeCos(node, nodes_[ni + 1], nodes_[node.right]);
         return agg;
     };
     std::vector<uint32_t> roots;

@@ -31,6 +31,7 @@ struct TreeAccess {
     RGB Phi(uint32_t n) const { return nodes[n].flux; }
     Vec3f Rep(uint32_t n) const { return nodes[n].p; }
     Vec3f RepN(uint32_t n) const { return nodes[n].n; }
+    float ConeCos(uint32_t n) const { return nodes[n].coneCos; }
     uint32_t Begin(uint32_t n) const { return nodes[n].first; }
     uint32_t End(uint32_t n) const { return nodes[n].first + nodes[n].count; }
     Vec3f SampleP(uint32_t j) const { return samples[j].p; }
@@ -49,6 +50,7 @@ RGB GatherWith(const TreeAccess &t, const DiffusionProfile &profile,
     detail::Eq4Criterion c;
     c.profile = &profile;
     c.bound = &bound;
+    c.cone = s.normalCones && profile.Geometry() == KernelGeometry::Oriented;
     c.relativeMode = s.relative;
     c.floor = s.floor;
     if (s.relative)

@@ -50,6 +50,7 @@ void ReadCommon(const ParameterDictionary &p, IntegratorSettings *s) {
 
 void ReadDualMatrix(const ParameterDictionary &p, DualMatrixOptions *o) {
     o->surfaceClusters = p.GetPositiveInt("surfaceclusters", o->surfaceClusters);
+    o->surfaceClusterSamples = p.GetPositiveInt("surfaceclustersamples", o->surfaceClusterSamples);
     o->cameraClusters = p.GetPositiveInt("cameraclusters", o->cameraClusters);
     o->sparseSamples = p.GetPositiveInt("sparsesamples", o->sparseSamples);
     o->knn = p.GetPositiveInt("knn", o->knn);
@@ -64,6 +65,7 @@ void ReadDualMatrix(const ParameterDictionary &p, DualMatrixOptions *o) {
     o->lightSliceSamples = p.GetPositiveInt("lightslicesamples", o->lightSliceSamples);
     o->lightSliceReps = p.GetPositiveInt("lightslicereps", o->lightSliceReps);
     o->thresholdFloor = p.GetNonNegativeFloat("thresholdfloor", o->thresholdFloor);
+    o->normalCones = p.GetOneBool("normalcones", o->normalCones);
 }
 
 void ReadJensenBuhler(const ParameterDictionary &p, JensenBuhlerOptions *o) {
@@ -119,7 +121,7 @@ const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
         "lightclusters", "epsilon", "delta", "relativethresholds", "selective", "exactlights",
         "maxerror", "slices", "relerror", "maxcut", "cachesize", "sparsedensity", "cullfraction",
         "lightslicesamples", "lightslicereps", "thresholdfloor", "footprintkernel",
-        "sampleareas"};
+        "sampleareas", "normalcones", "surfaceclustersamples"};
     return names;
 }
 
@@ -129,7 +131,7 @@ std::string SubsurfaceIntegrator::ParameterType(const std::string &name) {
                                                  "sparsedensity", "cullfraction", "thresholdfloor"};
     static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights",
                                                 "singlescattering", "translucentlight",
-                                                "footprintkernel"};
+                                                "footprintkernel", "normalcones"};
     static const std::set<std::string> strings = {"envsampling", "exitnormalization", "kernel",
                                                   "diffuseshading", "sampleareas"};
     const auto &names = ParameterNames();

@@ -1,8 +1,10 @@
 // dms/dual_matrix.h: Dual-Matrix Sampling (Wu, Li, Lin, Chuang, TVCG 2015), end to end.
 //
 //   Pass 1, Light-to-Surface reconstruction (paper Sec. 4.1; dms/ls_pass.h), camera first:
-//     1. surface clusters = a cut of the sample hierarchy; camera clusters + MaxBssrdf -> the
-//        maximal BSSRDF vector, before any light work;
+//     1. surface clusters = a cut of the sample hierarchy, S = max(surfaceClusters,
+//        ceil(N / surfaceClusterSamples)) of them (N: samples of the objects with camera
+//        samples), so their size in samples stays the same as the sampling gets finer; camera
+//        clusters + MaxBssrdf -> the maximal BSSRDF vector, before any light work;
 //     2. culling (RelevantClusters): a cluster whose maximal BSSRDF shows that it cannot matter
 //        to any camera sample gets no light work at all (irradiance 0, no sparse samples):
 //          relative:  MaxComponent(MaxBssrdf_C * A_C / TotalReflectance) < cullFraction * epsilon
@@ -57,9 +59,17 @@
 namespace dms {
 
 struct DualMatrixOptions {
-    /// Surface clusters of pass 1 (cut of the sample hierarchy). Paper: 4,096 ("makes only
-    /// slight difference"). > 0.
+    /// Fewest surface clusters of pass 1 (cut of the sample hierarchy). Paper: 4,096 ("makes only
+    /// slight difference"). > 0. The count used is
+    ///   S = max(surfaceClusters, ceil(N / surfaceClusterSamples)),
+    /// N the samples of the objects that have camera samples: the clusters keep their size in
+    /// samples as the sampling gets finer. bench_closeup (bunny, 400k samples): 4,096 clusters
+    /// gave 1.44x Jensen-Buhler's error, 16,384 gave 1.10x at less cost (fewer accurate samples);
+    /// delta and the sparse-sample density hardly changed it.
     int surfaceClusters = 4096;
+    /// Samples per surface cluster that sets S on finely sampled objects (above). > 0. Default
+    /// 24: the close-up's cluster size at 100k samples and 4,096 clusters.
+    int surfaceClusterSamples = 24;
     /// Camera clusters (6D kd split of the camera samples). Paper: 4,096. > 0.
     int cameraClusters = 4096;
     /// Most random samples per surface cluster for the maximal irradiance. Paper: 8. > 0.
@@ -95,6 +105,12 @@ struct DualMatrixOptions {
     float epsilon = 0.005f;
     /// Pass-2 threshold (see the header comment). >= 0. Default 0.005 (as epsilon).
     float delta = 0.005f;
+    /// Pass 2 with the oriented kernel: a node the distance-only bound (over every normal) would
+    /// refine is first re-bounded with its normal cone and the camera sample's normal
+    /// (GatherSettings::normalCones). Off by default: on the bunny close-up at 100k samples it
+    /// visits 0.61x the nodes but the cone bound costs about 3x a kernel evaluation, so pass 2
+    /// took 1.3x longer (docs/integrator.md).
+    bool normalCones = false;
     /// true: epsilon and delta relative (default); false: absolute radiance.
     bool relativeThresholds = true;
     /// false: every sample gets accurate irradiance (Table 2's "w/o selective").

@@ -13,9 +13,10 @@
 // Phi = sum_j E_j A_j (RGB, the bracket of Eq. 4) and the irradiance-weighted representative
 // position P = sum lum(E_j A_j) x_j / sum lum(E_j A_j) (Jensen-Buhler; the area-weighted centroid
 // when the node is dark), and the mean normal n weighted alike (the oriented kernel evaluates a
-// node's estimate with it). Before the first Refit, flux is 0 and P, n area-weighted.
+// node's estimate with it) with the cone around it that holds the samples' normals (coneCos; the
+// bounds of the oriented kernel use it). Before the first Refit, flux is 0 and P, n area-weighted.
 //
-// Memory: 76 bytes per node, ~0.65 nodes per sample at the default leaf size 4 (~50 bytes per
+// Memory: 80 bytes per node, ~0.65 nodes per sample at the default leaf size 4 (~52 bytes per
 // sample), plus 4 bytes per sample for the permutation.
 //
 // Thread safety: const methods are safe to call concurrently. Build and Refit run parallel loops
@@ -33,7 +34,7 @@
 
 namespace dms {
 
-/// One node of the sample hierarchy. 76 bytes.
+/// One node of the sample hierarchy. 80 bytes.
 struct SampleNode {
     Bounds3f bounds;         ///< box of the node's sample positions
     uint32_t first = 0;      ///< index of the first sample (into SurfaceSampleSet::samples)
@@ -43,6 +44,11 @@ struct SampleNode {
     RGB flux;                ///< Phi = sum E_j A_j (after Refit), W
     Vec3f p;                 ///< representative position P (see header comment)
     Vec3f n;                 ///< mean normal of the samples, weighted as P; unit, or 0 if they cancel
+    /// Cosine of the half angle of a cone around n holding every sample normal of the node
+    /// (rounded down; -1 when n is 0): NormalCone{n, coneCos} for
+    /// DiffusionProfile::KernelUpperBound. Leaves: the smallest n.n_j; inner nodes: the
+    /// children's cones widened by the angle between their axes and n.
+    float coneCos = -1;
 
     bool IsLeaf() const { return right == 0; }
     /// Length of the box diagonal: the "extent" that SurfaceClusters splits by.

@@ -42,6 +42,11 @@ struct GatherSettings {
     /// gather sum Mo, W/m^2), so a zero or tiny estimate cannot force refinement to the leaves:
     /// accept when bound <= threshold * max(MaxComponent(Mo_est), floor). >= 0.
     float floor = 0;
+    /// Eq4 with the oriented kernel: a node the distance-only bound over every normal would refine
+    /// is re-bounded with its normal cone and the camera sample's normal
+    /// (DiffusionProfile::KernelUpperBound(box, cone, box, cone)) and refined only if that bound
+    /// still exceeds the threshold; false: the distance-only bound. The planar kernel ignores it.
+    bool normalCones = false;
 };
 
 /// The gather sum Mo(x) = sum over the final cut (see the header comment), WITHOUT the exit

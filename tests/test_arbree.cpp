@@ -370,6 +370,7 @@ TEST(Arbree, Eq6BoundIsAnUpperBoundOfEveryClusterPair) {
         ho.maxLeafSize = 1;
         SampleHierarchy h = SampleHierarchy::Build(&set, ho);
         std::vector<DirectionCone> cones = SampleNormalCones(h, set.samples);
+        std::vector<float> thick = SampleNodeThickness(h, set.samples, cones);
         LightTree lt = LightTree::Build(f.scene.lights, 1);
         const DiffusionProfile prof = f.scene.media[0].WithGeometry(geo);
         std::mt19937 rng(5);
@@ -385,7 +386,7 @@ TEST(Arbree, Eq6BoundIsAnUpperBoundOfEveryClusterPair) {
             for (int d = 0; d < depthL && !lt.Node(l).IsLeaf(); ++d) l = (rng() & 1) ? lt.LeftChild(l) : lt.RightChild(l);
             const SampleNode &sn = h.Node(s);
             const LightNode &ln = lt.Node(l);
-            RGB bound = ArbreeTripleBound(prof, cs.p, sn.bounds, cones[s], sn.area, ln, clamp2);
+            RGB bound = ArbreeTripleBound(prof, cs.p, cs.n, sn.bounds, cones[s], sn.area, ln, clamp2, thick[s]);
             double exact[3] = {0, 0, 0};
             for (uint32_t j = sn.first; j < sn.first + sn.count; ++j) {
                 const SurfaceSample &smp = set.samples[j];

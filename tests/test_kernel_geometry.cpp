@@ -4,6 +4,7 @@
 // multiple scattering that Mitsuba 3's volumetric path tracer measures.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include <dms/gather_kernel.h>
 #include <dms/profile.h>
 
 using namespace dms;
@@ -131,6 +133,103 @@ TEST(KernelGeometry, UpperBoundHoldsForEveryNormal) {
     }
     RGB bad = Medium(0.05, 1.0, 1.3).Kernel(Vec3f(NAN, 0, 0), Vec3f(0, 0, 1), Vec3f(0, 0, 1));
     EXPECT_EQ(MaxComponent(bad), 0.f);
+}
+
+// The cluster bound (KernelUpperBound of a KernelPairRange from a box, a normal cone and an exit
+// point, what Arbree's Eq. 6 evaluates) is a true bound of the float and double kernel for every
+// sample of the cluster: random clusters from a point to 40 mean free paths, near and far, flat
+// and curved, cones from 0 to pi, normals on the cone's boundary turned towards and away from
+// x_o, exit normals along and against d. And it is tight on flat clusters, where the all-normals
+// bound is not.
+TEST(KernelGeometry, ClusterBoundHoldsForEverySampleOfTheCluster) {
+    std::mt19937 g(23);
+    std::uniform_real_distribution<float> u(0, 1);
+    std::vector<DiffusionProfile> media = Media();
+    media.push_back(Medium(0.05, 1.0, 1.3).WithFootprint(0.3f));
+    int64_t checked = 0, flat = 0, flatTight = 0, flatLooseAll = 0;
+    for (const DiffusionProfile &p : media) {
+        const float mfp = p.MeanFreePath().r;
+        for (int t = 0; t < 1500; ++t) {
+            const int kind = t % 5;  // 0, 1: flat, 2: curved, 3: random cone, 4: wide cone
+            const Vec3f xo = RandomUnit(g) * (mfp * 5 * u(g));
+            Vec3f no = RandomUnit(g);
+            const float dist = mfp * 80 * std::pow(u(g), 2.f);
+            const float size = mfp * 40 * std::pow(u(g), 3.f);
+            Vec3f axis = kind < 3 ? Normalize(no + RandomUnit(g) * (0.05f * u(g))) : RandomUnit(g);
+            // Centre: along a direction nearly in x_o's tangent plane for the flat kinds.
+            Vec3f dir = RandomUnit(g);
+            if (kind < 3) dir = Normalize(dir - no * Dot(dir, no) + no * (0.02f * (u(g) - 0.5f)));
+            const Vec3f centre = xo - dir * dist;
+            const Vec3f t1 = Normalize(Cross(axis, RandomUnit(g))), t2 = Cross(axis, t1);
+            std::vector<Vec3f> pts, nrm;
+            const float bend = kind == 2 ? 0.5f / std::max(size, 1e-6f) : 0.f;  // curvature
+            const float alpha = kind < 2 ? 0.02f * u(g) : (kind == 4 ? 3.1416f * u(g) : 1.5f * u(g));
+            for (int j = 0; j < 24; ++j) {
+                const float a = size * (u(g) - 0.5f), b = size * (u(g) - 0.5f);
+                Vec3f pj = centre + t1 * a + t2 * b;
+                Vec3f nj = axis;
+                if (kind == 2) {
+                    pj = pj - axis * (0.5f * bend * (a * a + b * b));
+                    nj = Normalize(axis + (t1 * a + t2 * b) * bend);
+                } else {
+                    pj = pj + axis * (kind < 2 ? 1e-3f * size * (u(g) - 0.5f) : size * (u(g) - 0.5f));
+                    // Normals on the cone's boundary, turned towards or away from x_o, or random.
+                    Vec3f side = j % 3 == 0 ? Normalize(xo - pj) : (j % 3 == 1 ? Normalize(pj - xo) : RandomUnit(g));
+                    side = side - axis * Dot(side, axis);
+                    const float sl = Length(side);
+                    side = sl > 1e-6f ? side / sl : t1;
+                    const float gam = alpha * (j % 2 ? 1.f : u(g));
+                    nj = Normalize(axis * std::cos(gam) + side * std::sin(gam));
+                }
+                pts.push_back(pj);
+                nrm.push_back(nj);
+            }
+            Bounds3f box;
+            for (const Vec3f &q : pts) box.Extend(q);
+            const DirectionCone cone = ConeOfDirections(nrm);
+            double thick = 0;
+            for (const Vec3f &q : pts) thick = std::max(thick, double(std::abs(Dot(q - box.Centroid(), cone.axis))));
+            for (int w = 0; w < 2; ++w) {
+                const Vec3f noUse = w == 0 ? no : (t % 2 ? Normalize(xo - centre) : Normalize(centre - xo));
+                const float thk = w == 0 ? float(thick * 1.0001) : std::numeric_limits<float>::infinity();
+                const KernelPairRange range = KernelPairRangeOf(xo, noUse, box, cone, thk);
+                const RGB b = p.KernelUpperBound(range), all = p.KernelUpperBound(range.dist);
+                RGB kmax;
+                for (size_t j = 0; j < pts.size(); ++j) {
+                    const RGB k = p.Kernel(xo - pts[j], nrm[j], noUse);
+                    const std::array<double, 3> kd = p.KernelDouble(D3(xo - pts[j]), D3(nrm[j]), D3(noUse));
+                    for (int c = 0; c < 3; ++c) {
+                        ASSERT_LE(k[c], b[c]) << "t " << t << " j " << j << " c " << c << " kind " << kind;
+                        ASSERT_LE(kd[c], double(b[c])) << "t " << t << " j " << j << " c " << c;
+                        kmax[c] = std::max(kmax[c], k[c]);
+                        ++checked;
+                    }
+                }
+                for (int c = 0; c < 3; ++c) ASSERT_LE(b[c], all[c] * (1 + 1e-6f));
+                if (kind < 2 && w == 0 && range.dist > 4 * mfp && size < 0.3f * dist && kmax.r > 0) {
+                    ++flat;
+                    flatTight += b.r < 3 * kmax.r;
+                    flatLooseAll += all.r > 10 * kmax.r;
+                }
+            }
+        }
+    }
+    printf("checked %lld, flat clusters %lld: range bound < 3x the largest kernel %lld, all-normals > 10x %lld\n",
+           (long long)checked, (long long)flat, (long long)flatTight, (long long)flatLooseAll);
+    EXPECT_GT(flat, 200);
+    EXPECT_GT(flatTight, flat * 8 / 10);   // tight where the cluster is flat
+    EXPECT_GT(flatLooseAll, flat / 2);     // where the all-normals bound is loose
+    // The defaults are the all-normals range; non-finite input too.
+    const DiffusionProfile p = media[0];
+    for (float d : {0.f, 1.f, 10.f}) {
+        KernelPairRange r;
+        r.dist = d;
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(p.KernelUpperBound(r)[c], p.KernelUpperBound(d)[c]);
+    }
+    const KernelPairRange bad = KernelPairRangeOf(Vec3f(NAN, 0, 0), Vec3f(0, 0, 1), Bounds3f(Vec3f(1, 1, 1)),
+                                                  DirectionCone{});
+    EXPECT_EQ(bad.dist, 0.f);
+    EXPECT_TRUE(std::isinf(bad.pAbs));
 }
 
 // A sphere under a uniform sky: every surface point receives the same irradiance, so the

@@ -12,6 +12,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <dms/gather_kernel.h>
 #include <dms/light_samples.h>
 
 #include "render_common_internal.h"
@@ -49,12 +50,40 @@ std::vector<DirectionCone> SampleNormalCones(const SampleHierarchy &hierarchy,
     return cones;
 }
 
-RGB ArbreeTripleBound(const DiffusionProfile &profile, Vec3f xo, const Bounds3f &surfaceBox,
+std::vector<float> SampleNodeThickness(const SampleHierarchy &hierarchy, std::span<const SurfaceSample> samples,
+                                       std::span<const DirectionCone> cones) {
+    std::span<const SampleNode> nodes = hierarchy.Nodes();
+    if (cones.size() != nodes.size()) throw std::invalid_argument("SampleNodeThickness: one cone per node expected");
+    std::vector<float> out(nodes.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, nodes.size(), 64), [&](const tbb::blocked_range<size_t> &r) {
+        for (size_t i = r.begin(); i < r.end(); ++i) {
+            const SampleNode &node = nodes[i];
+            if (size_t(node.first) + node.count > samples.size())
+                throw std::invalid_argument("SampleNodeThickness: hierarchy does not match the samples");
+            const Vec3f a = cones[i].axis;
+            const double al = std::sqrt(double(a.x) * a.x + double(a.y) * a.y + double(a.z) * a.z);
+            double t = 0;
+            for (uint32_t j = node.first; j < node.first + node.count; ++j) {
+                const Vec3f p = samples[j].p;
+                double d = 0;
+                for (int k = 0; k < 3; ++k)
+                    d += (double(p[k]) - 0.5 * (double(node.bounds.pMin[k]) + double(node.bounds.pMax[k]))) * double(a[k]);
+                t = std::max(t, std::abs(d) / (al > 0 ? al : 1.0));
+            }
+            out[i] = al > 0 ? std::nextafter(float(t * (1 + 1e-6)), std::numeric_limits<float>::infinity())
+                            : std::numeric_limits<float>::infinity();
+        }
+    });
+    return out;
+}
+
+RGB ArbreeTripleBound(const DiffusionProfile &profile, Vec3f xo, Vec3f no, const Bounds3f &surfaceBox,
                       const DirectionCone &normals, float surfaceArea, const LightNode &light,
-                      float clampDistance2) {
+                      float clampDistance2, float thickness) {
     const float f = IrradianceFactorUpperBound(light, surfaceBox, normals, clampDistance2);
     if (!(f > 0)) return RGB();
-    const RGB m = profile.KernelUpperBound(std::sqrt(DistanceSquared(xo, surfaceBox))) * light.intensity * surfaceArea;
+    const RGB m = profile.KernelUpperBound(KernelPairRangeOf(xo, no, surfaceBox, normals, thickness)) *
+                  light.intensity * surfaceArea;
     if (!(MaxComponent(m) > 0)) return RGB();
     return m * f;
 }
@@ -100,6 +129,7 @@ struct SurfaceTree {
     SurfaceSampleSet set;
     SampleHierarchy h;
     std::vector<DirectionCone> cones;
+    std::vector<float> thickness;  ///< SampleNodeThickness
     std::vector<uint32_t> rep;  ///< representative sample index per node
 
     SurfaceTree(const SurfaceSampleSet &samples, uint64_t seed) : set(samples) {
@@ -107,6 +137,7 @@ struct SurfaceTree {
         ho.maxLeafSize = 1;
         h = SampleHierarchy::Build(&set, ho);
         cones = SampleNormalCones(h, set.samples);
+        thickness = SampleNodeThickness(h, set.samples, cones);
         std::span<const SampleNode> nodes = h.Nodes();
         rep.assign(nodes.size(), 0);
         for (size_t i = nodes.size(); i-- > 0;) {
@@ -254,7 +285,8 @@ class CutRefiner {
         const LightNode &ln = ctx_.lights.Node(l);
         if (sn.IsLeaf() && ln.IsLeaf()) return 0.f;
         return MaxComponent(
-            ArbreeTripleBound(*profile_, xo_, sn.bounds, ctx_.surface.cones[s], sn.area, ln, ctx_.clamp2));
+            ArbreeTripleBound(*profile_, xo_, no_, sn.bounds, ctx_.surface.cones[s], sn.area, ln, ctx_.clamp2,
+                              ctx_.surface.thickness[s]));
     }
 
     static float Ratio(float a, float b) {

@@ -1,4 +1,5 @@
 // The per-object gather kernels shared by every method (render_common_internal.h, KernelScene).
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -79,6 +80,61 @@ std::vector<DiffusionProfile> GatherKernels(const SceneInput &scene, const Surfa
     out.reserve(scene.objects.size());
     for (const TranslucentObject &o : k.scene.objects) out.push_back(k.scene.media[o.medium]);
     return out;
+}
+
+}  // namespace dms
+
+namespace dms {
+
+KernelPairRange KernelPairRangeOf(Vec3f xo, Vec3f no, const Bounds3f &box, const DirectionCone &normals,
+                                  float thickness) {
+    KernelPairRange r;
+    if (box.IsEmpty() || !IsFinite(xo) || !IsFinite(no) || !IsFinite(box.pMin) || !IsFinite(box.pMax)) return r;
+    // Float rounding of the inputs (x_o - x_i, the box, DistanceSquared): an absolute allowance
+    // on the scale of the coordinates.
+    double scale = 0;
+    for (int k = 0; k < 3; ++k)
+        scale = std::max({scale, std::abs(double(xo[k])), std::abs(double(box.pMin[k])), std::abs(double(box.pMax[k]))});
+    const double tol = 1e-6 * scale;
+    const double dist = std::sqrt(double(DistanceSquared(xo, box))) * (1 - 1e-6) - tol;
+    r.dist = float(std::max(0.0, dist));
+    const double pi = std::numbers::pi;
+    if (!(normals.halfAngle >= 0) || !IsFinite(normals.axis)) return r;
+    double c[3], e[3], v[3], n[3], ax[3];
+    for (int k = 0; k < 3; ++k) {
+        c[k] = 0.5 * (double(box.pMin[k]) + double(box.pMax[k]));
+        e[k] = 0.5 * (double(box.pMax[k]) - double(box.pMin[k]));
+        v[k] = double(xo[k]) - c[k];
+        n[k] = no[k];
+        ax[k] = normals.axis[k];
+    }
+    auto dot = [](const double *x, const double *y) { return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]; };
+    auto angle = [&](const double *x, const double *y) {  // between x and unit y, in [0, pi]
+        const double cx[3] = {x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0]};
+        return std::atan2(std::sqrt(dot(cx, cx)), dot(x, y));
+    };
+    const double axLen = std::sqrt(dot(ax, ax)), nLen = std::sqrt(dot(n, n));
+    if (!(axLen > 0) || !(nLen > 0)) return r;
+    for (int k = 0; k < 3; ++k) ax[k] /= axLen;
+    const double alpha = std::min(double(normals.halfAngle), pi);
+    const double eLen = std::sqrt(dot(e, e)), vLen = std::sqrt(dot(v, v));
+    // d . n_o = v . n_o - (x_i - c) . n_o, exactly over the box.
+    r.pAbs = float((std::abs(dot(v, n)) + std::abs(e[0] * n[0]) + std::abs(e[1] * n[1]) + std::abs(e[2] * n[2])) *
+                       (1 + 1e-6) + 2 * tol);
+    // n_i . n_o <= cos(angle(axis, n_o) - alpha).
+    const double phi = angle(n, ax);
+    r.qMax = float(std::min(1.0, std::cos(std::max(0.0, phi - alpha)) * (1 + 1e-6) + 1e-6));
+    // d . n_i = v . n_i - (x_i - c) . n_i with the angle of n_i to v in [theta - alpha, theta + alpha],
+    // and |(x_i - c) . n_i| <= |(x_i - c) . axis| + |x_i - c| |n_i - axis|.
+    const double theta = vLen > 0 ? angle(v, ax) : pi / 2;
+    const double lo = vLen * std::cos(std::min(pi, theta + alpha)), hi = vLen * std::cos(std::max(0.0, theta - alpha));
+    double eAxis = std::abs(e[0] * ax[0]) + std::abs(e[1] * ax[1]) + std::abs(e[2] * ax[2]);
+    if (thickness >= 0) eAxis = std::min(eAxis, double(thickness));
+    const double eN = std::min(eLen, eAxis + eLen * 2 * std::sin(alpha / 2));
+    const double slack = 1e-6 * (vLen + eLen) + 2 * tol;
+    r.hMin = float(lo - eN - slack);
+    r.hMax = float(hi + eN + slack);
+    return r;
 }
 
 }  // namespace dms

@@ -497,6 +497,53 @@ RGB DiffusionProfile::KernelUpperBound(float dist) const {
     return b;
 }
 
+double DiffusionProfile::OrientedRangeBoundChannel(int c, const KernelPairRange &g) const {
+    const detail::DipoleChannelD &k = dipoleD[c];
+    const double dist = std::abs(double(g.dist));
+    const double all = OrientedBoundChannel(c, dist);
+    if (k.kPhi == 0 && k.kE == 0) return 0;
+    const double zr = k.zr, zv = k.zv, s = k.sigma_tr;
+    const double hMin = g.hMin, hMax = g.hMax, pAbs = g.pAbs, qMax = g.qMax;
+    if (!(k.kPhi >= 0 && k.kE >= 0) || std::isnan(hMin) || std::isnan(hMax) || !(pAbs >= 0) || std::isnan(qMax))
+        return all;
+    // u^2 = |d|^2 + 2 z_r h + z_r^2 and w^2 = |d|^2 - 2 z_v h + z_v^2, and the triangle inequality.
+    const double a = std::max(dist - zr, std::sqrt(std::max(0.0, dist * dist + 2 * zr * hMin + zr * zr)));
+    const double b = std::max(dist - zv, std::sqrt(std::max(0.0, dist * dist - 2 * zv * hMax + zv * zv)));
+    // Only outside the clamps' reach (d_r = u, d_v = w).
+    if (!(a >= zr && b >= zv)) return all;
+    const double m = std::min(a, b);
+    const double ea = std::exp(-s * a), eb = std::exp(-s * b), em = std::exp(-s * m);
+    const double fa = ea / a, dfa = (1 + s * a) * ea / (a * a);  // f(a), |f'(a)|
+    const double ga = (1 + s * a) * ea / (a * a * a), gb = (1 + s * b) * eb / (b * b * b);
+    const double gm = (1 + s * m) * em / (m * m * m), dgm = (3 + 3 * s * m + s * m * s * m) * em / (m * m * m * m);
+    const double zs = zv + zr, zd = zv - zr;
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    // Fluence: f(u) - f(w) <= |f'(u)| (w - u) where w > u, w - u = zs (zd - 2h) / (w + u).
+    const double fluence = hMin > -inf ? std::min(fa, dfa * zs * std::max(0.0, zd - 2 * hMin) / (a + b)) : fa;
+    // (d.n_o)(g(u) - g(w)): |g(u) - g(w)| <= |g'(min(u, w))| |w - u|, <= g(min(u, w)).
+    double gDiff = gm;
+    if (hMin > -inf && hMax < inf)
+        gDiff = std::min(gm, dgm * zs * std::max(std::abs(zd - 2 * hMin), std::abs(zd - 2 * hMax)) / (a + b));
+    const double pTerm = pAbs > 0 && gDiff > 0 ? pAbs * gDiff : 0.0;
+    const double qTerm = std::clamp(qMax, 0.0, 1.0) * (zr * ga + zv * gb);
+    // Kernel's float path rounds each of its terms (each at most `all`) with a relative error
+    // below ~(3 + 2 s d_r) 2^-24; (3 + 2 s d_r) e^{-s d_r} / d_r^j is decreasing in d_r >= a.
+    const double rounding = 1e-6 * (3 + 2 * s * a) * all;
+    return std::min(all, k.kPhi * fluence + k.kE * (pTerm + qTerm) + rounding);
+}
+
+RGB DiffusionProfile::KernelUpperBound(const KernelPairRange &range) const {
+    float dist = std::abs(range.dist);
+    if (std::isnan(dist)) dist = 0;
+    if (geometry == KernelGeometry::Planar || fitted) return RdUpperBound(dist);
+    KernelPairRange r = range;
+    r.dist = dist;
+    RGB b;
+    for (int c = 0; c < 3; ++c) b[c] = RoundUpToFloat(OrientedRangeBoundChannel(c, r) * (1 + double(kBoundSlack)));
+    if (footprint && dist < footprint->switchF) b += RdUpperBound(dist);
+    return b;
+}
+
 DiffusionProfile DiffusionProfile::WithGeometry(KernelGeometry g) const {
     DiffusionProfile p = *this;
     p.geometry = fitted ? KernelGeometry::Planar : g;

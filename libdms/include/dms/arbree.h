@@ -66,6 +66,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -122,12 +123,21 @@ std::vector<DirectionCone> SampleNormalCones(const SampleHierarchy &hierarchy,
                                              std::span<const SurfaceSample> samples);
 
 /// The Eq. 6 bound of one triple without the exit factor (per channel):
-/// RdUpperBound(dist(xo, surfaceBox)) * IrradianceFactorUpperBound(light, surfaceBox, normals,
-/// clamp2) * light.intensity * surfaceArea. Zero if any factor is zero (also when the factor
-/// bound is infinite). Bounds sum_{j in S, l in L} Rd(|xo - x_j|) A_j Ft_j I_l G(l -> j) (every
+/// KernelUpperBound(KernelPairRangeOf(xo, no, surfaceBox, normals, thickness)) *
+/// IrradianceFactorUpperBound(light, surfaceBox, normals, clamp2) * light.intensity * surfaceArea
+/// (dms/gather_kernel.h: the kernel bound sees the node's flatness and how it faces the exit
+/// point xo with normal no; thickness bounds |(x_j - centre(surfaceBox)) . normals.axis| over the
+/// node's samples, +inf if unknown). Zero if any factor is zero (also when the factor bound is
+/// infinite). Bounds sum_{j in S, l in L} K(x_o - x_j, n_j, n_o) A_j Ft_j I_l G(l -> j) (every
 /// pair, unoccluded) and therefore |exact - estimate| of the triple.
-RGB ArbreeTripleBound(const DiffusionProfile &profile, Vec3f xo, const Bounds3f &surfaceBox,
+RGB ArbreeTripleBound(const DiffusionProfile &profile, Vec3f xo, Vec3f no, const Bounds3f &surfaceBox,
                       const DirectionCone &normals, float surfaceArea, const LightNode &light,
-                      float clampDistance2);
+                      float clampDistance2, float thickness = std::numeric_limits<float>::infinity());
+
+/// Per node of `hierarchy`: the largest |(x_j - centre(box)) . cones[node].axis| over its samples
+/// (the node's extent along its normal cone's axis), rounded up; the `thickness` of
+/// ArbreeTripleBound. Parallel, deterministic.
+std::vector<float> SampleNodeThickness(const SampleHierarchy &hierarchy, std::span<const SurfaceSample> samples,
+                                       std::span<const DirectionCone> cones);
 
 }  // namespace dms

@@ -1,7 +1,11 @@
 // dms/gather_kernel.h: the kernel every method evaluates in place of R_d (issue 13).
 #pragma once
 
+#include <limits>
 #include <vector>
+
+#include <dms/geometry.h>
+#include <dms/light_tree.h>
 
 #include <dms/multiple_scattering.h>
 #include <dms/profile.h>
@@ -20,5 +24,17 @@ namespace dms {
 /// on an object with an unknown medium.
 std::vector<DiffusionProfile> GatherKernels(const SceneInput &scene, const SurfaceSampleSet &samples,
                                             const CommonOptions &options);
+
+/// The KernelPairRange of every incident sample in `box` with its normal in `normals` against the
+/// exit point xo with unit normal no (for DiffusionProfile::KernelUpperBound(const
+/// KernelPairRange &): a cluster bound that sees how flat the cluster is and how it faces xo).
+/// `thickness`, if known, bounds |(x_i - centre(box)) . normals.axis| over the cluster's samples
+/// (its extent along the cone axis; +inf: only the box is used). dist is the distance from xo
+/// to the box; d.n_i is bounded through the angle between xo - centre and the cone plus the
+/// box's extent along the normals, d.n_o and n_i.n_o exactly over the box and the cone; every
+/// bound is widened by float rounding of the inputs. A cone with halfAngle >= pi, or non-finite
+/// input, gives the all-normals range (distance only).
+KernelPairRange KernelPairRangeOf(Vec3f xo, Vec3f no, const Bounds3f &box, const DirectionCone &normals,
+                                  float thickness = std::numeric_limits<float>::infinity());
 
 }  // namespace dms

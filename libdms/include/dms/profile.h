@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -100,6 +101,20 @@ struct FittedProfileParams {
     bool IsValid(std::string *why) const;
 };
 
+/// A set of (incident sample x_i with unit normal n_i, exit point x_o with unit normal n_o)
+/// pairs described by intervals of the quantities the oriented kernel depends on (d = x_o - x_i),
+/// for DiffusionProfile::KernelUpperBound(const KernelPairRange &). The defaults describe every
+/// pair at distance >= dist (any normals); KernelPairRangeOf (dms/gather_kernel.h) fills them
+/// for a bounding box with a normal cone and a fixed exit point.
+struct KernelPairRange {
+    float dist = 0;  ///< lower bound of |d|
+    /// Bounds of d . n_i (height of x_o above x_i's tangent plane).
+    float hMin = -std::numeric_limits<float>::infinity();
+    float hMax = std::numeric_limits<float>::infinity();
+    float pAbs = std::numeric_limits<float>::infinity();  ///< upper bound of |d . n_o|
+    float qMax = 1;                                       ///< upper bound of n_i . n_o
+};
+
 namespace detail {
 /// Float constants of one dipole channel (computed in double, stored float). Internal.
 struct DipoleChannelF {
@@ -177,6 +192,21 @@ class DiffusionProfile {
     /// kPhi e^{-s a}/a + kE ((1 + s a) e^{-s a}/a^2 + (1 + s b) e^{-s b}/b^2), rounded up; plus
     /// RdUpperBound(dist) within a footprint's switch distance. Non-increasing in dist.
     RGB KernelUpperBound(float dist) const;
+    /// Upper bound of Kernel() over every pair in `range` (a true bound, float evaluation of
+    /// Kernel included), never above KernelUpperBound(range.dist). Planar and fitted profiles:
+    /// RdUpperBound(range.dist). Oriented: u = |x_o - x_r| >= a = max(dist - z_r, sqrt(dist^2 +
+    /// 2 z_r hMin + z_r^2)), w = |x_o - x_v| >= b = max(dist - z_v, sqrt(dist^2 - 2 z_v hMax +
+    /// z_v^2)); where a >= z_r and b >= z_v (the kernel's clamps are inactive), with
+    /// w^2 - u^2 = (z_v + z_r)(z_v - z_r - 2 d.n_i), f(x) = e^{-sx}/x and g(x) =
+    /// (1 + sx) e^{-sx}/x^3 (both decreasing), the kernel is kPhi (f(u) - f(w)) + kE ((d.n_o)
+    /// (g(u) - g(w)) + (n_i.n_o)(z_r g(u) + z_v g(w))), bounded term by term with the mean value
+    /// theorem: the fluence difference by min(f(a), |f'(a)| (z_v + z_r) max(0, z_v - z_r -
+    /// 2 hMin) / (a + b)), |g(u) - g(w)| by min(g(m), |g'(m)| (z_v + z_r) max|z_v - z_r - 2h| /
+    /// (a + b)) with m = min(a, b), the last term by max(0, qMax) (z_r g(a) + z_v g(b)). So on a
+    /// nearly planar cluster (d.n_i, d.n_o near 0) the bound is close to R_d's, where the
+    /// all-normals bound is ~dist / z_r looser. Plus an absolute allowance for float rounding of
+    /// Kernel's difference terms; plus RdUpperBound(dist) within a footprint's switch distance.
+    RGB KernelUpperBound(const KernelPairRange &range) const;
     /// A copy whose Kernel() sees `g` (fitted profiles keep Planar: they have no sources).
     DiffusionProfile WithGeometry(KernelGeometry g) const;
     /// The geometry Kernel() sees.
@@ -262,6 +292,7 @@ class DiffusionProfile {
     double PointRdChannelDouble(int c, double r) const;  ///< without footprint
     double UpperBoundChannel(int c, double d) const;
     double OrientedBoundChannel(int c, double d) const;
+    double OrientedRangeBoundChannel(int c, const KernelPairRange &range) const;
 
     ProfileModel model = ProfileModel::BetterDipole;
     KernelGeometry geometry = KernelGeometry::Planar;

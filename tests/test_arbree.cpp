@@ -203,10 +203,8 @@ TEST(Arbree, MaxCutLimitsTheCut) {
 // (RMSE/mean <= 2%, no camera sample off by more than 20% of the mean).
 TEST(Arbree, CutLimitBindsWithoutBias) {
     const Fixture &f = Medium();
-    // The planar kernel (the fixture's reference is the oriented one): the limit's mechanism is
-    // tested; with the oriented kernel's looser bound the same 2000-node cut gives 4.2% here.
-    CommonOptions common = Common();
-    common.kernelGeometry = KernelGeometry::Planar;
+    // At the default (oriented) kernel.
+    const CommonOptions common = Common();
     const std::vector<RGB> ref = BruteForce(f.scene, common, f.set);
     const double mean = Mean(ref);
     ArbreeOptions o;
@@ -406,11 +404,13 @@ TEST(Arbree, Eq6BoundIsAnUpperBoundOfEveryClusterPair) {
             ++checked;
             if (exact[0] > 0) {
                 ++nonzero;
-                // The oriented bound holds over every normal (transmission, no image
-                // cancellation): looser than R_d's, within 10x on this sphere.
-                tight += double(bound[0]) < (geo == KernelGeometry::Planar ? 3 : 10) * exact[0];
+                // The oriented kernel's cluster bound sees the node's normals and flatness
+                // (KernelPairRangeOf): as tight as R_d's on this sphere.
+                tight += double(bound[0]) < 3 * exact[0];
             }
         }
+        printf("%s kernel, clamp %.1f: %d of %d nonzero triples within 3x\n",
+               geo == KernelGeometry::Planar ? "planar" : "oriented", clamp, tight, nonzero);
         EXPECT_EQ(checked, 600);
         EXPECT_GT(nonzero, 100) << clamp;  // the check is not vacuous
         EXPECT_GT(tight, 10) << clamp;     // and the bound is not uselessly loose everywhere

@@ -284,6 +284,16 @@ class CutRefiner {
         const SampleNode &sn = ctx_.surface.h.Node(s);
         const LightNode &ln = ctx_.lights.Node(l);
         if (sn.IsLeaf() && ln.IsLeaf()) return 0.f;
+        if (sn.IsLeaf()) {
+            // One sample: its kernel is known exactly (the value the estimate uses), only the
+            // light factor is bounded.
+            const float f = IrradianceFactorUpperBound(ln, sn.bounds, ctx_.surface.cones[s], ctx_.clamp2);
+            if (!(f > 0)) return 0.f;
+            const SurfaceSample &x = ctx_.surface.set.samples[ctx_.surface.rep[s]];
+            const RGB k = profile_->Kernel(xo_ - x.p, x.n, no_) * ln.intensity;
+            if (!(MaxComponent(k) > 0) || !(sn.area > 0)) return 0.f;
+            return MaxComponent(k * (sn.area * f));
+        }
         return MaxComponent(
             ArbreeTripleBound(*profile_, xo_, no_, sn.bounds, ctx_.surface.cones[s], sn.area, ln, ctx_.clamp2,
                               ctx_.surface.thickness[s]));

@@ -22,10 +22,14 @@
 // every light root and is refined lightcuts-style:
 //   est(S, L)   = Rd(|x_o - x_s|) * A_S * I_L * FF(s, l)
 //   FF(s, l)    = Ft(eta, cos theta_s) * VplIrradiance(l -> s, unit intensity) * V(l, s)
-//   bound(S, L) = RdUpperBound(dist(x_o, box_S)) * F_ub(L, S) * I_L * A_S        (paper Eq. 6)
+//   bound(S, L) = K_ub(x_o, n_o, S) * F_ub(L, S) * I_L * A_S                      (paper Eq. 6)
 // with s = s(S), l = l(S, L), A_S the node's area, I_L the node's intensity, F_ub =
 // IrradianceFactorUpperBound (dms/light_tree.h: box-to-box distance with the same clamp, cone
-// bounds, no visibility). The triple of largest max-channel bound is replaced by its two children
+// bounds, no visibility), K_ub the kernel's bound over the node: for a leaf (one sample) the
+// kernel itself, else DiffusionProfile::KernelUpperBound(KernelPairRangeOf(x_o, n_o, box_S,
+// cone_S, thickness_S)) (dms/gather_kernel.h), which sees the node's normal cone and its extent
+// along the cone axis, so that for the oriented kernel it is close to R_d's bound where the
+// surface is nearly planar instead of the all-normals KernelUpperBound(dist). The triple of largest max-channel bound is replaced by its two children
 // along one dimension while sigma_ub = sqrt(sum over the cut of bound^2) / 2 exceeds
 // relativeError * MaxComponent(current total) and the cut has fewer than maxCut triples. A
 // triple's estimate and its exact value both lie in [0, bound], and the estimate is unbiased (its

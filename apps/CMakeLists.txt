@@ -8,7 +8,8 @@ endif()
 file(GLOB DMS_FIT_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/fit/*.cpp")
 add_executable(dms_fit dms_fit.cpp ${DMS_FIT_SOURCES})
 target_include_directories(dms_fit PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fit)
-target_link_libraries(dms_fit PRIVATE dms::dms Ceres::ceres nlohmann_json::nlohmann_json dms_warnings)
+target_link_libraries(dms_fit PRIVATE dms::dms Ceres::ceres nlohmann_json::nlohmann_json CLI11::CLI11
+  dms_warnings)
 target_compile_definitions(dms_fit PRIVATE
   DMS_CERES_VERSION="${Ceres_VERSION}" DMS_EMBREE_VERSION="${embree_VERSION}"
   DMS_OPENEXR_VERSION="${OpenEXR_VERSION}" DMS_SOURCE_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")

@@ -5,7 +5,7 @@ if(TARGET dms_fit AND TARGET Ceres::ceres)
   dms_add_test(test_fit
     SOURCES test_fit.cpp ${_fit_dir}/fitting.cpp ${_fit_dir}/inversion.cpp
             ${_fit_dir}/profile_fit_job.cpp ${_fit_dir}/fit_args.cpp
-    LIBS dms::dms Ceres::ceres nlohmann_json::nlohmann_json LABELS core)
+    LIBS dms::dms Ceres::ceres nlohmann_json::nlohmann_json CLI11::CLI11 LABELS core)
   target_include_directories(test_fit PRIVATE ${_fit_dir})
   target_compile_definitions(test_fit PRIVATE DMS_FIT_EXE="$<TARGET_FILE:dms_fit>")
   add_dependencies(test_fit dms_fit)

@@ -118,7 +118,8 @@ TEST(DmsFitEval, TextOutputAndHelp) {
     EXPECT_NE(r.out.find("total"), std::string::npos);
     r = RunDmsFit("eval --help");
     EXPECT_EQ(r.exitCode, 0);
-    EXPECT_NE(r.out.find("usage: dms_fit eval"), std::string::npos);
+    EXPECT_NE(r.out.find("dms_fit eval"), std::string::npos);
+    EXPECT_NE(r.out.find("--radii"), std::string::npos);
 }
 
 TEST(DmsFitEval, BadArgumentsExitOneWithOneLineError) {

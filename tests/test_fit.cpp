@@ -438,14 +438,44 @@ TEST(ProfileIo, ShippedProfilesLoad) {
 }
 
 TEST(FitArgs, ParsesTriplesStrictly) {
-    std::vector<std::string> args{"--a", "1,2,3", "--b=0.5", "--c", "1,2", "--d", "x"};
-    ParsedArgs a(args, {"a", "b", "c", "d"}, {});
-    EXPECT_EQ(*a.GetTriple("a"), (std::array<double, 3>{1, 2, 3}));
-    EXPECT_EQ(*a.GetTriple("b"), (std::array<double, 3>{0.5, 0.5, 0.5}));
-    EXPECT_THROW(a.GetTriple("c"), ArgError);
-    EXPECT_THROW(a.GetDouble("d"), ArgError);
-    std::vector<std::string> unknown{"--zzz", "1"};
-    EXPECT_THROW(ParsedArgs(unknown, {"a"}, {}), ArgError);
+    EXPECT_EQ(ParseTriple("1,2,3", "--a"), (std::array<double, 3>{1, 2, 3}));
+    EXPECT_EQ(ParseTriple("0.5", "--b"), (std::array<double, 3>{0.5, 0.5, 0.5}));
+    EXPECT_THROW(ParseTriple("1,2", "--c"), ArgError);
+    EXPECT_THROW(ParseTriple("1,,3", "--c"), ArgError);
+    EXPECT_THROW(ParseDoubleStrict("x", "--d"), ArgError);
+    EXPECT_THROW(ParseDoubleStrict("inf", "--d"), ArgError);
+    EXPECT_THROW(ParseDoubleStrict("1e999", "--d"), ArgError);
+    EXPECT_THROW(ParseDoubleStrict("2abc", "--d"), ArgError);
+    EXPECT_EQ(ParseList("1,2.5,-3", "--e"), (std::vector<double>{1, 2.5, -3}));
+}
+
+TEST(FitArgs, ValidatorsReportTheProblem) {
+    std::string good = "1,2,3", bad = "1,nan,3", one = "7";
+    EXPECT_EQ(RgbTriple()(good), "");
+    EXPECT_EQ(RgbTriple()(one), "");
+    EXPECT_NE(RgbTriple()(bad).find("not a finite number"), std::string::npos);
+    std::string num = "1e-3", notNum = "1e-3x";
+    EXPECT_EQ(FiniteNumber()(num), "");
+    EXPECT_NE(FiniteNumber()(notNum), "");
+}
+
+TEST(FitArgs, JobFromOptionsChecksThemTogether) {
+    FitArgs a;
+    a.medium = "Marble";
+    a.model = "gauss-sum";
+    a.energyRange = "0.01,0.99";
+    const FitJob job = FitJobFromArgs(a);
+    EXPECT_EQ(job.options.model, FitModel::GaussSum);
+    EXPECT_EQ(job.options.energyLow, 0.01);
+    EXPECT_EQ(job.options.energyHigh, 0.99);
+    a.sigmaA = "1";  // --medium and --sigma-a together
+    EXPECT_THROW(FitJobFromArgs(a), ArgError);
+    a.medium.reset();  // --sigma-a without --sigma-s-prime
+    EXPECT_THROW(FitJobFromArgs(a), ArgError);
+    a.sigmaSPrime = "1,2,3";
+    EXPECT_NO_THROW(FitJobFromArgs(a));
+    a.energyRange = "0.1";
+    EXPECT_THROW(FitJobFromArgs(a), ArgError);
 }
 
 // ---- the built binary (label "app") -------------------------------------------------------------

@@ -1,15 +1,17 @@
-// fit_args.h: small command-line helpers shared by `dms_fit fit` and `dms_fit invert`: option
-// lookup ("--name value" or "--name=value"), strict number and r,g,b triple parsing. Errors are
-// thrown as ArgError with a message meant for the user.
+// fit_args.h: the command line of dms_fit, shared by its subcommands. CLI11 does the parsing
+// (subcommands, `--name value` and `--name=value`, unknown and repeated options, help); the
+// helpers here add what CLI11 does not: strict finite numbers, r,g,b triples ("one value = all
+// channels") and comma lists, each as a CLI11 validator and as a parser for the validated text.
+// Errors meant for the user are thrown as ArgError.
 #pragma once
 
 #include <array>
-#include <map>
 #include <optional>
-#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <CLI/CLI.hpp>
 
 namespace dms::fit {
 
@@ -17,29 +19,25 @@ struct ArgError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
-/// Parsed "--key value" pairs. Flags (options without value) are listed in `flags` when parsing.
-class ParsedArgs {
-  public:
-    /// Parses args. `valued`: option names taking a value; `flags`: names taking none (both
-    /// without the leading "--"). Unknown options, positional arguments, missing values and
-    /// repeated options throw ArgError.
-    ParsedArgs(std::span<const std::string> args, const std::vector<std::string> &valued,
-               const std::vector<std::string> &flags);
-    bool Has(const std::string &name) const { return values.count(name) != 0; }
-    /// The option's value, or nullopt.
-    std::optional<std::string> Get(const std::string &name) const;
-    /// Strict double (the whole string, finite). Throws ArgError naming the option.
-    std::optional<double> GetDouble(const std::string &name) const;
-    /// Strict int. Throws ArgError naming the option.
-    std::optional<int> GetInt(const std::string &name) const;
-    /// "r,g,b" (three finite numbers) or a single number used for all channels.
-    std::optional<std::array<double, 3>> GetTriple(const std::string &name) const;
-
-  private:
-    std::map<std::string, std::string> values;
-};
-
-/// Strict double parse of a whole string; throws ArgError("<what>: ...") on failure.
+/// Strict double parse of a whole string (finite, no trailing text); throws
+/// ArgError("<what>: ...") on failure.
 double ParseDoubleStrict(const std::string &text, const std::string &what);
+/// "a,b,c,..." of strict doubles (at least one).
+std::vector<double> ParseList(const std::string &text, const std::string &what);
+/// "r,g,b" (three strict doubles) or a single number used for all three channels.
+std::array<double, 3> ParseTriple(const std::string &text, const std::string &what);
+
+/// CLI11 validators for the three forms above (the message names the option).
+CLI::Validator FiniteNumber();
+CLI::Validator NumberList();
+CLI::Validator RgbTriple();
+
+/// The raw options of `dms_fit fit`, as parsed (profile_fit_job.h turns them into a FitJob).
+struct FitArgs {
+    std::optional<std::string> medium, sigmaA, sigmaSPrime, model, out, plot, energyRange;
+    std::optional<double> eta, scale, maxRelError, maxEnergyError;
+    std::optional<int> terms;
+    bool listMedia = false;
+};
 
 }  // namespace dms::fit

@@ -24,42 +24,19 @@
 namespace dms::fit {
 namespace {
 
-void PrintFitUsage(std::FILE *f) {
-    std::fprintf(
-        f,
-        "usage: dms_fit fit (--medium NAME | --sigma-a r,g,b --sigma-s-prime r,g,b) [--eta E]\n"
-        "                   [--scale S] --model burley|exp-sum|gauss-sum [--terms N]\n"
-        "                   --out PROFILE.json [--plot PROFILE.png] [--energy-range LO,HI]\n"
-        "                   [--max-rel-error T] [--max-energy-error T]\n"
-        "Fits, per channel, a compact profile to the better dipole (d'Eon 2012, exact Fresnel\n"
-        "moments) of the medium, with Ceres, and writes it as a profile file.\n"
-        "  --medium      a measured medium by its pbrt-v4 name (e.g. Marble, Skin1, 'Regular Milk';\n"
-        "                coefficients in mm^-1, eta of the table row)\n"
-        "  --sigma-a, --sigma-s-prime  reduced coefficients, 1/scene-unit (one value = all)\n"
-        "  --eta         n_medium / n_outside (default: the medium's, else 1.33)\n"
-        "  --scale       multiplies the coefficients (pbrt 'scale'; 1000 for a table medium in a\n"
-        "                scene modelled in metres). Default 1\n"
-        "  --model       burley:    R = A (e^{-r/d} + e^{-r/(3d)}) / (8 pi d r), A = total\n"
-        "                exp-sum:   R = sum w_i e^{-r/s_i} / (2 pi s_i^2)\n"
-        "                gauss-sum: R = sum w_i e^{-r^2/(2 v_i)} / (2 pi v_i)\n"
-        "  --terms       number of terms of exp-sum / gauss-sum, 1..8 (default: gauss-sum 8,\n"
-        "                exp-sum 6; burley: 1)\n"
-        "  --energy-range LO,HI  fit radii span the radii enclosing the fractions LO and HI of\n"
-        "                each channel's total diffuse reflectance (default 0.001,0.999)\n"
-        "  --max-rel-error T  fail if the max relative error of r R_d(r) over that range exceeds\n"
-        "                T (default: gauss-sum 0.05; exp-sum 0.25, as positive exponentials cannot\n"
-        "                follow the dipole's flat core; burley 20, its 1/r core makes the max\n"
-        "                error meaningless, judge it by RMS and energy)\n"
-        "  --max-energy-error T  fail if |sum w - total| / total exceeds T (default 0.01)\n"
-        "  --out         the profile file to write (JSON; see docs/profile_format.md)\n"
-        "  --list-media  print the names of the measured media and exit\n"
-        "  --plot        also draw r R_d(r) of reference and fit per channel (log-log) to a PNG\n"
-        "                (python3 + matplotlib, scripts/plot_profile.py or $DMS_PLOT_SCRIPT)\n"
-        "The fit works in optical units (rho = sigma_t' r), where the relative error of r R_d(r)\n"
-        "at log-spaced radii is minimised and the total is kept exactly (weights on a sphere\n"
-        "manifold). Exit status 0 on success; 1 on bad input or a fit outside the tolerances (the\n"
-        "file is then not written).\n");
-}
+constexpr const char *kFooter =
+    "Fits, per channel, a compact profile to the better dipole (d'Eon 2012, exact Fresnel\n"
+    "moments) of the medium, with Ceres, and writes it as a profile file (JSON; see\n"
+    "docs/profile_format.md). The models:\n"
+    "  burley:    R = A (e^{-r/d} + e^{-r/(3d)}) / (8 pi d r), A = total\n"
+    "  exp-sum:   R = sum w_i e^{-r/s_i} / (2 pi s_i^2)\n"
+    "  gauss-sum: R = sum w_i e^{-r^2/(2 v_i)} / (2 pi v_i)\n"
+    "The fit works in optical units (rho = sigma_t' r), where the relative error of r R_d(r)\n"
+    "at log-spaced radii is minimised and the total is kept exactly (weights on a sphere\n"
+    "manifold). Default --max-rel-error: gauss-sum 0.05; exp-sum 0.25, as positive\n"
+    "exponentials cannot follow the dipole's flat core; burley 20, its 1/r core makes the max\n"
+    "error meaningless (judge it by RMS and energy). Exit status 0 on success; 1 on bad input\n"
+    "or a fit outside the tolerances (the file is then not written).";
 
 /// Quotes a path for /bin/sh.
 std::string ShellQuote(const std::string &s) {
@@ -109,23 +86,14 @@ void Plot(const FitJobResult &job, const std::string &png) {
                                  "to choose the interpreter): " + cmd);
 }
 
-int Fit(std::span<const std::string> args) {
-    ParsedArgs a(args,
-                 {"medium", "sigma-a", "sigma-s-prime", "eta", "scale", "model", "terms", "out",
-                  "plot", "energy-range", "max-rel-error", "max-energy-error"},
-                 {"help", "list-media"});
-    if (a.Has("help")) {
-        PrintFitUsage(stdout);
-        return 0;
-    }
-    if (a.Has("list-media")) {  // one pbrt-v4 name per line (scripts/make-profiles.sh)
+int Fit(const FitArgs &a) {
+    if (a.listMedia) {  // one pbrt-v4 name per line (scripts/make-profiles.sh)
         for (const MeasuredMedium &m : MeasuredMedia())
             std::printf("%.*s\n", int(m.name.size()), m.name.data());
         return 0;
     }
     FitJob job = FitJobFromArgs(a);
-    const auto out = a.Get("out");
-    if (!out) throw ArgError("--out PROFILE.json is required");
+    if (!a.out) throw ArgError("--out PROFILE.json is required");
 
     FitJobResult r = RunFitJob(job);
     std::printf("%s", DescribeFitJob(r).c_str());
@@ -133,20 +101,62 @@ int Fit(std::span<const std::string> args) {
         std::fprintf(stderr, "dms_fit fit: error: %s\n", r.message.c_str());
         return 1;
     }
-    WriteProfileFile(*out, r.file);
-    std::printf("wrote %s\n", out->c_str());
-    if (auto png = a.Get("plot")) {
-        Plot(r, *png);
-        std::printf("wrote %s\n", png->c_str());
+    WriteProfileFile(*a.out, r.file);
+    std::printf("wrote %s\n", a.out->c_str());
+    if (a.plot) {
+        Plot(r, *a.plot);
+        std::printf("wrote %s\n", a.plot->c_str());
     }
     return 0;
 }
 
 }  // namespace
 
-int RunFit(std::span<const std::string> args) {
+CLI::App *AddFitCommand(CLI::App &app, FitArgs &a) {
+    CLI::App *cmd = app.add_subcommand(
+        "fit", "fit a compact profile (burley, exp-sum, gauss-sum) with Ceres");
+    cmd->footer(kFooter);
+    cmd->add_option("--medium", a.medium,
+                    "a measured medium by its pbrt-v4 name (e.g. Marble, Skin1, 'Regular Milk'; "
+                    "coefficients in mm^-1, eta of the table row)");
+    cmd->add_option("--sigma-a", a.sigmaA, "absorption coefficient, 1/scene-unit (r,g,b or one value)")
+        ->check(RgbTriple());
+    cmd->add_option("--sigma-s-prime", a.sigmaSPrime,
+                    "reduced scattering coefficient, 1/scene-unit (r,g,b or one value)")
+        ->check(RgbTriple());
+    cmd->add_option("--eta", a.eta, "n_medium / n_outside (default: the medium's, else 1.33)")
+        ->check(FiniteNumber());
+    cmd->add_option("--scale", a.scale,
+                    "multiplies the coefficients (pbrt 'scale'; 1000 for a table medium in a "
+                    "scene modelled in metres; default 1)")
+        ->check(FiniteNumber());
+    cmd->add_option("--model", a.model, "burley, exp-sum or gauss-sum")
+        ->check(CLI::IsMember({"burley", "exp-sum", "gauss-sum"}));
+    cmd->add_option("--terms", a.terms,
+                    "terms of exp-sum / gauss-sum, 1..8 (default: gauss-sum 8, exp-sum 6; "
+                    "burley: 1)");
+    cmd->add_option("--out", a.out, "the profile file to write (JSON)");
+    cmd->add_option("--plot", a.plot,
+                    "also draw r R_d(r) of reference and fit per channel (log-log) to a PNG "
+                    "(python3 + matplotlib, scripts/plot_profile.py or $DMS_PLOT_SCRIPT)");
+    cmd->add_option("--energy-range", a.energyRange,
+                    "LO,HI: fit radii span the radii enclosing these fractions of each "
+                    "channel's total diffuse reflectance (default 0.001,0.999)")
+        ->check(NumberList());
+    cmd->add_option("--max-rel-error", a.maxRelError,
+                    "fail if the max relative error of r R_d(r) over that range exceeds T "
+                    "(default: per model, see below)")
+        ->check(FiniteNumber());
+    cmd->add_option("--max-energy-error", a.maxEnergyError,
+                    "fail if |sum w - total| / total exceeds T (default 0.01)")
+        ->check(FiniteNumber());
+    cmd->add_flag("--list-media", a.listMedia, "print the names of the measured media and exit");
+    return cmd;
+}
+
+int RunFit(const FitArgs &a) {
     try {
-        return Fit(args);
+        return Fit(a);
     } catch (const std::exception &e) {
         std::fprintf(stderr, "dms_fit fit: error: %s\n", e.what());
         return 1;

@@ -11,46 +11,27 @@
 namespace dms::fit {
 namespace {
 
-void PrintInvertUsage(std::FILE *f) {
-    std::fprintf(
-        f,
-        "usage: dms_fit invert --albedo r,g,b --mfp r,g,b [--eta E] [--mfp-kind transport|diffuse]\n"
-        "                      [--json]\n"
-        "Finds, per channel, the reduced coefficients sigma_a, sigma_s' of a semi-infinite medium\n"
-        "whose better-dipole total diffuse reflectance (exact Fresnel moments) equals --albedo and\n"
-        "whose mean free path equals --mfp. Solved with Ceres (automatic derivatives) in\n"
-        "x = logit(alpha'), then checked by evaluating the library's profile forward.\n"
-        "  --albedo   total diffuse reflectance R_d per channel, in [0, 1] (one value = all)\n"
-        "             0 gives sigma_s' = 0, 1 gives sigma_a = 0 exactly\n"
-        "  --mfp      mean free path per channel, > 0, any length unit (the coefficients come out\n"
-        "             in its inverse)\n"
-        "  --mfp-kind transport (default): mfp = 1/sigma_t' = 1/(sigma_a + sigma_s'), the\n"
-        "             'mfp' of pbrt-v4's subsurface material for reduced coefficients (g = 0)\n"
-        "             diffuse: mfp = 1/sigma_tr, Jensen & Buhler 2002's diffuse mean free path\n"
-        "             (sigma_tr = sqrt(sigma_a / D), D = (2 sigma_a + sigma_s') / (3 sigma_t'^2))\n"
-        "  --eta      n_medium / n_outside, > 0 (default 1.3)\n"
-        "  --json     print the result as JSON\n"
-        "Exit status 0 on success, 1 on bad input or a failed forward check.\n");
-}
+constexpr const char *kFooter =
+    "Finds, per channel, the reduced coefficients sigma_a, sigma_s' of a semi-infinite medium\n"
+    "whose better-dipole total diffuse reflectance (exact Fresnel moments) equals --albedo and\n"
+    "whose mean free path equals --mfp. Solved with Ceres (automatic derivatives) in\n"
+    "x = logit(alpha'), then checked by evaluating the library's profile forward.\n"
+    "--mfp-kind transport: mfp = 1/sigma_t' = 1/(sigma_a + sigma_s'), the 'mfp' of pbrt-v4's\n"
+    "subsurface material for reduced coefficients (g = 0); diffuse: mfp = 1/sigma_tr, Jensen &\n"
+    "Buhler 2002's diffuse mean free path (sigma_tr = sqrt(sigma_a / D),\n"
+    "D = (2 sigma_a + sigma_s') / (3 sigma_t'^2)).\n"
+    "Exit status 0 on success, 1 on bad input or a failed forward check.";
 
-int Invert(std::span<const std::string> args) {
-    ParsedArgs a(args, {"albedo", "mfp", "eta", "mfp-kind"}, {"json", "help"});
-    if (a.Has("help")) {
-        PrintInvertUsage(stdout);
-        return 0;
-    }
-    auto albedo = a.GetTriple("albedo");
-    auto mfp = a.GetTriple("mfp");
-    if (!albedo || !mfp) throw ArgError("--albedo and --mfp are required (see --help)");
-    const double eta = a.GetDouble("eta").value_or(1.3);
-    MeanFreePathKind kind = MeanFreePathKind::Transport;
-    const std::string kindName = a.Get("mfp-kind").value_or("transport");
-    if (kindName == "diffuse") kind = MeanFreePathKind::Diffuse;
-    else if (kindName != "transport")
-        throw ArgError("--mfp-kind must be 'transport' or 'diffuse', got '" + kindName + "'");
+int Invert(const InvertArgs &a) {
+    const auto albedo = ParseTriple(a.albedo, "--albedo");
+    const auto mfp = ParseTriple(a.mfp, "--mfp");
+    const double eta = a.eta;
+    const MeanFreePathKind kind =
+        a.mfpKind == "diffuse" ? MeanFreePathKind::Diffuse : MeanFreePathKind::Transport;
+    const std::string &kindName = a.mfpKind;
     InversionResult r;
     try {
-        r = InvertAppearance(*albedo, *mfp, eta, kind);
+        r = InvertAppearance(albedo, mfp, eta, kind);
     } catch (const std::invalid_argument &e) {
         throw ArgError(e.what());
     }
@@ -58,7 +39,7 @@ int Invert(std::span<const std::string> args) {
         std::fprintf(stderr, "dms_fit invert: error: %s\n", r.message.c_str());
         return 1;
     }
-    if (a.Has("json")) {
+    if (a.json) {
         nlohmann::json j;
         j["model"] = "better-dipole";
         j["eta"] = eta;
@@ -87,7 +68,7 @@ int Invert(std::span<const std::string> args) {
         std::printf("%s: albedo %.9g mfp %.9g -> alpha' %.17g sigma_a %.9g sigma_s' %.9g\n"
                     "   forward: albedo %.12g (error %.2g) mfp %.12g (rel. error %.2g); "
                     "bisection alpha' %.17g; %d iterations, %s\n",
-                    names[c], (*albedo)[c], (*mfp)[c], ch.alphaPrime, ch.sigma_a,
+                    names[c], albedo[c], mfp[c], ch.alphaPrime, ch.sigma_a,
                     ch.sigma_s_prime, ch.albedoForward, ch.albedoError, ch.mfpForward,
                     ch.mfpRelError, ch.alphaPrimeBisection, ch.iterations,
                     ch.termination.c_str());
@@ -97,12 +78,31 @@ int Invert(std::span<const std::string> args) {
 
 }  // namespace
 
-int RunInvert(std::span<const std::string> args) {
+CLI::App *AddInvertCommand(CLI::App &app, InvertArgs &a) {
+    CLI::App *cmd = app.add_subcommand(
+        "invert", "find sigma_a, sigma_s' from diffuse albedo and mean free path");
+    cmd->footer(kFooter);
+    cmd->add_option("--albedo", a.albedo,
+                    "total diffuse reflectance R_d per channel in [0, 1] (r,g,b or one value; "
+                    "0 gives sigma_s' = 0, 1 gives sigma_a = 0 exactly)")
+        ->required()
+        ->check(RgbTriple());
+    cmd->add_option("--mfp", a.mfp,
+                    "mean free path per channel, > 0, any length unit (the coefficients come "
+                    "out in its inverse)")
+        ->required()
+        ->check(RgbTriple());
+    cmd->add_option("--eta", a.eta, "n_medium / n_outside, > 0 (default 1.3)")
+        ->check(FiniteNumber());
+    cmd->add_option("--mfp-kind", a.mfpKind, "transport (default) or diffuse, see below")
+        ->check(CLI::IsMember({"transport", "diffuse"}));
+    cmd->add_flag("--json", a.json, "print the result as JSON");
+    return cmd;
+}
+
+int RunInvert(const InvertArgs &a) {
     try {
-        return Invert(args);
-    } catch (const ArgError &e) {
-        std::fprintf(stderr, "dms_fit invert: error: %s\n", e.what());
-        return 1;
+        return Invert(a);
     } catch (const std::exception &e) {
         std::fprintf(stderr, "dms_fit invert: error: %s\n", e.what());
         return 1;

@@ -46,16 +46,15 @@ std::string List(const std::vector<double> &v) {
 
 }  // namespace
 
-FitJob FitJobFromArgs(const ParsedArgs &a) {
+FitJob FitJobFromArgs(const FitArgs &a) {
     FitJob job;
-    const bool haveMedium = a.Has("medium");
-    const bool haveCoeffs = a.Has("sigma-a") || a.Has("sigma-s-prime");
-    if (haveMedium == haveCoeffs)
+    const bool haveCoeffs = a.sigmaA || a.sigmaSPrime;
+    if (a.medium.has_value() == haveCoeffs)
         throw ArgError("give either --medium NAME or both --sigma-a and --sigma-s-prime");
-    job.scale = a.GetDouble("scale").value_or(1.0);
+    job.scale = a.scale.value_or(1.0);
     if (!(job.scale > 0)) throw ArgError("--scale must be > 0");
-    if (haveMedium) {
-        job.medium = *a.Get("medium");
+    if (a.medium) {
+        job.medium = *a.medium;
         auto m = FindMeasuredMedium(job.medium);
         if (!m) throw ArgError("unknown medium '" + job.medium + "' (names as in pbrt-v4, e.g. "
                                "Marble, Skin1, 'Regular Milk'; case-sensitive)");
@@ -63,32 +62,32 @@ FitJob FitJobFromArgs(const ParsedArgs &a) {
         job.lengthUnit = job.scale == 1 ? "mm" : "scene (1 unit = " + Format("%.9g", job.scale) +
                                                      " mm)";
     } else {
-        auto sa = a.GetTriple("sigma-a"), ss = a.GetTriple("sigma-s-prime");
-        if (!sa || !ss) throw ArgError("--sigma-a and --sigma-s-prime must be given together");
+        if (!a.sigmaA || !a.sigmaSPrime)
+            throw ArgError("--sigma-a and --sigma-s-prime must be given together");
+        const auto sa = ParseTriple(*a.sigmaA, "--sigma-a");
+        const auto ss = ParseTriple(*a.sigmaSPrime, "--sigma-s-prime");
         for (int c = 0; c < 3; ++c) {
-            if ((*sa)[c] < 0 || (*ss)[c] < 0)
-                throw ArgError("coefficients must be >= 0");
-            job.coefficients.sigma_a[c] = (*sa)[c] * job.scale;
-            job.coefficients.sigma_s_prime[c] = (*ss)[c] * job.scale;
+            if (sa[c] < 0 || ss[c] < 0) throw ArgError("coefficients must be >= 0");
+            job.coefficients.sigma_a[c] = sa[c] * job.scale;
+            job.coefficients.sigma_s_prime[c] = ss[c] * job.scale;
         }
         job.coefficients.eta = 1.33;
         job.lengthUnit = "scene";
     }
-    if (auto eta = a.GetDouble("eta")) job.coefficients.eta = *eta;
+    if (a.eta) job.coefficients.eta = *a.eta;
     if (!(job.coefficients.eta > 0)) throw ArgError("--eta must be > 0");
-    const auto model = a.Get("model");
-    if (!model) throw ArgError("--model burley|exp-sum|gauss-sum is required");
-    if (!ParseFitModel(*model, &job.options.model))
-        throw ArgError("--model must be burley, exp-sum or gauss-sum, got '" + *model + "'");
-    job.options.terms = a.GetInt("terms").value_or(DefaultTerms(job.options.model));
-    if (auto range = a.Get("energy-range")) {
-        auto comma = range->find(',');
-        if (comma == std::string::npos) throw ArgError("--energy-range must be LO,HI");
-        job.options.energyLow = ParseDoubleStrict(range->substr(0, comma), "--energy-range");
-        job.options.energyHigh = ParseDoubleStrict(range->substr(comma + 1), "--energy-range");
+    if (!a.model) throw ArgError("--model burley|exp-sum|gauss-sum is required");
+    if (!ParseFitModel(*a.model, &job.options.model))
+        throw ArgError("--model must be burley, exp-sum or gauss-sum, got '" + *a.model + "'");
+    job.options.terms = a.terms.value_or(DefaultTerms(job.options.model));
+    if (a.energyRange) {
+        const std::vector<double> range = ParseList(*a.energyRange, "--energy-range");
+        if (range.size() != 2) throw ArgError("--energy-range must be LO,HI");
+        job.options.energyLow = range[0];
+        job.options.energyHigh = range[1];
     }
-    if (auto t = a.GetDouble("max-rel-error")) job.maxRelError = *t;
-    if (auto t = a.GetDouble("max-energy-error")) job.maxEnergyError = *t;
+    if (a.maxRelError) job.maxRelError = *a.maxRelError;
+    if (a.maxEnergyError) job.maxEnergyError = *a.maxEnergyError;
     if (!(std::isnan(job.maxRelError) || job.maxRelError > 0))
         throw ArgError("--max-rel-error must be > 0");
     if (!(job.maxEnergyError >= 0)) throw ArgError("--max-energy-error must be >= 0");

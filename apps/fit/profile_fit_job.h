@@ -41,8 +41,8 @@ struct FitJobResult {
     std::string message;                      ///< why not
 };
 
-/// Builds a job from parsed `dms_fit fit` arguments; throws ArgError on bad input.
-FitJob FitJobFromArgs(const ParsedArgs &a);
+/// Builds a job from parsed `dms_fit fit` options; throws ArgError on bad input.
+FitJob FitJobFromArgs(const FitArgs &a);
 /// Runs the three fits and the checks. Throws std::invalid_argument for invalid options or a
 /// channel without a medium (sigma_a + sigma_s' = 0); a fit outside tolerance is ok = false.
 FitJobResult RunFitJob(const FitJob &job);

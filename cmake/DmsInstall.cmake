@@ -1,11 +1,11 @@
-# Installs libdms (library, public headers, CMake package dms::dms). Only libdms is exported: it is
-# what other renderers link. The host (pbrt_integration) and the apps install as programs.
+# Installs libdms (libraries, public headers, CMake package with dms::dms and dms::diffusion).
+# Only libdms is exported: it is what other renderers link. The host (pbrt_integration) and the apps install as programs.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 set(DMS_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/dms")
 
-install(TARGETS dms EXPORT dmsTargets
+install(TARGETS dms dms_diffusion EXPORT dmsTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
@@ -39,4 +39,6 @@ install(FILES scripts/plot_profile.py DESTINATION ${DMS_INSTALL_DATADIR}/scripts
 # Relocatable: the prefix is found from the .pc file's own place, so `--prefix` at install works.
 file(RELATIVE_PATH DMS_PC_TO_PREFIX "/root/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/root")
 configure_file(cmake/dms.pc.in "${PROJECT_BINARY_DIR}/dms.pc" @ONLY)
-install(FILES "${PROJECT_BINARY_DIR}/dms.pc" DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+configure_file(cmake/dms-diffusion.pc.in "${PROJECT_BINARY_DIR}/dms-diffusion.pc" @ONLY)
+install(FILES "${PROJECT_BINARY_DIR}/dms.pc" "${PROJECT_BINARY_DIR}/dms-diffusion.pc"
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -1,7 +1,8 @@
 # Installs the build tree into a scratch prefix, then, against that prefix only:
 #  - configures, builds and runs the consumer project (consumer + examples/minimal_host.cpp) with
 #    find_package(dms CONFIG REQUIRED);
-#  - compiles the consumer again with pkg-config's flags, if pkg-config is installed;
+#  - builds and runs tests/consumer_diffusion (dms::diffusion alone) with TBB made unfindable;
+#  - compiles both consumers again with pkg-config's flags (dms, dms-diffusion), if installed;
 #  - checks that the installed programs find their data under <prefix>/share/dms.
 set(prefix "${DMS_WORK_DIR}/prefix")
 file(REMOVE_RECURSE "${DMS_WORK_DIR}")
@@ -17,6 +18,12 @@ run(${CMAKE_COMMAND} -S "${DMS_CONSUMER_SRC}" -B "${DMS_WORK_DIR}/build" -G "${D
 run(${CMAKE_COMMAND} --build "${DMS_WORK_DIR}/build")
 run("${DMS_WORK_DIR}/build/consumer")
 run("${DMS_WORK_DIR}/build/minimal_host")
+# The diffusion part alone, with TBB made unfindable: dms::diffusion must need nothing else.
+run(${CMAKE_COMMAND} -S "${DMS_CONSUMER_SRC}/../consumer_diffusion" -B "${DMS_WORK_DIR}/build-diffusion"
+    -G "${DMS_GENERATOR}" -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release
+    -DCMAKE_DISABLE_FIND_PACKAGE_TBB=ON)
+run(${CMAKE_COMMAND} --build "${DMS_WORK_DIR}/build-diffusion")
+run("${DMS_WORK_DIR}/build-diffusion/consumer_diffusion")
 
 foreach(f scenes/default.pbrt profiles/marble.json scripts/plot_profile.py)
   if(NOT EXISTS "${prefix}/share/dms/${f}")
@@ -46,6 +53,15 @@ if(PKG_CONFIG)
   separate_arguments(flags UNIX_COMMAND "${flags}")
   run(c++ -std=c++20 "${DMS_CONSUMER_SRC}/main.cpp" -o "${DMS_WORK_DIR}/consumer_pc" ${flags})
   run("${DMS_WORK_DIR}/consumer_pc")
+  execute_process(COMMAND ${PKG_CONFIG} --static --cflags --libs dms-diffusion
+                  OUTPUT_VARIABLE flags OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0 OR flags MATCHES "tbb")
+    message(FATAL_ERROR "pkg-config dms-diffusion failed or names TBB: ${flags}")
+  endif()
+  separate_arguments(flags UNIX_COMMAND "${flags}")
+  run(c++ -std=c++20 "${DMS_CONSUMER_SRC}/../consumer_diffusion/main.cpp"
+      -o "${DMS_WORK_DIR}/consumer_diffusion_pc" ${flags})
+  run("${DMS_WORK_DIR}/consumer_diffusion_pc")
 else()
   message(STATUS "pkg-config not found: the dms.pc check is skipped")
 endif()

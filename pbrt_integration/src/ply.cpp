@@ -144,166 +144,274 @@ class DataReader {
     void SetLineStart(size_t s) { lineStart_ = s; }
 };
 
-}  // namespace
+SceneError Fail(const std::string &filename, int line, const std::string &msg) {
+    return SceneError(FileLoc(filename, line, line > 0 ? 1 : 0), msg);
+}
 
-PlyMesh ParsePly(std::string_view data, const std::string &filename, const PlyOptions &opts) {
-    auto fail = [&](int line, const std::string &msg) -> SceneError {
-        return SceneError(FileLoc(filename, line, line > 0 ? 1 : 0), msg);
-    };
-    if (data.size() >= 2 && (unsigned char)data[0] == 0x1f && (unsigned char)data[1] == 0x8b)
-        throw fail(0, "gzip-compressed PLY is not supported (decompress it first)");
-    if (data.empty()) throw fail(0, "not a PLY file (empty file)");
-    // ---- header ----
+// ---- header ------------------------------------------------------------------------------
+
+struct Header {
+    Format fmt = Format::Ascii;
+    std::vector<Element> elements;
+    size_t dataStart = 0;  ///< byte offset of the first byte after "end_header\n"
+    int lines = 0;         ///< header lines (the data starts on line lines + 1)
+};
+
+/// One "property ..." line (w[0] == "property").
+Property ParseProperty(const std::vector<std::string_view> &w, const std::string &file, int line) {
+    Property p;
+    if (w.size() == 5 && w[1] == "list") {
+        auto ct = ParseType(w[2]), it = ParseType(w[3]);
+        if (!ct || !it) throw Fail(file, line, "unknown PLY property type");
+        if (!IsIntegral(*ct)) throw Fail(file, line, "PLY list count type must be an integer type");
+        p.isList = true;
+        p.countType = *ct;
+        p.type = *it;
+        p.name = std::string(w[4]);
+    } else if (w.size() == 3) {
+        auto t = ParseType(w[1]);
+        if (!t) throw Fail(file, line, "unknown PLY property type \"" + std::string(w[1]) + "\"");
+        p.type = *t;
+        p.name = std::string(w[2]);
+    } else {
+        throw Fail(file, line, "bad PLY property line");
+    }
+    return p;
+}
+
+/// One "element NAME COUNT" line.
+Element ParseElement(const std::vector<std::string_view> &w, const std::string &file, int line) {
+    if (w.size() != 3) throw Fail(file, line, "bad PLY element line");
+    Element e;
+    e.name = std::string(w[1]);
+    e.line = line;
+    auto r = std::from_chars(w[2].data(), w[2].data() + w[2].size(), e.count);
+    if (r.ec != std::errc() || r.ptr != w[2].data() + w[2].size())
+        throw Fail(file, line, "bad element count \"" + std::string(w[2]) + "\"");
+    return e;
+}
+
+Header ParseHeader(std::string_view data, const std::string &file) {
+    Header h;
     size_t pos = 0;
     int line = 0;
-    Format fmt = Format::Ascii;
     bool haveFormat = false, ended = false;
-    std::vector<Element> elements;
-    while (pos < data.size()) {
+    while (pos < data.size() && !ended) {
         size_t eol = data.find('\n', pos);
         if (eol == std::string_view::npos) eol = data.size();
         std::string_view ln = data.substr(pos, eol - pos);
         pos = std::min(eol + 1, data.size());
         ++line;
-        if (ln.size() > 4096) throw fail(line, "PLY header line too long (corrupt header?)");
+        if (ln.size() > 4096) throw Fail(file, line, "PLY header line too long (corrupt header?)");
         std::vector<std::string_view> w = SplitWords(ln);
         if (line == 1) {
-            if (w.size() != 1 || w[0] != "ply") throw fail(1, "not a PLY file (missing \"ply\" magic)");
+            if (w.size() != 1 || w[0] != "ply")
+                throw Fail(file, 1, "not a PLY file (missing \"ply\" magic)");
             continue;
         }
-        if (w.empty()) continue;
-        if (w[0] == "comment" || w[0] == "obj_info") continue;
+        if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
         if (w[0] == "format") {
-            if (w.size() != 3 || w[2] != "1.0") throw fail(line, "bad PLY format line");
-            if (w[1] == "ascii") fmt = Format::Ascii;
-            else if (w[1] == "binary_little_endian") fmt = Format::BinaryLE;
-            else if (w[1] == "binary_big_endian") fmt = Format::BinaryBE;
-            else throw fail(line, "unknown PLY format \"" + std::string(w[1]) + "\"");
+            if (w.size() != 3 || w[2] != "1.0") throw Fail(file, line, "bad PLY format line");
+            if (w[1] == "ascii") h.fmt = Format::Ascii;
+            else if (w[1] == "binary_little_endian") h.fmt = Format::BinaryLE;
+            else if (w[1] == "binary_big_endian") h.fmt = Format::BinaryBE;
+            else throw Fail(file, line, "unknown PLY format \"" + std::string(w[1]) + "\"");
             haveFormat = true;
         } else if (w[0] == "element") {
-            if (w.size() != 3) throw fail(line, "bad PLY element line");
-            Element e;
-            e.name = std::string(w[1]);
-            e.line = line;
-            auto r = std::from_chars(w[2].data(), w[2].data() + w[2].size(), e.count);
-            if (r.ec != std::errc() || r.ptr != w[2].data() + w[2].size())
-                throw fail(line, "bad element count \"" + std::string(w[2]) + "\"");
-            elements.push_back(std::move(e));
+            h.elements.push_back(ParseElement(w, file, line));
         } else if (w[0] == "property") {
-            if (elements.empty()) throw fail(line, "PLY property before any element");
-            Property p;
-            if (w.size() == 5 && w[1] == "list") {
-                auto ct = ParseType(w[2]), it = ParseType(w[3]);
-                if (!ct || !it) throw fail(line, "unknown PLY property type");
-                if (!IsIntegral(*ct)) throw fail(line, "PLY list count type must be an integer type");
-                p.isList = true;
-                p.countType = *ct;
-                p.type = *it;
-                p.name = std::string(w[4]);
-            } else if (w.size() == 3) {
-                auto t = ParseType(w[1]);
-                if (!t) throw fail(line, "unknown PLY property type \"" + std::string(w[1]) + "\"");
-                p.type = *t;
-                p.name = std::string(w[2]);
-            } else {
-                throw fail(line, "bad PLY property line");
-            }
-            elements.back().props.push_back(p);
+            if (h.elements.empty()) throw Fail(file, line, "PLY property before any element");
+            h.elements.back().props.push_back(ParseProperty(w, file, line));
         } else if (w[0] == "end_header") {
             ended = true;
-            break;
         } else {
-            throw fail(line, "unexpected PLY header line \"" + std::string(ln.substr(0, 40)) + "\"");
+            throw Fail(file, line,
+                       "unexpected PLY header line \"" + std::string(ln.substr(0, 40)) + "\"");
         }
     }
-    if (!ended) throw fail(0, "truncated or corrupt PLY header (no end_header)");
-    if (!haveFormat) throw fail(0, "PLY header has no format line");
+    if (!ended) throw Fail(file, 0, "truncated or corrupt PLY header (no end_header)");
+    if (!haveFormat) throw Fail(file, 0, "PLY header has no format line");
+    h.dataStart = pos;
+    h.lines = line;
+    return h;
+}
 
-    // ---- find vertex/face layout ----
-    const Element *vertexEl = nullptr, *faceEl = nullptr;
-    for (const Element &e : elements) {
+// ---- what the mesh is made of ------------------------------------------------------------
+
+/// The vertex and face elements and the indices of the properties the mesh needs.
+struct Layout {
+    const Element *vertex = nullptr, *face = nullptr;
+    int x = -1, y = -1, z = -1, nx = -1, ny = -1, nz = -1, u = -1, v = -1;
+    int indices = -1;  ///< the face's vertex_indices list
+    bool hasNormals = false, hasUV = false;
+};
+
+/// The first property of e (in the element's order) that has one of the names, or -1.
+int FindProperty(const Element &e, std::initializer_list<const char *> names) {
+    for (size_t i = 0; i < e.props.size(); ++i)
+        for (const char *name : names)
+            if (e.props[i].name == name) return int(i);
+    return -1;
+}
+
+Layout FindLayout(const Header &h, const std::string &file, const PlyOptions &opts) {
+    Layout l;
+    for (const Element &e : h.elements) {
         if (e.name == "vertex") {
-            if (vertexEl) throw fail(e.line, "PLY has two \"vertex\" elements");
-            vertexEl = &e;
+            if (l.vertex) throw Fail(file, e.line, "PLY has two \"vertex\" elements");
+            l.vertex = &e;
         } else if (e.name == "face") {
-            if (faceEl) throw fail(e.line, "PLY has two \"face\" elements");
-            faceEl = &e;
+            if (l.face) throw Fail(file, e.line, "PLY has two \"face\" elements");
+            l.face = &e;
         }
     }
-    if (!vertexEl) throw fail(0, "PLY has no \"vertex\" element");
-    if (vertexEl->count > opts.maxVertices)
-        throw fail(vertexEl->line, "PLY declares " + std::to_string(vertexEl->count) +
-                                       " vertices, more than the limit of " +
-                                       std::to_string(opts.maxVertices));
-    if (faceEl && faceEl->count > opts.maxFaces)
-        throw fail(faceEl->line, "PLY declares " + std::to_string(faceEl->count) +
-                                     " faces, more than the limit of " +
-                                     std::to_string(opts.maxFaces));
-    auto findProp = [](const Element &e, const char *a, const char *b = nullptr,
-                       const char *c = nullptr) -> int {
-        for (size_t i = 0; i < e.props.size(); ++i) {
-            const std::string &n = e.props[i].name;
-            if (n == a || (b && n == b) || (c && n == c)) return int(i);
-        }
-        return -1;
-    };
-    int ix = findProp(*vertexEl, "x"), iy = findProp(*vertexEl, "y"), iz = findProp(*vertexEl, "z");
-    if (ix < 0 || iy < 0 || iz < 0) throw fail(vertexEl->line, "PLY vertex element lacks x, y or z");
-    int inx = findProp(*vertexEl, "nx"), iny = findProp(*vertexEl, "ny"), inz = findProp(*vertexEl, "nz");
-    bool hasN = inx >= 0 && iny >= 0 && inz >= 0;
-    int iu = findProp(*vertexEl, "u", "s", "texture_u");
-    int iv = findProp(*vertexEl, "v", "t", "texture_v");
-    if (iu < 0) iu = findProp(*vertexEl, "texture_s");
-    if (iv < 0) iv = findProp(*vertexEl, "texture_t");
-    bool hasUV = iu >= 0 && iv >= 0;
-    for (int i : {ix, iy, iz, hasN ? inx : ix, hasN ? iny : ix, hasN ? inz : ix, hasUV ? iu : ix,
-                  hasUV ? iv : ix})
-        if (vertexEl->props[size_t(i)].isList)
-            throw fail(vertexEl->line, "PLY vertex property \"" + vertexEl->props[size_t(i)].name +
-                                           "\" must not be a list");
-    int ifi = -1;
-    if (faceEl) {
-        ifi = findProp(*faceEl, "vertex_indices", "vertex_index");
-        if (ifi < 0 || !faceEl->props[size_t(ifi)].isList)
-            throw fail(faceEl->line, "PLY face element lacks a \"vertex_indices\" list");
-        if (!IsIntegral(faceEl->props[size_t(ifi)].type))
-            throw fail(faceEl->line, "PLY vertex_indices must have an integer item type");
+    if (!l.vertex) throw Fail(file, 0, "PLY has no \"vertex\" element");
+    const Element &ve = *l.vertex;
+    if (ve.count > opts.maxVertices)
+        throw Fail(file, ve.line, "PLY declares " + std::to_string(ve.count) +
+                                      " vertices, more than the limit of " +
+                                      std::to_string(opts.maxVertices));
+    if (l.face && l.face->count > opts.maxFaces)
+        throw Fail(file, l.face->line, "PLY declares " + std::to_string(l.face->count) +
+                                           " faces, more than the limit of " +
+                                           std::to_string(opts.maxFaces));
+    l.x = FindProperty(ve, {"x"});
+    l.y = FindProperty(ve, {"y"});
+    l.z = FindProperty(ve, {"z"});
+    if (l.x < 0 || l.y < 0 || l.z < 0) throw Fail(file, ve.line, "PLY vertex element lacks x, y or z");
+    l.nx = FindProperty(ve, {"nx"});
+    l.ny = FindProperty(ve, {"ny"});
+    l.nz = FindProperty(ve, {"nz"});
+    l.hasNormals = l.nx >= 0 && l.ny >= 0 && l.nz >= 0;
+    l.u = FindProperty(ve, {"u", "s", "texture_u"});
+    l.v = FindProperty(ve, {"v", "t", "texture_v"});
+    if (l.u < 0) l.u = FindProperty(ve, {"texture_s"});
+    if (l.v < 0) l.v = FindProperty(ve, {"texture_t"});
+    l.hasUV = l.u >= 0 && l.v >= 0;
+    const int x = l.x;
+    for (int i : {l.x, l.y, l.z, l.hasNormals ? l.nx : x, l.hasNormals ? l.ny : x,
+                  l.hasNormals ? l.nz : x, l.hasUV ? l.u : x, l.hasUV ? l.v : x})
+        if (ve.props[size_t(i)].isList)
+            throw Fail(file, ve.line, "PLY vertex property \"" + ve.props[size_t(i)].name +
+                                          "\" must not be a list");
+    if (l.face) {
+        l.indices = FindProperty(*l.face, {"vertex_indices", "vertex_index"});
+        if (l.indices < 0 || !l.face->props[size_t(l.indices)].isList)
+            throw Fail(file, l.face->line, "PLY face element lacks a \"vertex_indices\" list");
+        if (!IsIntegral(l.face->props[size_t(l.indices)].type))
+            throw Fail(file, l.face->line, "PLY vertex_indices must have an integer item type");
     }
+    return l;
+}
 
-    // ---- sizes vs file size, before any allocation ----
-    const size_t remaining = data.size() - pos;
-    {
-        long double need = 0;
-        for (const Element &e : elements) {
-            size_t minBytes = 0;
-            for (const Property &p : e.props) {
-                if (fmt == Format::Ascii) minBytes += 2;
-                else minBytes += p.isList ? TypeSize(p.countType) : TypeSize(p.type);
-            }
-            need += (long double)e.count * (long double)minBytes;
+/// Refuses a header that declares more data than the file holds, before any allocation.
+void CheckDataSize(const Header &h, size_t remaining, const std::string &file) {
+    long double need = 0;
+    for (const Element &e : h.elements) {
+        size_t minBytes = 0;
+        for (const Property &p : e.props) {
+            if (h.fmt == Format::Ascii) minBytes += 2;
+            else minBytes += p.isList ? TypeSize(p.countType) : TypeSize(p.type);
         }
-        if (fmt == Format::Ascii) need -= 1;  // the last value needs no separator
-        if (need > (long double)remaining)
-            throw fail(0, "PLY header declares more data than the file holds (needs at least " +
-                              std::to_string((unsigned long long)std::min<long double>(need, 1e19L)) +
-                              " bytes after the header, file has " + std::to_string(remaining) +
-                              "): truncated or corrupt");
+        need += (long double)e.count * (long double)minBytes;
     }
+    if (h.fmt == Format::Ascii) need -= 1;  // the last value needs no separator
+    if (need > (long double)remaining)
+        throw Fail(file, 0, "PLY header declares more data than the file holds (needs at least " +
+                                std::to_string((unsigned long long)std::min<long double>(need, 1e19L)) +
+                                " bytes after the header, file has " + std::to_string(remaining) +
+                                "): truncated or corrupt");
+}
+
+// ---- data --------------------------------------------------------------------------------
+
+/// Reads a list's length and checks it against what the file still holds.
+size_t ReadListLength(DataReader &rd, const Property &p, const Element &e, Format fmt) {
+    const double cnt = rd.Read(p.countType);
+    if (cnt < 0) rd.Fail("negative list length in element \"" + e.name + "\"");
+    // Before the cast: ASCII counts are not limited by the count type.
+    if (!(cnt <= double(rd.Remaining())))
+        rd.Fail("a list in element \"" + e.name +
+                "\" runs past the end of the file (truncated or corrupt)");
+    const size_t m = size_t(cnt);
+    const size_t minItem = fmt == Format::Ascii ? 2 : TypeSize(p.type);
+    if (m > rd.Remaining() / minItem + 1)
+        rd.Fail("a list of " + std::to_string(m) +
+                " items runs past the end of the file (truncated or corrupt)");
+    return m;
+}
+
+/// Face k's vertex_indices list of m items: a triangle or a quad (two triangles) is appended,
+/// any other polygon is read and skipped.
+void ReadFace(DataReader &rd, const Property &p, size_t m, uint64_t k, size_t nv, PlyMesh *mesh) {
+    uint32_t idx[4];
+    const bool ok = m == 3 || m == 4;
+    for (size_t q = 0; q < m; ++q) {
+        const double v = rd.Read(p.type);
+        if (!ok) continue;
+        if (!(v >= 0 && v < double(nv))) {  // also NaN; no cast of huge values
+            char text[32];
+            std::snprintf(text, sizeof text, "%.15g", v);
+            rd.Fail("face " + std::to_string(k) + ": vertex index " + text +
+                    " out of range (the PLY has " + std::to_string(nv) + " vertices)");
+        }
+        idx[q] = uint32_t(v);
+    }
+    if (!ok) {
+        ++mesh->skippedFaces;
+        return;
+    }
+    mesh->indices.insert(mesh->indices.end(), {idx[0], idx[1], idx[2]});
+    if (m == 4) {
+        mesh->indices.insert(mesh->indices.end(), {idx[0], idx[2], idx[3]});
+        ++mesh->quadCount;
+    }
+}
+
+/// Vertex k from its element's property values.
+void StoreVertex(DataReader &rd, const Layout &l, const std::vector<double> &vals, uint64_t k,
+                 PlyMesh *mesh) {
+    auto at = [&](int i) { return float(vals[size_t(i)]); };
+    const Vec3f pt{at(l.x), at(l.y), at(l.z)};
+    if (!IsFinite(pt)) rd.Fail("vertex " + std::to_string(k) + " has a non-finite coordinate");
+    mesh->p[size_t(k)] = pt;
+    if (l.hasNormals) {
+        const Vec3f nn{at(l.nx), at(l.ny), at(l.nz)};
+        if (!IsFinite(nn)) rd.Fail("vertex " + std::to_string(k) + " has a non-finite normal");
+        mesh->n[size_t(k)] = nn;
+    }
+    if (l.hasUV) {
+        mesh->uv[size_t(k)] = {at(l.u), at(l.v)};
+        if (!std::isfinite(mesh->uv[size_t(k)][0]) || !std::isfinite(mesh->uv[size_t(k)][1]))
+            rd.Fail("vertex " + std::to_string(k) + " has a non-finite uv");
+    }
+}
+
+}  // namespace
+
+PlyMesh ParsePly(std::string_view data, const std::string &filename, const PlyOptions &opts) {
+    if (data.size() >= 2 && (unsigned char)data[0] == 0x1f && (unsigned char)data[1] == 0x8b)
+        throw Fail(filename, 0, "gzip-compressed PLY is not supported (decompress it first)");
+    if (data.empty()) throw Fail(filename, 0, "not a PLY file (empty file)");
+    const Header h = ParseHeader(data, filename);
+    const Layout l = FindLayout(h, filename, opts);
+    const size_t remaining = data.size() - h.dataStart;
+    CheckDataSize(h, remaining, filename);
 
     PlyMesh mesh;
-    const size_t nv = size_t(vertexEl->count);
+    const size_t nv = size_t(l.vertex->count);
     mesh.p.resize(nv);
-    if (hasN) mesh.n.resize(nv);
-    if (hasUV) mesh.uv.resize(nv);
-    DataReader rd(data, pos, fmt, filename, line + 1);
-    rd.SetLineStart(pos);
+    if (l.hasNormals) mesh.n.resize(nv);
+    if (l.hasUV) mesh.uv.resize(nv);
+    DataReader rd(data, h.dataStart, h.fmt, filename, h.lines + 1);
+    rd.SetLineStart(h.dataStart);
     std::vector<double> vals;
-    for (const Element &e : elements) {
-        const bool isV = &e == vertexEl, isF = &e == faceEl;
+    for (const Element &e : h.elements) {
+        const bool isV = &e == l.vertex, isF = &e == l.face;
         if (isF) {
-            const Property &fp = e.props[size_t(ifi)];
-            size_t perTri = TypeSize(fp.countType) + 3 * TypeSize(fp.type);
-            size_t maxTris = fmt == Format::Ascii ? remaining / 8 : remaining / perTri;
+            const Property &fp = e.props[size_t(l.indices)];
+            const size_t perTri = TypeSize(fp.countType) + 3 * TypeSize(fp.type);
+            const size_t maxTris = h.fmt == Format::Ascii ? remaining / 8 : remaining / perTri;
             mesh.indices.reserve(std::min<size_t>(size_t(e.count), maxTris) * 3);
         }
         vals.resize(e.props.size());
@@ -315,62 +423,12 @@ PlyMesh ParsePly(std::string_view data, const std::string &filename, const PlyOp
                     vals[j] = rd.Read(p.type);
                     continue;
                 }
-                double cnt = rd.Read(p.countType);
-                if (cnt < 0) rd.Fail("negative list length in element \"" + e.name + "\"");
-                // Before the cast: ASCII counts are not limited by the count type.
-                if (!(cnt <= double(rd.Remaining())))
-                    rd.Fail("a list in element \"" + e.name +
-                            "\" runs past the end of the file (truncated or corrupt)");
-                size_t m = size_t(cnt);
-                size_t minItem = fmt == Format::Ascii ? 2 : TypeSize(p.type);
-                if (m > rd.Remaining() / minItem + 1)
-                    rd.Fail("a list of " + std::to_string(m) +
-                            " items runs past the end of the file (truncated or corrupt)");
-                if (isF && int(j) == ifi) {
-                    uint32_t idx[4];
-                    bool ok = m == 3 || m == 4;
-                    for (size_t q = 0; q < m; ++q) {
-                        double v = rd.Read(p.type);
-                        if (!ok) continue;
-                        if (!(v >= 0 && v < double(nv))) {  // also NaN; no cast of huge values
-                            char text[32];
-                            std::snprintf(text, sizeof text, "%.15g", v);
-                            rd.Fail("face " + std::to_string(k) + ": vertex index " + text +
-                                    " out of range (the PLY has " + std::to_string(nv) +
-                                    " vertices)");
-                        }
-                        idx[q] = uint32_t(v);
-                    }
-                    if (!ok) {
-                        ++mesh.skippedFaces;
-                        continue;
-                    }
-                    mesh.indices.insert(mesh.indices.end(), {idx[0], idx[1], idx[2]});
-                    if (m == 4) {
-                        mesh.indices.insert(mesh.indices.end(), {idx[0], idx[2], idx[3]});
-                        ++mesh.quadCount;
-                    }
-                } else {
+                const size_t m = ReadListLength(rd, p, e, h.fmt);
+                if (isF && int(j) == l.indices) ReadFace(rd, p, m, k, nv, &mesh);
+                else
                     for (size_t q = 0; q < m; ++q) rd.Read(p.type);
-                }
             }
-            if (isV) {
-                Vec3f pt{float(vals[size_t(ix)]), float(vals[size_t(iy)]), float(vals[size_t(iz)])};
-                if (!IsFinite(pt))
-                    rd.Fail("vertex " + std::to_string(k) + " has a non-finite coordinate");
-                mesh.p[size_t(k)] = pt;
-                if (hasN) {
-                    Vec3f nn{float(vals[size_t(inx)]), float(vals[size_t(iny)]), float(vals[size_t(inz)])};
-                    if (!IsFinite(nn))
-                        rd.Fail("vertex " + std::to_string(k) + " has a non-finite normal");
-                    mesh.n[size_t(k)] = nn;
-                }
-                if (hasUV) {
-                    mesh.uv[size_t(k)] = {float(vals[size_t(iu)]), float(vals[size_t(iv)])};
-                    if (!std::isfinite(mesh.uv[size_t(k)][0]) || !std::isfinite(mesh.uv[size_t(k)][1]))
-                        rd.Fail("vertex " + std::to_string(k) + " has a non-finite uv");
-                }
-            }
+            if (isV) StoreVertex(rd, l, vals, k, &mesh);
         }
     }
     return mesh;

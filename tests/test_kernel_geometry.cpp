@@ -427,7 +427,9 @@ TEST(KernelGeometry, ConeBoundIsTightOnAPlane) {
                 EXPECT_LE(cone[c], rd[c] * 1.01f + 1e-30f) << "r " << r << " c " << c;
                 EXPECT_GE(cone[c], rd[c] * 0.99f) << "r " << r << " c " << c;
             }
-            if (r >= 8) EXPECT_GT(all.g, 2 * cone.g) << "r " << r;
+            if (r >= 8) {
+                EXPECT_GT(all.g, 2 * cone.g) << "r " << r;
+            }
         }
     }
 }

@@ -91,9 +91,9 @@ struct ArbreeOptions {
     float relativeError = 0.02f;
     /// Largest number of triples in a camera sample's cut: a safety limit on the cost of one
     /// camera sample, not a quality setting (while it binds, relativeError has no effect there:
-    /// the cut is the same maxCut-triple refinement for any relativeError). >= 1. Sized so that
-    /// relativeError 0.01 converges on the close-up and the default scene (docs/integrator.md;
-    /// lightcuts' 1000 and the earlier 4000 bind there from relativeError 0.05 down).
+    /// the cut is the same maxCut-triple refinement for any relativeError). >= 1. With the
+    /// oriented kernel it binds on curved scenes from relativeError ~0.02 down (where and how
+    /// much: docs/integrator.md).
     int maxCut = 20000;
     /// Slots of the form-factor cache (the paper's runs: 1,000,000). >= 0; 0 disables caching.
     int64_t cacheEntries = 1'000'000;

@@ -36,7 +36,8 @@ Conventions (why each conversion is what it is):
 - Film: box pixel filter (the host averages stratified samples inside each pixel).
 
 Cache: with --cache DIR, the converged image is stored as DIR/<key>.exr with a DIR/<key>.json
-beside it (seconds, spp, per-pass timings); key = SHA-256 of the converted scene (every
+beside it (seconds, spp, per-pass timings; with --progressive also the cumulative image after
+each pass, DIR/<key>-spp<N>.exr, for the equal-time comparison of docs/validation.md); key = SHA-256 of the converted scene (every
 number, mesh bytes and image bytes), the spp, the seed and the Mitsuba version. A cache hit
 renders nothing.
 """
@@ -589,9 +590,10 @@ def ToMitsuba(mi, scene, workdir, hasher, maxDepth=-1):
     return d
 
 
-def Render(mi, sceneDict, spp, seed, progressive, log):
+def Render(mi, sceneDict, spp, seed, progressive, log, snapshot=None):
     """Renders in passes of doubling spp (1/2^k of the total each) and averages them; returns the
-    image and the cumulative (spp, seconds) after each pass."""
+    image and the cumulative (spp, seconds) after each pass. snapshot(done, image): called with
+    the cumulative image after every pass but the last (progressive only)."""
     scene = mi.load_dict(sceneDict)
     passes = [spp]
     if progressive:
@@ -608,6 +610,8 @@ def Render(mi, sceneDict, spp, seed, progressive, log):
         done += n
         timings.append((done, time.time() - t0))
         log(f"  mitsuba: {done}/{spp} spp, {timings[-1][1]:.1f} s")
+        if snapshot is not None and done < spp:
+            snapshot(done, (acc / done).astype(np.float32))
     return (acc / done).astype(np.float32), timings
 
 
@@ -656,11 +660,18 @@ def main():
         img = np.array(mi.Bitmap(exr), dtype=np.float32)[..., :3]
     else:
         log(f"to_mitsuba: rendering {a.scene} at {a.spp} spp ({scene.film[0]}x{scene.film[1]})")
-        img, timings = Render(mi, d, a.spp, a.seed, a.progressive, log)
+        snaps = []
+        snapshot = None
+        if a.cache is not None and a.progressive:
+            def snapshot(done, im):
+                mi.Bitmap(im).write(os.path.join(cache, f"{key}-spp{done}.exr"))
+                snaps.append(done)
+        img, timings = Render(mi, d, a.spp, a.seed, a.progressive, log, snapshot)
         info = {"scene": os.path.abspath(a.scene), "spp": a.spp, "seed": a.seed,
                 "mitsuba": mi.__version__, "variant": "scalar_rgb", "integrator": "volpath",
                 "seconds": timings[-1][1], "time_vs_spp": timings,
-                "threads": a.threads or os.cpu_count(), "load": os.getloadavg()}
+                "threads": a.threads or os.cpu_count(), "load": os.getloadavg(),
+                "snapshots": {str(n): f"{key}-spp{n}.exr" for n in snaps}}
         if a.cache is not None:
             mi.Bitmap(img).write(exr + ".tmp.exr")
             os.replace(exr + ".tmp.exr", exr)

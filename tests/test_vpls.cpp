@@ -237,15 +237,36 @@ std::pair<double, double> PowerAndError(const VplSet &v, bool (*keep)(const Vpl 
 }
 }  // namespace
 
+/// Integral of the oriented kernel over a sphere of radius R for an entry point on it (the same
+/// for every entry point): exit points at polar angle th from the entry, midpoint rule in th.
+std::array<double, 3> OrientedKernelOverSphere(const DiffusionProfile &planar, double R) {
+    const DiffusionProfile k = planar.WithGeometry(KernelGeometry::Oriented);
+    std::array<double, 3> sum{};
+    const int n = 200000;
+    for (int i = 0; i < n; ++i) {
+        double th = (i + 0.5) / n * kPi;
+        std::array<double, 3> no{std::sin(th), std::cos(th), 0.0};
+        std::array<double, 3> d{R * no[0], R * (no[1] - 1), 0.0};
+        std::array<double, 3> v = k.KernelDouble(d, {0.0, 1.0, 0.0}, no);
+        for (int c = 0; c < 3; ++c) sum[c] += v[c] * 2 * kPi * R * R * std::sin(th) * kPi / n;
+    }
+    return sum;
+}
+
 TEST(Vpls, TranslucentSphereExitPowerIsIncidentTimesAlbedo) {
     // A light at distance D = 2 from a translucent sphere of radius 1 whose medium is given
     // by its total diffuse reflectance (the albedo, 0.8 / 0.5 / 0.2). With vpldepth 1 the VPLs are
     // the first diffusion exits; their power must be the transmitted incident flux
-    // I int F_t(eta, cos theta_i) dw over the sphere's cap, times the albedo, times the exit energy
-    // fraction 2 int F_t mu dmu. (On a sphere the area within chord distance d of a point is
-    // pi d^2, so the kernel integrates to the plane's total; the mean free path 0.02 keeps the
-    // profile's tail far inside the diameter.)
+    // I int F_t(eta, cos theta_i) dw over the sphere's cap, times the kernel's integral over the
+    // sphere, times the exit energy fraction 2 int F_t mu dmu. Planar kernel: on a sphere the
+    // area within chord distance d of a point is pi d^2, so the kernel integrates to the plane's
+    // total, the albedo (the mean free path 0.02 keeps the profile's tail far inside the
+    // diameter). Oriented kernel (the default): the quadrature of the kernel over the sphere,
+    // which exceeds the albedo (red, whose diffusion length is longest, by ~23%): the exits carry
+    // the kernel the gathers render the sphere with.
     // A spot light whose cone is the sphere's silhouette, so that nearly every photon counts.
+    for (KernelGeometry geom : {KernelGeometry::Planar, KernelGeometry::Oriented}) {
+    SCOPED_TRACE(geom == KernelGeometry::Planar ? "planar" : "oriented");
     auto s = Build(R"(LightSource "spot" "rgb I" [1 1 1] "point3 from" [0 0 2] "point3 to" [0 0 0]
   "float coneangle" 30 "float conedelta" 0
 Material "subsurface" )" + MediumWithAlbedo({0.8, 0.5, 0.2}, 0.02, 1.33) + R"(
@@ -254,6 +275,7 @@ Shape "sphere" "float radius" 1
     VplOptions o = Only(0, 0, 20000);
     o.maxDepth = 1;
     o.translucentSplit = 1;  // one VPL per path: PowerAndError's standard error holds
+    o.kernelGeometry = geom;
     VplSet v = GenerateVpls(*s, o);
     ASSERT_EQ(v.counts.translucent, v.counts.indirect);
     ASSERT_GE(v.counts.translucent, 20000);
@@ -275,7 +297,13 @@ Shape "sphere" "float radius" 1
     }
     phiT *= thetaMax / n;
     const double K = ExitEnergyFraction(eta);
-    const double albedo[3] = {0.8, 0.5, 0.2};
+    std::array<double, 3> albedo{0.8, 0.5, 0.2};
+    if (geom == KernelGeometry::Oriented) {
+        const std::array<double, 3> planar = albedo;
+        albedo = OrientedKernelOverSphere(s->Media()[0], R);
+        EXPECT_GT(albedo[0], 1.1 * planar[0]);  // the finite body's extra light (red: +23%)
+        for (int c = 0; c < 3; ++c) EXPECT_GT(albedo[c], planar[c]);
+    }
     for (int c = 0; c < 3; ++c) {
         auto [got, err] = PowerAndError(v, [](const Vpl &) { return true; }, c);
         double want = phiT * albedo[c] * K;
@@ -308,6 +336,7 @@ Shape "sphere" "float radius" 1
     EXPECT_GT(direct, 0);
     EXPECT_LE(self, 1e-5 * direct);
     RecordProperty("sphere_self_over_direct", std::to_string(self / direct));
+    }
 }
 
 TEST(Vpls, TranslucentExitsContinueWithTheFluxTheyLetOut) {
@@ -344,7 +373,9 @@ TEST(Vpls, ThinTranslucentSlabTransmitsToItsFarSide) {
     // carry the kernel libdms renders the slab's faces with, R_d of the Euclidean distance: the
     // top face (a plane through the entry) its whole total, the albedo; the bottom face the
     // share beyond the thickness, int_h^rMax 2 pi d R_d(d) dd (a bottom point at in-plane
-    // distance r lies at sqrt(r^2 + h^2)). The light transmitted by the thin slab leaves below it.
+    // distance r lies at sqrt(r^2 + h^2)); with the oriented kernel (the default) the bottom gets
+    // the quadrature of that kernel over the bottom plane. The light transmitted by the thin slab
+    // leaves below it.
     // (So on parts thinner than the profile's reach the kernel lets out more than the albedo:
     // docs/integrator.md.)
     auto s = Build(R"(LightSource "point" "rgb I" [1 1 1] "point3 from" [0 0.5 0]
@@ -352,9 +383,12 @@ Material "subsurface" )" + MediumWithAlbedo({0.9, 0.9, 0.9}, 0.05, 1.33) + R"(
 Shape "trianglemesh" "point3 P" [-10 0 -10  10 0 -10  10 0 10  -10 0 10  -10 -0.1 -10  10 -0.1 -10  10 -0.1 10  -10 -0.1 10]
   "integer indices" [0 2 1 0 3 2  4 5 6 4 6 7  0 1 5 0 5 4  1 2 6 1 6 5  2 3 7 2 7 6  3 0 4 3 4 7]
 )");
+    for (KernelGeometry geom : {KernelGeometry::Planar, KernelGeometry::Oriented}) {
+    SCOPED_TRACE(geom == KernelGeometry::Planar ? "planar" : "oriented");
     VplOptions o = Only(0, 0, 8000);
     o.maxDepth = 1;
     o.translucentSplit = 1;
+    o.kernelGeometry = geom;
     VplSet v = GenerateVpls(*s, o);
     ASSERT_GE(v.counts.translucent, 8000);
     const double eta = 1.33, H = 0.5, h = 0.1;
@@ -376,6 +410,18 @@ Shape "trianglemesh" "point3 P" [-10 0 -10  10 0 -10  10 0 10  -10 0 10  -10 -0.
         all += f;
         if (d > h) beyond += f;
     }
+    if (geom == KernelGeometry::Oriented) {
+        // The bottom face at in-plane distance r from the entry, normal -y: the oriented
+        // kernel's dipole lies along the entry normal +y, its flux is taken along -y.
+        const DiffusionProfile k = prof.WithGeometry(KernelGeometry::Oriented);
+        const double planarBeyond = beyond;
+        beyond = 0;
+        for (int i = 0; i < m; ++i) {
+            double r = (i + 0.5) / m * rs.RMax();
+            beyond += 2 * kPi * r * k.KernelDouble({r, -h, 0.0}, {0.0, 1.0, 0.0}, {0.0, -1.0, 0.0})[0] * rs.RMax() / m;
+        }
+        EXPECT_GT(beyond, 1.2 * planarBeyond);  // the kernel transmits more through the slab
+    }
     const double K = ExitEnergyFraction(eta);
     auto [top, errTop] = PowerAndError(v, [](const Vpl &l) { return l.n.y > 0.5f; });
     auto [bottom, errBottom] = PowerAndError(v, [](const Vpl &l) { return l.n.y < -0.5f; });
@@ -387,6 +433,7 @@ Shape "trianglemesh" "point3 P" [-10 0 -10  10 0 -10  10 0 10  -10 0 10  -10 -0.
     EXPECT_LT(errBottom, 0.05 * bottom);
     RecordProperty("slab_bottom_ratio", std::to_string(bottom / wantBottom));
     RecordProperty("slab_top_ratio", std::to_string(top / wantTop));
+    }
 }
 
 TEST(Vpls, FloorInTheShadowOfATranslucentSphereGetsItsRedLight) {

@@ -205,6 +205,7 @@ IntegratorStats SubsurfaceIntegrator::Render(HostScene &scene, const RenderSetti
     VplOptions vplOptions = settings_.vpl;
     vplOptions.seed = render.seed;
     vplOptions.exitNormalization = settings_.common.exitNormalization;
+    vplOptions.kernelGeometry = settings_.common.kernelGeometry;
     VplSet vpls = GenerateVpls(scene, vplOptions);
     stats.vplSeconds = SecondsSince(t0);
     stats.vpls = int64_t(vpls.vpls.size());

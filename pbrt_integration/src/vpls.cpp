@@ -134,6 +134,9 @@ struct TranslucentContext {
     int split = 1;  ///< exits stored per translucent hit
     ExitNormalization norm = ExitNormalization::Jensen;
     std::vector<std::optional<RadialSampler>> samplers;  ///< indexed like HostScene::Media()
+    /// The media with the render's kernel geometry (VplOptions::kernelGeometry), indexed alike:
+    /// the exits are weighted with the kernel the gathers use.
+    std::vector<DiffusionProfile> kernels;
 };
 
 /// A sampled diffusion exit of a photon that arrived at a translucent surface.
@@ -145,7 +148,9 @@ struct TranslucentExit {
 
 /// Samples the exit of a photon arriving along `dIn` at `hit` on object `obj` (vpls.h): entry
 /// Fresnel, radial distance, probe ray, uniform choice among the probe's hits on the object,
-/// weight F_t R_d n_hits K / q. False if nothing leaves (total reflection, probe missed).
+/// weight F_t Kernel(x_o - x_i, n_i, n_o) n_hits K / q (prof carries the render's kernel
+/// geometry; the probe density q is the planar profile's, which the oriented kernel equals on a
+/// plane). False if nothing leaves (total reflection, probe missed).
 bool SampleTranslucentExit(const HostScene &scene, const RadialSampler &rs, const DiffusionProfile &prof,
                            float K, const SurfaceHit &hit, Vec3f dIn, int obj, HostRng &rng,
                            TranslucentExit *ex) {
@@ -199,7 +204,10 @@ bool SampleTranslucentExit(const HostScene &scene, const RadialSampler &rs, cons
     if (!(q > 0)) return false;
     ex->p = h.p;
     ex->n = h.ng * side;
-    ex->weight = prof.Rd(dist) * (Ft * float(n) * K / q);
+    // The kernel's normals point out of the medium: the entry's shading normal on the arrival
+    // side, the exit's shading normal turned to the side of its outward geometric normal.
+    const Vec3f nExit = Dot(h.ns, ex->n) < 0 ? -h.ns : h.ns;
+    ex->weight = prof.Kernel(d, axes[0], nExit) * (Ft * float(n) * K / q);
     return IsFinite(ex->weight) && !IsBlack(ex->weight);
 }
 
@@ -228,7 +236,7 @@ PathCounts TracePhotonPath(const HostScene &scene, const std::vector<float> &lum
             if (!tc.enabled || obj < 0) return counts;
             uint32_t medium = scene.Objects()[size_t(obj)].medium;
             if (medium >= tc.samplers.size() || !tc.samplers[medium]) return counts;
-            const DiffusionProfile &prof = scene.Media()[medium];
+            const DiffusionProfile &prof = tc.kernels[medium];
             const float exitNorm = prof.ExitNormalizationConstant();
             const float K = tc.norm == ExitNormalization::Jensen ? exitNorm : 1.f;
             if (!(exitNorm > 0)) return counts;
@@ -291,6 +299,7 @@ TranslucentContext MakeTranslucentContext(const HostScene &scene, const VplOptio
     tc.norm = o.exitNormalization;
     if (!tc.enabled) return tc;
     tc.samplers.resize(scene.Media().size());
+    for (const DiffusionProfile &m : scene.Media()) tc.kernels.push_back(m.WithGeometry(o.kernelGeometry));
     for (const TranslucentObject &obj : scene.Objects())
         if (obj.medium < tc.samplers.size() && !tc.samplers[obj.medium])
             tc.samplers[obj.medium].emplace(scene.Media()[obj.medium]);

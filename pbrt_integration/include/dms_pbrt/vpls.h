@@ -28,7 +28,10 @@
 //    channel picked uniformly, RadialSampler), an angle phi, and a probe ray along one axis of
 //    the entry frame (normal 1/2, each tangent 1/4) through the ball of radius rMax around x_i,
 //    as pbrt-v3's BSSRDF sampling; one of the probe's hits on the same object is taken
-//    uniformly. Its weight is F_t(cos theta_i) R_d(|x_o - x_i|) n_hits / q(x_o) per channel,
+//    uniformly. Its weight is F_t(cos theta_i) S(x_o - x_i, n_i, n_o) n_hits / q(x_o) per channel,
+//    with S the render's kernel (DiffusionProfile::Kernel with "kernel", VplOptions::
+//    kernelGeometry: the oriented kernel by default, which carries the light a finite body
+//    transmits; R_d(|x_o - x_i|) for "planar") and
 //    with q the expected number of probe hits per unit area at x_o over every axis and channel
 //    (geometric normal), so the expected exitance equals the kernel's over the object's
 //    surface. Far sides closer than rMax (thin or backlit parts) are found by the same probes:
@@ -78,6 +81,9 @@ struct VplOptions {
     /// The exit factor convention of the render (the integrator copies CommonOptions's): sets
     /// the energy K a translucent exit lets out (see the file comment).
     ExitNormalization exitNormalization = CommonOptions{}.exitNormalization;
+    /// The kernel geometry of the render (the integrator copies CommonOptions's): the exits of
+    /// translucent surfaces are weighted with the kernel the gathers use (see the file comment).
+    KernelGeometry kernelGeometry = CommonOptions{}.kernelGeometry;
     uint64_t seed = 0;         ///< all randomness (dms_render --seed)
     bool IsValid(std::string *why) const;
 };

@@ -524,3 +524,42 @@ TEST(Render, SlabSingleScatteringThroughTheHostMatchesClosedForm) {
     EXPECT_EQ(stats.counts.singleScatteringQueries, 256 * (1 + common.singleScatteringSamples));
     RecordProperty("slab_single_scattering", std::to_string(mean));
 }
+
+TEST(Render, ThinTranslucentSlabTransmitsTheUnscatteredBackground) {
+    // A 0.3-thick slab (sigma_t 2.001 + 1 + 0.5 per channel, almost no scattering) seen head-on
+    // in front of a bright quad emitter, under a dim sky; the multiple-scattering callback
+    // returns 0. A centre pixel is the mirror image of the sky, F(1) L_sky, plus the emitter
+    // seen through the slab, (1 - F(1))^2 exp(-sigma_t h) L_e (normal incidence in and out).
+    // transmission = false: the mirror term alone. A thick slab (h = 30) transmits nothing.
+    const double eta = 1.4, Ls = 0.1, Le = 3;
+    for (double h : {0.3, 30.0}) {
+        auto s = HostScene::Build(ParseSceneString(
+            "LookAt 0 0 10  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 2\n"
+            "Film \"rgb\" \"integer xresolution\" 8 \"integer yresolution\" 8\n"
+            "Sampler \"zsobol\" \"integer pixelsamples\" 4\nPixelFilter \"box\"\nWorldBegin\n"
+            "LightSource \"infinite\" \"rgb L\" [0.1 0.1 0.1]\n"
+            "AttributeBegin\nAreaLightSource \"diffuse\" \"rgb L\" [3 3 3]\n"
+            "Shape \"trianglemesh\" \"point3 P\" [-50 -50 -40  50 -50 -40  50 50 -40  -50 50 -40] "
+            "\"integer indices\" [0 1 2 0 2 3]\nAttributeEnd\n"
+            "Material \"subsurface\" \"rgb sigma_a\" [2 1 0.5] \"rgb sigma_s\" [0.001 0.001 0.001] "
+            "\"float g\" 0 \"float eta\" 1.4\n" +
+                Box({-20, -20, float(-h)}, {20, 20, 0}),
+            "thin.pbrt"));
+        VplSet v = GenerateVpls(*s, Only(0, 0, 0));
+        MultipleScatteringFn ms = [](std::span<const CameraSample> cs) { return std::vector<RGB>(cs.size()); };
+        const double F = FrDielectric(1.0, eta);
+        const double sigmaT[3] = {2.001, 1.001, 0.501};
+        for (bool on : {true, false}) {
+            RenderSettings rs;
+            rs.transmission = on;
+            RenderOutput out = RenderImage(*s, v, rs, ms);
+            for (int c = 0; c < 3; ++c) {
+                double want = F * Ls + (on ? (1 - F) * (1 - F) * std::exp(-sigmaT[c] * h) * Le : 0.0);
+                // The view is within 0.1 degrees of normal incidence; at h = 30 the 1e-7 that
+                // passes continues by Russian roulette (transmittance < 1%).
+                EXPECT_NEAR(out.image.At(4, 4)[c], want, 2e-4 * want + 1e-6) << "h " << h << " on " << on << " c " << c;
+            }
+            EXPECT_EQ(out.counts.transmissionRays > 0, on);
+        }
+    }
+}

@@ -352,8 +352,10 @@ Material "diffuse" "rgb reflectance" [0.5 0.5 0.5]
 Shape "trianglemesh" "point3 P" [-3 -3 -3  3 -3 -3  3 3 -3  -3 3 -3  -3 -3 3  3 -3 3  3 3 3  -3 3 3]
   "integer indices" [0 1 2 0 2 3  4 6 5 4 7 6  0 4 5 0 5 1  3 2 6 3 6 7  0 3 7 0 7 4  1 5 6 1 6 2]
 )");
-    VplOptions o = Only(0, 0, 16000);  // default translucentsplit: the path goes on from one
+    VplOptions o = Only(0, 0, 16000);  // 8 exits per hit: the path goes on from one
     o.maxDepth = 2;
+    o.translucentSplit = 8;
+    o.translucentHits = 0;
     VplSet v = GenerateVpls(*s, o);
     ASSERT_GT(v.counts.translucent, 30000);
     ASSERT_GT(v.counts.indirect - v.counts.translucent, 5000);
@@ -472,6 +474,65 @@ Shape "sphere" "float radius" 1
     EXPECT_GT(on.r, 2 * on.g);
     EXPECT_GT(on.g, on.b);
     RecordProperty("umbra_rgb", std::to_string(on.r) + " " + std::to_string(on.g) + " " + std::to_string(on.b));
+}
+
+TEST(Vpls, SmallTranslucentObjectGetsItsHitTargetWithUnbiasedPowers) {
+    // A point light 2 above a large floor (reflectance 0.5) and a small translucent sphere
+    // (radius 0.2, centre 1.8 from the light) that catches ~0.3% of the photons; vpldepth 1.
+    // The floor VPLs (normalised by the paths of the first phase) must carry rho I times the
+    // floor's solid angle minus the sphere's shadow, the exits (normalised by every path)
+    // I phi_T albedo K as in the test above (planar kernel); "translucenthits" H = 1000 gets at
+    // least H hits and cuts the exits' standard error against H = 0 (the indirect budget alone).
+    auto s = Build(R"(LightSource "point" "rgb I" [1 1 1] "point3 from" [0 2 0]
+Material "diffuse" "rgb reflectance" [0.5 0.5 0.5]
+Shape "trianglemesh" "point3 P" [-1000 0 -1000  1000 0 -1000  1000 0 1000  -1000 0 1000] "integer indices" [0 2 1 0 3 2]
+Material "subsurface" )" + MediumWithAlbedo({0.8, 0.5, 0.2}, 0.002, 1.33) + R"(
+Translate 1.5 1 0
+Shape "sphere" "float radius" 0.2
+)");
+    const double eta = 1.33, R = 0.2, D = std::sqrt(1.5 * 1.5 + 1.0);
+    const double thetaMax = std::asin(R / D);
+    double phiT = 0;
+    const int n = 20000;
+    for (int i = 0; i < n; ++i) {
+        double th = (i + 0.5) / n * thetaMax;
+        double b = D * std::sin(th) / R;
+        phiT += FtDielectric(std::sqrt(std::max(0.0, 1 - b * b)), eta) * 2 * kPi * std::sin(th);
+    }
+    phiT *= thetaMax / n;
+    const double capSolidAngle = 2 * kPi * (1 - std::cos(thetaMax));
+    const double floorSolidAngle = 2 * kPi * (1 - 2 / std::sqrt(4 + 2 * 1000.0 * 1000.0)) - capSolidAngle;
+    const double wantExits = phiT * 0.8 * ExitEnergyFraction(eta), wantFloor = 0.5 * floorSolidAngle;
+    double errExits[2] = {0, 0};
+    for (int h : {0, 1000}) {
+        VplOptions o = Only(0, 0, 8000);
+        o.maxDepth = 1;
+        o.translucentSplit = 1;
+        o.translucentHits = h;
+        o.kernelGeometry = KernelGeometry::Planar;
+        VplSet v = GenerateVpls(*s, o);
+        EXPECT_GE(v.counts.translucentHits, h);
+        EXPECT_EQ(v.counts.translucent, v.counts.translucentHits);
+        EXPECT_GE(v.counts.photonPaths, v.counts.diffusePhotonPaths);
+        // Per class: sum of powers and its standard error with the class's path count.
+        auto classPower = [&](bool exits, double paths) {
+            double sum = 0, sum2 = 0;
+            for (const Vpl &l : v.vpls) {
+                if (l.type != VplType::Oriented || (Length(l.p - Vec3f(1.5f, 1, 0)) < 0.21f) != exits) continue;
+                double p = VplPower(l)[0];
+                sum += p;
+                sum2 += p * p;
+            }
+            return std::make_pair(sum, std::sqrt(std::max(0.0, sum2 - sum * sum / paths)));
+        };
+        auto [exitsP, eErr] = classPower(true, double(v.counts.photonPaths));
+        auto [floorP, fErr] = classPower(false, double(v.counts.diffusePhotonPaths));
+        EXPECT_NEAR(exitsP, wantExits, 4 * eErr + 0.01 * wantExits) << "H " << h;
+        EXPECT_NEAR(floorP, wantFloor, 4 * fErr + 0.005 * wantFloor) << "H " << h;
+        errExits[h > 0] = eErr / exitsP;
+        RecordProperty("exits_ratio_H" + std::to_string(h), std::to_string(exitsP / wantExits));
+    }
+    EXPECT_LT(errExits[1], 0.5 * errExits[0]);
 }
 
 TEST(Vpls, RadialSamplerMatchesTheClosedFormTotal) {

@@ -43,6 +43,7 @@ void ReadCommon(const ParameterDictionary &p, IntegratorSettings *s) {
     else if (shading == "exact") s->mrcsDiffuse = false;
     else Fail(p, "diffuseshading", "\"diffuseshading\" must be \"mrcs\", \"mrcspersample\" or \"exact\", not \"" + shading + "\"");
     c.singleScattering = p.GetOneBool("singlescattering", c.singleScattering);
+    s->transmission = p.GetOneBool("transmission", s->transmission);
     c.singleScatteringSamples = p.GetPositiveInt("singlescatteringsamples", c.singleScatteringSamples);
     s->mrcs.rows = p.GetPositiveInt("mrcsrows", s->mrcs.rows);
     s->mrcs.columns = p.GetPositiveInt("mrcsclusters", s->mrcs.columns);
@@ -112,14 +113,14 @@ const std::map<std::string, std::vector<std::string>> &PbrtV4IntegratorParameter
 const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
     static const std::vector<std::string> names = {
         "envvpls", "envsampling", "areavpls", "indirectvpls", "vpldepth", "vplclamp", "translucentlight",
-        "translucentsplit",
+        "translucentsplit", "translucenthits",
         "sampleradius", "surfacesamples", "radiuspermfp", "exitnormalization", "kernel", "diffuseshading",
         "mrcsrows", "mrcsclusters", "singlescattering", "singlescatteringsamples",
         "surfaceclusters", "cameraclusters", "sparsesamples", "knn",
         "lightclusters", "epsilon", "delta", "relativethresholds", "selective", "exactlights",
         "maxerror", "slices", "relerror", "maxcut", "cachesize", "sparsedensity", "cullfraction",
         "lightslicesamples", "lightslicereps", "thresholdfloor", "footprintkernel",
-        "sampleareas"};
+        "sampleareas", "transmission"};
     return names;
 }
 
@@ -129,7 +130,7 @@ std::string SubsurfaceIntegrator::ParameterType(const std::string &name) {
                                                  "sparsedensity", "cullfraction", "thresholdfloor"};
     static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights",
                                                 "singlescattering", "translucentlight",
-                                                "footprintkernel"};
+                                                "footprintkernel", "transmission"};
     static const std::set<std::string> strings = {"envsampling", "exitnormalization", "kernel",
                                                   "diffuseshading", "sampleareas"};
     const auto &names = ParameterNames();
@@ -229,6 +230,7 @@ IntegratorStats SubsurfaceIntegrator::Render(HostScene &scene, const RenderSetti
     };
     DiffuseShadingFn diffuse;
     RenderSettings rs = render;
+    rs.transmission = settings_.transmission;
     if (settings_.mrcsDiffuse) {
         diffuse = MrcsDiffuseShading(scene, vpls.vpls, vpls.clampDistance, settings_.mrcs,
                                      settings_.mrcsInterleaved);

@@ -46,6 +46,7 @@ struct PixelWork {
     std::vector<WeightedPoint> points;
     std::vector<PixelCameraSample> cameraSamples;
     int64_t mirrorRays = 0;
+    int64_t transmissionRays = 0;
 };
 
 Vec3f FaceForward(Vec3f n, Vec3f w) { return Dot(n, w) < 0 ? -n : n; }
@@ -56,6 +57,9 @@ struct RayScratch {
     std::vector<SurfaceHit> hits;
     std::vector<uint8_t> found;
     std::vector<float> weights;  ///< mirror rays: Fresnel * 1/spp
+    std::vector<RGB> tints;      ///< mirror rays: per-channel factor (transmittance; 1 for mirrors)
+    std::vector<uint32_t> objects;  ///< transmission rays: the object entered
+    std::vector<Vec3f> entries;     ///< transmission rays: the entry point
 
     void Trace(const HostScene &scene) {
         hits.resize(rays.size());
@@ -67,19 +71,61 @@ struct RayScratch {
 /// Radiance along a secondary (mirror) ray of weight w, given its closest hit (or none):
 /// environment/emitter go to `direct`, a diffuse hit becomes a weighted shading point,
 /// translucent hits are black (one bounce).
+/// `tint` multiplies every channel (a diffuse point's reflectance carries it).
 void ShadeMirror(const HostScene &scene, const Ray &ray, const SurfaceHit *hit, float w,
-                 PixelWork *pw) {
+                 RGB tint, PixelWork *pw) {
     if (!hit) {
-        pw->direct += scene.Lights().EscapedRadiance(ray.d) * w;
+        pw->direct += scene.Lights().EscapedRadiance(ray.d) * tint * w;
         return;
     }
     Vec3f wo = -ray.d;
     if (hit->areaLight >= 0)
-        pw->direct += scene.Lights().areas[size_t(hit->areaLight)].Le(hit->ng, wo) * w;
+        pw->direct += scene.Lights().areas[size_t(hit->areaLight)].Le(hit->ng, wo) * tint * w;
     const Material &m = scene.MaterialOf(*hit);
     if (m.kind != MaterialKind::Diffuse) return;
-    RGB rho = scene.Reflectance(*hit);  // textures evaluated at the hit
+    RGB rho = scene.Reflectance(*hit) * tint;  // textures evaluated at the hit
     if (!IsBlack(rho)) pw->points.push_back({ShadingPoint{hit->p, FaceForward(hit->ns, wo), rho}, w});
+}
+
+/// Transmittances below this (max over the channels) continue by Russian roulette.
+constexpr float kTransmissionRoulette = 0.01f;
+
+/// The unscattered light through a translucent object (render.h): the eye ray refracted at
+/// entry, attenuated by exp(-sigma_t T) over the distance T to the object's far side, refracted
+/// out there; appends the outgoing ray to `out` (weight w_in * F_t(out), tint the
+/// transmittance). `inside` is the refracted ray from `entry`, `h` its first hit.
+void ContinueTransmission(const HostScene &scene, const Ray &inside, Vec3f entry, const SurfaceHit &h,
+                          uint32_t obj, float w, HostRng &rng, RayScratch *out) {
+    if (scene.ObjectIndex(h) != int(obj)) return;  // another surface inside: the medium ends
+    const Material &m = scene.MaterialOf(h);
+    if (m.kind != MaterialKind::Subsurface) return;
+    const DiffusionProfile &prof = scene.Media()[size_t(m.medium)];
+    const ScatteringCoefficients *sc = prof.Scattering();
+    if (!sc) return;
+    const RGB st = sc->SigmaT();
+    const float T = Length(h.p - entry);  // from the entry point itself (the ray starts eps inside)
+    RGB tr;
+    for (int c = 0; c < 3; ++c) tr[c] = std::exp(-st[c] * T);
+    float tmax = std::max({tr.r, tr.g, tr.b});
+    if (!(tmax > 0)) return;
+    if (tmax < kTransmissionRoulette) {
+        float q = tmax / kTransmissionRoulette;
+        if (!(rng.Uniform() < q)) return;
+        tr = tr / q;
+    }
+    const float eta = prof.Eta();
+    const Vec3f nOut = Dot(h.ns, inside.d) > 0 ? h.ns : -h.ns;  // outward at the exit
+    const float cosIn = std::min(Dot(nOut, inside.d), 1.f);
+    if (!(cosIn > 0)) return;
+    const float sin2Out = eta * eta * (1 - cosIn * cosIn);
+    if (!(sin2Out < 1)) return;  // total internal reflection (not followed)
+    const float cosOut = std::sqrt(1 - sin2Out);
+    const float Ft = 1 - float(FrDielectric(double(cosIn), 1.0 / double(eta)));
+    const Vec3f d = Normalize(inside.d * eta + nOut * (cosOut - eta * cosIn));
+    const Vec3f ng = Dot(h.ng, d) > 0 ? h.ng : -h.ng;
+    out->rays.push_back(Ray{h.p + ng * scene.RayEpsilon(), d, 0.f, INFINITY});
+    out->weights.push_back(w * Ft);
+    out->tints.push_back(tr);
 }
 
 /// The pixel's spp eye rays (stratified x, rotated radical inverse y), traced as one batch.
@@ -99,8 +145,8 @@ void TraceEyeRays(const HostScene &scene, int x, int y, int spp, HostRng &rng, R
     eye->Trace(scene);
 }
 
-void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, RayScratch *eye,
-                RayScratch *mirror, PixelWork *pw) {
+void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, bool transmission,
+                RayScratch *eye, RayScratch *mirror, RayScratch *inside, PixelWork *pw) {
     const Film &film = scene.GetFilm();
     HostRng rng(seed, RngStream::Pixel, uint64_t(y) * uint64_t(film.FullWidth()) + uint64_t(x));
     const float invSpp = 1.f / float(spp);
@@ -108,6 +154,11 @@ void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, Ra
     TraceEyeRays(scene, x, y, spp, rng, eye);
     mirror->rays.clear();
     mirror->weights.clear();
+    mirror->tints.clear();
+    inside->rays.clear();
+    inside->weights.clear();
+    inside->objects.clear();
+    inside->entries.clear();
     for (int s = 0; s < spp; ++s) {
         const Ray &ray = eye->rays[size_t(s)];
         if (!eye->found[size_t(s)]) {
@@ -135,10 +186,24 @@ void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, Ra
         if (F > 0 && Dot(ng, r) > 0) {
             mirror->rays.push_back(Ray{hit.p + ng * eps, Normalize(r), 0.f, INFINITY});
             mirror->weights.push_back(F * invSpp);
+            mirror->tints.push_back(RGB(1.f));
         }
-        // Multiple scattering: one camera sample per (pixel, object), coverage counted.
         int obj = scene.ObjectIndex(hit);
         if (obj < 0) continue;
+        // Unscattered transmission: the refracted eye ray to the far side (traced after the loop).
+        if (transmission && F < 1 && cosO > 0) {
+            float sin2 = (1 - cosO * cosO) / (eta * eta);
+            if (sin2 < 1) {
+                float cosT = std::sqrt(1 - sin2);
+                Vec3f d = Normalize(-wo / eta + n * (cosO / eta - cosT));
+                Vec3f ngIn = -FaceForward(hit.ng, wo);
+                inside->rays.push_back(Ray{hit.p + ngIn * eps, d, 0.f, INFINITY});
+                inside->weights.push_back((1 - F) * invSpp);
+                inside->objects.push_back(uint32_t(obj));
+                inside->entries.push_back(hit.p);
+            }
+        }
+        // Multiple scattering: one camera sample per (pixel, object), coverage counted.
         auto it = std::find_if(pw->cameraSamples.begin(), pw->cameraSamples.end(),
                                [&](const PixelCameraSample &c) { return c.cs.object == uint32_t(obj); });
         if (it == pw->cameraSamples.end())
@@ -146,12 +211,21 @@ void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, Ra
         else
             it->count++;
     }
+    const size_t nMirror = mirror->rays.size();
+    if (!inside->rays.empty()) {
+        inside->Trace(scene);
+        for (size_t k = 0; k < inside->rays.size(); ++k)
+            if (inside->found[k])
+                ContinueTransmission(scene, inside->rays[k], inside->entries[k], inside->hits[k],
+                                     inside->objects[k], inside->weights[k], rng, mirror);
+        pw->transmissionRays += int64_t(inside->rays.size() + mirror->rays.size() - nMirror);
+    }
     if (mirror->rays.empty()) return;
     mirror->Trace(scene);
     for (size_t k = 0; k < mirror->rays.size(); ++k)
         ShadeMirror(scene, mirror->rays[k], mirror->found[k] ? &mirror->hits[k] : nullptr,
-                    mirror->weights[k], pw);
-    pw->mirrorRays += int64_t(mirror->rays.size());
+                    mirror->weights[k], mirror->tints[k], pw);
+    pw->mirrorRays += int64_t(nMirror);
 }
 
 struct GlobalCameraSample {
@@ -225,10 +299,11 @@ RenderOutput RenderImage(const HostScene &scene, std::span<const Vpl> vpls, floa
             std::vector<PixelWork> work(n);
             auto ta = Clock::now();
             tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 64), [&](const tbb::blocked_range<size_t> &r) {
-                RayScratch eye, mirror;
+                RayScratch eye, mirror, inside;
                 for (size_t i = r.begin(); i < r.end(); ++i) {
                     int x = film.x0 + int(i % size_t(W)), y = film.y0 + band + int(i / size_t(W));
-                    ShadePixel(scene, x, y, spp, settings.seed, &eye, &mirror, &work[i]);
+                    ShadePixel(scene, x, y, spp, settings.seed, settings.transmission, &eye, &mirror,
+                               &inside, &work[i]);
                 }
             });
             // Gather in pixel order (deterministic), one shading group per pixel.
@@ -240,6 +315,7 @@ RenderOutput RenderImage(const HostScene &scene, std::span<const Vpl> vpls, floa
                 size_t pix = size_t(band) * size_t(W) + i;
                 out.image.pixels[pix] += work[i].direct;
                 out.counts.mirrorRays += work[i].mirrorRays;
+                out.counts.transmissionRays += work[i].transmissionRays;
                 for (const WeightedPoint &wp : work[i].points) {
                     pts.push_back(wp.sp);
                     weights.push_back(wp.weight);

@@ -153,6 +153,8 @@ nlohmann::json StatsJson(const IntegratorSettings &s, const HostScene &scene, in
                     {"image_total", st.render.seconds.total}};
     j["counts"] = {{"vpls", st.vpls},
                    {"translucent_vpls", st.vplCounts.translucent},
+                   {"translucent_hits", st.vplCounts.translucentHits},
+                   {"photon_paths", st.vplCounts.photonPaths},
                    {"surface_samples", d.counts.surfaceSamples},
                    {"irradiance_full", d.counts.irradianceFull},
                    {"camera_samples", d.counts.cameraSamples},
@@ -178,6 +180,7 @@ nlohmann::json StatsJson(const IntegratorSettings &s, const HostScene &scene, in
                    {"pixels", st.render.counts.pixels},
                    {"eye_rays", st.render.counts.eyeRays},
                    {"mirror_rays", st.render.counts.mirrorRays},
+                   {"transmission_rays", st.render.counts.transmissionRays},
                    {"diffuse_points", st.render.counts.diffusePoints},
                    {"diffuse_shadow_rays", st.render.counts.diffuseShadowRays}};
     j["vpl_clamp_distance"] = st.clampDistance;

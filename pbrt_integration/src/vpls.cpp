@@ -215,12 +215,14 @@ bool SampleTranslucentExit(const HostScene &scene, const RadialSampler &rs, cons
 struct PathCounts {
     int budget = 0;  ///< towards "indirectvpls": diffuse VPLs + translucent hits that stored exits
     int exits = 0;   ///< translucent exit VPLs
+    int hits = 0;    ///< translucent hits that stored exits
 };
 
 /// Traces one photon path; appends unnormalised VPLs (intensity alpha * rho / pi, or the
-/// translucent exits').
+/// translucent exits') to `out` and, per VPL, whether it is a translucent exit to `isExit`.
 PathCounts TracePhotonPath(const HostScene &scene, const std::vector<float> &lum, int maxDepth,
-                           const TranslucentContext &tc, HostRng &rng, std::vector<Vpl> *out) {
+                           const TranslucentContext &tc, HostRng &rng, std::vector<Vpl> *out,
+                           std::vector<uint8_t> *isExit) {
     const float eps = scene.RayEpsilon();
     PathCounts counts;
     Photon ph = EmitPhoton(scene.Lights(), lum, scene.SceneCenter(), scene.SceneRadius(), eps, rng);
@@ -257,7 +259,11 @@ PathCounts TracePhotonPath(const HostScene &scene, const std::vector<float> &lum
                 }
             }
             counts.exits += int(out->size() - before);
-            if (out->size() > before) counts.budget++;
+            isExit->resize(out->size(), 1);
+            if (out->size() > before) {
+                counts.budget++;
+                counts.hits++;
+            }
             if (!picked) return counts;
             // Continue from the exit: cosine sampling, exit Fresnel, Russian roulette.
             float q = std::min(1.f, Luminance(ex.weight));
@@ -279,6 +285,7 @@ PathCounts TracePhotonPath(const HostScene &scene, const std::vector<float> &lum
         v.n = n;
         v.intensity = alpha * rho / kPi;
         out->push_back(v);
+        isExit->push_back(0);
         counts.budget++;
         // Continue: cosine sampling about n, throughput rho, Russian roulette.
         float q = std::min(1.f, Luminance(rho));
@@ -321,27 +328,48 @@ void IndirectVpls(const HostScene &scene, const VplOptions &o, VplSet *set) {
     const int64_t batch = 1024;
     const int64_t maxPaths = 64 * int64_t(o.indirectVpls) + 100000;
     const TranslucentContext tc = MakeTranslucentContext(scene, o);
-    std::vector<Vpl> result;
-    int64_t paths = 0, exits = 0, budget = 0;
-    while (budget < o.indirectVpls && paths < maxPaths) {
+    const bool anyTranslucent = tc.enabled && !scene.Objects().empty();
+    const int64_t minHits = anyTranslucent ? int64_t(o.translucentHits) : 0;
+    // Phase 1 (until "indirectvpls" is met): every VPL of the first N1 paths. Phase 2 (until
+    // "translucenthits" translucent hits, at most maxPaths paths in all): only the exits of
+    // further paths. Diffuse VPLs are normalised by N1, exits by all N paths traced: each class
+    // is the mean of i.i.d. per-path contributions.
+    std::vector<Vpl> diffuse, exitVpls;
+    int64_t paths = 0, diffusePaths = 0, exits = 0, hits = 0, budget = 0;
+    while ((budget < o.indirectVpls || hits < minHits) && paths < maxPaths) {
         std::vector<std::vector<Vpl>> per(static_cast<size_t>(batch));
+        std::vector<std::vector<uint8_t>> perExit(static_cast<size_t>(batch));
         std::vector<PathCounts> perCounts(static_cast<size_t>(batch));
         tbb::parallel_for(int64_t(0), batch, [&](int64_t k) {
             HostRng rng(o.seed, RngStream::Photon, uint64_t(paths + k));
-            perCounts[size_t(k)] = TracePhotonPath(scene, lum, o.maxDepth, tc, rng, &per[size_t(k)]);
+            perCounts[size_t(k)] =
+                TracePhotonPath(scene, lum, o.maxDepth, tc, rng, &per[size_t(k)], &perExit[size_t(k)]);
         });
-        for (int64_t k = 0; k < batch && budget < o.indirectVpls; ++k) {
-            result.insert(result.end(), per[size_t(k)].begin(), per[size_t(k)].end());
+        for (int64_t k = 0; k < batch && (budget < o.indirectVpls || hits < minHits); ++k) {
+            const bool phase1 = budget < o.indirectVpls;
+            const std::vector<Vpl> &pv = per[size_t(k)];
+            for (size_t j = 0; j < pv.size(); ++j) {
+                if (perExit[size_t(k)][j]) exitVpls.push_back(pv[j]);
+                else if (phase1) diffuse.push_back(pv[j]);
+            }
             exits += perCounts[size_t(k)].exits;
-            budget += perCounts[size_t(k)].budget;
+            hits += perCounts[size_t(k)].hits;
+            if (phase1) {
+                budget += perCounts[size_t(k)].budget;
+                ++diffusePaths;
+            }
             ++paths;
         }
     }
-    for (Vpl &v : result) v.intensity = v.intensity / float(paths);
-    set->counts.indirect = int64_t(result.size());
+    for (Vpl &v : diffuse) v.intensity = v.intensity / float(diffusePaths);
+    for (Vpl &v : exitVpls) v.intensity = v.intensity / float(paths);
+    set->counts.indirect = int64_t(diffuse.size() + exitVpls.size());
     set->counts.photonPaths = paths;
+    set->counts.diffusePhotonPaths = diffusePaths;
     set->counts.translucent = exits;
-    set->vpls.insert(set->vpls.end(), result.begin(), result.end());
+    set->counts.translucentHits = hits;
+    set->vpls.insert(set->vpls.end(), diffuse.begin(), diffuse.end());
+    set->vpls.insert(set->vpls.end(), exitVpls.begin(), exitVpls.end());
 }
 
 void AreaVpls(const HostScene &scene, const VplOptions &o, VplSet *set) {
@@ -412,6 +440,7 @@ bool VplOptions::IsValid(std::string *why) const {
     if (maxDepth < 1 || maxDepth > 100) return fail("vpldepth must be in [1, 100]");
     if (!std::isfinite(vplClamp) || vplClamp < 0 || vplClamp > 1) return fail("vplclamp must be in [0, 1]");
     if (translucentSplit < 1 || translucentSplit > 64) return fail("translucentsplit must be in [1, 64]");
+    if (translucentHits < 0 || translucentHits > 1'000'000) return fail("translucenthits must be in [0, 1e6]");
     return true;
 }
 
@@ -424,6 +453,7 @@ VplOptions VplOptionsFromParameters(const ParameterDictionary &pd) {
     o.vplClamp = pd.GetFloatInRange("vplclamp", o.vplClamp, 0.f, 1.f);
     o.translucentLight = pd.GetOneBool("translucentlight", o.translucentLight);
     o.translucentSplit = pd.GetIntInRange("translucentsplit", o.translucentSplit, 1, 64);
+    o.translucentHits = pd.GetIntInRange("translucenthits", o.translucentHits, 0, 1'000'000);
     std::string s = pd.GetOneString("envsampling", "uniform");
     if (s == "importance") o.envImportance = true;
     else if (s != "uniform")

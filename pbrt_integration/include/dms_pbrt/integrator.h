@@ -10,7 +10,8 @@
 //     float sampleradius; integer surfacesamples; float radiuspermfp;
 //     string exitnormalization ("jensen" | "normalized"); string diffuseshading ("mrcs" |
 //     "exact"); integer mrcsrows, mrcsclusters; bool singlescattering (true), integer
-//     singlescatteringsamples (16)
+//     singlescatteringsamples (16); bool transmission (true: unscattered light through
+//     translucent objects, render.h)
 //   dms:       integer surfaceclusters, cameraclusters, sparsesamples, knn, lightclusters;
 //              float epsilon, delta; bool relativethresholds, selective, exactlights
 //   jb:        float maxerror; integer lightclusters, slices; bool exactlights
@@ -51,6 +52,7 @@ struct IntegratorSettings {
     VplOptions vpl;
     bool mrcsDiffuse = true;  ///< shade non-translucent surfaces with MRCS (else every VPL)
     bool mrcsInterleaved = true;  ///< MRCS clusters shared by a pixel's samples (else per sample)
+    bool transmission = true;  ///< "transmission": RenderSettings::transmission
     MrcsOptions mrcs;
 };
 

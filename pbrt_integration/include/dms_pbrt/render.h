@@ -12,6 +12,13 @@
 //  - translucent surfaces get the Fresnel-weighted mirror reflection of their smooth boundary,
 //    F_r(eta, cos) * (radiance along the mirror direction: environment, emitter, or a diffuse
 //    surface shaded from the VPLs; one bounce, translucent surfaces seen in the mirror are black),
+//    plus (RenderSettings::transmission, integrator "bool transmission", default true) the
+//    unscattered light through the object: the eye ray refracted in, attenuated by
+//    exp(-sigma_t T) (unreduced sigma_t of DiffusionProfile::Scattering(); media without it
+//    transmit nothing) over the distance T to the same object's far side, refracted out with
+//    F_t there, then shaded like a mirror ray (total internal reflection at the exit is not
+//    followed; transmittances below 1% continue by Russian roulette). Visible where parts are
+//    thin against the mean free path (ears, fingers, thin shells),
 //    plus the multiple-scattering term, evaluated ONCE per pixel per translucent object hit (paper
 //    Sec. 5.1): the first sub-pixel sample hitting object k gives the pixel's CameraSample for k,
 //    weighted by k's coverage (the fraction of the pixel's samples that hit k). All camera samples
@@ -65,6 +72,7 @@ struct RenderSettings {
     int nthreads = 0;   ///< 0: all hardware threads (a TBB arena of this size runs everything,
                         ///< the callbacks included)
     int bandRows = 16;  ///< image rows per diffuse-shading call (bounds memory)
+    bool transmission = true;  ///< unscattered light through translucent objects (see above)
     ProgressCallback progress;  ///< optional: ("rendering", rows done, rows)
     bool IsValid(std::string *why) const;
 };
@@ -73,6 +81,7 @@ struct RenderCounters {
     int64_t pixels = 0;
     int64_t eyeRays = 0;
     int64_t mirrorRays = 0;        ///< Fresnel reflection rays from translucent surfaces
+    int64_t transmissionRays = 0;  ///< refracted eye rays inside translucent objects + their exits
     int64_t diffusePoints = 0;     ///< shading points handed to the DiffuseShadingFn
     int64_t cameraSamples = 0;     ///< handed to the MultipleScatteringFn
     int64_t diffuseShadowRays = 0; ///< traced by the visibility service during diffuse shading

@@ -40,10 +40,17 @@
 //    alpha * weight * K / pi with K the exit energy fraction (1/pi) int F_t(eta, w) cos dw =
 //    1 - 2C1(1/eta) ("exitnormalization" "jensen") or 1 ("normalized"): its power is the flux
 //    the kernel lets out there. The lobe is a cosine (F_t ~ constant up to ~60 degrees).
-//  - "translucentsplit" (S, default 8) exits are drawn per hit, each VPL storing 1/S of its
+//  - "translucentsplit" (S, default 2) exits are drawn per hit, each VPL storing 1/S of its
 //    estimate (the exits of a small translucent object are few and heavy-tailed otherwise); a
 //    hit counts once towards "indirectvpls", so the VPL count can exceed it by up to S - 1 per
 //    translucent hit;
+//  - "translucenthits" (H, default 512): small translucent objects catch few of the photon
+//    paths that "indirectvpls" pays for (the light they let out then rests on a dozen hits and
+//    varies from seed to seed), so paths go on being traced after the indirect budget is met,
+//    keeping only their translucent exits, until H hits have stored exits (or the path limit
+//    64 indirectvpls + 100000 is reached). Diffuse VPLs are normalised by the N1 paths of the
+//    first phase, exits by all N paths traced: each is the mean of independent per-path
+//    contributions. 0: no second phase (every VPL normalised by N);
 //  - the path continues from one of the S exits (picked uniformly), in a cosine-sampled direction w with throughput weight *
 //    K * F_t(eta, cos w) / (1 - 2C1(1/eta)) (exit Fresnel), Russian roulette as for diffuse.
 // Exit VPLs light everything, including their own object: on a convex (tessellated) surface
@@ -77,7 +84,8 @@ struct VplOptions {
     float vplClamp = 0.01f;    ///< "vplclamp": distance clamp / scene radius, in [0, 1]
     bool translucentLight = true;  ///< "translucentlight": photon paths continue through
                                    ///< translucent objects (false: they end there)
-    int translucentSplit = 8;  ///< "translucentsplit": exit VPLs per translucent hit, [1, 64]
+    int translucentSplit = 2;  ///< "translucentsplit": exit VPLs per translucent hit, [1, 64]
+    int translucentHits = 512;  ///< "translucenthits": least translucent hits, [0, 1e6] (above)
     /// The exit factor convention of the render (the integrator copies CommonOptions's): sets
     /// the energy K a translucent exit lets out (see the file comment).
     ExitNormalization exitNormalization = CommonOptions{}.exitNormalization;
@@ -98,8 +106,10 @@ struct VplSet {
     float clampDistance = 0;  ///< absolute distance clamp, scene units (vplClamp * radius)
     struct Counts {
         int64_t environment = 0, distant = 0, point = 0, spot = 0, area = 0, indirect = 0;
-        int64_t photonPaths = 0;  ///< paths traced for the indirect VPLs (N_paths)
+        int64_t photonPaths = 0;  ///< paths traced for the indirect VPLs (N_paths, both phases)
+        int64_t diffusePhotonPaths = 0;  ///< paths whose diffuse VPLs are kept (N1 <= N_paths)
         int64_t translucent = 0;  ///< indirect VPLs at translucent exits (part of `indirect`)
+        int64_t translucentHits = 0;  ///< translucent hits that stored exits
     } counts;
 };
 

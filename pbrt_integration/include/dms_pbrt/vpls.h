@@ -40,11 +40,11 @@
 //    alpha * weight * K / pi with K the exit energy fraction (1/pi) int F_t(eta, w) cos dw =
 //    1 - 2C1(1/eta) ("exitnormalization" "jensen") or 1 ("normalized"): its power is the flux
 //    the kernel lets out there. The lobe is a cosine (F_t ~ constant up to ~60 degrees).
-//  - "translucentsplit" (S, default 2) exits are drawn per hit, each VPL storing 1/S of its
+//  - "translucentsplit" (S, default 1) exits are drawn per hit, each VPL storing 1/S of its
 //    estimate (the exits of a small translucent object are few and heavy-tailed otherwise); a
 //    hit counts once towards "indirectvpls", so the VPL count can exceed it by up to S - 1 per
 //    translucent hit;
-//  - "translucenthits" (H, default 512): small translucent objects catch few of the photon
+//  - "translucenthits" (H, default 256): small translucent objects catch few of the photon
 //    paths that "indirectvpls" pays for (the light they let out then rests on a dozen hits and
 //    varies from seed to seed), so paths go on being traced after the indirect budget is met,
 //    keeping only their translucent exits, until H hits have stored exits (or the path limit
@@ -84,8 +84,8 @@ struct VplOptions {
     float vplClamp = 0.01f;    ///< "vplclamp": distance clamp / scene radius, in [0, 1]
     bool translucentLight = true;  ///< "translucentlight": photon paths continue through
                                    ///< translucent objects (false: they end there)
-    int translucentSplit = 2;  ///< "translucentsplit": exit VPLs per translucent hit, [1, 64]
-    int translucentHits = 512;  ///< "translucenthits": least translucent hits, [0, 1e6] (above)
+    int translucentSplit = 1;  ///< "translucentsplit": exit VPLs per translucent hit, [1, 64]
+    int translucentHits = 256;  ///< "translucenthits": least translucent hits, [0, 1e6] (above)
     /// The exit factor convention of the render (the integrator copies CommonOptions's): sets
     /// the energy K a translucent exit lets out (see the file comment).
     ExitNormalization exitNormalization = CommonOptions{}.exitNormalization;

@@ -33,6 +33,11 @@ sed -e "s/$sky/LightSource \"infinite\" \"rgb L\" [ 0 0 0 ]/" \
 sed "s/$mat/\"float scale\" [ 5 ] \"float eta\" [ 1.33 ]/" "$sphere" > "$dir/skin_sphere-scale5.pbrt"
 sed "s/$mat/\"float scale\" [ 20 ] \"float eta\" [ 1.33 ]/" "$sphere" > "$dir/skin_sphere-scale20.pbrt"
 sed "s/$mat/\"float scale\" [ 10 ] \"float eta\" [ 1.0001 ]/" "$sphere" > "$dir/skin_sphere-eta1.pbrt"
+# black floor: Mitsuba's --max-depth 4 image (single scattering) then holds every single-
+# scattering path of the sphere (with the grey floor, light bounced off the floor and scattered
+# once needs depth 5, while dms's single scattering sees the floor's VPLs)
+sed 's/Material "diffuse" "rgb reflectance" \[ 0.5 0.5 0.5 \]/Material "diffuse" "rgb reflectance" [ 0 0 0 ]/' \
+    "$sphere" > "$dir/skin_sphere-blackfloor.pbrt"
 
 # Sphere of the slab's medium under a uniform sky: the size sweep (radius 2 ... 60 diffusion
 # lengths at scale 5 ... 150), and the same sphere in Skin1.

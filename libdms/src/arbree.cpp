@@ -165,7 +165,7 @@ class CutRefiner {
         const SampleHierarchy &h = ctx_.surface.h;
         const uint32_t root = h.Root(c.object);
         if (root == SampleHierarchy::kNoNode || ctx_.lights.Roots().empty()) return RGB();
-        profile_ = &ctx_.scene.media[ctx_.scene.objects[c.object].medium];
+        profile_ = &CameraProfile(ctx_.scene, c);  // the exit point's medium
         eta_ = ctx_.eta[c.object];
         xo_ = c.p;
         no_ = c.n;

@@ -30,6 +30,12 @@ KernelScene::KernelScene(const SceneInput &in, const SurfaceSampleSet &samples,
     std::map<std::pair<uint32_t, int64_t>, uint32_t> unique;
     std::vector<std::pair<uint32_t, double>> kernels;  // base medium, footprint radius
     std::vector<uint8_t> remapped(objects.size(), 0);
+    std::vector<int64_t> footprint(objects.size(), 0);  // quantised radius of remapped objects
+    auto kernelOf = [&](uint32_t medium, int64_t q) {
+        auto [it, added] = unique.emplace(std::make_pair(medium, q), uint32_t(kernels.size()));
+        if (added) kernels.emplace_back(medium, std::exp2(double(q) / 64));
+        return it->second;
+    };
     for (size_t k = 0; k < objects.size() && k < samples.objects.size(); ++k) {
         const ObjectSampleRange &o = samples.objects[k];
         if (o.count == 0) continue;
@@ -38,10 +44,18 @@ KernelScene::KernelScene(const SceneInput &in, const SurfaceSampleSet &samples,
         const double mean = area / o.count;
         if (!(mean > 0) || !std::isfinite(mean)) continue;
         const int64_t q = std::llround(64 * std::log2(std::sqrt(mean / std::numbers::pi)));
-        auto [it, added] = unique.emplace(std::make_pair(objects[k].medium, q), uint32_t(kernels.size()));
-        if (added) kernels.emplace_back(objects[k].medium, std::exp2(double(q) / 64));
-        objects[k].medium = it->second;
+        objects[k].medium = kernelOf(objects[k].medium, q);
+        footprint[k] = q;
         remapped[k] = 1;
+    }
+    // Camera samples with their own medium: that medium with their object's footprint.
+    bool ownMedia = false;
+    for (const CameraSample &c : in.cameraSamples) ownMedia |= c.medium != kObjectMedium;
+    if (ownMedia) {
+        cameras.assign(in.cameraSamples.begin(), in.cameraSamples.end());
+        for (CameraSample &c : cameras)
+            if (c.medium != kObjectMedium && c.object < objects.size() && remapped[c.object])
+                c.medium = kernelOf(c.medium, footprint[c.object]);
     }
     std::vector<std::optional<DiffusionProfile>> built(kernels.size());
     tbb::parallel_for(size_t(0), kernels.size(), [&](size_t i) {
@@ -59,7 +73,14 @@ KernelScene::KernelScene(const SceneInput &in, const SurfaceSampleSet &samples,
         if (added) media.push_back(in.media[m]);
         objects[k].medium = it->second;
     }
+    for (CameraSample &c : cameras) {
+        if (c.medium == kObjectMedium || c.object >= objects.size() || remapped[c.object]) continue;
+        auto [it, added] = kept.emplace(c.medium, uint32_t(media.size()));
+        if (added) media.push_back(in.media[c.medium]);
+        c.medium = it->second;
+    }
     for (DiffusionProfile &m : media) m = m.WithGeometry(common.kernelGeometry);
+    if (ownMedia) scene.cameraSamples = cameras;
     scene.objects = objects;
     scene.media = media;
     seconds = timer.Seconds();

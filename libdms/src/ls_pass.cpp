@@ -52,6 +52,48 @@ const DiffusionProfile &ProfileOf(const SceneInput &scene, uint32_t object) {
     return scene.media[m];
 }
 
+/// Per object, over the media its camera samples use (CameraSample::medium; the object's own
+/// medium when no camera sample names one): the smallest total reflectance per channel (for the
+/// culling bound) and the camera-sample mean of it (a typical level, for relative thresholds).
+/// Objects without camera samples get their own medium's.
+struct ObjectReflectance {
+    std::vector<RGB> min, mean;
+};
+ObjectReflectance ReflectanceOverCameraMedia(const SceneInput &scene) {
+    const size_t nObjects = scene.objects.size();
+    ObjectReflectance r;
+    r.min.resize(nObjects);
+    r.mean.resize(nObjects);
+    std::vector<uint8_t> own(nObjects, 0), seen(nObjects, 0);
+    std::vector<std::array<double, 3>> sum(nObjects, {0.0, 0.0, 0.0});
+    std::vector<int64_t> count(nObjects, 0);
+    std::vector<int64_t> cached(scene.media.size(), -1);
+    std::vector<RGB> total;  // TotalReflectance of the media met, by first use
+    for (const CameraSample &c : scene.cameraSamples) {
+        if (c.object >= nObjects) continue;
+        const uint32_t m = MediumOf(scene, c);
+        if (m >= scene.media.size()) continue;
+        if (cached[m] < 0) {
+            cached[m] = int64_t(total.size());
+            total.push_back(scene.media[m].TotalReflectance());
+        }
+        const RGB R = total[size_t(cached[m])];
+        own[c.object] |= c.medium != kObjectMedium;
+        r.min[c.object] = seen[c.object] ? Min(r.min[c.object], R) : R;
+        seen[c.object] = 1;
+        for (int k = 0; k < 3; ++k) sum[c.object][k] += R[k];
+        ++count[c.object];
+    }
+    for (size_t o = 0; o < nObjects; ++o) {
+        if (!own[o]) {  // one medium: exactly the object's (bit-identical to a homogeneous scene)
+            r.min[o] = r.mean[o] = ProfileOf(scene, uint32_t(o)).TotalReflectance();
+            continue;
+        }
+        for (int k = 0; k < 3; ++k) r.mean[o][k] = float(sum[o][k] / double(count[o]));
+    }
+    return r;
+}
+
 }  // namespace
 
 SparseLsResult SparseLsSampling(const IrradianceEstimator &estimator, const ReceiverSet &receivers,
@@ -162,8 +204,11 @@ std::vector<uint8_t> RelevantClusters(const SurfaceClusterView &clusters,
     const size_t nObjects = scene.objects.size();
     std::vector<RGB> perObject(nObjects);  // 1/TotalReflectance (relative) or ExitMax * Ebound
     if (relative) {
+        // Relative to the darkest medium of the object's camera samples: a cluster is culled
+        // only if it is negligible for every one of them.
+        const ObjectReflectance refl = ReflectanceOverCameraMedia(scene);
         for (size_t o = 0; o < nObjects; ++o) {
-            RGB R = ProfileOf(scene, uint32_t(o)).TotalReflectance();
+            RGB R = refl.min[o];
             for (int k = 0; k < 3; ++k) perObject[o][k] = R[k] > 0 ? 1 / R[k] : 0.f;
         }
     } else {
@@ -224,6 +269,30 @@ std::vector<RGB> MaxBssrdf(const SurfaceClusterView &clusters, const CameraClust
             boost::make_zip_iterator(boost::make_tuple(pts[o].end(), ids[o].end())));
         trees[o]->build();  // build once, before the concurrent (const) queries
     }
+    // The media of each camera cluster's members (CameraSample::medium; spatially varying
+    // media): the bound is the max over them, so it bounds the kernel of every member.
+    std::vector<uint32_t> mediaBegin(cameraClusters.clusters.size() + 1, 0), media;
+    {
+        std::vector<uint32_t> local;
+        for (size_t i = 0; i < cameraClusters.clusters.size(); ++i) {
+            const CameraCluster &cc = cameraClusters.clusters[i];
+            local.clear();
+            for (uint32_t k = cc.begin; k < cc.end; ++k) {
+                if (k >= cameraClusters.order.size() ||
+                    cameraClusters.order[k] >= scene.cameraSamples.size())
+                    throw std::invalid_argument("MaxBssrdf: camera clusters do not match the scene's camera samples");
+                const CameraSample &cs = scene.cameraSamples[cameraClusters.order[k]];
+                const uint32_t m = cs.object == cc.object ? MediumOf(scene, cs) : scene.objects[cc.object].medium;
+                if (m >= scene.media.size()) throw std::invalid_argument("MaxBssrdf: medium index out of range");
+                local.push_back(m);
+            }
+            if (local.empty()) local.push_back(scene.objects[cc.object].medium);
+            std::sort(local.begin(), local.end());
+            local.erase(std::unique(local.begin(), local.end()), local.end());
+            media.insert(media.end(), local.begin(), local.end());
+            mediaBegin[i + 1] = uint32_t(media.size());
+        }
+    }
     std::vector<RGB> out(clusters.size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, clusters.size(), 16),
                       [&](const tbb::blocked_range<size_t> &br) {
@@ -231,15 +300,16 @@ std::vector<RGB> MaxBssrdf(const SurfaceClusterView &clusters, const CameraClust
             uint32_t o = clusters.object[c];
             if (o >= nObjects) throw std::invalid_argument("MaxBssrdf: object index out of range");
             if (!trees[o]) continue;
-            const DiffusionProfile &prof = ProfileOf(scene, o);
             Vec3f q = clusters.bounds[c].Centroid();
             KnnDistance dist;
             KnnSearch search(*trees[o], Point3(q.x, q.y, q.z), unsigned(knn), 0, true, dist);
             RGB mx;
             for (auto it = search.begin(); it != search.end(); ++it) {
-                const CameraCluster &cc = cameraClusters.clusters[boost::get<1>(it->first)];
+                const uint32_t i = boost::get<1>(it->first);
+                const CameraCluster &cc = cameraClusters.clusters[i];
                 float d = std::sqrt(DistanceSquared(clusters.bounds[c], cc.bounds));
-                mx = Max(mx, prof.KernelUpperBound(d));
+                for (uint32_t k = mediaBegin[i]; k < mediaBegin[i + 1]; ++k)
+                    mx = Max(mx, scene.media[media[k]].KernelUpperBound(d));
             }
             out[c] = mx;
         }
@@ -275,11 +345,13 @@ ClusterImportance ComputeClusterImportance(const SurfaceClusterView &clusters,
         for (int k = 0; k < 3; ++k) esum[o][k] += w * sparse.meanIrradiance[c][k];
     }
     std::vector<float> scale(nObjects, 0.f);
+    // The typical level of the object's radiance: its camera samples' mean total reflectance
+    // (the medium's own for a homogeneous object) times the camera-weighted mean irradiance.
+    const ObjectReflectance refl = ReflectanceOverCameraMedia(scene);
     for (size_t o = 0; o < nObjects; ++o) {
         if (!(wsum[o] > 0)) continue;
         RGB ebar(float(esum[o][0] / wsum[o]), float(esum[o][1] / wsum[o]), float(esum[o][2] / wsum[o]));
-        scale[o] = exitMax[o] *
-                   MaxComponent(ProfileOf(scene, uint32_t(o)).TotalReflectance() * ebar);
+        scale[o] = exitMax[o] * MaxComponent(refl.mean[o] * ebar);
     }
     for (size_t c = 0; c < nc; ++c) r.scale[c] = scale[clusters.object[c]];
     return r;

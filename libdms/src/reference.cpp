@@ -52,6 +52,7 @@ void CheckInput(const SceneInput &scene, const CommonOptions &options, const Sur
         if (scene.cameraSamples[i].object >= scene.objects.size())
             throw std::invalid_argument("RenderReference: camera sample " + std::to_string(i) +
                                         " refers to object " + std::to_string(scene.cameraSamples[i].object));
+    detail::ValidateCameraMedia(scene, "RenderReference");
 }
 
 /// sum_j K(p - x_j, n_j, np) E_j A_j over the sources, in source order, in double.
@@ -121,7 +122,7 @@ Result Render(const SceneInput &scene, const CommonOptions &options, const Surfa
         int64_t bad = 0, t = 0;
         for (size_t i = r.begin(); i < r.end(); ++i) {
             const CameraSample &c = scene.cameraSamples[i];
-            const DiffusionProfile &profile = scene.media[scene.objects[c.object].medium];
+            const DiffusionProfile &profile = CameraProfile(scene, c);  // exit point's medium
             const ObjectSources &src = sources[c.object];
             float cosO = std::clamp(Dot(c.n, c.wo), 0.f, 1.f);
             RGB L = GatherAll(profile, c.p, c.n, src) * ExitFactor(profile, cosO, options.exitNormalization);

@@ -27,6 +27,23 @@ class StageTimer {
     std::chrono::steady_clock::time_point t0;
 };
 
+/// Camera samples: known objects; an explicit CameraSample::medium must exist and have the eta
+/// of the object's medium (the Fresnel entry factor of the surface samples uses the object's).
+inline void ValidateCameraMedia(const SceneInput &scene, const char *who) {
+    for (const CameraSample &c : scene.cameraSamples) {
+        if (c.object >= scene.objects.size())
+            throw std::invalid_argument(std::string(who) + ": camera sample on an unknown object");
+        if (c.medium == kObjectMedium) continue;
+        if (c.medium >= scene.media.size())
+            throw std::invalid_argument(std::string(who) + ": camera sample with an unknown medium");
+        const uint32_t om = scene.objects[c.object].medium;
+        if (om < scene.media.size() && scene.media[c.medium].Eta() != scene.media[om].Eta())
+            throw std::invalid_argument(std::string(who) +
+                                        ": camera sample whose medium has another eta than its "
+                                        "object's medium");
+    }
+}
+
 inline void ValidateSceneForGather(const SceneInput &scene, const CommonOptions &common,
                                    const char *who) {
     std::string why;
@@ -35,9 +52,7 @@ inline void ValidateSceneForGather(const SceneInput &scene, const CommonOptions 
     for (const TranslucentObject &o : scene.objects)
         if (o.medium >= scene.media.size())
             throw std::invalid_argument(std::string(who) + ": object with an unknown medium");
-    for (const CameraSample &c : scene.cameraSamples)
-        if (c.object >= scene.objects.size())
-            throw std::invalid_argument(std::string(who) + ": camera sample on an unknown object");
+    ValidateCameraMedia(scene, who);
 }
 
 /// Light samples with a non-finite intensity, position or normal. The light evaluators drop
@@ -57,8 +72,11 @@ inline int64_t CountNonFiniteLights(std::span<const Vpl> lights) {
 /// area's radius is rounded to a 1/64-octave grid (< 0.6%) so that objects sampled alike (instances,
 /// one medium) share one table; tables are built in parallel, deterministically. Spans of
 /// `scene` point into this object: keep it alive while they are used.
+/// Camera samples with their own medium (CameraSample::medium) get the kernel of that medium
+/// with their object's footprint, so the scene's cameraSamples are then a remapped copy.
 struct KernelScene {
     std::vector<TranslucentObject> objects;
+    std::vector<CameraSample> cameras;
     std::vector<DiffusionProfile> media;
     SceneInput scene;
     double seconds = 0;

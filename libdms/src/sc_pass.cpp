@@ -2,7 +2,9 @@
 #include <dms/sc_pass.h>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -96,10 +98,20 @@ std::vector<RGB> SurfaceToCamera(const SampleHierarchy &hierarchy,
             throw std::invalid_argument("SurfaceToCamera: camera sample on an unknown object");
         if (scene.objects[c.object].medium >= scene.media.size())
             throw std::invalid_argument("SurfaceToCamera: object with an unknown medium");
+        if (c.medium != kObjectMedium && c.medium >= scene.media.size())
+            throw std::invalid_argument("SurfaceToCamera: camera sample with an unknown medium");
     }
-    std::vector<detail::RdBoundTable> bounds;
-    bounds.reserve(scene.media.size());
-    for (const DiffusionProfile &m : scene.media) bounds.emplace_back(m);
+    // The Eq. 4 bound table of every medium some camera sample uses (built in parallel).
+    std::vector<uint32_t> tableOf(scene.media.size(), UINT32_MAX), used;
+    for (const CameraSample &c : cams) {
+        uint32_t m = MediumOf(scene, c);
+        if (tableOf[m] == UINT32_MAX) {
+            tableOf[m] = uint32_t(used.size());
+            used.push_back(m);
+        }
+    }
+    std::vector<std::optional<detail::RdBoundTable>> bounds(used.size());
+    tbb::parallel_for(size_t(0), used.size(), [&](size_t i) { bounds[i].emplace(scene.media[used[i]]); });
     std::vector<RGB> out(cams.size());
     std::vector<int64_t> nodes(cams.size(), 0);
     std::vector<uint8_t> bad(cams.size(), 0);
@@ -112,11 +124,11 @@ std::vector<RGB> SurfaceToCamera(const SampleHierarchy &hierarchy,
             const CameraSample &c = cams[i];
             uint32_t root = hierarchy.Root(c.object);
             if (root == SampleHierarchy::kNoNode) continue;
-            const uint32_t medium = scene.objects[c.object].medium;
+            const uint32_t medium = MediumOf(scene, c);
             const DiffusionProfile &prof = scene.media[medium];
             float k = ExitFactor(prof, Dot(c.n, c.wo), norm);
             TreeAccess t{hierarchy.Nodes(), samples, irradiance, root};
-            RGB mo = GatherWith(t, prof, bounds[medium], c.p, c.n, k, settings, work, &nodes[i]);
+            RGB mo = GatherWith(t, prof, *bounds[tableOf[medium]], c.p, c.n, k, settings, work, &nodes[i]);
             RGB L = mo * k;
             if (!IsFinite(L)) {
                 L = RGB();

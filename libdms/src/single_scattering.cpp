@@ -134,7 +134,7 @@ struct BlockCounts {
 
 EyeRay SetUpEyeRay(const Context &ctx, const CameraSample &c) {
     EyeRay e;
-    const DiffusionProfile &prof = ctx.scene.media[ctx.scene.objects[c.object].medium];
+    const DiffusionProfile &prof = CameraProfile(ctx.scene, c);  // exit point's medium
     e.sc = prof.Scattering();
     e.eta = prof.Eta();
     float cosO = Dot(c.n, c.wo);

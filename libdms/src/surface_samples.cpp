@@ -567,6 +567,16 @@ SurfaceSampleSet GenerateSurfaceSamples(const SceneInput &scene, const CommonOpt
     set.objects.resize(scene.objects.size());
     double expected = 0;
     int64_t culled = 0;
+    // Spatially varying media (CameraSample::medium): the spacing follows the smallest mean
+    // free path over the object's medium and the media of its camera samples.
+    std::vector<float> cameraMinMfp(scene.objects.size(), std::numeric_limits<float>::infinity());
+    for (const CameraSample &c : scene.cameraSamples) {
+        if (c.medium == kObjectMedium || c.object >= scene.objects.size() ||
+            c.medium >= scene.media.size())
+            continue;
+        RGB m = scene.media[c.medium].MeanFreePath();
+        cameraMinMfp[c.object] = std::min(cameraMinMfp[c.object], std::min(m.r, std::min(m.g, m.b)));
+    }
     for (size_t k = 0; k < scene.objects.size(); ++k) {
         const TranslucentObject &obj = scene.objects[k];
         if (obj.medium >= scene.media.size())
@@ -579,7 +589,7 @@ SurfaceSampleSet GenerateSurfaceSamples(const SceneInput &scene, const CommonOpt
         range.culled = scene.frustum && scene.frustum->Culls(MeshBounds(obj.mesh));
         if (range.culled) { ++culled; continue; }
         RGB mfp = scene.media[obj.medium].MeanFreePath();
-        float minMfp = std::min(mfp.r, std::min(mfp.g, mfp.b));
+        float minMfp = std::min({mfp.r, mfp.g, mfp.b, cameraMinMfp[k]});
         range.radius = ResolveSampleRadius(range.surfaceArea, minMfp, options);
         if (range.surfaceArea > 0 && !(range.radius > 0 && std::isfinite(range.radius)))
             throw std::invalid_argument("GenerateSurfaceSamples: object " + std::to_string(k) +

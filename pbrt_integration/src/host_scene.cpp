@@ -3,7 +3,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <stdexcept>
+
+#include <tbb/parallel_for.h>
 
 #include <dms_pbrt/file_loc.h>
 #include <dms_pbrt/textures.h>
@@ -114,6 +117,7 @@ std::unique_ptr<HostScene> HostScene::Build(const SceneDescription &desc, const 
 
     TextureSet textures = CreateTextures(desc, options.permissive, &s->warnings_);
     s->materials_ = CreateMaterials(desc, options.permissive, &s->warnings_, textures);
+    s->media_ = s->materials_.media;
     for (const TransformedSceneEntity &l : desc.lights) {
         AddLight(l, desc.baseDirectory, &s->lights_);
         report(l, "LightSource \"" + l.name + "\"");
@@ -267,10 +271,42 @@ RGB HostScene::Reflectance(const SurfaceHit &hit) const {
     return m.Reflectance(TextureContext(hit));
 }
 
+uint32_t HostScene::CameraMedium(const SurfaceHit &hit) const {
+    const Material &m = MaterialOf(hit);
+    if (m.kind != MaterialKind::Subsurface || !m.reflectanceTexture || m.medium < 0 ||
+        size_t(m.medium) >= materials_.mediumParameters.size() ||
+        !HasSpatiallyVaryingMedium(materials_.mediumParameters[size_t(m.medium)]))
+        return kObjectMedium;
+    const QuantizedAlbedo q = QuantizeAlbedo(m.Reflectance(TextureContext(hit)));
+    std::lock_guard<std::mutex> lock(spatial_->mutex);
+    auto [it, added] = spatial_->index.emplace(std::make_pair(m.medium, q.key),
+                                               uint32_t(materials_.media.size() + spatial_->requested.size()));
+    if (added) spatial_->requested.emplace_back(m.medium, q.albedo);
+    return it->second;
+}
+
+size_t HostScene::SpatialMediaCount() const {
+    std::lock_guard<std::mutex> lock(spatial_->mutex);
+    return spatial_->requested.size();
+}
+
 SceneInput HostScene::MakeSceneInput(std::span<const Vpl> vpls, std::span<const CameraSample> cs) const {
+    {
+        std::lock_guard<std::mutex> lock(spatial_->mutex);
+        const size_t base = materials_.media.size(), have = media_.size() - base;
+        const size_t want = spatial_->requested.size();
+        if (want > have) {
+            std::vector<std::optional<DiffusionProfile>> built(want - have);
+            tbb::parallel_for(size_t(0), built.size(), [&](size_t i) {
+                const auto &[medium, albedo] = spatial_->requested[have + i];
+                built[i] = MediumFromAlbedo(materials_.mediumParameters[size_t(medium)], albedo);
+            });
+            for (auto &b : built) media_.push_back(std::move(*b));
+        }
+    }
     SceneInput in;
     in.objects = objects_;
-    in.media = materials_.media;
+    in.media = media_;
     in.lights = vpls;
     in.cameraSamples = cs;
     in.visibility = visibility_.get();

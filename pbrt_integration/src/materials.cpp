@@ -115,12 +115,17 @@ void CreateSubsurface(const SceneEntity &e, const std::string &baseDirectory, Ma
                 m->reflectanceTexture = refl.texture;
                 m->reflectance = r;
                 sp.texturedReflectance = true;
-                char buf[160];
-                std::snprintf(buf, sizeof buf, "(%.4g, %.4g, %.4g)", double(r.r), double(r.g), double(r.b));
-                AddNote(notes, pd.Loc("reflectance").ToString() + ": note: " + ctx +
-                                   ": approximation: \"texture reflectance\" (" + refl.texture->Describe() +
-                                   ") varies over the surface; the medium is homogeneous with its mean albedo " +
-                                   buf + " over uv [0,1]^2 (no spatially varying medium yet)");
+                if (!sp.profileFile.empty()) {
+                    char buf[160];
+                    std::snprintf(buf, sizeof buf, "(%.4g, %.4g, %.4g)", double(r.r), double(r.g), double(r.b));
+                    AddNote(notes, pd.Loc("reflectance").ToString() + ": note: " + ctx +
+                                       ": approximation: \"texture reflectance\" (" + refl.texture->Describe() +
+                                       ") with a fitted \"profile\": the medium is homogeneous with its mean albedo " +
+                                       buf + " over uv [0,1]^2");
+                }
+                // Otherwise the medium varies over the surface (MediumFromAlbedo at each camera
+                // sample, HostScene::CameraMedium); this mean-albedo medium is the object's
+                // (surface-sample spacing, light through the object).
             }
             if (mfpTextured)
                 AddNote(notes, pd.Loc("mfp").ToString() + ": note: " + ctx +
@@ -174,6 +179,45 @@ void CreateSubsurface(const SceneEntity &e, const std::string &baseDirectory, Ma
 }
 
 }  // namespace
+
+QuantizedAlbedo QuantizeAlbedo(RGB albedo) {
+    QuantizedAlbedo q;
+    for (int k = 0; k < 3; ++k) {
+        const float a = std::clamp(albedo[k], 0.f, 1.f);  // NaN -> 0 below
+        uint32_t level = 0;
+        float v = 0;
+        if (a >= 0x1p-11f) {
+            const long step = std::lround(64.0 * std::log2(double(a)));  // in [-704, 0]
+            level = uint32_t(std::max(step, -640L) + 641);                 // in [1, 641]
+            v = float(std::exp2(double(int(level) - 641) / 64.0));
+        }
+        q.key |= level << (10 * k);
+        q.albedo[k] = v;
+    }
+    return q;
+}
+
+bool HasSpatiallyVaryingMedium(const SubsurfaceParameters &sp) {
+    return sp.fromReflectance && sp.texturedReflectance && sp.profileFile.empty();
+}
+
+DiffusionProfile MediumFromAlbedo(const SubsurfaceParameters &sp, RGB albedo) {
+    RGB r;
+    for (int k = 0; k < 3; ++k) r[k] = std::clamp(albedo[k], 0.f, 1.f);
+    // As CreateSubsurface for a constant reflectance: sp.mfp is already scaled.
+    SubsurfaceCoefficientsRgb cc = SubsurfaceFromDiffuse(GetBeamDiffusionAlbedoTable(sp.g, sp.eta), r, sp.mfp);
+    MediumCoefficientsDouble c;
+    for (int k = 0; k < 3; ++k) {
+        c.sigma_a[k] = cc.sigma_a[size_t(k)];
+        c.sigma_s_prime[k] = cc.sigma_s[size_t(k)] * (1.0 - sp.g);
+    }
+    c.eta = sp.eta;
+    const ScatteringCoefficients unreduced{
+        RGB(float(cc.sigma_a[0]), float(cc.sigma_a[1]), float(cc.sigma_a[2])),
+        RGB(float(cc.sigma_s[0]), float(cc.sigma_s[1]), float(cc.sigma_s[2])), sp.g};
+    DiffusionProfile d = DiffusionProfile::Create(sp.model, c);
+    return unreduced.IsValid(nullptr) ? d.WithScattering(unreduced) : d;
+}
 
 FittedProfileParams ScaleFittedLengths(FittedProfileParams p, double scale) {
     const double lengthPower = p.model == FittedModel::GaussSum ? 2.0 : 1.0;  // variances: length^2

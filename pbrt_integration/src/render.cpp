@@ -142,7 +142,8 @@ void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, Ra
         auto it = std::find_if(pw->cameraSamples.begin(), pw->cameraSamples.end(),
                                [&](const PixelCameraSample &c) { return c.cs.object == uint32_t(obj); });
         if (it == pw->cameraSamples.end())
-            pw->cameraSamples.push_back({CameraSample{hit.p, hit.ns, wo, uint32_t(obj)}, 1});
+            pw->cameraSamples.push_back(
+                {CameraSample{hit.p, hit.ns, wo, uint32_t(obj), scene.CameraMedium(hit)}, 1});
         else
             it->count++;
     }

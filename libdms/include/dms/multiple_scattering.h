@@ -43,6 +43,16 @@ struct SceneInput {
     float rayEpsilon = 1e-4f;                   ///< shadow-ray offset, scene units
 };
 
+/// The medium index of camera sample c (CameraSample::medium, or its object's medium). No
+/// range checks: the methods validate the scene first.
+inline uint32_t MediumOf(const SceneInput &scene, const CameraSample &c) {
+    return c.medium != kObjectMedium ? c.medium : scene.objects[c.object].medium;
+}
+/// The profile of camera sample c (scene.media[MediumOf(scene, c)]).
+inline const DiffusionProfile &CameraProfile(const SceneInput &scene, const CameraSample &c) {
+    return scene.media[MediumOf(scene, c)];
+}
+
 enum class Method { DualMatrix, JensenBuhler, Arbree, Reference };
 
 /// Parses "dms", "jb", "arbree", "reference"; returns false on anything else.

@@ -86,13 +86,27 @@ class Visibility {
     }
 };
 
+/// CameraSample::medium meaning "the medium of the sample's object".
+inline constexpr uint32_t kObjectMedium = 0xFFFFFFFFu;
+
 /// A first hit of an eye ray on a translucent surface: where the multiple-scattering term is
 /// evaluated ("camera sample", paper Sec. 3).
+///
+/// Spatially varying media (e.g. a textured albedo): `medium` names the medium at this exit
+/// point, and every method evaluates the sample's profile (kernel, exit factor, single
+/// scattering) from it alone, as pbrt-v4, Cycles and RenderMan evaluate a BSSRDF from the
+/// material at the exit point. The incident side of the kernel enters only through the Fresnel
+/// entry factor, which depends on eta alone, so such a medium must have the eta of the object's
+/// medium (checked). The bounds of every method (maximal BSSRDF vector, Eq. 4, Eq. 6, culling)
+/// are taken over the media of the camera samples they stand for.
 struct CameraSample {
     Vec3f p;              ///< position on the surface
     Vec3f n;              ///< shading normal, pointing out of the medium
     Vec3f wo;             ///< unit direction towards the eye
     uint32_t object = 0;  ///< index into SceneInput::objects
+    /// Index into SceneInput::media of the medium at this point, or kObjectMedium (the
+    /// object's TranslucentObject::medium).
+    uint32_t medium = kObjectMedium;
 };
 
 /// The view frustum as inward-facing planes: a point p is inside when Dot(n, p) + d >= 0 for all.

@@ -36,6 +36,7 @@ constexpr float MaxComponent(RGB c) { return std::max(c.r, std::max(c.g, c.b)); 
 constexpr float Luminance(RGB c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
 constexpr float Average(RGB c) { return (c.r + c.g + c.b) / 3.f; }
 constexpr RGB Max(RGB a, RGB b) { return {std::max(a.r, b.r), std::max(a.g, b.g), std::max(a.b, b.b)}; }
+constexpr RGB Min(RGB a, RGB b) { return {std::min(a.r, b.r), std::min(a.g, b.g), std::min(a.b, b.b)}; }
 inline bool IsFinite(RGB c) { return std::isfinite(c.r) && std::isfinite(c.g) && std::isfinite(c.b); }
 constexpr bool IsBlack(RGB c) { return c.r == 0 && c.g == 0 && c.b == 0; }
 

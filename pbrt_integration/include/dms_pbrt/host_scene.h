@@ -10,7 +10,9 @@
 //   RenderOutput out = RenderImage(*scene, vpls, settings, msCallback); // render.h
 #pragma once
 
+#include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -97,16 +99,29 @@ class HostScene {
     /// The film's pixel filter (PixelFilter directive; default gaussian 1.5 / 0.5).
     const PixelFilter &Filter() const { return *filter_; }
 
-    /// libdms's translucent objects (views into TranslucentMeshes()) and their media.
+    /// libdms's translucent objects (views into TranslucentMeshes()) and their media: the
+    /// materials' media (MaterialSet::media, the objects' own), then the spatially varying
+    /// ones CameraMedium() has handed out, as of the last MakeSceneInput (that call may append
+    /// to it: take the span again after it).
     std::span<const TranslucentObject> Objects() const { return objects_; }
-    std::span<const DiffusionProfile> Media() const { return materials_.media; }
+    std::span<const DiffusionProfile> Media() const { return media_; }
+    /// CameraSample::medium for a camera sample at this translucent hit: dms::kObjectMedium,
+    /// unless the hit's subsurface material has a textured "reflectance"
+    /// (HasSpatiallyVaryingMedium); then the medium inverted from the albedo map at the hit
+    /// (QuantizeAlbedo, MediumFromAlbedo), one per (material, quantised albedo): an index into
+    /// Media() that exists from the next MakeSceneInput on. Thread-safe.
+    uint32_t CameraMedium(const SurfaceHit &hit) const;
+    /// Spatially varying media handed out by CameraMedium() so far.
+    size_t SpatialMediaCount() const;
     const std::vector<TranslucentMesh> &TranslucentMeshes() const { return translucentMeshes_; }
     /// Index into Objects() of the translucent object a hit lies on, or -1.
     int ObjectIndex(const SurfaceHit &hit) const;
 
     /// A SceneInput for libdms over this scene: objects, media, the given VPLs and camera
     /// samples, the visibility service, the camera frustum, the scene radius and RayEpsilon().
-    /// The spans must stay alive during the libdms call.
+    /// The spans must stay alive during the libdms call. Builds the media CameraMedium() has
+    /// handed out since the last call (in parallel); not to be called concurrently with itself
+    /// or while Media() is read.
     SceneInput MakeSceneInput(std::span<const Vpl> vpls, std::span<const CameraSample> cameraSamples) const;
 
     int PixelSamples() const { return pixelSamples_; }
@@ -134,6 +149,14 @@ class HostScene {
     std::unique_ptr<EmbreeVisibility> visibility_;
     LightSet lights_;
     MaterialSet materials_;
+    /// Spatially varying media (CameraMedium): requests under a lock, built by MakeSceneInput.
+    struct SpatialMedia {
+        std::mutex mutex;
+        std::map<std::pair<int, uint32_t>, uint32_t> index;  ///< (material medium, key) -> media_
+        std::vector<std::pair<int, RGB>> requested;          ///< (material medium, albedo), in index order
+    };
+    std::unique_ptr<SpatialMedia> spatial_ = std::make_unique<SpatialMedia>();
+    mutable std::vector<DiffusionProfile> media_;  ///< materials_.media, then the built spatial ones
     std::vector<TranslucentMesh> translucentMeshes_;
     std::vector<TranslucentObject> objects_;
     std::vector<int32_t> objectOfMesh_;                    ///< top-level mesh -> object or -1

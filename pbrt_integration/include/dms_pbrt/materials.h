@@ -52,7 +52,7 @@ enum class MaterialKind { Diffuse, Subsurface, Interface };
 struct SubsurfaceParameters {
     std::string mediumName;           ///< "name", or empty
     bool fromReflectance = false;     ///< the reflectance/mfp form was used
-    bool texturedReflectance = false; ///< ... with a texture, approximated by its mean
+    bool texturedReflectance = false; ///< ... with a texture (the medium varies over the surface)
     RGB reflectance{0.f}, mfp{0.f};   ///< reflectance/mfp form: the values inverted (scaled mfp)
     float g = 0;
     RGB sigma_a, sigma_s_prime;       ///< resolved, 1/scene-unit (empty for fitted files)
@@ -113,6 +113,29 @@ Material CreateMaterial(const std::string &type, const SceneEntity &entity,
 /// appended to `warnings`.
 MaterialSet CreateMaterials(const SceneDescription &scene, bool permissive,
                             std::vector<std::string> *warnings, const TextureSet &textures = {});
+
+/// Spatially varying media of a textured subsurface "reflectance" (pbrt-v4-scenes' head): the
+/// medium at a point is pbrt-v4's inversion (beam_diffusion.h) of the albedo there, per channel,
+/// with the material's mfp, g and eta. Albedos are quantised per channel on a grid of 1/64
+/// octave (a relative step of 1.09%, so at most 0.55% from the texture's value; below 2^-11
+/// the albedo counts as 0), so that one table of media per object serves every point and the
+/// methods' bounds range over few media. The reflectance of a diffusion medium is close to
+/// proportional to its albedo, so the quantisation changes the radiance by ~0.5% at most, below
+/// the 8-bit precision of an sRGB albedo map.
+struct QuantizedAlbedo {
+    uint32_t key = 0;  ///< 10 bits per channel: 0 (albedo 0) or 641 + round(64 log2 albedo)
+    RGB albedo;        ///< the grid value the key stands for
+};
+QuantizedAlbedo QuantizeAlbedo(RGB albedo);
+
+/// True if `sp` is a textured-reflectance medium that MediumFromAlbedo can vary (the
+/// reflectance/mfp form with a dipole profile; fitted profile files do not vary).
+bool HasSpatiallyVaryingMedium(const SubsurfaceParameters &sp);
+/// The medium of a reflectance/mfp subsurface material for `albedo` (clamped to [0, 1]): the
+/// inversion exactly as for a constant reflectance (same mfp, g, eta, scale and profile model),
+/// with its single-scattering coefficients. Throws std::invalid_argument like
+/// DiffusionProfile::Create.
+DiffusionProfile MediumFromAlbedo(const SubsurfaceParameters &sp, RGB albedo);
 
 /// A fitted profile whose lengths are in the file's unit, expressed in scene units for a
 /// material "scale" (scene units per file unit^-1, as for measured coefficients): length

@@ -370,7 +370,7 @@ TEST(DmsRenderPbrtV4, SkinSphereAndTexturedScenes) {
     EXPECT_TRUE(Has(err, "note: Film \"rgb\": not used by this renderer: \"bool savefp16\"")) << err;
     EXPECT_EQ(Lines(err), 2) << err;
     err = RenderPbrtV4Scene(kTests + "/scenes/pbrtv4/textured.pbrt", "0.2 0.8 0.2 0.8");
-    EXPECT_TRUE(Has(err, "approximation: \"texture reflectance\"")) << err;
+    EXPECT_FALSE(Has(err, "approximation: \"texture reflectance\"")) << err;  // spatially varying
     EXPECT_TRUE(Has(err, "the boundary is rendered smooth")) << err;
 }
 

@@ -590,14 +590,16 @@ TEST(PbrtV4Subsurface, TexturedReflectanceRoughBoundaryAndNamedG) {
     for (const Material &m : set.materials)
         if (m.kind == MaterialKind::Subsurface) sub = &m;
     ASSERT_TRUE(sub);
-    ASSERT_TRUE(sub->reflectanceTexture);  // kept for a spatially varying medium
-    // The homogeneous approximation uses the texture's mean over uv.
+    ASSERT_TRUE(sub->reflectanceTexture);  // evaluated per camera sample (spatially varying medium)
+    EXPECT_TRUE(HasSpatiallyVaryingMedium(p));
+    // The object's own medium uses the texture's mean over uv.
     TexturedValue tv;
     tv.texture = sub->reflectanceTexture;
     ExpectRgb(p.reflectance, MeanOverUv(tv), 1e-6f);
     const std::string d = Join(w);
     EXPECT_EQ(CountNotes(w), int(w.size())) << d;
-    EXPECT_TRUE(Contains(d, "note: Material \"subsurface\": approximation: \"texture reflectance\"")) << d;
+    // No approximation any more: the medium varies over the surface.
+    EXPECT_FALSE(Contains(d, "approximation: \"texture reflectance\"")) << d;
     EXPECT_TRUE(Contains(d, "not used by this renderer (the boundary is rendered smooth): \"float uroughness\", "
                             "\"float vroughness\", \"bool remaproughness\"")) << d;
     // pbrt-v4 ignores g with a named medium (it warns): a note, not an error.

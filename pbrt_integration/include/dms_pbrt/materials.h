@@ -15,11 +15,12 @@
 //                   reflectance + mfp (1)  pbrt-v4's inversion (beam_diffusion.h) per channel
 //                                          with g and eta: mfp = 1/sigma_t in scene units
 //                                          ("float" or "rgb"/"spectrum"). A textured
-//                                          reflectance (or mfp) is approximated by its mean over
-//                                          uv [0,1]^2 for the medium, with a note naming the
-//                                          approximation; the texture is kept in
-//                                          Material::reflectanceTexture for a spatially varying
-//                                          medium.
+//                                          reflectance gives a spatially varying medium
+//                                          (MediumFromAlbedo at each camera sample,
+//                                          HostScene::CameraMedium); the object's own medium is
+//                                          the mean albedo's over uv [0,1]^2. A textured mfp
+//                                          (and a textured reflectance with a fitted profile) is
+//                                          replaced by its mean, with a note.
 //                 float scale (1) multiplies sigma_a/sigma_s and the named coefficients and, as
 //                 in pbrt-v4, the mfp; float eta (1.33) (also for "name", as pbrt-v4);
 //                 roughness/uroughness/vroughness/remaproughness are accepted and NOT used (the

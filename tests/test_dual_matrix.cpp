@@ -330,6 +330,55 @@ TEST(LsPass, MaxBssrdfUsesNearestBoxesAndObjects) {
     EXPECT_THROW(MaxBssrdf(v, cc, scene, 0), std::invalid_argument);
 }
 
+TEST(LsPass, MaxBssrdfBoundsEveryMediumOfItsCameraClusters) {
+    // Spatially varying media (CameraSample::medium): every other camera sample has a second
+    // medium of a longer mean free path (so a larger bound at a distance). The maximal BSSRDF
+    // vector must bound the kernel of every member of the clusters, whatever its medium.
+    TestScene ts = DefaultScene(false);
+    ts.media.push_back(TestMedium(0.3f));
+    for (size_t i = 0; i < ts.cameraSamples.size(); i += 2) ts.cameraSamples[i].medium = 1;
+    SceneInput scene = ts.Input();
+    CameraClusterOptions cco;
+    cco.count = 16;
+    CameraClusters cc = BuildCameraClusters(scene.cameraSamples, cco);
+    std::vector<Slice> range;
+    std::vector<Bounds3f> boxes;
+    std::vector<uint32_t> obj;
+    std::vector<float> area;
+    for (int k = 0; k < 6; ++k) {
+        const float z = -1.f + 0.4f * float(k);
+        range.push_back({uint32_t(k), uint32_t(k + 1)});
+        boxes.push_back(Bounds3f(Vec3f(-0.05f, -0.05f, z), Vec3f(0.05f, 0.05f, z + 0.1f)));
+        obj.push_back(0);
+        area.push_back(1);
+    }
+    SurfaceClusterView v{range, boxes, obj, area};
+    const std::vector<RGB> mb = MaxBssrdf(v, cc, scene, int(cc.clusters.size()));
+    int larger = 0;
+    for (size_t c = 0; c < boxes.size(); ++c) {
+        RGB expected, objectOnly;
+        for (const CameraCluster &k : cc.clusters) {
+            const float d = std::sqrt(DistanceSquared(boxes[c], k.bounds));
+            objectOnly = Max(objectOnly, ts.media[0].KernelUpperBound(d));
+            for (uint32_t i = k.begin; i < k.end; ++i)
+                expected = Max(expected, CameraProfile(scene, scene.cameraSamples[cc.order[i]]).KernelUpperBound(d));
+        }
+        EXPECT_EQ(mb[c], expected) << c;
+        larger += MaxComponent(mb[c]) > MaxComponent(objectOnly);
+    }
+    EXPECT_GT(larger, 0);  // the second medium matters
+    // A camera medium with another eta than its object's is refused (the entry Fresnel factor).
+    MediumCoefficients other;
+    other.sigma_a = RGB(0.1f);
+    other.sigma_s_prime = RGB(10.f);
+    other.eta = 1.5f;
+    ts.media.push_back(DiffusionProfile::Create(ProfileModel::BetterDipole, other));
+    ts.cameraSamples[1].medium = 2;
+    EXPECT_THROW(RenderDualMatrix(ts.Input(), Common(500), DualMatrixOptions{}), std::invalid_argument);
+    ts.cameraSamples[1].medium = 7;  // unknown
+    EXPECT_THROW(RenderDualMatrix(ts.Input(), Common(500), DualMatrixOptions{}), std::invalid_argument);
+}
+
 TEST(LsPass, SparseSamplingPicksDistinctMembersAndMaxMean) {
     TestScene ts = DefaultScene();
     SceneInput scene = ts.Input();

@@ -278,11 +278,13 @@ std::vector<RGB> MaxBssrdf(const SurfaceClusterView &clusters, const CameraClust
             const CameraCluster &cc = cameraClusters.clusters[i];
             local.clear();
             for (uint32_t k = cc.begin; k < cc.end; ++k) {
-                if (k >= cameraClusters.order.size() ||
-                    cameraClusters.order[k] >= scene.cameraSamples.size())
-                    throw std::invalid_argument("MaxBssrdf: camera clusters do not match the scene's camera samples");
-                const CameraSample &cs = scene.cameraSamples[cameraClusters.order[k]];
-                const uint32_t m = cs.object == cc.object ? MediumOf(scene, cs) : scene.objects[cc.object].medium;
+                // Clusters of other camera samples than the scene's (a caller's own): their
+                // object's medium.
+                uint32_t m = scene.objects[cc.object].medium;
+                if (k < cameraClusters.order.size() && cameraClusters.order[k] < scene.cameraSamples.size()) {
+                    const CameraSample &cs = scene.cameraSamples[cameraClusters.order[k]];
+                    if (cs.object == cc.object) m = MediumOf(scene, cs);
+                }
                 if (m >= scene.media.size()) throw std::invalid_argument("MaxBssrdf: medium index out of range");
                 local.push_back(m);
             }

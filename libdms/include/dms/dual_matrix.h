@@ -63,9 +63,12 @@ struct DualMatrixOptions {
     /// slight difference"). > 0. The count used is
     ///   S = max(surfaceClusters, ceil(N / surfaceClusterSamples)),
     /// N the samples of the objects that have camera samples: the clusters keep their size in
-    /// samples as the sampling gets finer. bench_closeup (bunny, 400k samples): 4,096 clusters
-    /// gave 1.44x Jensen-Buhler's error, 16,384 gave 1.10x at less cost (fewer accurate samples);
-    /// delta and the sparse-sample density hardly changed it.
+    /// samples as the sampling gets finer (fewer accurate samples at 400k: 31.7k instead of
+    /// 49.9k). Its effect on the error is not systematic: on bench_closeup (bunny) the error
+    /// moves by up to 2x with any change of the partition (surfaceclustersamples 20 / 24 / 32 /
+    /// 48 at 400k: 0.46 / 0.38 / 0.37 / 0.64%), because it is dominated by LightSlice's
+    /// slice-correlated, low-frequency error (exactlights: 0.13% at 400k, 0.09% at 100k;
+    /// lightclusters 600: 0.24% / 0.25%), which follows the slices the partition makes.
     int surfaceClusters = 4096;
     /// Samples per surface cluster that sets S on finely sampled objects (above). > 0. Default
     /// 24: the close-up's cluster size at 100k samples and 4,096 clusters.

@@ -19,9 +19,11 @@ build=${DMS_ASAN_BUILD_DIR:-build-asan}
 jobs=${DMS_JOBS:-$(nproc)}
 
 t0=$(date +%s)
-# RelWithDebInfo (-O2 -g): readable stacks, and fast enough that the suite fits in CI. The
+# -O1 -g1 (line tables): sanitizer reports keep file:line stacks, and the build, which is most of
+# this step, is about 1.7x faster than at -O2 -g (a CGAL-heavy file: 73 s against 125 s). The
 # install consumer test is skipped (it re-installs into a prefix; nothing sanitizer-specific).
-cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDMS_SANITIZE=ON \
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DDMS_SANITIZE=ON \
   -DDMS_BUILD_BENCHMARKS=OFF -DDMS_BUILD_EXAMPLES=OFF ${DMS_CMAKE_ARGS:-} >/dev/null
 tests=${DMS_SANITIZE_TESTS:-all}
 if [ "$tests" = all ]; then

@@ -22,10 +22,14 @@
 // every light root and is refined lightcuts-style:
 //   est(S, L)   = Rd(|x_o - x_s|) * A_S * I_L * FF(s, l)
 //   FF(s, l)    = Ft(eta, cos theta_s) * VplIrradiance(l -> s, unit intensity) * V(l, s)
-//   bound(S, L) = RdUpperBound(dist(x_o, box_S)) * F_ub(L, S) * I_L * A_S        (paper Eq. 6)
+//   bound(S, L) = K_ub(x_o, n_o, S) * F_ub(L, S) * I_L * A_S                      (paper Eq. 6)
 // with s = s(S), l = l(S, L), A_S the node's area, I_L the node's intensity, F_ub =
 // IrradianceFactorUpperBound (dms/light_tree.h: box-to-box distance with the same clamp, cone
-// bounds, no visibility). The triple of largest max-channel bound is replaced by its two children
+// bounds, no visibility), K_ub the kernel's bound over the node: for a leaf (one sample) the
+// kernel itself, else DiffusionProfile::KernelUpperBound(KernelPairRangeOf(x_o, n_o, box_S,
+// cone_S, thickness_S)) (dms/gather_kernel.h), which sees the node's normal cone and its extent
+// along the cone axis, so that for the oriented kernel it is close to R_d's bound where the
+// surface is nearly planar instead of the all-normals KernelUpperBound(dist). The triple of largest max-channel bound is replaced by its two children
 // along one dimension while sigma_ub = sqrt(sum over the cut of bound^2) / 2 exceeds
 // relativeError * MaxComponent(current total) and the cut has fewer than maxCut triples. A
 // triple's estimate and its exact value both lie in [0, bound], and the estimate is unbiased (its
@@ -66,6 +70,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -86,9 +91,9 @@ struct ArbreeOptions {
     float relativeError = 0.02f;
     /// Largest number of triples in a camera sample's cut: a safety limit on the cost of one
     /// camera sample, not a quality setting (while it binds, relativeError has no effect there:
-    /// the cut is the same maxCut-triple refinement for any relativeError). >= 1. Sized so that
-    /// relativeError 0.01 converges on the close-up and the default scene (docs/integrator.md;
-    /// lightcuts' 1000 and the earlier 4000 bind there from relativeError 0.05 down).
+    /// the cut is the same maxCut-triple refinement for any relativeError). >= 1. With the
+    /// oriented kernel it binds on curved scenes from relativeError ~0.02 down (where and how
+    /// much: docs/integrator.md).
     int maxCut = 20000;
     /// Slots of the form-factor cache (the paper's runs: 1,000,000). >= 0; 0 disables caching.
     int64_t cacheEntries = 1'000'000;
@@ -122,12 +127,21 @@ std::vector<DirectionCone> SampleNormalCones(const SampleHierarchy &hierarchy,
                                              std::span<const SurfaceSample> samples);
 
 /// The Eq. 6 bound of one triple without the exit factor (per channel):
-/// RdUpperBound(dist(xo, surfaceBox)) * IrradianceFactorUpperBound(light, surfaceBox, normals,
-/// clamp2) * light.intensity * surfaceArea. Zero if any factor is zero (also when the factor
-/// bound is infinite). Bounds sum_{j in S, l in L} Rd(|xo - x_j|) A_j Ft_j I_l G(l -> j) (every
+/// KernelUpperBound(KernelPairRangeOf(xo, no, surfaceBox, normals, thickness)) *
+/// IrradianceFactorUpperBound(light, surfaceBox, normals, clamp2) * light.intensity * surfaceArea
+/// (dms/gather_kernel.h: the kernel bound sees the node's flatness and how it faces the exit
+/// point xo with normal no; thickness bounds |(x_j - centre(surfaceBox)) . normals.axis| over the
+/// node's samples, +inf if unknown). Zero if any factor is zero (also when the factor bound is
+/// infinite). Bounds sum_{j in S, l in L} K(x_o - x_j, n_j, n_o) A_j Ft_j I_l G(l -> j) (every
 /// pair, unoccluded) and therefore |exact - estimate| of the triple.
-RGB ArbreeTripleBound(const DiffusionProfile &profile, Vec3f xo, const Bounds3f &surfaceBox,
+RGB ArbreeTripleBound(const DiffusionProfile &profile, Vec3f xo, Vec3f no, const Bounds3f &surfaceBox,
                       const DirectionCone &normals, float surfaceArea, const LightNode &light,
-                      float clampDistance2);
+                      float clampDistance2, float thickness = std::numeric_limits<float>::infinity());
+
+/// Per node of `hierarchy`: the largest |(x_j - centre(box)) . cones[node].axis| over its samples
+/// (the node's extent along its normal cone's axis), rounded up; the `thickness` of
+/// ArbreeTripleBound. Parallel, deterministic.
+std::vector<float> SampleNodeThickness(const SampleHierarchy &hierarchy, std::span<const SurfaceSample> samples,
+                                       std::span<const DirectionCone> cones);
 
 }  // namespace dms

@@ -7,7 +7,7 @@
 //                     [occluder 0|1 (1)]
 #include <dms/arbree.h>
 #include <dms/reference.h>
-#include <dms/surface_samples.h>
+#include <dms/sampling/surface_samples.h>
 
 #include <chrono>
 #include <cstdio>

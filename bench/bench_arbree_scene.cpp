@@ -31,7 +31,7 @@
 #include <dms/dual_matrix.h>
 #include <dms/jensen_buhler.h>
 #include <dms/reference.h>
-#include <dms/surface_samples.h>
+#include <dms/sampling/surface_samples.h>
 #include <dms_pbrt/host_scene.h>
 #include <dms_pbrt/integrator.h>
 #include <dms_pbrt/parser.h>

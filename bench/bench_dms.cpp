@@ -9,9 +9,9 @@
 // Usage: bench_dms [out.csv] [surfaceSamples=100000] [threads=0]
 #include <dms/dual_matrix.h>
 #include <dms/jensen_buhler.h>
-#include <dms/light_clusters.h>
-#include <dms/sample_hierarchy.h>
-#include <dms/surface_samples.h>
+#include <dms/lights/light_clusters.h>
+#include <dms/sampling/sample_hierarchy.h>
+#include <dms/sampling/surface_samples.h>
 #if __has_include(<dms/reference.h>)
 #include <dms/reference.h>
 #define DMS_HAVE_REFERENCE 1

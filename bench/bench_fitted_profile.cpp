@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include <dms/media.h>
-#include <dms/profile.h>
-#include <dms/profile_io.h>
+#include <dms/diffusion/media.h>
+#include <dms/diffusion/profile.h>
+#include <dms/diffusion/profile_io.h>
 
 namespace {
 

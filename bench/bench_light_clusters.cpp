@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include <dms/light_clusters.h>
-#include <dms/row_column_sampling.h>
+#include <dms/lights/light_clusters.h>
+#include <dms/lights/row_column_sampling.h>
 
 #include "lights_test_scene.h"
 

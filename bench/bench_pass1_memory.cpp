@@ -27,8 +27,8 @@
 
 #include <dms/dual_matrix.h>
 #include <dms/jensen_buhler.h>
-#include <dms/sample_hierarchy.h>
-#include <dms/surface_samples.h>
+#include <dms/sampling/sample_hierarchy.h>
+#include <dms/sampling/surface_samples.h>
 
 #include "dms_test_scene.h"
 

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include <dms/media.h>
-#include <dms/profile.h>
+#include <dms/diffusion/media.h>
+#include <dms/diffusion/profile.h>
 
 namespace {
 

@@ -15,10 +15,10 @@
 
 #include <tbb/task_arena.h>
 
-#include <dms/profile.h>
+#include <dms/diffusion/profile.h>
 #include <dms/reference.h>
-#include <dms/sample_hierarchy.h>
-#include <dms/surface_samples.h>
+#include <dms/sampling/sample_hierarchy.h>
+#include <dms/sampling/surface_samples.h>
 
 #include "samples_test_meshes.h"
 

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include <dms/dms.h>
-#include <dms/media.h>
+#include <dms/diffusion/media.h>
 
 using namespace dms;
 

@@ -8,35 +8,48 @@ configure_file(include/dms/version.h.in "${CMAKE_CURRENT_BINARY_DIR}/include/dms
 #    wants just the BSSRDF takes.
 #  - dms (dms::dms): the sampling, the light clusters and the four methods; needs TBB (and CGAL
 #    at build time). Links dms::diffusion publicly.
-set(DMS_DIFFUSION_HEADERS fresnel.h geometry.h media.h profile.h profile_io.h spectrum.h)
+# Paths are relative to include/dms/ (headers) and src/ (sources). The folders are the
+# architecture (docs/design.md): include/dms/*.h is the front door a host includes (dms.h and what
+# it includes); diffusion/ is the dms::diffusion component; sampling/, lights/ and methods/ are the
+# building blocks (research API); src/util/ holds what several of them share.
+set(DMS_DIFFUSION_HEADERS
+  geometry.h spectrum.h
+  diffusion/fresnel.h diffusion/media.h diffusion/profile.h diffusion/profile_io.h)
 set(DMS_DIFFUSION_SOURCES
-  fresnel.cpp media.cpp profile.cpp profile_fitted.cpp profile_fitted.h profile_footprint.cpp
-  profile_footprint.h profile_io.cpp)
+  diffusion/fresnel.cpp diffusion/media.cpp diffusion/profile.cpp diffusion/profile_fitted.cpp
+  diffusion/profile_fitted.h diffusion/profile_footprint.cpp diffusion/profile_footprint.h
+  diffusion/profile_io.cpp)
 set(DMS_HEADERS
-  arbree.h camera_clusters.h dms.h dual_matrix.h gather_kernel.h irradiance.h jensen_buhler.h
-  light_clusters.h light_samples.h light_tree.h ls_pass.h multiple_scattering.h reference.h
-  row_column_sampling.h sample_hierarchy.h sc_pass.h scene_input.h single_scattering.h
-  surface_samples.h)
+  arbree.h dms.h dual_matrix.h jensen_buhler.h light_samples.h multiple_scattering.h reference.h
+  scene_input.h
+  sampling/camera_clusters.h sampling/sample_hierarchy.h sampling/surface_samples.h
+  lights/irradiance.h lights/light_clusters.h lights/light_tree.h lights/row_column_sampling.h
+  methods/gather_kernel.h methods/ls_pass.h methods/sc_pass.h methods/single_scattering.h)
 set(DMS_SOURCES
-  arbree.cpp camera_clusters.cpp column_clustering.cpp dms.cpp dual_matrix.cpp irradiance.cpp
-  jensen_buhler.cpp kernel_scene.cpp light_clusters.cpp light_evaluation.cpp light_tree.cpp
-  lightslice.cpp ls_pass.cpp multiple_scattering.cpp reference.cpp row_column_sampling.cpp
-  sample_hierarchy.cpp sc_pass.cpp single_scattering.cpp surface_samples.cpp version.cpp
-  voronoi_areas.cpp
-  gather_traversal.h light_clustering_internal.h progress_internal.h rd_bound_table.h
-  render_common_internal.h single_scattering_internal.h voronoi_areas.h)
+  dms.cpp multiple_scattering.cpp version.cpp
+  sampling/camera_clusters.cpp sampling/sample_hierarchy.cpp sampling/surface_samples.cpp
+  sampling/voronoi_areas.cpp sampling/voronoi_areas.h
+  lights/column_clustering.cpp lights/irradiance.cpp lights/light_clustering_internal.h
+  lights/light_clusters.cpp lights/light_evaluation.cpp lights/light_tree.cpp
+  lights/lightslice.cpp lights/row_column_sampling.cpp
+  methods/arbree.cpp methods/dual_matrix.cpp methods/gather_traversal.h methods/jensen_buhler.cpp
+  methods/kernel_scene.cpp methods/ls_pass.cpp methods/rd_bound_table.h methods/reference.cpp
+  methods/render_common_internal.h methods/sc_pass.cpp methods/single_scattering.cpp
+  methods/single_scattering_internal.h
+  util/progress_internal.h)
 
-# A file in src/ or include/dms/ that no list names would silently not be built or installed.
-file(GLOB _dms_on_disk RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" CONFIGURE_DEPENDS
+# A file under src/ or include/dms/ that no list names would silently not be built or installed.
+file(GLOB_RECURSE _dms_on_disk RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" CONFIGURE_DEPENDS
   "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp" "${CMAKE_CURRENT_SOURCE_DIR}/src/*.h"
   "${CMAKE_CURRENT_SOURCE_DIR}/include/dms/*.h")
 foreach(f ${_dms_on_disk})
-  get_filename_component(_name "${f}" NAME)
-  if(f MATCHES "^include/")
+  if(f MATCHES "^include/dms/(.*)$")
     set(_lists DMS_DIFFUSION_HEADERS DMS_HEADERS)
   else()
+    string(REGEX MATCH "^src/(.*)$" _ "${f}")
     set(_lists DMS_DIFFUSION_SOURCES DMS_SOURCES)
   endif()
+  set(_name "${CMAKE_MATCH_1}")
   set(_listed FALSE)
   foreach(l ${_lists})
     if(_name IN_LIST ${l})

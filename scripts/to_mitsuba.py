@@ -20,7 +20,7 @@ Conventions (why each conversion is what it is):
 - Subsurface material -> smooth "dielectric" (int_ior eta, ext_ior 1) whose interior is a
   "homogeneous" medium: sigma_t = (sigma_a + sigma_s) * scale per scene unit, albedo =
   sigma_s / sigma_t, Henyey-Greenstein phase with g (isotropic for g = 0). For "name" the
-  measured reduced coefficients (sigma_s', g = 0) are read from libdms/src/media.cpp, the table
+  measured reduced coefficients (sigma_s', g = 0) are read from libdms/src/diffusion/media.cpp, the table
   the renderer uses (Jensen et al. 2001; Narasimhan et al. 2006).
 - Area lights: pbrt's "diffuse" area light emits radiance L * scale on the side of the surface
   normal, cross(p1 - p0, p2 - p0) flipped if ReverseOrientation xor the transform swaps
@@ -208,7 +208,7 @@ def LookAtM(e, l, u):
 # ---------------------------------------------------------------------------------------------
 def MeasuredMedia():
     """name -> (sigma_a, sigma_s', eta) in mm^-1, read from the renderer's own table."""
-    src = open(os.path.join(ROOT, "libdms", "src", "media.cpp"), encoding="utf-8").read()
+    src = open(os.path.join(ROOT, "libdms", "src", "diffusion", "media.cpp"), encoding="utf-8").read()
     num = r"\s*([-+0-9.eE]+)\s*"
     row = re.compile(r'Row\(\s*"([^"]+)",\s*\{' + num + "," + num + "," + num + r"\},\s*\{" +
                      num + "," + num + "," + num + r"\},\s*([-+0-9.eE]+)")
@@ -217,7 +217,7 @@ def MeasuredMedia():
         g = m.groups()
         out[g[0]] = (np.array(g[1:4], dtype=np.float64), np.array(g[4:7], dtype=np.float64), float(g[7]))
     if not out:
-        raise SceneError("libdms/src/media.cpp: no medium rows found")
+        raise SceneError("libdms/src/diffusion/media.cpp: no medium rows found")
     return out
 
 

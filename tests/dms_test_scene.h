@@ -4,10 +4,10 @@
 // VplIrradiance already does).
 #pragma once
 
-#include <dms/gather_kernel.h>
+#include <dms/methods/gather_kernel.h>
 #include <dms/multiple_scattering.h>
-#include <dms/profile.h>
-#include <dms/surface_samples.h>
+#include <dms/diffusion/profile.h>
+#include <dms/sampling/surface_samples.h>
 #include <dms/scene_input.h>
 
 #include <array>

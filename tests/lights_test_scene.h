@@ -9,7 +9,7 @@
 #include <vector>
 
 #include <dms/geometry.h>
-#include <dms/light_clusters.h>
+#include <dms/lights/light_clusters.h>
 #include <dms/light_samples.h>
 #include <dms/scene_input.h>
 #include <dms/spectrum.h>

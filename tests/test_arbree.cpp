@@ -4,10 +4,10 @@
 // upper bound of every cluster pair's exact (unoccluded) contribution. Also the light tree and
 // its cone/box bounds.
 #include <dms/arbree.h>
-#include <dms/light_tree.h>
+#include <dms/lights/light_tree.h>
 #include <dms/reference.h>
-#include <dms/sample_hierarchy.h>
-#include <dms/surface_samples.h>
+#include <dms/sampling/sample_hierarchy.h>
+#include <dms/sampling/surface_samples.h>
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // Camera clusters (paper Sec. 4.1: "the same method used in LightSlice"): a partition of the
 // camera samples, split by object, with tight boxes and ~count clusters.
-#include <dms/camera_clusters.h>
+#include <dms/sampling/camera_clusters.h>
 
 #include <gtest/gtest.h>
 

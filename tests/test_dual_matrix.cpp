@@ -2,13 +2,13 @@
 // epsilon and delta fall, determinism across thread counts, selective reconstruction savings,
 // stats, and the pass-1 building blocks.
 #include <dms/dual_matrix.h>
-#include <dms/gather_kernel.h>
-#include <dms/light_clusters.h>
-#include <dms/ls_pass.h>
+#include <dms/methods/gather_kernel.h>
+#include <dms/lights/light_clusters.h>
+#include <dms/methods/ls_pass.h>
 #include <dms/reference.h>
-#include <dms/sc_pass.h>
-#include <dms/sample_hierarchy.h>
-#include <dms/surface_samples.h>
+#include <dms/methods/sc_pass.h>
+#include <dms/sampling/sample_hierarchy.h>
+#include <dms/sampling/surface_samples.h>
 
 #include <gtest/gtest.h>
 
@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include <dms/irradiance.h>
+#include <dms/lights/irradiance.h>
 
 #include "dms_test_scene.h"
 

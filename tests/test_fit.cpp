@@ -1,5 +1,5 @@
 // Tests of issue 7: the Ceres fits of compact profiles (apps/fit/fitting.h, profile_fit_job.h),
-// the appearance inversion (inversion.h), the profile files (dms/profile_io.h) and, in the App*
+// the appearance inversion (inversion.h), the profile files (dms/diffusion/profile_io.h) and, in the App*
 // tests, the built dms_fit binary.
 #include <gtest/gtest.h>
 
@@ -15,9 +15,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include <dms/media.h>
-#include <dms/profile.h>
-#include <dms/profile_io.h>
+#include <dms/diffusion/media.h>
+#include <dms/diffusion/profile.h>
+#include <dms/diffusion/profile_io.h>
 
 #include "fit_args.h"
 #include "fitting.h"

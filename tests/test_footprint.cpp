@@ -9,7 +9,7 @@
 #include <cstdio>
 #include <numbers>
 
-#include <dms/profile.h>
+#include <dms/diffusion/profile.h>
 
 namespace {
 

@@ -9,8 +9,8 @@
 #include <thread>
 #include <vector>
 
-#include <dms/fresnel.h>
-#include <dms/profile.h>
+#include <dms/diffusion/fresnel.h>
+#include <dms/diffusion/profile.h>
 
 #include "diffusion_reference_values.h"
 

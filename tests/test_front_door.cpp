@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <dms/dms.h>
-#include <dms/surface_samples.h>
+#include <dms/sampling/surface_samples.h>
 
 #include "dms_test_scene.h"
 

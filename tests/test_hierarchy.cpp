@@ -1,4 +1,4 @@
-// Tests of the surface-sample hierarchy (dms/sample_hierarchy.h).
+// Tests of the surface-sample hierarchy (dms/sampling/sample_hierarchy.h).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,8 +9,8 @@
 
 #include <tbb/task_arena.h>
 
-#include <dms/sample_hierarchy.h>
-#include <dms/surface_samples.h>
+#include <dms/sampling/sample_hierarchy.h>
+#include <dms/sampling/surface_samples.h>
 
 #include "samples_test_meshes.h"
 

@@ -3,7 +3,7 @@
 // sample.
 #include <dms/jensen_buhler.h>
 #include <dms/reference.h>
-#include <dms/surface_samples.h>
+#include <dms/sampling/surface_samples.h>
 
 #include <gtest/gtest.h>
 

@@ -12,8 +12,8 @@
 #include <random>
 #include <vector>
 
-#include <dms/gather_kernel.h>
-#include <dms/profile.h>
+#include <dms/methods/gather_kernel.h>
+#include <dms/diffusion/profile.h>
 
 using namespace dms;
 

@@ -7,8 +7,8 @@
 
 #include <oneapi/tbb/task_arena.h>
 
-#include <dms/irradiance.h>
-#include <dms/light_clusters.h>
+#include <dms/lights/irradiance.h>
+#include <dms/lights/light_clusters.h>
 
 #include "lights_test_scene.h"
 

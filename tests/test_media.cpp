@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include <dms/media.h>
+#include <dms/diffusion/media.h>
 
 namespace {
 

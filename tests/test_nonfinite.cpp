@@ -7,7 +7,7 @@
 #include <dms/jensen_buhler.h>
 #include <dms/multiple_scattering.h>
 #include <dms/reference.h>
-#include <dms/surface_samples.h>
+#include <dms/sampling/surface_samples.h>
 
 #include <gtest/gtest.h>
 

@@ -11,7 +11,7 @@
 #include <numbers>
 #include <sstream>
 
-#include <dms/media.h>
+#include <dms/diffusion/media.h>
 #include <dms_pbrt/beam_diffusion.h>
 #include <dms_pbrt/camera.h>
 #include <dms_pbrt/filter.h>

@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include <dms/profile.h>
+#include <dms/diffusion/profile.h>
 
 #include "diffusion_reference_values.h"
 

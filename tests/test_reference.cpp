@@ -1,4 +1,4 @@
-// Tests of the exact irradiance and the reference method (dms/irradiance.h, dms/reference.h).
+// Tests of the exact irradiance and the reference method (dms/lights/irradiance.h, dms/reference.h).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -6,11 +6,11 @@
 #include <cstring>
 #include <random>
 
-#include <dms/fresnel.h>
-#include <dms/irradiance.h>
-#include <dms/profile.h>
+#include <dms/diffusion/fresnel.h>
+#include <dms/lights/irradiance.h>
+#include <dms/diffusion/profile.h>
 #include <dms/reference.h>
-#include <dms/surface_samples.h>
+#include <dms/sampling/surface_samples.h>
 
 #include "samples_test_meshes.h"
 

@@ -11,10 +11,10 @@
 #include <numbers>
 #include <set>
 
-#include <dms/media.h>
+#include <dms/diffusion/media.h>
 
-#include <dms/fresnel.h>
-#include <dms/single_scattering.h>
+#include <dms/diffusion/fresnel.h>
+#include <dms/methods/single_scattering.h>
 #include <dms_pbrt/host_scene.h>
 #include <dms_pbrt/parser.h>
 #include <dms_pbrt/render.h>

@@ -8,7 +8,7 @@
 
 #include <oneapi/tbb/task_arena.h>
 
-#include <dms/row_column_sampling.h>
+#include <dms/lights/row_column_sampling.h>
 
 #include "lights_test_scene.h"
 

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <vector>
 
-#include <dms/surface_samples.h>
+#include <dms/sampling/surface_samples.h>
 
 #include "samples_test_meshes.h"
 

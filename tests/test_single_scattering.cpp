@@ -1,4 +1,4 @@
-// The single-scattering stage (dms/single_scattering.h) against closed forms of the radiative
+// The single-scattering stage (dms/methods/single_scattering.h) against closed forms of the radiative
 // transfer equation's single-scatter integral for a flat medium, derived here independently of
 // the library's formulation; determinism across thread counts; singleScattering = false leaving
 // every method's result untouched; skipped cases; NaN/Inf safety.
@@ -13,10 +13,10 @@
 
 #include <dms/arbree.h>
 #include <dms/dual_matrix.h>
-#include <dms/fresnel.h>
+#include <dms/diffusion/fresnel.h>
 #include <dms/jensen_buhler.h>
 #include <dms/reference.h>
-#include <dms/single_scattering.h>
+#include <dms/methods/single_scattering.h>
 
 #include "dms_test_scene.h"
 

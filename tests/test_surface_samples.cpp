@@ -1,4 +1,4 @@
-// Tests of the Poisson-disk surface samples (dms/surface_samples.h).
+// Tests of the Poisson-disk surface samples (dms/sampling/surface_samples.h).
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -7,7 +7,7 @@
 #include <tbb/task_arena.h>
 
 #include <dms/multiple_scattering.h>
-#include <dms/surface_samples.h>
+#include <dms/sampling/surface_samples.h>
 
 #include "samples_test_meshes.h"
 

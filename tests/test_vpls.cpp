@@ -17,8 +17,8 @@
 #include <dms_pbrt/parser.h>
 #include <dms_pbrt/render.h>
 #include <dms_pbrt/vpls.h>
-#include <dms/fresnel.h>
-#include <dms/media.h>
+#include <dms/diffusion/fresnel.h>
+#include <dms/diffusion/media.h>
 
 using namespace dms;
 using namespace dms::pbrt;

@@ -15,9 +15,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include <dms/media.h>
-#include <dms/profile.h>
-#include <dms/profile_io.h>
+#include <dms/diffusion/media.h>
+#include <dms/diffusion/profile.h>
+#include <dms/diffusion/profile_io.h>
 
 #include "commands.h"
 #include "fit_args.h"

@@ -1,6 +1,6 @@
 // dms_fit fit: fits a compact profile (burley, exp-sum, gauss-sum) to the better dipole of a
 // medium, per channel, with Ceres (fitting.h), checks the result through the library's fitted
-// profile, and writes a versioned profile file (dms/profile_io.h).
+// profile, and writes a versioned profile file (dms/diffusion/profile_io.h).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -11,9 +11,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include <dms/media.h>
-#include <dms/profile.h>
-#include <dms/profile_io.h>
+#include <dms/diffusion/media.h>
+#include <dms/diffusion/profile.h>
+#include <dms/diffusion/profile_io.h>
 #include <dms/version.h>
 
 #include "commands.h"

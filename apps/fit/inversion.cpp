@@ -8,8 +8,8 @@
 #include <stdexcept>
 
 #include <ceres/ceres.h>
-#include <dms/fresnel.h>
-#include <dms/profile.h>
+#include <dms/diffusion/fresnel.h>
+#include <dms/diffusion/profile.h>
 
 namespace dms::fit {
 namespace {

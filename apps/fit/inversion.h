@@ -13,7 +13,7 @@
 #include <array>
 #include <string>
 
-#include <dms/media.h>
+#include <dms/diffusion/media.h>
 
 namespace dms::fit {
 

@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <dms/media.h>
+#include <dms/diffusion/media.h>
 #include <dms/version.h>
 
 namespace dms::fit {

@@ -7,8 +7,8 @@
 #include <limits>
 #include <string>
 
-#include <dms/profile.h>
-#include <dms/profile_io.h>
+#include <dms/diffusion/profile.h>
+#include <dms/diffusion/profile_io.h>
 
 #include "fit_args.h"
 #include "fitting.h"

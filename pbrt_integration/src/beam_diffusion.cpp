@@ -12,7 +12,7 @@
 
 #include <tbb/parallel_for.h>
 
-#include <dms/fresnel.h>
+#include <dms/diffusion/fresnel.h>
 
 namespace dms::pbrt {
 namespace {

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <optional>
 
-#include <dms/media.h>
-#include <dms/profile_io.h>
+#include <dms/diffusion/media.h>
+#include <dms/diffusion/profile_io.h>
 #include <dms_pbrt/beam_diffusion.h>
 #include <dms_pbrt/file_loc.h>
 

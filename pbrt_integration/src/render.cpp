@@ -13,7 +13,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include <dms/fresnel.h>
+#include <dms/diffusion/fresnel.h>
 #include <dms_pbrt/sampling.h>
 
 #include "host_rng.h"

@@ -9,7 +9,7 @@
 
 #include <tbb/parallel_for.h>
 
-#include <dms/fresnel.h>
+#include <dms/diffusion/fresnel.h>
 #include <dms_pbrt/file_loc.h>
 #include <dms_pbrt/host_scene.h>
 #include <dms_pbrt/sampling.h>

@@ -6,8 +6,8 @@
 #include <numbers>
 #include <optional>
 
-#include <dms/media.h>
-#include <dms/profile.h>
+#include <dms/diffusion/media.h>
+#include <dms/diffusion/profile.h>
 
 int main() {
     const std::optional<dms::MeasuredMedium> marble = dms::FindMeasuredMedium("Marble");

@@ -2,11 +2,11 @@
 // single-pass "subsurface lightcuts" (paper Sec. 1, 2.3, Eq. 6), on the
 // library's shared surface samples, VPLs, distance clamp, kernel and Fresnel conventions.
 //
-// Trees: the surface tree is the shared sample hierarchy (dms/sample_hierarchy.h) built with
+// Trees: the surface tree is the shared sample hierarchy (dms/sampling/sample_hierarchy.h) built with
 // leaves of ONE sample (so a fully refined cut is exact), plus a normal cone per node; each node's
 // representative sample s(S) is chosen bottom-up among its children's with probability
 // proportional to the children's areas, from a hash of (seed, node). The light tree is the
-// lightcuts tree of dms/light_tree.h (bottom-up agglomerative clustering, one tree per light
+// lightcuts tree of dms/lights/light_tree.h (bottom-up agglomerative clustering, one tree per light
 // type). The eye tree is one camera sample per pixel (the host hands one CameraSample per pixel
 // per object), so a triple is (surface node S, light node L).
 //
@@ -24,10 +24,10 @@
 //   FF(s, l)    = Ft(eta, cos theta_s) * VplIrradiance(l -> s, unit intensity) * V(l, s)
 //   bound(S, L) = K_ub(x_o, n_o, S) * F_ub(L, S) * I_L * A_S                      (paper Eq. 6)
 // with s = s(S), l = l(S, L), A_S the node's area, I_L the node's intensity, F_ub =
-// IrradianceFactorUpperBound (dms/light_tree.h: box-to-box distance with the same clamp, cone
+// IrradianceFactorUpperBound (dms/lights/light_tree.h: box-to-box distance with the same clamp, cone
 // bounds, no visibility), K_ub the kernel's bound over the node: for a leaf (one sample) the
 // kernel itself, else DiffusionProfile::KernelUpperBound(KernelPairRangeOf(x_o, n_o, box_S,
-// cone_S, thickness_S)) (dms/gather_kernel.h), which sees the node's normal cone and its extent
+// cone_S, thickness_S)) (dms/methods/gather_kernel.h), which sees the node's normal cone and its extent
 // along the cone axis, so that for the oriented kernel it is close to R_d's bound where the
 // surface is nearly planar instead of the all-normals KernelUpperBound(dist). The triple of largest max-channel bound is replaced by its two children
 // along one dimension while sigma_ub = sqrt(sum over the cut of bound^2) / 2 exceeds
@@ -75,11 +75,11 @@
 #include <string>
 #include <vector>
 
-#include <dms/light_tree.h>
+#include <dms/lights/light_tree.h>
 #include <dms/multiple_scattering.h>
-#include <dms/profile.h>
-#include <dms/sample_hierarchy.h>
-#include <dms/surface_samples.h>
+#include <dms/diffusion/profile.h>
+#include <dms/sampling/sample_hierarchy.h>
+#include <dms/sampling/surface_samples.h>
 
 namespace dms {
 
@@ -129,7 +129,7 @@ std::vector<DirectionCone> SampleNormalCones(const SampleHierarchy &hierarchy,
 /// The Eq. 6 bound of one triple without the exit factor (per channel):
 /// KernelUpperBound(KernelPairRangeOf(xo, no, surfaceBox, normals, thickness)) *
 /// IrradianceFactorUpperBound(light, surfaceBox, normals, clamp2) * light.intensity * surfaceArea
-/// (dms/gather_kernel.h: the kernel bound sees the node's flatness and how it faces the exit
+/// (dms/methods/gather_kernel.h: the kernel bound sees the node's flatness and how it faces the exit
 /// point xo with normal no; thickness bounds |(x_j - centre(surfaceBox)) . normals.axis| over the
 /// node's samples, +inf if unknown). Zero if any factor is zero (also when the factor bound is
 /// infinite). Bounds sum_{j in S, l in L} K(x_o - x_j, n_j, n_o) A_j Ft_j I_l G(l -> j) (every

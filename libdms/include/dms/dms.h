@@ -51,7 +51,7 @@ MethodOptions DefaultOptions(Method method);
 Result Render(const SceneInput &scene, const CommonOptions &common, const MethodOptions &options);
 
 /// The same on prebuilt surface samples (one ObjectSampleRange per scene object), so that several
-/// methods can be compared on identical samples; see dms/surface_samples.h.
+/// methods can be compared on identical samples; see dms/sampling/surface_samples.h.
 Result Render(const SceneInput &scene, const CommonOptions &common, const MethodOptions &options,
               const SurfaceSampleSet &samples);
 

@@ -1,6 +1,6 @@
 // dms/dual_matrix.h: Dual-Matrix Sampling (Wu, Li, Lin, Chuang, TVCG 2015), end to end.
 //
-//   Pass 1, Light-to-Surface reconstruction (paper Sec. 4.1; dms/ls_pass.h), camera first:
+//   Pass 1, Light-to-Surface reconstruction (paper Sec. 4.1; dms/methods/ls_pass.h), camera first:
 //     1. surface clusters = a cut of the sample hierarchy, S = max(surfaceClusters,
 //        ceil(N / surfaceClusterSamples)) of them (N: samples of the objects with camera
 //        samples), so their size in samples stays the same as the sampling gets finer; camera
@@ -20,7 +20,7 @@
 //        samples in a cluster of n samples (SparseSampleCount): the same fraction of the
 //        samples whatever the cluster size, at least 2 for a maximum, at most the paper's 8;
 //     5. SelectiveReconstruction against epsilon -> the surface irradiance vector.
-//   Pass 2, Surface-to-Camera reconstruction (Sec. 4.2; dms/sc_pass.h): per camera sample a cut
+//   Pass 2, Surface-to-Camera reconstruction (Sec. 4.2; dms/methods/sc_pass.h): per camera sample a cut
 //     of the hierarchy refined with the Eq. 4 bound against delta.
 //
 // Thresholds (the paper gives no numbers for epsilon and delta, nor their units). With
@@ -33,7 +33,7 @@
 //            sees is relative, Weber's law; lightcuts uses 2%), while an absolute delta must be
 //            retuned whenever lights, units or materials change.
 //   epsilon: cluster C is averaged when M_C < epsilon * L_scale(object), with M_C and L_scale as
-//            in ComputeClusterImportance (dms/ls_pass.h): M_C is the Eq. 4 bound of the whole
+//            in ComputeClusterImportance (dms/methods/ls_pass.h): M_C is the Eq. 4 bound of the whole
 //            cluster towards its nearest camera clusters, L_scale the object's typical pixel
 //            value. Pass 1 has no pixel values yet, so the object's scale stands in for them.
 //   Floors: neither relative threshold can run away to 0. With L_max the largest L_scale of the
@@ -54,7 +54,7 @@
 #include <string>
 
 #include <dms/multiple_scattering.h>
-#include <dms/surface_samples.h>
+#include <dms/sampling/surface_samples.h>
 
 namespace dms {
 

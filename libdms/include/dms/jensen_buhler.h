@@ -16,7 +16,7 @@
 #include <string>
 
 #include <dms/multiple_scattering.h>
-#include <dms/surface_samples.h>
+#include <dms/sampling/surface_samples.h>
 
 namespace dms {
 

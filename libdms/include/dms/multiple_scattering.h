@@ -14,7 +14,7 @@
 //   E_j = sum_k Ft(eta, w_k) * VplIrradiance(k -> j) * V(k, j)
 // with ExitFactor = (1/pi) Ft(eta, w_o) (or pbrt's normalised variant, CommonOptions).
 // Unless CommonOptions::singleScattering is false, the single-scattering radiance of every
-// camera sample (dms/single_scattering.h) is added to it, the same way for every method.
+// camera sample (dms/methods/single_scattering.h) is added to it, the same way for every method.
 #pragma once
 
 #include <cstdint>
@@ -24,10 +24,10 @@
 #include <vector>
 
 #include <dms/light_samples.h>
-#include <dms/profile.h>
+#include <dms/diffusion/profile.h>
 #include <dms/scene_input.h>
 #include <dms/spectrum.h>
-#include <dms/surface_samples.h>
+#include <dms/sampling/surface_samples.h>
 
 namespace dms {
 
@@ -75,7 +75,7 @@ struct Stats {
     struct Seconds {
         double surfaceSamples = 0, lsSetup = 0, lsSampling = 0, scSampling = 0, irradiance = 0,
                rendering = 0;
-        double singleScattering = 0;  ///< the single-scattering stage (dms/single_scattering.h)
+        double singleScattering = 0;  ///< the single-scattering stage (dms/methods/single_scattering.h)
     } seconds;
     /// Shadow rays per stage (Counts::shadowRays is their sum).
     struct Rays {
@@ -126,7 +126,7 @@ struct CommonOptions {
     /// carries a convex body's size and transmission) or Planar (the paper's R_d(|x_o - x_i|)).
     /// Fitted profiles are always planar.
     KernelGeometry kernelGeometry = KernelGeometry::Oriented;
-    /// Add the single-scattering term (Jensen et al. 2001, Sec. 4.1; dms/single_scattering.h)
+    /// Add the single-scattering term (Jensen et al. 2001, Sec. 4.1; dms/methods/single_scattering.h)
     /// to every camera sample's radiance, identically for every method. false: the seed paper's
     /// model alone (multiple scattering only), bit-identical to the results without the stage.
     bool singleScattering = true;

@@ -15,7 +15,7 @@
 #pragma once
 
 #include <dms/multiple_scattering.h>
-#include <dms/surface_samples.h>
+#include <dms/sampling/surface_samples.h>
 
 namespace dms {
 

@@ -40,7 +40,7 @@ struct ShadowRay {
 };
 
 /// A ray from inside a translucent object to its boundary (the single-scattering term,
-/// dms/single_scattering.h): o lies inside object `object`, d is a unit vector.
+/// dms/methods/single_scattering.h): o lies inside object `object`, d is a unit vector.
 struct ExitRay {
     Vec3f o;
     Vec3f d;

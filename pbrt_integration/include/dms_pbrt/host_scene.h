@@ -19,7 +19,7 @@
 
 #include <dms/light_samples.h>
 #include <dms/multiple_scattering.h>
-#include <dms/profile.h>
+#include <dms/diffusion/profile.h>
 #include <dms/scene_input.h>
 #include <dms_pbrt/camera.h>
 #include <dms_pbrt/embree_scene.h>

@@ -29,7 +29,7 @@
 #include <dms/dual_matrix.h>
 #include <dms/jensen_buhler.h>
 #include <dms/multiple_scattering.h>
-#include <dms/row_column_sampling.h>
+#include <dms/lights/row_column_sampling.h>
 #include <dms_pbrt/host_scene.h>
 #include <dms_pbrt/render.h>
 #include <dms_pbrt/scene_description.h>

@@ -27,7 +27,7 @@
 //                 boundary stays smooth; a note names them when a roughness is non-zero);
 //                 string profile ("better-dipole") "dipole" or the path of a fitted profile file
 //                 (`dms_fit` output; used as fitted: its own eta and length units).
-//                 Single scattering (dms/single_scattering.h) uses sigma_a, sigma_s and g as
+//                 Single scattering (dms/methods/single_scattering.h) uses sigma_a, sigma_s and g as
 //                 given in the coefficient form (reflectance/mfp: as inverted, with g); "name"
 //                 media are reduced coefficients and use them with g = 0; fitted profiles get
 //                 none (their camera samples count as single_scattering_skipped).
@@ -40,7 +40,7 @@
 #include <string>
 #include <vector>
 
-#include <dms/profile.h>
+#include <dms/diffusion/profile.h>
 #include <dms/spectrum.h>
 #include <dms_pbrt/scene_description.h>
 #include <dms_pbrt/textures.h>

@@ -37,7 +37,7 @@
 
 #include <dms/light_samples.h>
 #include <dms/multiple_scattering.h>
-#include <dms/row_column_sampling.h>
+#include <dms/lights/row_column_sampling.h>
 #include <dms/scene_input.h>
 #include <dms_pbrt/host_scene.h>
 #include <dms_pbrt/image.h>

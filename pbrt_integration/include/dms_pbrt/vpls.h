@@ -68,7 +68,7 @@
 
 #include <dms/light_samples.h>
 #include <dms/multiple_scattering.h>
-#include <dms/profile.h>
+#include <dms/diffusion/profile.h>
 #include <dms_pbrt/paramdict.h>
 
 namespace dms::pbrt {

@@ -1,0 +1,106 @@
+// dms/sampling/sample_hierarchy.h: the bounding-volume hierarchy over surface samples shared by every
+// method (paper Sec. 4.1 and 4.2; Jensen & Buhler's octree plays this role in
+// pbrt-v2).
+//
+// One binary tree per translucent object (diffusion never crosses objects). Build() reorders the
+// samples of each object in place so that every node covers a contiguous index range
+// [first, first + count) of SurfaceSampleSet::samples; a node is split at the median of its
+// samples along the longest axis of its box, down to leaves of at most `maxLeafSize` samples.
+// Nodes are stored depth first: a node's left child is the next node, its right child is
+// `right`. Roots are per object.
+//
+// Per node: box, area sum, sample count, and after Refit(irradiance) the flux
+// Phi = sum_j E_j A_j (RGB, the bracket of Eq. 4) and the irradiance-weighted representative
+// position P = sum lum(E_j A_j) x_j / sum lum(E_j A_j) (Jensen-Buhler; the area-weighted centroid
+// when the node is dark), and the mean normal n weighted alike (the oriented kernel evaluates a
+// node's estimate with it) with the cone around it that holds the samples' normals (coneCos; the
+// bounds of the oriented kernel use it). Before the first Refit, flux is 0 and P, n area-weighted.
+//
+// Memory: 80 bytes per node, ~0.65 nodes per sample at the default leaf size 4 (~52 bytes per
+// sample), plus 4 bytes per sample for the permutation.
+//
+// Thread safety: const methods are safe to call concurrently. Build and Refit run parallel loops
+// in the caller's TBB arena; their results do not depend on the thread count.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <dms/geometry.h>
+#include <dms/spectrum.h>
+#include <dms/sampling/surface_samples.h>
+
+namespace dms {
+
+/// One node of the sample hierarchy. 80 bytes.
+struct SampleNode {
+    Bounds3f bounds;         ///< box of the node's sample positions
+    uint32_t first = 0;      ///< index of the first sample (into SurfaceSampleSet::samples)
+    uint32_t count = 0;      ///< number of samples, >= 1
+    uint32_t right = 0;      ///< index of the right child (left child is this index + 1); 0: leaf
+    float area = 0;          ///< sum of A_j, scene units^2
+    RGB flux;                ///< Phi = sum E_j A_j (after Refit), W
+    Vec3f p;                 ///< representative position P (see header comment)
+    Vec3f n;                 ///< mean normal of the samples, weighted as P; unit, or 0 if they cancel
+    /// Cosine of the half angle of a cone around n holding every sample normal of the node
+    /// (rounded down; -1 when n is 0): NormalCone{n, coneCos} for
+    /// DiffusionProfile::KernelUpperBound. Leaves: the smallest n.n_j; inner nodes: the
+    /// children's cones widened by the angle between their axes and n.
+    float coneCos = -1;
+
+    bool IsLeaf() const { return right == 0; }
+    /// Length of the box diagonal: the "extent" that SurfaceClusters splits by.
+    float Extent() const { return Length(bounds.Diagonal()); }
+};
+
+struct SampleHierarchyOptions {
+    int maxLeafSize = 4;  ///< leaves hold 1..maxLeafSize samples (>= 1)
+    bool IsValid(std::string *why) const;
+};
+
+class SampleHierarchy {
+  public:
+    static constexpr uint32_t kNoNode = ~0u;
+
+    SampleHierarchy() = default;
+
+    /// Builds the per-object trees and reorders `set->samples` within each object's range (the
+    /// object ranges stay as they are). Permutation() gives the old index of every sample.
+    /// Throws std::invalid_argument on invalid options or an inconsistent set (ranges that do not
+    /// match the samples' object indices).
+    static SampleHierarchy Build(SurfaceSampleSet *set, const SampleHierarchyOptions &options = {});
+
+    /// Recomputes flux and representative positions bottom-up from per-sample irradiance E_j
+    /// (irradiance[i] belongs to samples[i], in the reordered order; size must equal the sample
+    /// count). `samples` must be the set the hierarchy was built on. Deterministic, parallel.
+    /// Throws std::invalid_argument on a size mismatch.
+    void Refit(std::span<const SurfaceSample> samples, std::span<const RGB> irradiance);
+
+    /// A cut of the hierarchy with (up to) `count` nodes, across all objects (paper Sec. 4.1):
+    /// starting from the roots, the node of largest Extent() is repeatedly replaced by its two
+    /// children (ties: lower node index) until `count` nodes are in the cut; leaves are never
+    /// split. Returns fewer nodes only if every node of the cut is a leaf, and more (the roots) if
+    /// count < number of non-empty objects. The returned nodes partition all samples; they are
+    /// sorted by node index (so by object, then by sample range).
+    std::vector<uint32_t> SurfaceClusters(int count) const;
+
+    std::span<const SampleNode> Nodes() const { return nodes_; }
+    const SampleNode &Node(uint32_t i) const { return nodes_[i]; }
+    uint32_t LeftChild(uint32_t i) const { return i + 1; }
+    uint32_t RightChild(uint32_t i) const { return nodes_[i].right; }
+    /// Root node of an object's tree, or kNoNode if the object has no samples.
+    uint32_t Root(uint32_t object) const { return roots_[object]; }
+    std::span<const uint32_t> Roots() const { return roots_; }
+    /// permutation[i] = index before Build of the sample now at index i.
+    std::span<const uint32_t> Permutation() const { return permutation_; }
+    size_t NumSamples() const { return permutation_.size(); }
+
+  private:
+    std::vector<SampleNode> nodes_;
+    std::vector<uint32_t> roots_;
+    std::vector<uint32_t> permutation_;
+};
+
+}  // namespace dms

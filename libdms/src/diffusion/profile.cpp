@@ -1,0 +1,788 @@
+// Dipole diffusion profiles: construction, R_d evaluation (float fast path + accurate double
+// path), closed-form totals, bounds and truncation radius (Jensen et al. 2001; d'Eon 2012).
+#include <dms/diffusion/profile.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "diffusion/profile_fitted.h"
+#include "diffusion/profile_footprint.h"
+
+namespace dms {
+namespace {
+
+constexpr double kInvFourPi = 0.25 / std::numbers::pi;
+/// Above this optical exponent sigma_tr * d_r the float path loses accuracy (exp's argument error
+/// ~1e-7 x) and approaches float exp's denormal range (e^-87.3); those channels are evaluated in
+/// double. R_d there is below e^-40 ~ 4e-18 of its peak, far outside any gather radius.
+constexpr float kFloatMaxExponent = 40.f;
+/// The float path is used only for r <= kFloatMaxRadiusInZr * z_r (keeps d^2 in float range).
+constexpr float kFloatMaxRadiusInZr = 1e6f;
+/// Float results below this are recomputed in double (intermediates near FLT_MIN lose digits).
+constexpr float kFloatMinAccurate = 1e-30f;
+/// Relative slack added to the bound of monotone profiles (float rounding of R_d).
+constexpr float kBoundSlack = 2e-5f;
+
+std::string ChannelError(const char *what, int c, double v, const char *req) {
+    std::ostringstream s;
+    s.precision(17);
+    s << what << "[" << c << "] = " << v << " " << req;
+    return s.str();
+}
+
+/// The smallest float >= v (v >= 0 finite).
+float RoundUpToFloat(double v) {
+    float f = float(v);
+    if (double(f) < v) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+    return f;
+}
+
+/// (1 - e^{-x})/x, accurate for small x, 1 at x = 0.
+double OneMinusExpOverX(double x) { return x == 0 ? 1.0 : -std::expm1(-x) / x; }
+
+struct DipoleConstants {
+    detail::DipoleChannelD k;
+    double total = 0;
+};
+
+/// Material constants of one channel, in double (Jensen et al. 2001; d'Eon 2012).
+DipoleConstants MakeDipoleChannel(ProfileModel model, double sigma_a, double sigma_sp,
+                                  const FresnelMoments &m, double fdr) {
+    const double sigma_tp = sigma_a + sigma_sp;
+    const double alphap = sigma_sp / sigma_tp;
+    DipoleConstants out;
+    detail::DipoleChannelD &k = out.k;
+    k.zr = 1 / sigma_tp;
+    double twoZb = 0;  // z_v - z_r = 4 A D
+    if (model == ProfileModel::Dipole) {
+        const double D = 1 / (3 * sigma_tp);
+        const double A = (1 + fdr) / (1 - fdr);
+        k.sigma_tr = std::sqrt(3 * sigma_a * sigma_tp);
+        twoZb = 4 * A * D;
+        k.kPhi = 0;
+        k.kE = alphap * kInvFourPi;
+    } else {
+        const double D = (2 * sigma_a + sigma_sp) / (3 * sigma_tp * sigma_tp);
+        const double A = (1 + m.threeC2) / (1 - m.twoC1);
+        const double cPhi = (1 - m.twoC1) / 4, cE = (1 - m.threeC2) / 2;
+        k.sigma_tr = std::sqrt(sigma_a / D);
+        twoZb = 4 * A * D;
+        k.kPhi = alphap * alphap * cPhi / D * kInvFourPi;
+        k.kE = alphap * alphap * cE * kInvFourPi;
+    }
+    k.zv = k.zr + twoZb;
+    k.zr2 = k.zr * k.zr;
+    k.dz2 = twoZb * (k.zv + k.zr);  // z_v^2 - z_r^2 without cancellation
+    // Totals: int 2 pi r R_d = 2 pi [kPhi e^{-s zr} (zv-zr) g(s (zv-zr)) + kE (e^{-s zr} + e^{-s
+    // zv})] with g(x) = (1-e^{-x})/x; this is (alpha'/2)(e^{-s zr} + e^{-s zv}) for the dipole
+    // and Hery's (alpha'^2/2)[C_phi/(D s)(...) + C_E(...)] for the better dipole.
+    const double er = std::exp(-k.sigma_tr * k.zr), ev = std::exp(-k.sigma_tr * k.zv);
+    out.total = 2 * std::numbers::pi *
+                (k.kPhi * er * twoZb * OneMinusExpOverX(k.sigma_tr * twoZb) + k.kE * (er + ev));
+    // Both totals are exactly 1 at alpha' = 1 and increase with alpha';
+    // clamp the last-ulp rounding above 1.
+    out.total = std::min(out.total, 1.0);
+    return out;
+}
+
+detail::DipoleChannelF ToFloat(const detail::DipoleChannelD &k) {
+    detail::DipoleChannelF f;
+    f.zr = float(k.zr);
+    f.zv = float(k.zv);
+    f.zr2 = float(k.zr2);
+    f.dz2 = float(k.dz2);
+    f.sigma_tr = float(k.sigma_tr);
+    f.kPhi = float(k.kPhi);
+    f.kE = float(k.kE);
+    f.floatSafe = k.zr >= 1e-6 && k.zr <= 1e6 && k.zv <= 1e8 && std::isfinite(f.kPhi) &&
+                  std::isfinite(f.kE) && std::isfinite(f.dz2);
+    return f;
+}
+
+/// The dipole kernel, cancellation-free: with d_v - d_r = dz2/(d_v + d_r),
+/// e^{-s d_v}/d_v = (e^{-s d_r}/d_r)(1 + em) and the fluence difference
+/// e^{-s d_r}/d_r - e^{-s d_v}/d_v = (e^{-s d_r}/d_r)(-em), em = expm1(ln(d_r/d_v) - s(d_v-d_r)).
+template <typename T, typename K>
+T DipoleKernel(const K &k, T r) {
+    const T dr2 = r * r + T(k.zr2);
+    const T dv2 = dr2 + T(k.dz2);
+    const T dr = std::sqrt(dr2), dv = std::sqrt(dv2);
+    const T s = T(k.sigma_tr);
+    const T xr = s * dr;
+    const T er = std::exp(-xr) / dr;
+    if (er == T(0)) return T(0);
+    const T a = T(-0.5) * std::log1p(T(k.dz2) / dr2) - s * (T(k.dz2) / (dv + dr));
+    const T em = std::expm1(a);
+    const T ev = er * (T(1) + em);
+    const T fluence = er * -em;
+    const T flux = T(k.zr) * (T(1) + xr) * (er / dr2) + T(k.zv) * (T(1) + s * dv) * (ev / dv2);
+    const T v = T(k.kPhi) * fluence + T(k.kE) * flux;
+    return v > T(0) ? v : T(0);
+}
+
+/// The float kernel: same value as DipoleKernel, cheaper. The log1p/expm1 of the cancellation-
+/// free form are replaced by short series where their arguments are small (|q| <= 0.25 and
+/// |a| <= 0.25, truncation < 3e-9 relative); for q > 0.25 (r < ~2 |z_v|) the difference
+/// e_r - e_v is computed directly, where it is well conditioned (e_v/e_r <= 0.9). The classical
+/// dipole (kPhi = 0) needs no difference at all.
+float DipoleKernelFloat(const detail::DipoleChannelF &k, float dr2, float dr) {
+    const float dv2 = dr2 + k.dz2;
+    const float dv = std::sqrt(dv2);
+    const float s = k.sigma_tr;
+    const float xr = s * dr;
+    const float er = std::exp(-xr) / dr;
+    const float q = k.dz2 / dr2;
+    float ev, fluence = 0;
+    if (k.kPhi == 0 || q > 0.25f) {
+        ev = std::exp(-s * dv) / dv;
+        fluence = er - ev;
+    } else {
+        // ln(d_r/d_v) = -0.5 log1p(q) = -atanh(y), y = q/(2+q) <= 1/9
+        const float y = q / (2 + q), y2 = y * y;
+        const float lnRatio = -y * (1 + y2 * (1.f / 3 + y2 * (1.f / 5 + y2 * (1.f / 7 + y2 / 9))));
+        const float a = lnRatio - s * (k.dz2 / (dv + dr));
+        float em;
+        if (a >= -0.25f) {
+            em = a * (1 + a * (1.f / 2 + a * (1.f / 6 + a * (1.f / 24 +
+                 a * (1.f / 120 + a * (1.f / 720 + a * (1.f / 5040)))))));
+        } else {
+            em = std::exp(a) - 1;
+        }
+        ev = er * (1 + em);
+        fluence = er * -em;
+    }
+    const float flux = k.zr * (1 + xr) * (er / dr2) + k.zv * (1 + s * dv) * (ev / dv2);
+    const float v = k.kPhi * fluence + k.kE * flux;
+    return v > 0 ? v : 0;
+}
+
+/// The oriented dipole (profile.h, Kernel): real source at x_i - z_r n_i, virtual source at
+/// x_i + z_v n_i, fluence at x_o, flux along n_o. d = x_o - x_i. Same form in float and double;
+/// the fluence difference is taken directly (the planar kernel's cancellation-free form needs
+/// both sources at one lateral distance).
+template <typename T, typename K>
+T OrientedDipoleKernel(const K &k, const T d[3], const T ni[3], const T no[3]) {
+    const T zr = T(k.zr), zv = T(k.zv), s = T(k.sigma_tr);
+    T r[3], v[3];
+    for (int a = 0; a < 3; ++a) {
+        r[a] = d[a] + zr * ni[a];  // x_o - x_r
+        v[a] = d[a] - zv * ni[a];  // x_o - x_v
+    }
+    const T dr = std::max(std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]), zr);
+    const T dv = std::max(std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]), zv);
+    const T cr = r[0] * no[0] + r[1] * no[1] + r[2] * no[2];
+    const T cv = v[0] * no[0] + v[1] * no[1] + v[2] * no[2];
+    const T er = std::exp(-s * dr) / dr, ev = std::exp(-s * dv) / dv;
+    const T fluence = er - ev;
+    const T flux = cr * (T(1) + s * dr) * (er / (dr * dr)) - cv * (T(1) + s * dv) * (ev / (dv * dv));
+    const T val = T(k.kPhi) * fluence + T(k.kE) * flux;
+    return val > T(0) ? val : T(0);
+}
+
+void CheckCoefficients(const MediumCoefficientsDouble &c, const char *who) {
+    std::string why;
+    if (!c.IsValid(&why)) throw std::invalid_argument(std::string(who) + ": " + why);
+}
+
+}  // namespace
+
+bool MediumCoefficientsDouble::IsValid(std::string *why) const {
+    auto fail = [&](std::string msg) {
+        if (why) *why = std::move(msg);
+        return false;
+    };
+    for (int c = 0; c < 3; ++c) {
+        if (!std::isfinite(sigma_a[c]) || sigma_a[c] < 0)
+            return fail(ChannelError("sigma_a", c, sigma_a[c], "must be finite and >= 0"));
+        if (!std::isfinite(sigma_s_prime[c]) || sigma_s_prime[c] < 0)
+            return fail(ChannelError("sigma_s_prime", c, sigma_s_prime[c],
+                                     "must be finite and >= 0"));
+        const double st = sigma_a[c] + sigma_s_prime[c];
+        if (!(st >= 1e-30 && st <= 1e30))
+            return fail(ChannelError("sigma_t' = sigma_a + sigma_s_prime", c, st,
+                                     "must be in [1e-30, 1e30]"));
+    }
+    if (!std::isfinite(eta) || !(eta > 0)) {
+        std::ostringstream s;
+        s << "eta = " << eta << " must be finite and > 0";
+        return fail(s.str());
+    }
+    return true;
+}
+
+bool MediumCoefficients::IsValid(std::string *why) const {
+    MediumCoefficientsDouble d;
+    for (int c = 0; c < 3; ++c) {
+        d.sigma_a[c] = sigma_a[c];
+        d.sigma_s_prime[c] = sigma_s_prime[c];
+    }
+    d.eta = eta;
+    return d.IsValid(why);
+}
+
+DiffusionProfile DiffusionProfile::Create(ProfileModel model, const MediumCoefficients &c,
+                                          MomentsMode moments) {
+    MediumCoefficientsDouble d;
+    for (int i = 0; i < 3; ++i) {
+        d.sigma_a[i] = c.sigma_a[i];
+        d.sigma_s_prime[i] = c.sigma_s_prime[i];
+    }
+    d.eta = c.eta;
+    return Create(model, d, moments);
+}
+
+DiffusionProfile DiffusionProfile::Create(ProfileModel model, const MediumCoefficientsDouble &c,
+                                          MomentsMode moments) {
+    const char *who = "DiffusionProfile::Create";
+    if (model != ProfileModel::Dipole && model != ProfileModel::BetterDipole)
+        throw std::invalid_argument(std::string(who) +
+                                    ": model must be Dipole or BetterDipole (use FromFitted)");
+    CheckCoefficients(c, who);
+    const FresnelMoments m = ComputeFresnelMoments(c.eta, moments);
+    // Classical dipole: F_dr = 2C1 exactly, or Jensen's fit.
+    const double fdr = moments == MomentsMode::Exact ? m.twoC1 : JensenFdr(c.eta);
+    if (model == ProfileModel::Dipole && !(fdr < 1 && fdr > -1)) {
+        std::ostringstream s;
+        s << who << ": diffuse Fresnel reflectance F_dr(" << c.eta << ") = " << fdr
+          << " is outside (-1, 1) (Jensen's fit is invalid there; use exact moments)";
+        throw std::invalid_argument(s.str());
+    }
+    if (model == ProfileModel::BetterDipole &&
+        !(m.twoC1 < 1 && m.threeC2 <= 1 && m.threeC2 > -1 && m.twoC1 > -1)) {
+        std::ostringstream s;
+        s << who << ": Fresnel moments at eta = " << c.eta << " (2C1 = " << m.twoC1
+          << ", 3C2 = " << m.threeC2
+          << ") give an invalid boundary condition (the d'Eon-Irving fits diverge above eta ~ "
+             "2.5; use exact moments)";
+        throw std::invalid_argument(s.str());
+    }
+    DiffusionProfile p;
+    p.model = model;
+    p.moments = moments;
+    p.eta = float(c.eta);
+    for (int i = 0; i < 3; ++i) {
+        DipoleConstants k = MakeDipoleChannel(model, c.sigma_a[i], c.sigma_s_prime[i], m, fdr);
+        p.dipoleD[i] = k.k;
+        p.dipoleF[i] = ToFloat(k.k);
+        p.totalD[i] = k.total;
+        p.total[i] = float(k.total);
+        p.mfp[i] = float(k.k.zr);
+        p.dmfp[i] = k.k.sigma_tr > 0 ? float(1 / k.k.sigma_tr)
+                                     : std::numeric_limits<float>::infinity();
+    }
+    double norm = 1 - ComputeFresnelMoments(1 / c.eta, moments).twoC1;
+    if (!(norm > 0 && norm <= 1))
+        norm = 1 - ComputeFresnelMoments(1 / c.eta, MomentsMode::Exact).twoC1;
+    p.exitNorm = float(norm);
+    for (int i = 0; i < 3; ++i) {
+        p.scattering.sigma_a[i] = float(c.sigma_a[i]);
+        p.scattering.sigma_s[i] = float(c.sigma_s_prime[i]);
+    }
+    p.scattering.g = 0;
+    p.hasScattering = p.scattering.IsValid(nullptr);
+    return p;
+}
+
+bool ScatteringCoefficients::IsValid(std::string *why) const {
+    auto fail = [&](const char *m) {
+        if (why) *why = m;
+        return false;
+    };
+    if (!IsFinite(sigma_a) || !IsFinite(sigma_s) || !std::isfinite(g))
+        return fail("ScatteringCoefficients: values must be finite");
+    for (int c = 0; c < 3; ++c) {
+        if (!(sigma_a[c] >= 0) || !(sigma_s[c] >= 0))
+            return fail("ScatteringCoefficients: sigma_a and sigma_s must be >= 0");
+        if (!(sigma_a[c] + sigma_s[c] > 0))
+            return fail("ScatteringCoefficients: sigma_t must be > 0 in every channel");
+    }
+    if (!(g > -1 && g < 1)) return fail("ScatteringCoefficients: g must be in (-1, 1)");
+    return true;
+}
+
+DiffusionProfile DiffusionProfile::WithScattering(const ScatteringCoefficients &c) const {
+    std::string why;
+    if (!c.IsValid(&why)) throw std::invalid_argument("DiffusionProfile::WithScattering: " + why);
+    DiffusionProfile p = *this;
+    p.scattering = c;
+    p.hasScattering = true;
+    return p;
+}
+
+DiffusionProfile DiffusionProfile::WithoutScattering() const {
+    DiffusionProfile p = *this;
+    p.scattering = ScatteringCoefficients{};
+    p.hasScattering = false;
+    return p;
+}
+
+DiffusionProfile DiffusionProfile::FromFitted(const FittedProfileParams &params) {
+    std::string why;
+    if (!params.IsValid(&why))
+        throw std::invalid_argument("DiffusionProfile::FromFitted: " + why);
+    DiffusionProfile p;
+    p.model = ProfileModel::Fitted;
+    p.moments = MomentsMode::Exact;
+    p.eta = params.eta;
+    auto data = std::make_shared<detail::FittedData>(detail::MakeFittedData(params));
+    for (int i = 0; i < 3; ++i) {
+        p.totalD[i] = data->ch[i].total;
+        p.total[i] = float(data->ch[i].total);
+        p.mfp[i] = params.meanFreePath[i];
+        p.dmfp[i] = float(data->ch[i].tailLength);
+    }
+    p.exitNorm = float(1 - ComputeFresnelMoments(1 / double(params.eta), MomentsMode::Exact).twoC1);
+    p.fitted = std::move(data);
+    return p;
+}
+
+double DiffusionProfile::RdChannelDouble(int c, double r) const {
+    r = std::abs(r);
+    if (!(r < std::numeric_limits<double>::infinity())) return 0;  // NaN or inf
+    if (footprint && r < footprint->switchDistance) return detail::FootprintRdDouble(*footprint, c, r);
+    return PointRdChannelDouble(c, r);
+}
+
+double DiffusionProfile::PointRdChannelDouble(int c, double r) const {
+    if (fitted) return detail::FittedRdDouble(*fitted, c, r);
+    const detail::DipoleChannelD &k = dipoleD[c];
+    if (k.kPhi == 0 && k.kE == 0) return 0;
+    if (!std::isfinite(r * r + k.zr2)) return 0;  // true value < 1e-300
+    return DipoleKernel<double>(k, r);
+}
+
+float DiffusionProfile::RdChannelFloat(int c, float r) const {
+    const detail::DipoleChannelF &k = dipoleF[c];
+    if (k.floatSafe && r <= kFloatMaxRadiusInZr * k.zr) {
+        const float dr2 = r * r + k.zr2;
+        const float dr = std::sqrt(dr2);
+        if (k.sigma_tr * dr <= kFloatMaxExponent) {
+            const float v = DipoleKernelFloat(k, dr2, dr);
+            // Near FLT_MIN the float intermediates lose digits (denormals): redo in double.
+            if (v >= kFloatMinAccurate) return v;
+        }
+    }
+    return float(PointRdChannelDouble(c, r));  // fallback: large exponent / extreme scales
+}
+
+RGB DiffusionProfile::Rd(float r) const {
+    r = std::abs(r);
+    if (!(r < std::numeric_limits<float>::infinity())) return RGB(0.f);
+    if (footprint && r < footprint->switchF)
+        return {detail::FootprintRdFloat(*footprint, 0, r), detail::FootprintRdFloat(*footprint, 1, r),
+                detail::FootprintRdFloat(*footprint, 2, r)};
+    if (fitted)
+        return {detail::FittedRdFloat(*fitted, 0, r), detail::FittedRdFloat(*fitted, 1, r),
+                detail::FittedRdFloat(*fitted, 2, r)};
+    return {RdChannelFloat(0, r), RdChannelFloat(1, r), RdChannelFloat(2, r)};
+}
+
+std::array<double, 3> DiffusionProfile::RdDouble(double r) const {
+    return {RdChannelDouble(0, r), RdChannelDouble(1, r), RdChannelDouble(2, r)};
+}
+
+double DiffusionProfile::UpperBoundChannel(int c, double d) const {
+    d = std::abs(d);
+    if (std::isnan(d)) d = 0;
+    // Footprint below the switch: the largest table entry at or beyond d's interval, or the
+    // point bound at the switch (FootprintData::boundD); the slack covers the rounding of the
+    // linear interpolation, which stays between its two entries.
+    if (footprint && d < footprint->switchDistance)
+        return footprint->boundD[c][detail::FootprintIndex(*footprint, d)] * (1 + 1e-12);
+    if (fitted) return detail::FittedUpperBound(*fitted, c, d);
+    return PointRdChannelDouble(c, d);  // the dipoles are non-increasing in r
+}
+
+RGB DiffusionProfile::RdUpperBound(float d) const {
+    d = std::abs(d);
+    if (std::isnan(d)) d = 0;
+    if (footprint && d < footprint->switchF) {
+        // As UpperBoundChannel, in float: FootprintRdFloat interpolates between the entries i and
+        // i + 1 of the index it computes here, and stays within (1 + 2^-23) of the larger one.
+        const size_t i = detail::FootprintIndex(*footprint, d);
+        RGB b;
+        for (int c = 0; c < 3; ++c) b[c] = footprint->boundF[c][i] * (1 + kBoundSlack);
+        return b;
+    }
+    RGB b;
+    if (fitted) {
+        for (int c = 0; c < 3; ++c)
+            b[c] = float(detail::FittedUpperBound(*fitted, c, d)) * (1 + kBoundSlack);
+    } else {
+        b = RGB(RdChannelFloat(0, d), RdChannelFloat(1, d), RdChannelFloat(2, d)) * (1 + kBoundSlack);
+    }
+    // Below FLT_MIN float rounding (or underflow to 0) could fall under the true value: round the
+    // double bound up to the next float instead.
+    for (int c = 0; c < 3; ++c)
+        if (b[c] < std::numeric_limits<float>::min())
+            b[c] = RoundUpToFloat(fitted ? detail::FittedUpperBound(*fitted, c, d)
+                                         : PointRdChannelDouble(c, d));
+    return b;
+}
+
+RGB DiffusionProfile::Kernel(Vec3f d, Vec3f ni, Vec3f no) const {
+    if (geometry == KernelGeometry::Planar || fitted) return Rd(Length(d));
+    const float df[3] = {d.x, d.y, d.z}, nif[3] = {ni.x, ni.y, ni.z}, nof[3] = {no.x, no.y, no.z};
+    RGB out;
+    const float len = Length(d);
+    if (!(len < std::numeric_limits<float>::infinity()) || !std::isfinite(nif[0] + nif[1] + nif[2]) ||
+        !std::isfinite(nof[0] + nof[1] + nof[2]))
+        return out;
+    for (int c = 0; c < 3; ++c) {
+        const detail::DipoleChannelF &k = dipoleF[c];
+        if (k.kPhi == 0 && k.kE == 0) continue;
+        // Float where the planar kernel would use float (d_r >= |d| - z_r bounds the exponent).
+        if (k.floatSafe && len <= kFloatMaxRadiusInZr * k.zr && k.sigma_tr * (len - k.zr) <= kFloatMaxExponent) {
+            const float v = OrientedDipoleKernel<float>(k, df, nif, nof);
+            if (v >= kFloatMinAccurate || v == 0) {
+                out[c] = v;
+                continue;
+            }
+        }
+        const double dd[3] = {d.x, d.y, d.z}, nid[3] = {ni.x, ni.y, ni.z}, nod[3] = {no.x, no.y, no.z};
+        out[c] = float(OrientedDipoleKernel<double>(dipoleD[c], dd, nid, nod));
+    }
+    // Within the footprint's switch distance: the footprint-averaged R_d plus the oriented
+    // correction of the point kernel (K_oriented - R_d,point), 0 on a plane.
+    if (footprint && len < footprint->switchF) {
+        const RGB fp = Rd(len);
+        for (int c = 0; c < 3; ++c) out[c] = std::max(0.f, fp[c] + out[c] - RdChannelFloat(c, len));
+    }
+    return out;
+}
+
+std::array<double, 3> DiffusionProfile::KernelDouble(const std::array<double, 3> &d,
+                                                     const std::array<double, 3> &ni,
+                                                     const std::array<double, 3> &no) const {
+    if (geometry == KernelGeometry::Planar || fitted)
+        return RdDouble(std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]));
+    std::array<double, 3> out{};
+    for (double x : d)
+        if (!std::isfinite(x)) return out;
+    for (int c = 0; c < 3; ++c)
+        out[c] = OrientedDipoleKernel<double>(dipoleD[c], d.data(), ni.data(), no.data());
+    const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (footprint && len < footprint->switchDistance)
+        for (int c = 0; c < 3; ++c)
+            out[c] = std::max(0.0, RdChannelDouble(c, len) + out[c] - PointRdChannelDouble(c, len));
+    return out;
+}
+
+double DiffusionProfile::OrientedBoundChannel(int c, double dist) const {
+    const detail::DipoleChannelD &k = dipoleD[c];
+    if (k.kPhi == 0 && k.kE == 0) return 0;
+    const double s = k.sigma_tr;
+    const double a = std::max(k.zr, dist - k.zr), b = std::max(k.zv, dist - k.zv);
+    const double ea = std::exp(-s * a), eb = std::exp(-s * b);
+    return k.kPhi * ea / a + k.kE * ((1 + s * a) * ea / (a * a) + (1 + s * b) * eb / (b * b));
+}
+
+RGB DiffusionProfile::KernelUpperBound(float dist) const {
+    if (geometry == KernelGeometry::Planar || fitted) return RdUpperBound(dist);
+    dist = std::abs(dist);
+    if (std::isnan(dist)) dist = 0;
+    RGB b;
+    for (int c = 0; c < 3; ++c) {
+        // Relative slack covers the float evaluation of Kernel (a few ulps of each term).
+        b[c] = RoundUpToFloat(OrientedBoundChannel(c, dist) * (1 + double(kBoundSlack)));
+    }
+    // Within the footprint's switch distance the kernel adds the footprint-averaged R_d (and
+    // subtracts the point R_d >= 0): its bound added keeps the sum a bound.
+    if (footprint && dist < footprint->switchF) b += RdUpperBound(dist);
+    return b;
+}
+
+namespace {
+
+/// e^{-x} for x >= 0 within a relative 2e-8 (Taylor series of degree 9 on [0, ln 2) times a
+/// power of two; 0 from x = 700 on, and for NaN). The cone bound's exponentials: callers widen
+/// by kExpErr in the direction the bound needs.
+constexpr double kExpErr = 5e-8;
+inline double ExpNeg(double x) {
+    if (!(x < 700)) return 0;
+    if (!(x > 0)) return 1;
+    const double y = x * 1.4426950408889634;  // e^{-x} = 2^{-y} = 2^{-n} e^{(n - y) ln 2}
+    const double n = std::ceil(y);
+    const double t = (n - y) * 0.6931471805599453;
+    const double p =
+        1 + t * (1 + t * (1. / 2 + t * (1. / 6 + t * (1. / 24 + t * (1. / 120 + t * (1. / 720 +
+        t * (1. / 5040 + t * (1. / 40320 + t * (1. / 362880)))))))));
+    const uint64_t bits = uint64_t(1023 - int64_t(n)) << 52;  // 2^{-n}, n <= 1010
+    double scale;
+    std::memcpy(&scale, &bits, sizeof scale);
+    return p * scale;
+}
+
+/// A cone of normals usable by the bound: unit axis and its cosine/sine, or "any direction".
+struct ConeD {
+    bool any = true;
+    double a[3] = {0, 0, 0};
+    double c = -1, s = 0;  ///< cos and sin of the half angle (in [0, pi])
+    double sMax = 1;       ///< max of sin(phi) over phi in [0, half angle]
+};
+
+ConeD MakeCone(const NormalCone &n) {
+    ConeD k;
+    const double ax = n.axis.x, ay = n.axis.y, az = n.axis.z;
+    const double len2 = ax * ax + ay * ay + az * az;
+    // An axis that is not unit (to float rounding) or a cosine <= -1 allows every direction.
+    if (!(std::abs(len2 - 1) < 1e-4) || !(n.cosAngle > -1)) return k;
+    const double len = std::sqrt(len2);
+    k.any = false;
+    k.a[0] = ax / len;
+    k.a[1] = ay / len;
+    k.a[2] = az / len;
+    // The normals are unit only to float rounding: widen the half angle by kEps radians.
+    constexpr double kEps = 3e-7;
+    const double c0 = std::min(1.0, double(n.cosAngle)), s0 = std::sqrt(std::max(0.0, 1 - c0 * c0));
+    const double c = c0 * (1 - 0.5 * kEps * kEps) - s0 * kEps;
+    if (!(c > -1)) return ConeD{};
+    k.c = c;
+    k.s = std::min(1.0, s0 * (1 - 0.5 * kEps * kEps) + c0 * kEps);
+    k.sMax = c > 0 ? k.s : 1.0;
+    return k;
+}
+
+/// Range of D.n over D in the box [lo, hi] and n in the cone k; |D| <= rMax.
+void ProjectionRange(const double lo[3], const double hi[3], double rMax, const ConeD &k,
+                     double *outLo, double *outHi) {
+    if (k.any) {
+        *outLo = -rMax;
+        *outHi = rMax;
+        return;
+    }
+    double m = 0, M = 0;  // range of D.a (support functions of the box)
+    for (int i = 0; i < 3; ++i) {
+        const double u = k.a[i] * lo[i], v = k.a[i] * hi[i];
+        m += std::min(u, v);
+        M += std::max(u, v);
+    }
+    // n = a cos(phi) + w sin(phi), w unit and orthogonal to a, phi <= half angle:
+    // D.n = cos(phi) D.a + sin(phi) D.w with |D.w| <= |D| <= rMax.
+    const double hiA = std::max({M, k.c * M, k.c * m}), loA = std::min({m, k.c * m, k.c * M});
+    *outHi = std::min(rMax, hiA + k.sMax * rMax);
+    *outLo = std::max(-rMax, loA - k.sMax * rMax);
+}
+
+/// Largest n_i.n_o over two cones (the angle between the axes less both half angles).
+double MaxCosine(const ConeD &i, const ConeD &o) {
+    if (i.any || o.any) return 1;
+    if (i.c + o.c <= 0) return 1;  // the half angles add up to pi or more
+    const double ct = i.c * o.c - i.s * o.s, st = i.s * o.c + i.c * o.s;  // of their sum
+    const double ca = std::clamp(i.a[0] * o.a[0] + i.a[1] * o.a[1] + i.a[2] * o.a[2], -1.0, 1.0);
+    if (ca >= ct) return 1;
+    const double sa = std::sqrt(std::max(0.0, 1 - ca * ca));
+    return std::min(1.0, ca * ct + sa * st + 1e-9);
+}
+
+double MinSquare(double lo, double hi, double c) {  ///< min of (t - c)^2 over t in [lo, hi]
+    if (c >= lo && c <= hi) return 0;
+    return std::min((lo - c) * (lo - c), (hi - c) * (hi - c));
+}
+double MaxSquare(double lo, double hi, double c) {
+    return std::max((lo - c) * (lo - c), (hi - c) * (hi - c));
+}
+
+}  // namespace
+
+RGB DiffusionProfile::KernelUpperBound(const Bounds3f &incident, const NormalCone &ni,
+                                       const Bounds3f &exit, const NormalCone &no) const {
+    // D = x_o - x_i over the box [exit.min - incident.max, exit.max - incident.min].
+    double lo[3], hi[3], dist2 = 0, rMax2 = 0;
+    for (int k = 0; k < 3; ++k) {
+        lo[k] = double(exit.pMin[k]) - double(incident.pMax[k]);
+        hi[k] = double(exit.pMax[k]) - double(incident.pMin[k]);
+        const double g = std::max({0.0, lo[k], -hi[k]});
+        dist2 += g * g;
+        rMax2 += std::max(lo[k] * lo[k], hi[k] * hi[k]);
+    }
+    if (!std::isfinite(dist2) || !std::isfinite(rMax2)) return KernelUpperBound(0.f);
+    const double dist = std::sqrt(dist2), rMax = std::sqrt(rMax2);
+    // float distance rounded down, for the distance-only bounds
+    const float distF = std::max(0.f, std::nextafter(float(dist), 0.f));
+    if (geometry == KernelGeometry::Planar || fitted) return RdUpperBound(distF);
+    const ConeD ci = MakeCone(ni), co = MakeCone(no);
+    double tLo, tHi, qLo, qHi;
+    ProjectionRange(lo, hi, rMax, ci, &tLo, &tHi);
+    ProjectionRange(lo, hi, rMax, co, &qLo, &qHi);
+    const double cMax = MaxCosine(ci, co);
+    const double rho2 = std::max(0.0, dist2 - std::max(tLo * tLo, tHi * tHi));
+    RGB b;
+    for (int c = 0; c < 3; ++c) {
+        const detail::DipoleChannelD &k = dipoleD[c];
+        if (k.kPhi == 0 && k.kE == 0) continue;
+        if (k.kPhi < 0 || k.kE < 0) {  // not a dipole this bound knows: the bound over all normals
+            b[c] = RoundUpToFloat(OrientedBoundChannel(c, dist) * (1 + double(kBoundSlack)));
+            continue;
+        }
+        const double s = k.sigma_tr, zr = k.zr, zv = k.zv;
+        const double arRaw = std::sqrt(rho2 + MinSquare(tLo, tHi, -zr));
+        const double a = std::max({zr, dist - zr, arRaw});
+        const double bb = std::max({zv, dist - zv, std::sqrt(rho2 + MinSquare(tLo, tHi, zv))});
+        // The fluence difference falls with rho where it is positive only while the real source's
+        // clamp d_r >= z_r cannot act; otherwise the farthest virtual source bounds it.
+        const double B = arRaw >= zr ? std::max(zv, std::sqrt(rho2 + MaxSquare(tLo, tHi, zv))) : rMax + zv;
+        // Exponentials rounded up where they add, down where they subtract.
+        const double ea = ExpNeg(s * a) * (1 + kExpErr) / a;
+        const double eB = ExpNeg(s * B) * (1 - kExpErr) / B;
+        const double eb = ExpNeg(s * bb) * (1 + kExpErr) / bb;
+        // The monotone argument compares (rho_min, t) with (rho, t), whose d_r may be below
+        // dist - z_r: it takes a2 (without that term); e^{-s a}/a bounds the term on its own.
+        const double a2 = std::max(zr, arRaw);
+        const double ea2 = a2 < a ? ExpNeg(s * a2) * (1 + kExpErr) / a2 : ea;
+        const double fluence = std::min(ea, std::max(0.0, ea2 - eB));
+        const double uR = qHi + zr * cMax, uV = -qLo + zv * cMax;
+        const double fluxR = uR > 0 ? std::min(uR / a, 1.0) * (1 + s * a) * ea / a : 0.0;
+        const double fluxV = uV > 0 ? std::min(uV / bb, 1.0) * (1 + s * bb) * eb / bb : 0.0;
+        // Slack: relative for the evaluation of every term, and an absolute part of the fluence
+        // term's size for the float kernel's difference e_r - e_v (a few ulps of e_r, whose
+        // exponent s d_r carries the float error of d_r).
+        const double v = (k.kPhi * fluence + k.kE * (fluxR + fluxV)) * (1 + double(kBoundSlack)) +
+                         4e-7 * (2 + s * a) * k.kPhi * ea;
+        b[c] = RoundUpToFloat(v);
+    }
+    if (footprint && distF < footprint->switchF) b += RdUpperBound(distF);
+    return b;
+}
+
+double DiffusionProfile::OrientedRangeBoundChannel(int c, const KernelPairRange &g) const {
+    const detail::DipoleChannelD &k = dipoleD[c];
+    const double dist = std::abs(double(g.dist));
+    const double all = OrientedBoundChannel(c, dist);
+    if (k.kPhi == 0 && k.kE == 0) return 0;
+    const double zr = k.zr, zv = k.zv, s = k.sigma_tr;
+    const double hMin = g.hMin, hMax = g.hMax, pAbs = g.pAbs, qMax = g.qMax;
+    if (!(k.kPhi >= 0 && k.kE >= 0) || std::isnan(hMin) || std::isnan(hMax) || !(pAbs >= 0) || std::isnan(qMax))
+        return all;
+    // u^2 = |d|^2 + 2 z_r h + z_r^2 and w^2 = |d|^2 - 2 z_v h + z_v^2, and the triangle inequality.
+    const double a = std::max(dist - zr, std::sqrt(std::max(0.0, dist * dist + 2 * zr * hMin + zr * zr)));
+    const double b = std::max(dist - zv, std::sqrt(std::max(0.0, dist * dist - 2 * zv * hMax + zv * zv)));
+    // Only outside the clamps' reach (d_r = u, d_v = w).
+    if (!(a >= zr && b >= zv)) return all;
+    const double m = std::min(a, b);
+    const double ea = std::exp(-s * a), eb = std::exp(-s * b), em = std::exp(-s * m);
+    const double fa = ea / a, dfa = (1 + s * a) * ea / (a * a);  // f(a), |f'(a)|
+    const double ga = (1 + s * a) * ea / (a * a * a), gb = (1 + s * b) * eb / (b * b * b);
+    const double gm = (1 + s * m) * em / (m * m * m), dgm = (3 + 3 * s * m + s * m * s * m) * em / (m * m * m * m);
+    const double zs = zv + zr, zd = zv - zr;
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    // Fluence: f(u) - f(w) <= |f'(u)| (w - u) where w > u, w - u = zs (zd - 2h) / (w + u).
+    const double fluence = hMin > -inf ? std::min(fa, dfa * zs * std::max(0.0, zd - 2 * hMin) / (a + b)) : fa;
+    // (d.n_o)(g(u) - g(w)): |g(u) - g(w)| <= |g'(min(u, w))| |w - u|, <= g(min(u, w)).
+    double gDiff = gm;
+    if (hMin > -inf && hMax < inf)
+        gDiff = std::min(gm, dgm * zs * std::max(std::abs(zd - 2 * hMin), std::abs(zd - 2 * hMax)) / (a + b));
+    const double pTerm = pAbs > 0 && gDiff > 0 ? pAbs * gDiff : 0.0;
+    const double qTerm = std::clamp(qMax, 0.0, 1.0) * (zr * ga + zv * gb);
+    // Kernel's float path rounds each of its terms (each at most `all`) with a relative error
+    // below ~(3 + 2 s d_r) 2^-24; (3 + 2 s d_r) e^{-s d_r} / d_r^j is decreasing in d_r >= a.
+    const double rounding = 1e-6 * (3 + 2 * s * a) * all;
+    return std::min(all, k.kPhi * fluence + k.kE * (pTerm + qTerm) + rounding);
+}
+
+RGB DiffusionProfile::KernelUpperBound(const KernelPairRange &range) const {
+    float dist = std::abs(range.dist);
+    if (std::isnan(dist)) dist = 0;
+    if (geometry == KernelGeometry::Planar || fitted) return RdUpperBound(dist);
+    KernelPairRange r = range;
+    r.dist = dist;
+    RGB b;
+    for (int c = 0; c < 3; ++c) b[c] = RoundUpToFloat(OrientedRangeBoundChannel(c, r) * (1 + double(kBoundSlack)));
+    if (footprint && dist < footprint->switchF) b += RdUpperBound(dist);
+    return b;
+}
+
+DiffusionProfile DiffusionProfile::WithGeometry(KernelGeometry g) const {
+    DiffusionProfile p = *this;
+    p.geometry = fitted ? KernelGeometry::Planar : g;
+    return p;
+}
+
+DiffusionProfile DiffusionProfile::PointProfile() const {
+    DiffusionProfile p = *this;
+    p.footprint.reset();
+    return p;
+}
+
+DiffusionProfile DiffusionProfile::WithFootprint(float radius, float switchTolerance) const {
+    if (!(radius > 0) || !std::isfinite(radius))
+        throw std::invalid_argument("DiffusionProfile::WithFootprint: radius must be positive and finite");
+    if (!(switchTolerance > 0 && switchTolerance < 1))
+        throw std::invalid_argument("DiffusionProfile::WithFootprint: switchTolerance must be in (0, 1)");
+    DiffusionProfile p = PointProfile();
+    detail::FootprintData f = detail::MakeFootprintData(
+        [&p](int c, double r) { return p.PointRdChannelDouble(c, std::abs(r)); }, p.totalD,
+        double(radius), double(switchTolerance));
+    // The bounds below the switch: suffix maxima of the tables, at least the point profile's
+    // bound at the switch (which bounds the point kernel everywhere beyond it).
+    const RGB atSwitchF = p.RdUpperBound(f.switchF);
+    for (int c = 0; c < 3; ++c) {
+        f.boundD[c].resize(f.tableD[c].size());
+        f.boundF[c].resize(f.tableF[c].size());
+        double mD = p.UpperBoundChannel(c, f.switchDistance);
+        float mF = atSwitchF[c];
+        for (size_t i = f.tableD[c].size(); i-- > 0;) {
+            mD = std::max(mD, f.tableD[c][i]);
+            mF = std::max(mF, f.tableF[c][i]);
+            f.boundD[c][i] = mD;
+            f.boundF[c][i] = mF;
+        }
+    }
+    p.footprint = std::make_shared<detail::FootprintData>(std::move(f));
+    return p;
+}
+
+float DiffusionProfile::FootprintRadius() const { return footprint ? footprint->radiusF : 0.f; }
+float DiffusionProfile::FootprintSwitchDistance() const { return footprint ? footprint->switchF : 0.f; }
+RGB DiffusionProfile::FootprintSwitchError() const {
+    if (!footprint) return RGB(0.f);
+    return RGB(float(footprint->switchError[0]), float(footprint->switchError[1]),
+               float(footprint->switchError[2]));
+}
+
+RGB DiffusionProfile::TotalReflectance() const { return total; }
+
+const FittedProfileParams *DiffusionProfile::FittedParams() const {
+    return fitted ? &fitted->params : nullptr;
+}
+
+std::array<double, 3> DiffusionProfile::TotalReflectanceDouble() const { return totalD; }
+
+float DiffusionProfile::MaxRadius(float relEps) const {
+    if (!(relEps > 0 && relEps < 1)) relEps = 1e-4f;
+    double result = 0;
+    for (int c = 0; c < 3; ++c) {
+        const double r0 = UpperBoundChannel(c, 0);
+        if (!(r0 > 0)) continue;
+        const double target = relEps * r0;
+        double hi = std::max(double(mfp[c]), 1e-30);
+        while (UpperBoundChannel(c, hi) >= target && hi < 1e300) hi *= 2;
+        double lo = hi * 0.5;
+        if (UpperBoundChannel(c, lo) < target) lo = 0;  // only when hi was the first guess
+        for (int it = 0; it < 200 && hi - lo > 1e-7 * hi; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            (UpperBoundChannel(c, mid) < target ? hi : lo) = mid;
+        }
+        result = std::max(result, hi);
+    }
+    return float(result);
+}
+
+float ExitFactor(const DiffusionProfile &p, float cosThetaO, ExitNormalization norm) {
+    const double ft = FtDielectric(std::abs(double(cosThetaO)), p.Eta());
+    double f = ft * std::numbers::inv_pi;
+    if (norm == ExitNormalization::Normalized) f /= p.ExitNormalizationConstant();
+    return float(f);
+}
+
+float EntryTransmittance(float eta, float cosThetaI) {
+    return float(FtDielectric(std::abs(double(cosThetaI)), eta));
+}
+
+}  // namespace dms

@@ -1,0 +1,197 @@
+// Internal: the adaptive diffusion gather shared by DMS pass 2 (Eq. 4) and the Jensen-Buhler
+// baseline (MSA, Eq. 5). One traversal, generic over the tree accessor and the acceptance
+// criterion.
+//
+// The cut is refined from the root with a max-heap on the criterion's error score: pop the node
+// with the largest score; if it is at most the criterion's threshold (which may depend on the
+// running estimate of the gather, lightcuts-style), stop - every node left in the cut is then
+// accepted; else replace it by its children (a leaf: sum its samples exactly). The result is the
+// sum of the exact leaf sums and the representative estimates K(x - P_C, n_C, n_x) Phi_C of the
+// accepted nodes (K = DiffusionProfile::Kernel, the kernel of the object's geometry setting;
+// n_C the node's mean normal, n_x the camera sample's normal). With a constant threshold the heap order does not change which nodes are
+// accepted, so this equals the usual depth-first recursion (up to float summation order).
+//
+// Tree concept (all const, by node index):
+//   uint32_t Root() ; bool IsLeaf(n) ; uint32_t Child(n, 0|1) ; const Bounds3f &Bounds(n) ;
+//   float Area(n) ; RGB Phi(n) ; Vec3f Rep(n) ; Vec3f RepN(n) (mean normal) ;
+//   float ConeCos(n) (cosine of the half angle of the normal cone around RepN) ;
+//   uint32_t Begin(n), End(n) (leaf sample range) ; Vec3f SampleP(j) ; Vec3f SampleN(j) ;
+//   RGB SampleFlux(j) (= E_j A_j)
+// Criterion concept:
+//   float Score(const Tree &, uint32_t n, Vec3f x, Vec3f nx) ; float Threshold(const RGB &estimate) ;
+//   bool Tightens() ; float TightScore(tree, n, x, nx) (a tighter, costlier bound: a node whose
+//   cheap score would have it refined is re-scored with it first and refined only if that still
+//   exceeds the threshold) ;
+//   bool DependsOnEstimate() (false: constant threshold, a plain depth-first stack is used)
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include <dms/geometry.h>
+#include <dms/diffusion/profile.h>
+#include <dms/spectrum.h>
+
+#include "methods/rd_bound_table.h"
+
+namespace dms::detail {
+
+/// Eq. 4: score = max channel of K_ub(C, x) * Phi_C. Planar kernel: K_ub = R_d's bound at
+/// dist(x, box_C) (tabulated). Oriented kernel: the bound over the node's box and normal cone
+/// (mean normal, coneCos) and the camera sample's exact position and normal
+/// (DiffusionProfile::KernelUpperBound(box, cone, box, cone)), at most the tabulated bound over
+/// every normal, which admits transmission everywhere and refines far more than the error needs.
+/// Threshold: `absolute` (in the units of the gather sum Mo, i.e. radiance / exit factor) or
+/// `relative` * max channel of the running estimate.
+struct Eq4Criterion {
+    const DiffusionProfile *profile = nullptr;
+    /// Tabulated distance-only bound of `profile` (rd_bound_table.h); null:
+    /// profile->KernelUpperBound(d).
+    const RdBoundTable *bound = nullptr;
+    /// Oriented kernel: tighten with the node's normal cone (false: the distance-only bound).
+    bool cone = false;
+    bool relativeMode = true;
+    float delta = 0;  ///< relative fraction, or absolute threshold already divided by the exit factor
+    float floor = 0;  ///< relative mode: the estimate counts as at least this (units of Mo)
+    /// The cheap bound: over every normal, at the distance (tabulated).
+    template <class Tree> float Score(const Tree &t, uint32_t n, Vec3f x, Vec3f) const {
+        float d = std::sqrt(DistanceSquared(x, t.Bounds(n)));
+        return MaxComponent((bound ? (*bound)(d) : profile->KernelUpperBound(d)) * t.Phi(n));
+    }
+    bool Tightens() const { return cone; }
+    /// The tight bound, evaluated only for nodes the cheap one would refine.
+    template <class Tree> float TightScore(const Tree &t, uint32_t n, Vec3f x, Vec3f nx) const {
+        return MaxComponent(profile->KernelUpperBound(t.Bounds(n), NormalCone{t.RepN(n), t.ConeCos(n)},
+                                                      Bounds3f(x), NormalCone::Exact(nx)) *
+                            t.Phi(n));
+    }
+    float Threshold(const RGB &estimate) const {
+        return relativeMode ? delta * std::max(MaxComponent(estimate), floor) : delta;
+    }
+    bool DependsOnEstimate() const { return relativeMode && delta > 0; }
+};
+
+/// Eq. 5 (Jensen & Buhler / pbrt-v2): accept when A_C / |x - P_C|^2 < maxError and x is outside
+/// the node's box. Score = +inf inside the box, else the solid-angle proxy; accepted when
+/// score < maxError (strict, as pbrt-v2), i.e. refined when score >= maxError.
+struct MsaCriterion {
+    float maxError = 0.05f;
+    template <class Tree> float Score(const Tree &t, uint32_t n, Vec3f x, Vec3f) const {
+        if (t.Bounds(n).Inside(x)) return std::numeric_limits<float>::infinity();
+        float d2 = DistanceSquared(x, t.Rep(n));
+        if (!(d2 > 0)) return std::numeric_limits<float>::infinity();
+        return t.Area(n) / d2;
+    }
+    bool Tightens() const { return false; }
+    template <class Tree> float TightScore(const Tree &t, uint32_t n, Vec3f x, Vec3f nx) const {
+        return Score(t, n, x, nx);
+    }
+    // Refine while score >= maxError  <=>  accept while score < maxError: expressed as
+    // "score <= threshold" with the next float below maxError.
+    float Threshold(const RGB &) const {
+        return std::nextafter(maxError, -std::numeric_limits<float>::infinity());
+    }
+    bool DependsOnEstimate() const { return false; }
+};
+
+struct GatherWork {
+    struct Entry {
+        float score;
+        uint32_t node;
+        RGB estimate;
+        bool tight = false;  ///< score is the criterion's tight bound
+    };
+    std::vector<Entry> heap;
+};
+
+/// The gather sum Mo = sum_C (accepted) K(x - P_C, n_C, nx) Phi_C + sum_leaves sum_j K(x - x_j,
+/// n_j, nx) E_j A_j for camera point x with normal nx. `nodes` (optional) accumulates the number of nodes visited and samples
+/// summed exactly.
+template <class Tree, class Criterion>
+RGB Gather(const Tree &tree, const DiffusionProfile &profile, Vec3f x, Vec3f nx, const Criterion &crit,
+           GatherWork &work, int64_t *visited) {
+    auto &heap = work.heap;
+    heap.clear();
+    auto less = [](const GatherWork::Entry &a, const GatherWork::Entry &b) {
+        return a.score < b.score || (a.score == b.score && a.node > b.node);
+    };
+    int64_t count = 0;
+    auto push = [&](uint32_t n, RGB &total) {
+        GatherWork::Entry e;
+        e.node = n;
+        e.score = crit.Score(tree, n, x, nx);
+        e.estimate = profile.Kernel(x - tree.Rep(n), tree.RepN(n), nx) * tree.Phi(n);
+        total += e.estimate;
+        heap.push_back(e);
+        std::push_heap(heap.begin(), heap.end(), less);
+        ++count;
+    };
+    RGB total, exact;
+    if (!crit.DependsOnEstimate()) {
+        // Constant threshold: the accepted set does not depend on the order, so a depth-first
+        // stack does the same work without heap operations.
+        const float thr = crit.Threshold(RGB());
+        RGB result;
+        auto &stack = work.heap;
+        stack.push_back({0.f, tree.Root(), RGB(), false});
+        while (!stack.empty()) {
+            uint32_t n = stack.back().node;
+            stack.pop_back();
+            ++count;
+            if (crit.Score(tree, n, x, nx) <= thr ||
+                (crit.Tightens() && crit.TightScore(tree, n, x, nx) <= thr)) {
+                result += profile.Kernel(x - tree.Rep(n), tree.RepN(n), nx) * tree.Phi(n);
+            } else if (tree.IsLeaf(n)) {
+                for (uint32_t j = tree.Begin(n); j < tree.End(n); ++j)
+                    result += profile.Kernel(x - tree.SampleP(j), tree.SampleN(j), nx) * tree.SampleFlux(j);
+                count += tree.End(n) - tree.Begin(n);
+            } else {
+                stack.push_back({0.f, tree.Child(n, 1), RGB(), false});
+                stack.push_back({0.f, tree.Child(n, 0), RGB(), false});
+            }
+        }
+        if (visited) *visited += count;
+        return result;
+    }
+    push(tree.Root(), total);
+    while (!heap.empty()) {
+        const GatherWork::Entry &top = heap.front();
+        if (top.score <= crit.Threshold(total)) break;
+        std::pop_heap(heap.begin(), heap.end(), less);
+        GatherWork::Entry e = heap.back();
+        heap.pop_back();
+        if (crit.Tightens() && !e.tight) {
+            // The cheap bound would refine it: tighten first, and refine only if the tight bound
+            // still leads the heap. Every score in the heap stays an upper bound.
+            const float tightScore = crit.TightScore(tree, e.node, x, nx);
+            if (tightScore < e.score) {
+                e.score = tightScore;
+                e.tight = true;
+                heap.push_back(e);
+                std::push_heap(heap.begin(), heap.end(), less);
+                continue;
+            }
+        }
+        total = total - e.estimate;
+        if (tree.IsLeaf(e.node)) {
+            RGB sum;
+            for (uint32_t j = tree.Begin(e.node); j < tree.End(e.node); ++j)
+                sum += profile.Kernel(x - tree.SampleP(j), tree.SampleN(j), nx) * tree.SampleFlux(j);
+            count += tree.End(e.node) - tree.Begin(e.node);
+            exact += sum;
+            total += sum;
+        } else {
+            push(tree.Child(e.node, 0), total);
+            push(tree.Child(e.node, 1), total);
+        }
+    }
+    // Recompute the sum from the final cut (the running total drifts by the subtractions).
+    RGB result = exact;
+    for (const GatherWork::Entry &e : heap) result += e.estimate;
+    if (visited) *visited += count;
+    return result;
+}
+
+}  // namespace dms::detail

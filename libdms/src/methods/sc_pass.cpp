@@ -1,0 +1,154 @@
+// Pass 2 of Dual-Matrix Sampling and the Jensen-Buhler gather (paper Sec. 4.2, Eqs. 4-5).
+#include <dms/methods/sc_pass.h>
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <dms/diffusion/profile.h>
+
+#include "methods/gather_traversal.h"
+#include "util/progress_internal.h"
+
+namespace dms {
+
+namespace {
+
+struct TreeAccess {
+    std::span<const SampleNode> nodes;
+    std::span<const SurfaceSample> samples;
+    std::span<const RGB> irradiance;
+    uint32_t root;
+    uint32_t Root() const { return root; }
+    bool IsLeaf(uint32_t n) const { return nodes[n].IsLeaf(); }
+    uint32_t Child(uint32_t n, int k) const { return k == 0 ? n + 1 : nodes[n].right; }
+    const Bounds3f &Bounds(uint32_t n) const { return nodes[n].bounds; }
+    float Area(uint32_t n) const { return nodes[n].area; }
+    RGB Phi(uint32_t n) const { return nodes[n].flux; }
+    Vec3f Rep(uint32_t n) const { return nodes[n].p; }
+    Vec3f RepN(uint32_t n) const { return nodes[n].n; }
+    float ConeCos(uint32_t n) const { return nodes[n].coneCos; }
+    uint32_t Begin(uint32_t n) const { return nodes[n].first; }
+    uint32_t End(uint32_t n) const { return nodes[n].first + nodes[n].count; }
+    Vec3f SampleP(uint32_t j) const { return samples[j].p; }
+    Vec3f SampleN(uint32_t j) const { return samples[j].n; }
+    RGB SampleFlux(uint32_t j) const { return irradiance[j] * samples[j].area; }
+};
+
+RGB GatherWith(const TreeAccess &t, const DiffusionProfile &profile,
+               const detail::RdBoundTable &bound, Vec3f x, Vec3f n, float exitFactor,
+               const GatherSettings &s, detail::GatherWork &work, int64_t *visited) {
+    if (s.criterion == GatherCriterion::MaxSolidAngle) {
+        detail::MsaCriterion c;
+        c.maxError = s.threshold;
+        return detail::Gather(t, profile, x, n, c, work, visited);
+    }
+    detail::Eq4Criterion c;
+    c.profile = &profile;
+    c.bound = &bound;
+    c.cone = s.normalCones && profile.Geometry() == KernelGeometry::Oriented;
+    c.relativeMode = s.relative;
+    c.floor = s.floor;
+    if (s.relative)
+        c.delta = s.threshold;
+    else  // bound on radiance = exitFactor * bound on Mo
+        c.delta = exitFactor > 0 ? s.threshold / exitFactor : std::numeric_limits<float>::infinity();
+    return detail::Gather(t, profile, x, n, c, work, visited);
+}
+
+void CheckSizes(const SampleHierarchy &h, std::span<const SurfaceSample> samples,
+                std::span<const RGB> irradiance, const char *who) {
+    if (samples.size() != h.NumSamples() || irradiance.size() != samples.size())
+        throw std::invalid_argument(std::string(who) +
+                                    ": samples/irradiance do not match the hierarchy");
+}
+
+}  // namespace
+
+RGB GatherIrradiance(const SampleHierarchy &hierarchy, std::span<const SurfaceSample> samples,
+                     std::span<const RGB> irradiance, uint32_t root,
+                     const DiffusionProfile &profile, Vec3f x, Vec3f n, float exitFactor,
+                     const GatherSettings &settings, int64_t *visited) {
+    CheckSizes(hierarchy, samples, irradiance, "GatherIrradiance");
+    if (root >= hierarchy.Nodes().size()) throw std::invalid_argument("GatherIrradiance: bad root");
+    detail::GatherWork work;
+    TreeAccess t{hierarchy.Nodes(), samples, irradiance, root};
+    detail::RdBoundTable bound(profile);
+    return GatherWith(t, profile, bound, x, n, exitFactor, settings, work, visited);
+}
+
+std::vector<RGB> SurfaceToCamera(const SampleHierarchy &hierarchy,
+                                 std::span<const SurfaceSample> samples,
+                                 std::span<const RGB> irradiance, const SceneInput &scene,
+                                 ExitNormalization norm, const GatherSettings &settings,
+                                 int64_t *gatherNodes, int64_t *nonfinite,
+                                 const ProgressCallback &progress) {
+    CheckSizes(hierarchy, samples, irradiance, "SurfaceToCamera");
+    if (!(settings.threshold >= 0) || !std::isfinite(settings.threshold))
+        throw std::invalid_argument("SurfaceToCamera: threshold must be finite and >= 0");
+    if (!(settings.floor >= 0) || !std::isfinite(settings.floor))
+        throw std::invalid_argument("SurfaceToCamera: floor must be finite and >= 0");
+    const auto cams = scene.cameraSamples;
+    for (const CameraSample &c : cams) {
+        if (c.object >= scene.objects.size() || c.object >= hierarchy.Roots().size())
+            throw std::invalid_argument("SurfaceToCamera: camera sample on an unknown object");
+        if (scene.objects[c.object].medium >= scene.media.size())
+            throw std::invalid_argument("SurfaceToCamera: object with an unknown medium");
+        if (c.medium != kObjectMedium && c.medium >= scene.media.size())
+            throw std::invalid_argument("SurfaceToCamera: camera sample with an unknown medium");
+    }
+    // The Eq. 4 bound table of every medium some camera sample uses (built in parallel).
+    std::vector<uint32_t> tableOf(scene.media.size(), UINT32_MAX), used;
+    for (const CameraSample &c : cams) {
+        uint32_t m = MediumOf(scene, c);
+        if (tableOf[m] == UINT32_MAX) {
+            tableOf[m] = uint32_t(used.size());
+            used.push_back(m);
+        }
+    }
+    std::vector<std::optional<detail::RdBoundTable>> bounds(used.size());
+    tbb::parallel_for(size_t(0), used.size(), [&](size_t i) { bounds[i].emplace(scene.media[used[i]]); });
+    std::vector<RGB> out(cams.size());
+    std::vector<int64_t> nodes(cams.size(), 0);
+    std::vector<uint8_t> bad(cams.size(), 0);
+    tbb::enumerable_thread_specific<detail::GatherWork> works;
+    detail::ProgressTicker ticker(progress, "rendering", int64_t(cams.size()));
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, cams.size(), 64),
+                      [&](const tbb::blocked_range<size_t> &br) {
+        detail::GatherWork &work = works.local();
+        for (size_t i = br.begin(); i != br.end(); ++i) {
+            const CameraSample &c = cams[i];
+            uint32_t root = hierarchy.Root(c.object);
+            if (root == SampleHierarchy::kNoNode) continue;
+            const uint32_t medium = MediumOf(scene, c);
+            const DiffusionProfile &prof = scene.media[medium];
+            float k = ExitFactor(prof, Dot(c.n, c.wo), norm);
+            TreeAccess t{hierarchy.Nodes(), samples, irradiance, root};
+            RGB mo = GatherWith(t, prof, *bounds[tableOf[medium]], c.p, c.n, k, settings, work, &nodes[i]);
+            RGB L = mo * k;
+            if (!IsFinite(L)) {
+                L = RGB();
+                bad[i] = 1;
+            }
+            out[i] = L;
+        }
+        ticker.Add(int64_t(br.size()));
+    });
+    ticker.Finish();
+    int64_t n = 0, b = 0;
+    for (size_t i = 0; i < cams.size(); ++i) {
+        n += nodes[i];
+        b += bad[i];
+    }
+    if (gatherNodes) *gatherNodes += n;
+    if (nonfinite) *nonfinite += b;
+    return out;
+}
+
+}  // namespace dms

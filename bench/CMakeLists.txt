@@ -1,12 +1,10 @@
 # Benchmarks: programs that print timings and write CSV (never timed unit tests).
 add_executable(bench_surface_samples bench_surface_samples.cpp)
-target_link_libraries(bench_surface_samples PRIVATE dms::dms TBB::tbb dms_warnings)
-target_include_directories(bench_surface_samples PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(bench_surface_samples PRIVATE dms::support dms::dms TBB::tbb dms_warnings)
 
 # Light clustering (LightSlice, MRCS) at DMS scale; reuses the test scene header.
 add_executable(bench_light_clusters bench_light_clusters.cpp)
-target_link_libraries(bench_light_clusters PRIVATE dms::dms dms_warnings)
-target_include_directories(bench_light_clusters PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(bench_light_clusters PRIVATE dms::support dms::dms dms_warnings)
 
 # Diffusion profile evaluation cost (float fast path, double path, upper bound), ns/evaluation.
 add_executable(bench_profiles bench_profiles.cpp)
@@ -14,14 +12,13 @@ target_link_libraries(bench_profiles PRIVATE dms::dms dms_warnings)
 
 # Dual-Matrix Sampling vs the reference vs Jensen-Buhler on a close-up scene (issue 6).
 add_executable(bench_dms bench_dms.cpp)
-target_link_libraries(bench_dms PRIVATE dms::dms dms_warnings)
-target_include_directories(bench_dms PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(bench_dms PRIVATE dms::support dms::dms dms_warnings)
 
 # Embree host throughput (occlusion / closest hit, packet widths 1-16), Mrays/s.
 if(TARGET dms_pbrt)
   add_executable(bench_embree bench_embree.cpp)
   target_link_libraries(bench_embree PRIVATE dms::pbrt dms::dms TBB::tbb dms_warnings)
-  target_compile_definitions(bench_embree PRIVATE DMS_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+  target_compile_definitions(bench_embree PRIVATE DMS_SHARED_DATA_DIR="${DMS_SHARED_DATA_DIR}")
 endif()
 
 # Scene parser / PLY reader speed (parser helper, issue 4).
@@ -29,7 +26,7 @@ if(TARGET dms_pbrt)
   add_executable(bench_parser bench_parser.cpp)
   target_link_libraries(bench_parser PRIVATE dms::pbrt dms::dms dms_warnings)
   target_compile_definitions(bench_parser PRIVATE
-    DMS_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+    DMS_SHARED_DATA_DIR="${DMS_SHARED_DATA_DIR}")
 endif()
 
 # The version of the code the exact reference depends on, for bench_arbree_scene's reference
@@ -61,10 +58,7 @@ add_custom_target(dms_reference_code_hash DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/ge
 if(TARGET dms_pbrt)
   add_executable(bench_closeup bench_closeup.cpp)
   target_link_libraries(bench_closeup PRIVATE dms::pbrt dms::dms nlohmann_json::nlohmann_json dms_warnings)
-  # The bunny variant reads the public data through the tests' cache variable (optional).
-  if(NOT DEFINED DMS_SHARED_DATA_DIR)
-    set(DMS_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Optional public test data")
-  endif()
+  # The bunny variant reads the public data (DMS_SHARED_DATA_DIR; skipped when empty).
   target_compile_definitions(bench_closeup PRIVATE DMS_SHARED_DATA_DIR="${DMS_SHARED_DATA_DIR}")
 endif()
 
@@ -83,8 +77,7 @@ endif()
 
 # Arbree et al. 2008 subsurface lightcuts vs the reference: time, error, cut size, cache hit rate.
 add_executable(bench_arbree bench_arbree.cpp)
-target_link_libraries(bench_arbree PRIVATE dms::dms dms_warnings)
-target_include_directories(bench_arbree PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(bench_arbree PRIVATE dms::support dms::dms dms_warnings)
 
 # The whole image (issue 15): time split translucent vs non-translucent, diffuse shadow rays per
 # pixel sample, per-sample vs interleaved MRCS, their error against every VPL at every sample.
@@ -112,5 +105,4 @@ endif()
 
 # Heap memory of pass 1 per stage vs the sample set's size (issue 11's memory target), 1M samples.
 add_executable(bench_pass1_memory bench_pass1_memory.cpp)
-target_link_libraries(bench_pass1_memory PRIVATE dms::dms dms_warnings)
-target_include_directories(bench_pass1_memory PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(bench_pass1_memory PRIVATE dms::support dms::dms dms_warnings)

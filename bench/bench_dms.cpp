@@ -47,10 +47,8 @@ int main(int argc, char **argv) {
     const int64_t nSamples = argc > 2 ? std::atoll(argv[2]) : 100000;
     const int threads = argc > 3 ? std::atoi(argv[3]) : 0;
 
-    // Close-up: camera samples on the cap with Dot(n, camDir) >= 0.95 (~2.5% of the sphere);
-    // 2000 directional + 1000 omni VPLs from the +z cone; occluder between lights and object.
-    const Vec3f camDir = Normalize(Vec3f(0.5f, 0.f, 0.85f));
-    TestScene ts = MakeSphereScene(5, 0.02f, 2000, 1000, 0.2f, 6000, camDir, 0.95f, true, 3);
+    // Close-up (dms_test_scene.h): camera samples on ~2.5% of the sphere, 3000 VPLs, an occluder.
+    TestScene ts = CloseUpSphereScene();
     SceneInput scene = ts.Input();
     CommonOptions common;
     common.surfaceSamplesPerObject = nSamples;

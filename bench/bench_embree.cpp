@@ -23,6 +23,10 @@ using namespace dms::pbrt;
 using Clock = std::chrono::steady_clock;
 
 int main(int argc, char **argv) {
+    if (argc < 2 && std::string(DMS_SHARED_DATA_DIR).empty()) {
+        std::printf("bench_embree: no scene given and DMS_SHARED_DATA_DIR not set: skipped\n");
+        return 0;
+    }
     std::string path = argc > 1 ? argv[1] : std::string(DMS_SHARED_DATA_DIR) + "/scenes/cornell_box_sss_dragon.pbrt";
     std::string csv = argc > 2 ? argv[2] : "bench_embree.csv";
     SceneDescription desc;

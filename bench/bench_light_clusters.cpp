@@ -110,15 +110,7 @@ int main(int argc, char **argv) {
 
     // MRCS on diffuse points.
     const int res = quick ? 96 : 256;
-    std::vector<ShadingPoint> pts;
-    for (int y = 0; y < res; ++y)
-        for (int x = 0; x < res; ++x) {
-            float fx = (x + 0.5f) / res, fy = (y + 0.5f) / res;
-            float z = 0.1f * std::sin(3 * fx) * std::cos(2 * fy);
-            float hx = 0.3f * std::cos(3 * fx) * std::cos(2 * fy);
-            float hy = -0.2f * std::sin(3 * fx) * std::sin(2 * fy);
-            pts.push_back({{fx, fy, z}, Normalize(Vec3f(-hx, -hy, 1)), RGB(0.7f, 0.5f, 0.3f)});
-        }
+    std::vector<ShadingPoint> pts = CurvedFloorPoints(res, [](float, float) { return RGB(0.7f, 0.5f, 0.3f); });
     MrcsOptions mo;
     MrcsStats est;
     t0 = std::chrono::steady_clock::now();

@@ -32,6 +32,8 @@ double BestSeconds(int reps, F f) {
 
 int main(int argc, char **argv) {
     std::string dir = argc > 1 ? argv[1] : std::string(DMS_SHARED_DATA_DIR) + "/meshes";
+    if (argc < 2 && std::string(DMS_SHARED_DATA_DIR).empty())
+        std::printf("bench_parser: DMS_SHARED_DATA_DIR not set: the shared meshes are skipped\n");
     std::ofstream csv("bench_parser.csv");
     csv << "input,bytes,triangles,seconds,mtriangles_per_s,mb_per_s\n";
     std::printf("%-40s %10s %10s %10s %10s\n", "input", "MB", "triangles", "ms", "Mtri/s");

@@ -133,8 +133,7 @@ int main(int argc, char **argv) {
     auto wanted = [&](const std::string &r) {
         return ("," + runs + ",").find("," + r + ",") != std::string::npos;
     };
-    const Vec3f camDir = Normalize(Vec3f(0.5f, 0.f, 0.85f));
-    TestScene ts = MakeSphereScene(5, 0.02f, 2000, 1000, 0.2f, 6000, camDir, 0.95f, true, 3);
+    TestScene ts = CloseUpSphereScene();
     SceneInput scene = ts.Input();
     CommonOptions common;
     common.surfaceSamplesPerObject = nSamples;

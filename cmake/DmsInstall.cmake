@@ -13,7 +13,10 @@ install(TARGETS dms dms_diffusion EXPORT dmsTargets
 install(DIRECTORY libdms/include/dms DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
         FILES_MATCHING PATTERN "*.h")
 install(FILES "${PROJECT_BINARY_DIR}/libdms/include/dms/version.h"
+              "${PROJECT_BINARY_DIR}/libdms/include/dms/export.h"
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/dms)
+install(FILES "${PROJECT_BINARY_DIR}/libdms/include/dms/diffusion/export.h"
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/dms/diffusion)
 install(EXPORT dmsTargets NAMESPACE dms:: DESTINATION ${DMS_INSTALL_CMAKEDIR})
 
 configure_package_config_file(cmake/dmsConfig.cmake.in

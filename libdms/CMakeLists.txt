@@ -24,7 +24,8 @@ set(DMS_HEADERS
   scene_input.h
   sampling/camera_clusters.h sampling/sample_hierarchy.h sampling/surface_samples.h
   lights/irradiance.h lights/light_clusters.h lights/light_tree.h lights/row_column_sampling.h
-  methods/gather_kernel.h methods/ls_pass.h methods/sc_pass.h methods/single_scattering.h)
+  methods/gather_kernel.h methods/ls_pass.h methods/sc_pass.h methods/single_scattering.h
+  util/random.h util/timer.h)
 set(DMS_SOURCES
   dms.cpp multiple_scattering.cpp version.cpp
   sampling/camera_clusters.cpp sampling/sample_hierarchy.cpp sampling/surface_samples.cpp
@@ -36,7 +37,7 @@ set(DMS_SOURCES
   methods/kernel_scene.cpp methods/ls_pass.cpp methods/rd_bound_table.h methods/reference.cpp
   methods/render_common_internal.h methods/sc_pass.cpp methods/single_scattering.cpp
   methods/single_scattering_internal.h
-  util/progress_internal.h)
+  util/progress_internal.h util/shadow_ray_batch.h)
 
 # A file under src/ or include/dms/ that no list names would silently not be built or installed.
 file(GLOB_RECURSE _dms_on_disk RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" CONFIGURE_DEPENDS
@@ -95,3 +96,21 @@ target_link_libraries(dms PRIVATE TBB::tbb $<BUILD_INTERFACE:CGAL::CGAL> $<BUILD
 # CGAL's kernels want strict IEEE rounding; keep -ffast-math out of this target.
 set_target_properties(dms PROPERTIES EXPORT_NAME dms OUTPUT_NAME dms
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+
+# Export headers for shared builds (BUILD_SHARED_LIBS=ON): dms/export.h (DMS_EXPORT) and
+# dms/diffusion/export.h (DMS_DIFFUSION_EXPORT), generated and installed with the headers. Static
+# builds define DMS_STATIC_DEFINE / DMS_DIFFUSION_STATIC_DEFINE for themselves and their
+# consumers (the CMake package and the pkg-config files carry them). Symbols keep the default
+# visibility: the front door (dms.h) is marked; the research API is not yet.
+include(GenerateExportHeader)
+generate_export_header(dms BASE_NAME DMS
+  EXPORT_FILE_NAME "${CMAKE_CURRENT_BINARY_DIR}/include/dms/export.h")
+generate_export_header(dms_diffusion BASE_NAME DMS_DIFFUSION
+  EXPORT_FILE_NAME "${CMAKE_CURRENT_BINARY_DIR}/include/dms/diffusion/export.h")
+target_include_directories(dms_diffusion PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
+if(NOT BUILD_SHARED_LIBS)
+  target_compile_definitions(dms PUBLIC DMS_STATIC_DEFINE)
+  target_compile_definitions(dms_diffusion PUBLIC DMS_DIFFUSION_STATIC_DEFINE)
+  set(DMS_PC_CFLAGS "-DDMS_STATIC_DEFINE" PARENT_SCOPE)
+  set(DMS_DIFFUSION_PC_CFLAGS "-DDMS_DIFFUSION_STATIC_DEFINE" PARENT_SCOPE)
+endif()

@@ -1,38 +1,145 @@
-# One GoogleTest executable per area, registered with CTest.
-# Labels: "core" (fast, default), "host", "app", "heavy" (big scenes: excluded from the default
-# suite, run with `ctest -L heavy`), "install".
+# One GoogleTest executable per area, registered with CTest, all in the one list below (a test
+# whose file is missing or renamed fails the configuration instead of disappearing).
+# Labels (tests/README.md): "core" libdms, "host" pbrt_integration, "app" the apps and their
+# code (dms_render, dms_fit), "install" the package from outside, "heavy" long runs outside the
+# default suite (`ctest -L heavy`).
 find_package(GTest CONFIG REQUIRED)
 
 set(DMS_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
-# Public data (Stanford meshes, env maps) lives outside the repo; tests that use it skip cleanly
-# when it is absent.
-set(DMS_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Optional public test data")
+# DMS_SHARED_DATA_DIR (top-level CMakeLists.txt): the public data; tests on it skip when empty.
 
-# dms_add_test(NAME SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s])
+# dms_add_test(NAME SOURCES ... [LIBS ...] LABELS ... [TIMEOUT s])
+# Every test links the support library (support/: scenes, metrics, running programs); tests of
+# the host also get its host part.
 function(dms_add_test name)
   cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(NOT T_LABELS)
+    message(FATAL_ERROR "dms_add_test(${name}): LABELS is required")
+  endif()
   add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main dms_warnings)
+  set(_support dms::support)
+  if("dms::pbrt" IN_LIST T_LIBS)
+    list(APPEND _support dms::support_host)
+  endif()
+  target_link_libraries(${name} PRIVATE ${T_LIBS} ${_support} GTest::gtest GTest::gtest_main
+                                        dms_warnings)
   target_compile_definitions(${name} PRIVATE
     DMS_TEST_DATA_DIR="${DMS_TEST_DATA_DIR}" DMS_SHARED_DATA_DIR="${DMS_SHARED_DATA_DIR}"
     DMS_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_test(NAME ${name} COMMAND ${name} --gtest_brief=1)
-  if(NOT T_LABELS)
-    set(T_LABELS core)
-  endif()
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
   set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
 endfunction()
 
-dms_add_test(test_geometry SOURCES test_geometry.cpp LIBS dms::dms)
+# ---- core: libdms ------------------------------------------------------------------------------
+# Geometry, diffusion profiles, Fresnel moments, measured media, the oriented kernel.
+dms_add_test(test_geometry SOURCES test_geometry.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_fresnel SOURCES test_fresnel.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_profiles SOURCES test_profiles.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_media SOURCES test_media.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_kernel_geometry SOURCES test_kernel_geometry.cpp LIBS dms::dms LABELS core)
+# Surface samples, sample hierarchy, exact reference; smooth reconstruction (footprint kernel,
+# Voronoi areas, slab grain).
+dms_add_test(test_surface_samples SOURCES test_surface_samples.cpp LIBS dms::dms TBB::tbb LABELS core)
+dms_add_test(test_hierarchy SOURCES test_hierarchy.cpp LIBS dms::dms TBB::tbb LABELS core)
+dms_add_test(test_reference SOURCES test_reference.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_footprint SOURCES test_footprint.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_sample_areas SOURCES test_sample_areas.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_grain SOURCES test_grain.cpp LIBS dms::dms LABELS core)
+# Light clustering: LightSlice / exact irradiance estimators, matrix row-column sampling (TBB
+# for tbb::task_arena in the determinism tests).
+dms_add_test(test_light_clusters SOURCES test_light_clusters.cpp LIBS dms::dms TBB::tbb LABELS core)
+dms_add_test(test_row_column_sampling SOURCES test_row_column_sampling.cpp LIBS dms::dms TBB::tbb LABELS core)
+# The methods: camera clusters, the two passes, the JB and Arbree baselines, the front door,
+# single scattering, NaN/Inf guards.
+dms_add_test(test_camera_clusters SOURCES test_camera_clusters.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_dual_matrix SOURCES test_dual_matrix.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_jensen_buhler SOURCES test_jensen_buhler.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_arbree SOURCES test_arbree.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_front_door SOURCES test_front_door.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_single_scattering SOURCES test_single_scattering.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_nonfinite SOURCES test_nonfinite.cpp LIBS dms::dms LABELS core TIMEOUT 120)
 
-# ---- per-area suites (each area adds its line here) ----
-file(GLOB _dms_test_areas CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cmake")
-foreach(area ${_dms_test_areas})
-  include(${area})
-endforeach()
+# ---- host: pbrt_integration ----------------------------------------------------------------------
+if(TARGET dms_pbrt)
+  # Scene format: tokenizer, ParameterDictionary, directives, PLY, shapes, spectra -> sRGB,
+  # transforms, pbrt-v4 scenes, every tests/bad_input case; the fuzzers' kept inputs.
+  dms_add_test(test_parser SOURCES test_parser.cpp LIBS dms::pbrt LABELS host TIMEOUT 120)
+  dms_add_test(test_ply SOURCES test_ply.cpp LIBS dms::pbrt LABELS host TIMEOUT 120)
+  dms_add_test(test_transform SOURCES test_transform.cpp LIBS dms::pbrt LABELS host TIMEOUT 120)
+  dms_add_test(test_color SOURCES test_color.cpp LIBS dms::pbrt LABELS host TIMEOUT 120)
+  dms_add_test(test_pbrtv4 SOURCES test_pbrtv4.cpp LIBS dms::pbrt LABELS host TIMEOUT 120)
+  dms_add_test(test_fuzz_regressions SOURCES test_fuzz_regressions.cpp LIBS dms::pbrt LABELS host TIMEOUT 120)
+  # Geometry, lighting, rendering of closed-form scenes.
+  dms_add_test(test_camera SOURCES test_camera.cpp LIBS dms::pbrt LABELS host TIMEOUT 120)
+  dms_add_test(test_embree SOURCES test_embree.cpp LIBS dms::pbrt LABELS host TIMEOUT 120)
+  dms_add_test(test_lights SOURCES test_lights.cpp LIBS dms::pbrt LABELS host TIMEOUT 120)
+  dms_add_test(test_vpls SOURCES test_vpls.cpp LIBS dms::pbrt LABELS host TIMEOUT 120)
+  dms_add_test(test_render SOURCES test_render.cpp LIBS dms::pbrt LABELS host TIMEOUT 120)
+  # Image I/O (decoded with libpng and OpenEXR themselves), environment maps, sampling warps.
+  dms_add_test(test_images SOURCES test_images.cpp LIBS dms::pbrt PNG::PNG OpenEXR::OpenEXR
+               LABELS host TIMEOUT 120)
+  dms_add_test(test_envmap SOURCES test_envmap.cpp LIBS dms::pbrt LABELS host TIMEOUT 120)
+  dms_add_test(test_sampling SOURCES test_sampling.cpp LIBS dms::pbrt LABELS host TIMEOUT 120)
+  # Instanced translucent objects, spatially varying media from a textured reflectance.
+  dms_add_test(test_instanced_translucent SOURCES test_instanced_translucent.cpp LIBS dms::pbrt
+               LABELS host)
+  dms_add_test(test_spatial_media SOURCES test_spatial_media.cpp LIBS dms::pbrt LABELS host
+               TIMEOUT 120)
+endif()
+
+# ---- app: dms_render and dms_fit -------------------------------------------------------------------
+if(TARGET dms_render)
+  # End to end: outputs, stats, determinism per method, bad input, command-line misuse.
+  dms_add_test(test_dms_render SOURCES test_dms_render.cpp LIBS dms::pbrt LABELS app TIMEOUT 600)
+  target_compile_definitions(test_dms_render PRIVATE DMS_RENDER_EXE="$<TARGET_FILE:dms_render>"
+    DMS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(test_dms_render dms_render)
+  # The absolute slab check through dms_render (closed form of the diffusion model and
+  # numbers produced by Mitsuba 3; docs/validation.md).
+  dms_add_test(test_validation SOURCES test_validation.cpp LIBS dms::pbrt LABELS app TIMEOUT 600)
+  target_compile_definitions(test_validation PRIVATE DMS_RENDER_EXE="$<TARGET_FILE:dms_render>"
+    DMS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(test_validation dms_render)
+  # Heavy: dms_render against Mitsuba 3 on the validation scenes (needs scripts/mitsuba-venv.sh;
+  # skipped with a message, return code 77, when the venv is absent).
+  add_test(NAME validation_mitsuba
+    COMMAND ${PROJECT_SOURCE_DIR}/scripts/validate.sh --check --build ${PROJECT_BINARY_DIR}
+            --out ${CMAKE_CURRENT_BINARY_DIR}/validation)
+  set_tests_properties(validation_mitsuba PROPERTIES LABELS heavy TIMEOUT 7200
+    SKIP_RETURN_CODE 77 ENVIRONMENT "DMS_SHARED_DATA_DIR=${DMS_SHARED_DATA_DIR}")
+endif()
+if(TARGET dms_fit)
+  # `dms_fit eval`: its JSON against reference values.
+  dms_add_test(test_dms_fit_eval SOURCES test_dms_fit_eval.cpp
+               LIBS dms::dms nlohmann_json::nlohmann_json LABELS app)
+  add_dependencies(test_dms_fit_eval dms_fit)
+  target_compile_definitions(test_dms_fit_eval PRIVATE DMS_FIT_EXE="$<TARGET_FILE:dms_fit>")
+  # `dms_fit fit` / `invert` and the profile files. The fitting code lives in apps/fit and needs
+  # Ceres, so it is compiled into the test directly; Ceres never enters libdms. One executable,
+  # two tests: test_fit the fitting code, test_fit_app the built binary.
+  set(_fit_dir "${PROJECT_SOURCE_DIR}/apps/fit")
+  dms_add_test(test_fit
+    SOURCES test_fit.cpp ${_fit_dir}/fitting.cpp ${_fit_dir}/inversion.cpp
+            ${_fit_dir}/profile_fit_job.cpp ${_fit_dir}/fit_args.cpp
+    LIBS dms::dms Ceres::ceres nlohmann_json::nlohmann_json CLI11::CLI11 LABELS app TIMEOUT 120)
+  target_include_directories(test_fit PRIVATE ${_fit_dir})
+  target_compile_definitions(test_fit PRIVATE DMS_FIT_EXE="$<TARGET_FILE:dms_fit>")
+  add_dependencies(test_fit dms_fit)
+  set_tests_properties(test_fit PROPERTIES ENVIRONMENT "GTEST_FILTER=-App*")
+  # Under the sanitizers the fits themselves run 12x slower than in Release (10 s there, past
+  # the timeout here); the sanitizer suite keeps the binary's argument handling and inversion,
+  # the Release suite runs every fit.
+  if(DMS_SANITIZE)
+    set(_app_filter "AppFit.BadArgumentsExitOne:AppInvert.*")
+  else()
+    set(_app_filter "App*")
+  endif()
+  add_test(NAME test_fit_app COMMAND test_fit --gtest_brief=1 --gtest_filter=${_app_filter})
+  set_tests_properties(test_fit_app PROPERTIES LABELS app TIMEOUT 120)
+endif()
 
 # ---- the installed package links from an outside project ----
 add_test(NAME install_consumer

@@ -5,35 +5,22 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
-#include <sys/wait.h>
 
 #include <nlohmann/json.hpp>
 
 #include "diffusion_reference_values.h"
+#include "run_program.h"
 
 namespace {
 
 using dms_test::kRefMaterials;
-
-struct RunResult {
-    int exitCode = -1;
-    std::string out;
-};
+using dms_test::RunProgram;
+using dms_test::RunResult;
 
 /// Runs dms_fit with the given argument string (shell-quoted by the caller); stderr is merged
 /// into stdout when mergeErr.
 RunResult RunDmsFit(const std::string &args, bool mergeErr = false) {
-    std::string cmd = std::string("\"") + DMS_FIT_EXE + "\" " + args +
-                      (mergeErr ? " 2>&1" : " 2>/dev/null");
-    RunResult r;
-    FILE *p = popen(cmd.c_str(), "r");
-    if (!p) return r;
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-    int status = pclose(p);
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
+    return RunProgram(DMS_FIT_EXE, args, mergeErr);
 }
 
 double RelErr(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }

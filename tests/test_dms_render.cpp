@@ -16,6 +16,8 @@
 
 #include <dms_pbrt/image.h>
 
+#include "shared_data.h"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -403,7 +405,8 @@ TEST(DmsRenderPbrtV4, IsoScalesTheImage) {
 }
 
 TEST(DmsRenderPbrtV4, SharedPbrtV4Scenes) {
-    const fs::path dir = fs::path(DMS_SHARED_DATA_DIR) / "scenes";
+    if (dms_test::SharedData("scenes").empty()) GTEST_SKIP() << dms_test::SharedDataMissing("scenes");
+    const fs::path dir = dms_test::SharedDataDir() / "scenes";
     int rendered = 0;
     for (const char *f : {"cornell_box_sss_blocks.pbrt", "cornell_box_sss_dragon.pbrt",
                           "pbrt-v4-scenes/sssdragon/dragon_10.pbrt",

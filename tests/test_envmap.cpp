@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "shared_data.h"
+
 using namespace dms;
 using namespace dms::pbrt;
 
@@ -357,8 +359,8 @@ INSTANTIATE_TEST_SUITE_P(Mappings, EnvMapBoth,
 
 TEST(EnvironmentMap, SharedHdrMapSamplesItsIntegral) {
     namespace fs = std::filesystem;
-    fs::path f = fs::path(DMS_SHARED_DATA_DIR) / "envmaps" / "pedestrian_overpass_1k.hdr";
-    if (!fs::exists(f)) GTEST_SKIP() << f << " not present";
+    const fs::path f = dms_test::SharedData("envmaps/pedestrian_overpass_1k.hdr");
+    if (f.empty()) GTEST_SKIP() << dms_test::SharedDataMissing("envmaps/pedestrian_overpass_1k.hdr");
     EnvironmentMap m(ReadImage(f.string()), f.string());
     EXPECT_EQ(m.Mapping(), EnvMapping::Equirectangular);
     std::mt19937 rng(17);

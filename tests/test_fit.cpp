@@ -10,7 +10,6 @@
 #include <numbers>
 #include <numeric>
 #include <string>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
@@ -23,11 +22,14 @@
 #include "fitting.h"
 #include "inversion.h"
 #include "profile_fit_job.h"
+#include "run_program.h"
 
 namespace {
 
 using namespace dms;
 using namespace dms::fit;
+using dms_test::RunProgram;
+using dms_test::RunResult;
 
 constexpr double kPi = std::numbers::pi;
 
@@ -480,23 +482,7 @@ TEST(FitArgs, JobFromOptionsChecksThemTogether) {
 
 // ---- the built binary (label "app") -------------------------------------------------------------
 
-struct RunResult {
-    int exitCode = -1;
-    std::string out;
-};
-
-RunResult RunDmsFit(const std::string &args) {
-    const std::string cmd = std::string("\"") + DMS_FIT_EXE + "\" " + args + " 2>&1";
-    RunResult r;
-    FILE *p = popen(cmd.c_str(), "r");
-    if (!p) return r;
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-    const int status = pclose(p);
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
+RunResult RunDmsFit(const std::string &args) { return RunProgram(DMS_FIT_EXE, args); }
 
 std::string TempPath(const std::string &name) {
     return (std::filesystem::temp_directory_path() /

@@ -24,6 +24,8 @@
 
 #include <unistd.h>
 
+#include "shared_data.h"
+
 using namespace dms;
 using namespace dms::pbrt;
 namespace fs = std::filesystem;
@@ -388,7 +390,8 @@ TEST_F(ImagesTest, HdrBadHeadersAndHugeSizes) {
 }
 
 TEST_F(ImagesTest, SharedEnvironmentMapReads) {
-    fs::path envs = fs::path(DMS_SHARED_DATA_DIR) / "envmaps";
+    if (dms_test::SharedData("envmaps").empty()) GTEST_SKIP() << dms_test::SharedDataMissing("envmaps");
+    fs::path envs = dms_test::SharedDataDir() / "envmaps";
     std::vector<fs::path> files;
     if (fs::is_directory(envs))
         for (const auto &e : fs::directory_iterator(envs))

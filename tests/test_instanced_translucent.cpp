@@ -13,6 +13,8 @@
 #include <dms_pbrt/image.h>
 #include <dms_pbrt/render_job.h>
 
+#include "render_job.h"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -53,16 +55,8 @@ AttributeEnd
 
 dms::pbrt::Image Render(const fs::path &dir, const std::string &method,
                         std::vector<std::pair<std::string, std::string>> sets) {
-    dms::pbrt::RenderJob job;
-    job.sceneFile = (dir / "scene.pbrt").string();
-    job.method = method;
-    job.outFile = (dir / (method + std::to_string(sets.size()) + ".exr")).string();
-    job.progress = false;
-    job.seed = 5;
-    job.sets = std::move(sets);
-    job.sets.emplace_back("diffuseshading", "exact");
-    dms::pbrt::RunRenderJob(job);
-    return dms::pbrt::ReadImage(job.outFile);
+    const std::string out = (dir / (method + std::to_string(sets.size()) + ".exr")).string();
+    return dms_test::RenderSceneFile((dir / "scene.pbrt").string(), method, out, 5, std::move(sets));
 }
 
 TEST(InstancedTranslucent, InstancesAndTwoMediaRenderAndMatchTheReference) {

@@ -11,9 +11,11 @@
 #include <dms/lights/light_clusters.h>
 
 #include "lights_test_scene.h"
+#include "metrics.h"
 
 using namespace dms;
 using namespace lightstest;
+using dms_test::RelativeRmse;
 
 namespace {
 
@@ -42,18 +44,6 @@ std::vector<RGB> Exact(const Receivers &r, std::span<const Vpl> lights, const Vi
     exact.Prepare(r.Set(), r.slices, lights, vis);
     int64_t rays = 0;
     return EstimateAll(exact, r, &rays);
-}
-
-/// sqrt(mean over receivers and channels of (a - b)^2) / mean of b.
-double RelativeRmse(const std::vector<RGB> &a, const std::vector<RGB> &b) {
-    double se = 0, mean = 0;
-    for (size_t i = 0; i < a.size(); ++i)
-        for (int c = 0; c < 3; ++c) {
-            se += double(a[i][c] - b[i][c]) * (a[i][c] - b[i][c]);
-            mean += b[i][c];
-        }
-    size_t n = 3 * a.size();
-    return std::sqrt(se / n) / (mean / n);
 }
 
 }  // namespace

@@ -109,11 +109,10 @@ BadLightRuns RunWithBadLight(RGB badIntensity, bool badIsOmni) {
     return out;
 }
 
-// Every method returns finite radiance. The reference counts (and zeroes) the camera samples
-// whose sum went non-finite; DMS, JB and Arbree drop the bad light's per-sample entries inside light
-// evaluation (lights area: light_evaluation.cpp UnoccludedEntry; Arbree before building its light
-// tree), so for them the result must be
-// bit-identical to the same scene with that light black.
+// Every method returns finite radiance. Every method drops the bad light's per-sample entries
+// inside light evaluation (lights area: light_evaluation.cpp UnoccludedEntry, which the
+// reference's exact row sums use too; Arbree before building its light tree), so the result
+// must be bit-identical to the same scene with that light black, and the light is counted.
 void ExpectGuarded(const char *what, RGB badIntensity, bool badIsOmni) {
     BadLightRuns runs = RunWithBadLight(badIntensity, badIsOmni);
     std::vector<MethodCase> methods = Methods();
@@ -123,13 +122,10 @@ void ExpectGuarded(const char *what, RGB badIntensity, bool badIsOmni) {
         ASSERT_EQ(r.radiance.size(), runs.cameraSamples);
         EXPECT_EQ(CountNonFinite(r.radiance), 0) << "a NaN/Inf reached the method's output";
         EXPECT_LE(r.stats.counts.nonfinite, int64_t(runs.cameraSamples));
-        if (std::string(methods[k].name) == "reference") {
-            EXPECT_GT(r.stats.counts.nonfinite, 0) << "the replaced values must be counted";
-        } else {
-            ASSERT_EQ(black.radiance.size(), r.radiance.size());
-            for (size_t i = 0; i < r.radiance.size(); ++i)
-                ASSERT_EQ(r.radiance[i], black.radiance[i]) << "camera sample " << i;
-        }
+        EXPECT_GT(r.stats.counts.nonfinite, 0) << "the dropped light must be counted";
+        ASSERT_EQ(black.radiance.size(), r.radiance.size());
+        for (size_t i = 0; i < r.radiance.size(); ++i)
+            ASSERT_EQ(r.radiance[i], black.radiance[i]) << "camera sample " << i;
     }
 }
 
@@ -144,15 +140,6 @@ TEST(NonFinite, NaNOmniLightIsGuardedAndCounted) {
 
 TEST(NonFinite, NaNEverywhereIsGuardedAndCounted) {
     ExpectGuarded("nan directional", RGB(std::nanf("")), false);
-}
-
-// Issue 8 asks for "guard, count, warn": DMS and JB guard (above) but do not count the dropped
-// light entries in Stats::counts.nonfinite yet. Enable when the light evaluation reports them.
-TEST(NonFinite, DualMatrixAndJbCountDroppedNonFiniteLights) {
-    BadLightRuns runs = RunWithBadLight(RGB(std::nanf("")), false);
-    std::vector<MethodCase> methods = Methods();
-    for (size_t k = 0; k < methods.size(); ++k)
-        EXPECT_GT(runs.bad_black[k].first.stats.counts.nonfinite, 0) << methods[k].name;
 }
 
 }  // namespace

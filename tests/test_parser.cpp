@@ -11,6 +11,8 @@
 #include <dms_pbrt/parser.h>
 #include <dms_pbrt/tokenizer.h>
 
+#include "shared_data.h"
+
 using namespace dms;
 using namespace dms::pbrt;
 namespace fs = std::filesystem;
@@ -655,8 +657,9 @@ TEST(BadInput, MutatedScenesThrowOnlySceneErrors) {
 
 // The public pbrt-v4 scenes under DMS_SHARED_DATA_DIR parse (or fail with the documented refusal).
 TEST(SharedScenes, CornellBoxScenesParse) {
-    const fs::path dir = fs::path(DMS_SHARED_DATA_DIR) / "scenes";
-    if (!fs::exists(dir / "cornell_box_sss_blocks.pbrt")) GTEST_SKIP() << "no shared data";
+    if (dms_test::SharedData("scenes/cornell_box_sss_blocks.pbrt").empty())
+        GTEST_SKIP() << dms_test::SharedDataMissing("scenes/cornell_box_sss_blocks.pbrt");
+    const fs::path dir = dms_test::SharedDataDir() / "scenes";
     SceneDescription s = ParseSceneFile((dir / "cornell_box_sss_blocks.pbrt").string());
     EXPECT_EQ(s.shapes.size(), 5u);
     EXPECT_EQ(s.areaLights.size(), 1u);

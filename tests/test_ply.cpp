@@ -11,6 +11,8 @@
 #include <dms_pbrt/file_loc.h>
 #include <dms_pbrt/ply.h>
 
+#include "shared_data.h"
+
 using namespace dms;
 using namespace dms::pbrt;
 namespace fs = std::filesystem;
@@ -232,9 +234,9 @@ TEST(Ply, MissingFileAndGz) {
 }
 
 TEST(Ply, SharedStanfordMeshes) {
-    const fs::path dir = fs::path(DMS_SHARED_DATA_DIR) / "meshes";
-    if (!fs::exists(dir / "stanford_dragon_100k.ply")) GTEST_SKIP() << "no shared meshes";
-    PlyMesh m = ReadPly((dir / "stanford_dragon_100k.ply").string());
+    const fs::path f = dms_test::SharedData("meshes/stanford_dragon_100k.ply");
+    if (f.empty()) GTEST_SKIP() << dms_test::SharedDataMissing("meshes/stanford_dragon_100k.ply");
+    PlyMesh m = ReadPly(f.string());
     EXPECT_GT(m.indices.size() / 3, 99000u);
     for (uint32_t i : m.indices) ASSERT_LT(i, m.p.size());
 }

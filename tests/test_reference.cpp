@@ -332,14 +332,17 @@ TEST(Reference, SkipsObjectsWithoutCameraSamplesAndCullsFrustum) {
     EXPECT_THROW(RenderReference(scene, o, set), std::invalid_argument);
 }
 
-TEST(Reference, NonFiniteLightIsCountedAndZeroed) {
+// The only light is NaN: its contributions are dropped (as in every method's light evaluation),
+// so every camera sample is black, and the light is counted once.
+TEST(Reference, NonFiniteLightIsCountedAndDropped) {
     SlabScene s(4);
     s.lights[0].intensity = RGB(NAN, 1.f, 1.f);
     s.scene.lights = s.lights;
     CommonOptions o;
     o.sampleRadius = 0.5f;
     Result r = RenderReference(s.scene, o);
-    EXPECT_EQ(r.stats.counts.nonfinite, 4);
+    EXPECT_EQ(r.stats.counts.nonfinite, 1);
+    ASSERT_EQ(r.radiance.size(), s.scene.cameraSamples.size());
     for (const RGB &L : r.radiance) EXPECT_EQ(L, RGB());
 }
 

@@ -11,9 +11,11 @@
 #include <dms/lights/row_column_sampling.h>
 
 #include "lights_test_scene.h"
+#include "metrics.h"
 
 using namespace dms;
 using namespace lightstest;
+using dms_test::RelativeRmse;
 
 namespace {
 
@@ -21,17 +23,7 @@ namespace {
 std::vector<ShadingPoint> MakePoints(int res, uint64_t seed) {
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<float> u(0.f, 1.f);
-    std::vector<ShadingPoint> pts;
-    for (int y = 0; y < res; ++y)
-        for (int x = 0; x < res; ++x) {
-            float fx = (x + 0.5f) / res, fy = (y + 0.5f) / res;
-            float z = 0.1f * std::sin(3 * fx) * std::cos(2 * fy);
-            float hx = 0.3f * std::cos(3 * fx) * std::cos(2 * fy);
-            float hy = -0.2f * std::sin(3 * fx) * std::sin(2 * fy);
-            pts.push_back({{fx, fy, z}, Normalize(Vec3f(-hx, -hy, 1)),
-                           RGB(0.2f + 0.6f * u(rng), 0.5f, 0.8f - 0.5f * fx)});
-        }
-    return pts;
+    return CurvedFloorPoints(res, [&](float fx, float) { return RGB(0.2f + 0.6f * u(rng), 0.5f, 0.8f - 0.5f * fx); });
 }
 
 /// Oriented VPLs on a square area light above the floor: a smooth lighting case.
@@ -46,17 +38,6 @@ std::vector<Vpl> AreaLight(int n, uint64_t seed) {
         l.intensity = RGB(1.f, 0.9f, 0.7f) * (4.f / float(n));
     }
     return lights;
-}
-
-double RelativeRmse(const std::vector<RGB> &a, const std::vector<RGB> &b) {
-    double se = 0, mean = 0;
-    for (size_t i = 0; i < a.size(); ++i)
-        for (int c = 0; c < 3; ++c) {
-            se += double(a[i][c] - b[i][c]) * (a[i][c] - b[i][c]);
-            mean += b[i][c];
-        }
-    size_t n = 3 * a.size();
-    return std::sqrt(se / n) / (mean / n);
 }
 
 }  // namespace

@@ -25,6 +25,8 @@
 #include <dms_pbrt/parser.h>
 #include <dms_pbrt/render_job.h>
 
+#include "render_job.h"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -62,16 +64,9 @@ struct Renders {
     ~Renders() { fs::remove_all(dir); }
     dms::pbrt::Image Render(const std::string &scene, const std::string &method,
                             std::vector<std::pair<std::string, std::string>> sets = {}) const {
-        dms::pbrt::RenderJob job;
-        job.sceneFile = (dir / (scene + ".pbrt")).string();
-        job.method = method;
-        job.outFile = (dir / (scene + method + std::to_string(sets.size()) + ".exr")).string();
-        job.progress = false;
-        job.seed = 3;
-        job.sets = std::move(sets);
-        job.sets.emplace_back("diffuseshading", "exact");
-        dms::pbrt::RunRenderJob(job);
-        return dms::pbrt::ReadImage(job.outFile);
+        const std::string out = (dir / (scene + method + std::to_string(sets.size()) + ".exr")).string();
+        return dms_test::RenderSceneFile((dir / (scene + ".pbrt")).string(), method, out, 3,
+                                         std::move(sets));
     }
 };
 

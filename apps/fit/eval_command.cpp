@@ -133,19 +133,7 @@ CLI::App *AddEvalCommand(CLI::App &app, EvalArgs &a) {
     CLI::App *cmd = app.add_subcommand("eval", "evaluate R_d(r) and the total diffuse "
                                                "reflectance of a profile");
     cmd->footer(kFooter);
-    cmd->add_option("--medium", a.medium,
-                    "measured medium by its pbrt-v4 name (Marble, Skin1, \"Regular Milk\"); "
-                    "coefficients in mm^-1, the table's eta unless --eta is given");
-    cmd->add_option("--sigma-a", a.sigmaA, "absorption coefficient r,g,b (1/length)")
-        ->check(RgbTriple());
-    cmd->add_option("--sigma-s-prime", a.sigmaSPrime,
-                    "reduced scattering coefficient sigma_s (1 - g), r,g,b (1/length)")
-        ->check(RgbTriple());
-    cmd->add_option("--eta", a.eta, "n_medium / n_outside (default: the table's, or 1.33)")
-        ->check(FiniteNumber());
-    cmd->add_option("--scale", a.scale,
-                    "multiply the coefficients by S (pbrt-v4 'scale'; default 1)")
-        ->check(FiniteNumber());
+    AddMediumOptions(cmd, {a.medium, a.sigmaA, a.sigmaSPrime, a.eta, a.scale});
     cmd->add_option("--model", a.model, "dipole (Jensen 2001) or better-dipole (d'Eon 2012)")
         ->check(CLI::IsMember({"dipole", "better-dipole"}));
     cmd->add_option("--moments", a.moments,

@@ -60,4 +60,22 @@ CLI::Validator FiniteNumber() { return FromParser("NUMBER", ParseDoubleStrict); 
 CLI::Validator NumberList() { return FromParser("LIST", ParseList); }
 CLI::Validator RgbTriple() { return FromParser("R,G,B", ParseTriple); }
 
+void AddMediumOptions(CLI::App *cmd, const MediumOptionFields &f) {
+    cmd->add_option("--medium", f.medium,
+                    "a measured medium by its pbrt-v4 name (Marble, Skin1, 'Regular Milk'); "
+                    "coefficients in mm^-1, the table's eta unless --eta is given");
+    cmd->add_option("--sigma-a", f.sigmaA,
+                    "absorption coefficient, 1/length (r,g,b or one value for all three)")
+        ->check(RgbTriple());
+    cmd->add_option("--sigma-s-prime", f.sigmaSPrime,
+                    "reduced scattering coefficient sigma_s (1 - g), 1/length (r,g,b or one value)")
+        ->check(RgbTriple());
+    cmd->add_option("--eta", f.eta, "n_medium / n_outside (default: the medium's, else 1.33)")
+        ->check(FiniteNumber());
+    cmd->add_option("--scale", f.scale,
+                    "multiplies the coefficients (pbrt-v4 'scale'; 1000 for a table medium in a "
+                    "scene modelled in metres; default 1)")
+        ->check(FiniteNumber());
+}
+
 }  // namespace dms::fit

@@ -32,6 +32,15 @@ CLI::Validator FiniteNumber();
 CLI::Validator NumberList();
 CLI::Validator RgbTriple();
 
+/// The medium options `eval` and `fit` share: a measured medium by name, or its coefficients;
+/// eta and a scale of the coefficients. Declares --medium, --sigma-a, --sigma-s-prime, --eta and
+/// --scale on `cmd`, with their checks, filling the given fields.
+struct MediumOptionFields {
+    std::optional<std::string> &medium, &sigmaA, &sigmaSPrime;
+    std::optional<double> &eta, &scale;
+};
+void AddMediumOptions(CLI::App *cmd, const MediumOptionFields &f);
+
 /// The raw options of `dms_fit fit`, as parsed (profile_fit_job.h turns them into a FitJob).
 struct FitArgs {
     std::optional<std::string> medium, sigmaA, sigmaSPrime, model, out, plot, energyRange;

@@ -116,20 +116,7 @@ CLI::App *AddFitCommand(CLI::App &app, FitArgs &a) {
     CLI::App *cmd = app.add_subcommand(
         "fit", "fit a compact profile (burley, exp-sum, gauss-sum) with Ceres");
     cmd->footer(kFooter);
-    cmd->add_option("--medium", a.medium,
-                    "a measured medium by its pbrt-v4 name (e.g. Marble, Skin1, 'Regular Milk'; "
-                    "coefficients in mm^-1, eta of the table row)");
-    cmd->add_option("--sigma-a", a.sigmaA, "absorption coefficient, 1/scene-unit (r,g,b or one value)")
-        ->check(RgbTriple());
-    cmd->add_option("--sigma-s-prime", a.sigmaSPrime,
-                    "reduced scattering coefficient, 1/scene-unit (r,g,b or one value)")
-        ->check(RgbTriple());
-    cmd->add_option("--eta", a.eta, "n_medium / n_outside (default: the medium's, else 1.33)")
-        ->check(FiniteNumber());
-    cmd->add_option("--scale", a.scale,
-                    "multiplies the coefficients (pbrt 'scale'; 1000 for a table medium in a "
-                    "scene modelled in metres; default 1)")
-        ->check(FiniteNumber());
+    AddMediumOptions(cmd, {a.medium, a.sigmaA, a.sigmaSPrime, a.eta, a.scale});
     cmd->add_option("--model", a.model, "burley, exp-sum or gauss-sum")
         ->check(CLI::IsMember({"burley", "exp-sum", "gauss-sum"}));
     cmd->add_option("--terms", a.terms,

@@ -2,7 +2,6 @@
 #include <dms_pbrt/host_scene.h>
 
 #include <algorithm>
-#include <chrono>
 #include <optional>
 #include <stdexcept>
 
@@ -10,6 +9,8 @@
 
 #include <dms_pbrt/file_loc.h>
 #include <dms_pbrt/textures.h>
+
+#include <dms/util/timer.h>
 
 namespace dms::pbrt {
 
@@ -136,6 +137,13 @@ std::unique_ptr<HostScene> HostScene::Build(const SceneDescription &desc, const 
 
 void HostScene::BuildGeometry(const SceneDescription &desc) {
     EmbreeSceneDesc ed;
+    AddTopLevelShapes(desc, &ed);
+    AddInstances(desc, &ed);
+    BuildEmbree(ed);
+    MakeTranslucentObjects(ed);
+}
+
+void HostScene::AddTopLevelShapes(const SceneDescription &desc, EmbreeSceneDesc *ed) {
     // Top-level shapes.
     for (const ShapeSceneEntity &sh : desc.shapes) {
         if (!sh.mesh) throw SceneError(sh.loc, "shape has no mesh");
@@ -152,8 +160,8 @@ void HostScene::BuildGeometry(const SceneDescription &desc) {
                                                     MakeEmitterTriangles(*sh.mesh, sh.renderFromObject, sh.reverseOrientation)));
         }
         if (m.kind == MaterialKind::Interface) continue;  // invisible
-        uint32_t meshIndex = uint32_t(ed.meshes.size());
-        ed.meshes.push_back({sh.mesh, sh.renderFromObject, sh.reverseOrientation, mat, area});
+        uint32_t meshIndex = uint32_t(ed->meshes.size());
+        ed->meshes.push_back({sh.mesh, sh.renderFromObject, sh.reverseOrientation, mat, area});
         topMeshes_.push_back(sh.mesh);
         objectOfMesh_.push_back(-1);
         if (m.kind == MaterialKind::Subsurface && sh.mesh->TriangleCount() > 0) {
@@ -164,6 +172,9 @@ void HostScene::BuildGeometry(const SceneDescription &desc) {
             translucentMeshes_.push_back(std::move(t));
         }
     }
+}
+
+void HostScene::AddInstances(const SceneDescription &desc, EmbreeSceneDesc *ed) {
     // Instance definitions -> prototypes.
     std::map<std::string, uint32_t> protoIndex;
     std::vector<const InstanceDefinition *> defs;
@@ -180,21 +191,21 @@ void HostScene::BuildGeometry(const SceneDescription &desc) {
             proto.meshes.push_back({sh.mesh, sh.renderFromObject, sh.reverseOrientation, mat, -1});
             kept.push_back(&sh);
         }
-        protoIndex[name] = uint32_t(ed.prototypes.size());
-        ed.prototypes.push_back(std::move(proto));
+        protoIndex[name] = uint32_t(ed->prototypes.size());
+        ed->prototypes.push_back(std::move(proto));
         protoShapes.push_back(std::move(kept));
     }
     for (const InstanceUse &use : desc.instanceUses) {
         auto it = protoIndex.find(use.name);
         if (it == protoIndex.end())
             throw SceneError(use.loc, "ObjectInstance of undefined object \"" + use.name + "\"");
-        int32_t instance = int32_t(ed.instances.size());
-        ed.instances.push_back({it->second, use.renderFromInstance});
+        int32_t instance = int32_t(ed->instances.size());
+        ed->instances.push_back({it->second, use.renderFromInstance});
         const auto &shapes = protoShapes[it->second];
         std::vector<int32_t> objs(shapes.size(), -1);
         for (size_t k = 0; k < shapes.size(); ++k) {
             const ShapeSceneEntity &sh = *shapes[k];
-            const Material &m = materials_.materials[ed.prototypes[it->second].meshes[k].material];
+            const Material &m = materials_.materials[ed->prototypes[it->second].meshes[k].material];
             if (m.kind != MaterialKind::Subsurface || sh.mesh->TriangleCount() == 0) continue;
             TranslucentMesh t = MakeTranslucentMesh(*sh.mesh, use.renderFromInstance * sh.renderFromObject,
                                                     sh.reverseOrientation);
@@ -205,20 +216,26 @@ void HostScene::BuildGeometry(const SceneDescription &desc) {
         }
         objectOfInstance_.push_back(std::move(objs));
     }
+}
+
+void HostScene::BuildEmbree(const EmbreeSceneDesc &ed) {
     for (const EmbreePrototype &p : ed.prototypes) {
         std::vector<std::shared_ptr<const TriangleMesh>> v;
         for (const EmbreeMeshDesc &m : p.meshes) v.push_back(m.mesh);
         protoMeshes_.push_back(std::move(v));
     }
     for (const EmbreeInstanceDesc &i : ed.instances) instancePrototype_.push_back(i.prototype);
-    auto t0 = std::chrono::steady_clock::now();
+    const Timer bvh;
     geometry_ = std::make_unique<EmbreeScene>(ed, packetWidth_);
-    bvhSeconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    bvhSeconds_ = bvh.Seconds();
     visibility_ = std::make_unique<EmbreeVisibility>(
         *geometry_, [this](const SurfaceHit &hit) { return ObjectIndex(hit); });
     sceneRadius_ = std::max(geometry_->BoundingRadius(), 1e-6f);
     rayEpsilon_ = std::max(1e-4f * sceneRadius_, 1e-6f);
     visibility_->SetRayEpsilon(rayEpsilon_);
+}
+
+void HostScene::MakeTranslucentObjects(const EmbreeSceneDesc &ed) {
     // Spans last: translucentMeshes_ no longer reallocates.
     for (size_t i = 0; i < translucentMeshes_.size(); ++i) {
         const TranslucentMesh &t = translucentMeshes_[i];

@@ -1,18 +1,14 @@
 #include <dms_pbrt/integrator.h>
 
 #include <algorithm>
-#include <chrono>
 #include <map>
 #include <set>
 
 #include <dms/dms.h>
+#include <dms/util/timer.h>
 
 namespace dms::pbrt {
 namespace {
-
-double SecondsSince(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 [[noreturn]] void Fail(const ParameterDictionary &p, const std::string &name, const std::string &msg) {
     throw SceneError(p.Loc(name), msg);
@@ -204,13 +200,13 @@ Result SubsurfaceIntegrator::RunMultipleScattering(const SceneInput &in) const {
 
 IntegratorStats SubsurfaceIntegrator::Render(HostScene &scene, const RenderSettings &render) const {
     IntegratorStats stats;
-    auto t0 = std::chrono::steady_clock::now();
+    Timer timer;
     VplOptions vplOptions = settings_.vpl;
     vplOptions.seed = render.seed;
     vplOptions.exitNormalization = settings_.common.exitNormalization;
     vplOptions.kernelGeometry = settings_.common.kernelGeometry;
     VplSet vpls = GenerateVpls(scene, vplOptions);
-    stats.vplSeconds = SecondsSince(t0);
+    stats.vplSeconds = timer.Seconds();
     stats.vpls = int64_t(vpls.vpls.size());
     stats.vplCounts = vpls.counts;
     stats.clampDistance = vpls.clampDistance;

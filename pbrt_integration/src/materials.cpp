@@ -34,11 +34,11 @@ RGB ReadMfp(const ParameterDictionary &pd, const TextureSet &textures, bool *tex
     return MeanOverUv(v);
 }
 
-void CreateSubsurface(const SceneEntity &e, const std::string &baseDirectory, Material *m,
-                      MaterialSet *set, const TextureSet &textures, std::vector<std::string> *notes,
-                      const std::string &ctx) {
+/// Rough dielectric boundaries are not modelled (smooth Fresnel mirror + diffusion): checks the
+/// roughness parameters, marks them used and notes that they are ignored.
+void CheckRoughness(const SceneEntity &e, const TextureSet &textures, std::vector<std::string> *notes,
+                    const std::string &ctx) {
     const ParameterDictionary &pd = e.parameters;
-    // Rough dielectric boundary: not modelled (smooth Fresnel mirror + diffusion), noted.
     bool rough = false;
     for (const char *r : {"roughness", "uroughness", "vroughness"}) {
         if (!pd.Has(r)) continue;
@@ -52,13 +52,121 @@ void CreateSubsurface(const SceneEntity &e, const std::string &baseDirectory, Ma
             throw SceneError(pd.Loc(r), "subsurface: \"" + std::string(r) + "\" must be >= 0 and finite");
     }
     pd.GetOneBool("remaproughness", true);
-    if (rough) {
-        std::string list;
-        for (const auto &p : pd.Parameters())
-            if (p.name == "roughness" || p.name == "uroughness" || p.name == "vroughness" || p.name == "remaproughness")
-                list += (list.empty() ? "" : ", ") + std::string("\"") + p.type + " " + p.name + "\"";
-        AddNote(notes, e.loc.ToString() + ": note: " + ctx + ": not used by this renderer (the boundary is rendered smooth): " + list);
+    if (!rough) return;
+    std::string list;
+    for (const auto &p : pd.Parameters())
+        if (p.name == "roughness" || p.name == "uroughness" || p.name == "vroughness" || p.name == "remaproughness")
+            list += (list.empty() ? "" : ", ") + std::string("\"") + p.type + " " + p.name + "\"";
+    AddNote(notes, e.loc.ToString() + ": note: " + ctx + ": not used by this renderer (the boundary is rendered smooth): " + list);
+}
+
+/// What the three ways of giving a subsurface medium produce.
+struct SubsurfaceMedium {
+    MediumCoefficientsDouble c;                         ///< reduced coefficients
+    std::optional<ScatteringCoefficients> unreduced;  ///< sigma_a/sigma_s/g and reflectance forms
+    float g = 0;
+};
+
+/// "string name": a measured medium (reduced coefficients; "g" is not used).
+void ReadNamedMedium(const ParameterDictionary &pd, const SubsurfaceParameters &sp,
+                     std::vector<std::string> *notes, const std::string &ctx, SubsurfaceMedium *out) {
+    if (pd.Has("sigma_a") || pd.Has("sigma_s") || pd.Has("reflectance"))
+        throw SceneError(pd.Loc("name"), "subsurface: give either \"name\", \"reflectance\" or \"sigma_a\"/\"sigma_s\"");
+    if (out->g != 0)
+        AddNote(notes, pd.Loc("g").ToString() + ": note: " + ctx +
+                           ": \"g\" is not used with \"name\" (the measured values are reduced coefficients; pbrt-v4 ignores it too)");
+    out->g = 0;
+    std::optional<MeasuredMedium> mm = FindMeasuredMedium(sp.mediumName);
+    if (!mm) throw SceneError(pd.Loc("name"), "subsurface: unknown measured medium \"" + sp.mediumName + "\"");
+    out->c = ScaleCoefficientsDouble(*mm, sp.scale);
+}
+
+/// "sigma_a" and "sigma_s" (unreduced, with "g"; the defaults are pbrt-v4's).
+void ReadSigmaMedium(const ParameterDictionary &pd, const SubsurfaceParameters &sp, SubsurfaceMedium *out) {
+    if (pd.Has("reflectance"))
+        throw SceneError(pd.Loc("reflectance"), "subsurface: give either \"reflectance\" or \"sigma_a\"/\"sigma_s\"");
+    if (pd.Has("sigma_a") != pd.Has("sigma_s"))
+        throw SceneError(pd.Has("sigma_a") ? pd.Loc("sigma_a") : pd.Loc("sigma_s"),
+                         "subsurface: \"sigma_a\" and \"sigma_s\" must be given together");
+    if (pd.Has("mfp")) throw SceneError(pd.Loc("mfp"), "subsurface: \"mfp\" needs \"reflectance\"");
+    RGB sa = pd.GetOneRGB("sigma_a", RGB(.0011f, .0024f, .014f), SpectrumType::Unbounded);
+    RGB ss = pd.GetOneRGB("sigma_s", RGB(2.55f, 3.21f, 3.77f), SpectrumType::Unbounded);
+    if (!FiniteNonNegative(sa)) throw SceneError(pd.Loc("sigma_a"), "subsurface: \"sigma_a\" must be finite and >= 0");
+    if (!FiniteNonNegative(ss)) throw SceneError(pd.Loc("sigma_s"), "subsurface: \"sigma_s\" must be finite and >= 0");
+    for (int k = 0; k < 3; ++k) {
+        out->c.sigma_a[k] = double(sa[k]) * sp.scale;
+        out->c.sigma_s_prime[k] = double(ss[k]) * (1.0 - out->g) * sp.scale;
     }
+    out->unreduced = ScatteringCoefficients{sa * sp.scale, ss * sp.scale, out->g};
+}
+
+/// "reflectance" (possibly textured) and "mfp", inverted as pbrt-v4 does (beam diffusion).
+void ReadReflectanceMedium(const ParameterDictionary &pd, const TextureSet &textures,
+                           std::vector<std::string> *notes, const std::string &ctx, Material *m,
+                           SubsurfaceParameters *sp, SubsurfaceMedium *out) {
+    TexturedValue refl = GetSpectrumTextureParam(pd, "reflectance", RGB(1.f), SpectrumType::Albedo, textures);
+    bool mfpTextured = false;
+    RGB mfp = ReadMfp(pd, textures, &mfpTextured);
+    if (!FiniteNonNegative(mfp) || !(mfp.r > 0 && mfp.g > 0 && mfp.b > 0))
+        throw SceneError(pd.Loc("mfp"), "subsurface: \"mfp\" must be positive and finite");
+    RGB r = MeanOverUv(refl);
+    for (int k = 0; k < 3; ++k) r[k] = std::clamp(r[k], 0.f, 1.f);
+    if (refl.IsTextured()) {
+        m->reflectanceTexture = refl.texture;
+        m->reflectance = r;
+        sp->texturedReflectance = true;
+        if (!sp->profileFile.empty()) {
+            char buf[160];
+            std::snprintf(buf, sizeof buf, "(%.4g, %.4g, %.4g)", double(r.r), double(r.g), double(r.b));
+            AddNote(notes, pd.Loc("reflectance").ToString() + ": note: " + ctx +
+                               ": approximation: \"texture reflectance\" (" + refl.texture->Describe() +
+                               ") with a fitted \"profile\": the medium is homogeneous with its mean albedo " +
+                               buf + " over uv [0,1]^2");
+        }
+        // Otherwise the medium varies over the surface (MediumFromAlbedo at each camera
+        // sample, HostScene::CameraMedium); this mean-albedo medium is the object's
+        // (surface-sample spacing, light through the object).
+    }
+    if (mfpTextured)
+        AddNote(notes, pd.Loc("mfp").ToString() + ": note: " + ctx +
+                           ": approximation: \"texture mfp\" is replaced by its mean over uv [0,1]^2");
+    RGB scaledMfp = mfp * sp->scale;  // pbrt-v4 scales the mfp by "scale"
+    SubsurfaceCoefficientsRgb cc =
+        SubsurfaceFromDiffuse(GetBeamDiffusionAlbedoTable(out->g, sp->eta), r, scaledMfp);
+    for (int k = 0; k < 3; ++k) {
+        out->c.sigma_a[k] = cc.sigma_a[size_t(k)];
+        out->c.sigma_s_prime[k] = cc.sigma_s[size_t(k)] * (1.0 - out->g);
+    }
+    out->unreduced = ScatteringCoefficients{
+        RGB(float(cc.sigma_a[0]), float(cc.sigma_a[1]), float(cc.sigma_a[2])),
+        RGB(float(cc.sigma_s[0]), float(cc.sigma_s[1]), float(cc.sigma_s[2])), out->g};
+    sp->fromReflectance = true;
+    sp->reflectance = r;
+    sp->mfp = scaledMfp;
+}
+
+/// The medium's profile: the model on the coefficients (with the unreduced single-scattering
+/// coefficients where the material gives them), or the fitted profile file.
+DiffusionProfile MakeSubsurfaceProfile(const SubsurfaceMedium &medium, const std::string &baseDirectory,
+                                       SubsurfaceParameters *sp) {
+    // Single scattering (DiffusionProfile::Scattering): the unreduced coefficients and g
+    // where the material gives them; reduced ones with g = 0 otherwise (Create's default).
+    if (sp->profileFile.empty()) {
+        DiffusionProfile d = DiffusionProfile::Create(sp->model, medium.c);
+        return medium.unreduced && medium.unreduced->IsValid(nullptr) ? d.WithScattering(*medium.unreduced) : d;
+    }
+    sp->model = ProfileModel::Fitted;
+    std::filesystem::path path(sp->profileFile);
+    if (path.is_relative() && !baseDirectory.empty()) path = std::filesystem::path(baseDirectory) / path;
+    // The file's lengths are in its own unit (mm for the shipped profiles); "scale"
+    // converts them to scene units exactly as it converts measured coefficients
+    // (sigma_scene = sigma * scale, so lengths divide by scale). A fitted profile has no
+    // single-scattering coefficients (its fit may contain that term already).
+    return DiffusionProfile::FromFitted(ScaleFittedLengths(LoadFittedProfile(path.string()), sp->scale));
+}
+
+/// eta, scale, the profile model or file, the medium name.
+SubsurfaceParameters ReadSubsurfaceBasics(const ParameterDictionary &pd) {
     SubsurfaceParameters sp;
     sp.eta = pd.GetOneFloat("eta", 1.33f);
     if (!std::isfinite(sp.eta) || !(sp.eta > 0))
@@ -70,103 +178,33 @@ void CreateSubsurface(const SceneEntity &e, const std::string &baseDirectory, Ma
     if (profile == "better-dipole") sp.model = ProfileModel::BetterDipole;
     else if (profile == "dipole") sp.model = ProfileModel::Dipole;
     else sp.profileFile = profile;
-
     sp.mediumName = pd.GetOneString("name", "");
-    float g = pd.GetOneFloat("g", 0.f);
-    if (!(g > -1 && g < 1)) throw SceneError(pd.Loc("g"), "subsurface: \"g\" must be in (-1, 1)");
-    MediumCoefficientsDouble c;
-    std::optional<ScatteringCoefficients> unreduced;  // sigma_a/sigma_s/g and reflectance forms
+    return sp;
+}
+
+void CreateSubsurface(const SceneEntity &e, const std::string &baseDirectory, Material *m,
+                      MaterialSet *set, const TextureSet &textures, std::vector<std::string> *notes,
+                      const std::string &ctx) {
+    const ParameterDictionary &pd = e.parameters;
+    CheckRoughness(e, textures, notes, ctx);
+    SubsurfaceParameters sp = ReadSubsurfaceBasics(pd);
+    SubsurfaceMedium medium;
+    medium.g = pd.GetOneFloat("g", 0.f);
+    if (!(medium.g > -1 && medium.g < 1)) throw SceneError(pd.Loc("g"), "subsurface: \"g\" must be in (-1, 1)");
     try {
-        if (!sp.mediumName.empty()) {
-            if (pd.Has("sigma_a") || pd.Has("sigma_s") || pd.Has("reflectance"))
-                throw SceneError(pd.Loc("name"), "subsurface: give either \"name\", \"reflectance\" or \"sigma_a\"/\"sigma_s\"");
-            if (g != 0)
-                AddNote(notes, pd.Loc("g").ToString() + ": note: " + ctx +
-                                   ": \"g\" is not used with \"name\" (the measured values are reduced coefficients; pbrt-v4 ignores it too)");
-            g = 0;
-            std::optional<MeasuredMedium> mm = FindMeasuredMedium(sp.mediumName);
-            if (!mm) throw SceneError(pd.Loc("name"), "subsurface: unknown measured medium \"" + sp.mediumName + "\"");
-            c = ScaleCoefficientsDouble(*mm, sp.scale);
-        } else if (pd.Has("sigma_a") || pd.Has("sigma_s") || !pd.Has("reflectance")) {
-            if (pd.Has("reflectance"))
-                throw SceneError(pd.Loc("reflectance"), "subsurface: give either \"reflectance\" or \"sigma_a\"/\"sigma_s\"");
-            if (pd.Has("sigma_a") != pd.Has("sigma_s"))
-                throw SceneError(pd.Has("sigma_a") ? pd.Loc("sigma_a") : pd.Loc("sigma_s"),
-                                 "subsurface: \"sigma_a\" and \"sigma_s\" must be given together");
-            if (pd.Has("mfp")) throw SceneError(pd.Loc("mfp"), "subsurface: \"mfp\" needs \"reflectance\"");
-            RGB sa = pd.GetOneRGB("sigma_a", RGB(.0011f, .0024f, .014f), SpectrumType::Unbounded);
-            RGB ss = pd.GetOneRGB("sigma_s", RGB(2.55f, 3.21f, 3.77f), SpectrumType::Unbounded);
-            if (!FiniteNonNegative(sa)) throw SceneError(pd.Loc("sigma_a"), "subsurface: \"sigma_a\" must be finite and >= 0");
-            if (!FiniteNonNegative(ss)) throw SceneError(pd.Loc("sigma_s"), "subsurface: \"sigma_s\" must be finite and >= 0");
-            for (int k = 0; k < 3; ++k) {
-                c.sigma_a[k] = double(sa[k]) * sp.scale;
-                c.sigma_s_prime[k] = double(ss[k]) * (1.0 - g) * sp.scale;
-            }
-            unreduced = ScatteringCoefficients{sa * sp.scale, ss * sp.scale, g};
-        } else {
-            TexturedValue refl = GetSpectrumTextureParam(pd, "reflectance", RGB(1.f), SpectrumType::Albedo, textures);
-            bool mfpTextured = false;
-            RGB mfp = ReadMfp(pd, textures, &mfpTextured);
-            if (!FiniteNonNegative(mfp) || !(mfp.r > 0 && mfp.g > 0 && mfp.b > 0))
-                throw SceneError(pd.Loc("mfp"), "subsurface: \"mfp\" must be positive and finite");
-            RGB r = MeanOverUv(refl);
-            for (int k = 0; k < 3; ++k) r[k] = std::clamp(r[k], 0.f, 1.f);
-            if (refl.IsTextured()) {
-                m->reflectanceTexture = refl.texture;
-                m->reflectance = r;
-                sp.texturedReflectance = true;
-                if (!sp.profileFile.empty()) {
-                    char buf[160];
-                    std::snprintf(buf, sizeof buf, "(%.4g, %.4g, %.4g)", double(r.r), double(r.g), double(r.b));
-                    AddNote(notes, pd.Loc("reflectance").ToString() + ": note: " + ctx +
-                                       ": approximation: \"texture reflectance\" (" + refl.texture->Describe() +
-                                       ") with a fitted \"profile\": the medium is homogeneous with its mean albedo " +
-                                       buf + " over uv [0,1]^2");
-                }
-                // Otherwise the medium varies over the surface (MediumFromAlbedo at each camera
-                // sample, HostScene::CameraMedium); this mean-albedo medium is the object's
-                // (surface-sample spacing, light through the object).
-            }
-            if (mfpTextured)
-                AddNote(notes, pd.Loc("mfp").ToString() + ": note: " + ctx +
-                                   ": approximation: \"texture mfp\" is replaced by its mean over uv [0,1]^2");
-            RGB scaledMfp = mfp * sp.scale;  // pbrt-v4 scales the mfp by "scale"
-            SubsurfaceCoefficientsRgb cc =
-                SubsurfaceFromDiffuse(GetBeamDiffusionAlbedoTable(g, sp.eta), r, scaledMfp);
-            for (int k = 0; k < 3; ++k) {
-                c.sigma_a[k] = cc.sigma_a[size_t(k)];
-                c.sigma_s_prime[k] = cc.sigma_s[size_t(k)] * (1.0 - g);
-            }
-            unreduced = ScatteringCoefficients{
-                RGB(float(cc.sigma_a[0]), float(cc.sigma_a[1]), float(cc.sigma_a[2])),
-                RGB(float(cc.sigma_s[0]), float(cc.sigma_s[1]), float(cc.sigma_s[2])), g};
-            sp.fromReflectance = true;
-            sp.reflectance = r;
-            sp.mfp = scaledMfp;
-        }
-        sp.g = g;
-        c.eta = sp.eta;
+        if (!sp.mediumName.empty())
+            ReadNamedMedium(pd, sp, notes, ctx, &medium);
+        else if (pd.Has("sigma_a") || pd.Has("sigma_s") || !pd.Has("reflectance"))
+            ReadSigmaMedium(pd, sp, &medium);
+        else
+            ReadReflectanceMedium(pd, textures, notes, ctx, m, &sp, &medium);
+        sp.g = medium.g;
+        medium.c.eta = sp.eta;
         for (int k = 0; k < 3; ++k) {
-            sp.sigma_a[k] = float(c.sigma_a[k]);
-            sp.sigma_s_prime[k] = float(c.sigma_s_prime[k]);
+            sp.sigma_a[k] = float(medium.c.sigma_a[k]);
+            sp.sigma_s_prime[k] = float(medium.c.sigma_s_prime[k]);
         }
-        DiffusionProfile prof = [&] {
-            // Single scattering (DiffusionProfile::Scattering): the unreduced coefficients and g
-            // where the material gives them; reduced ones with g = 0 otherwise (Create's default).
-            if (sp.profileFile.empty()) {
-                DiffusionProfile d = DiffusionProfile::Create(sp.model, c);
-                return unreduced && unreduced->IsValid(nullptr) ? d.WithScattering(*unreduced) : d;
-            }
-            sp.model = ProfileModel::Fitted;
-            std::filesystem::path path(sp.profileFile);
-            if (path.is_relative() && !baseDirectory.empty()) path = std::filesystem::path(baseDirectory) / path;
-            // The file's lengths are in its own unit (mm for the shipped profiles); "scale"
-            // converts them to scene units exactly as it converts measured coefficients
-            // (sigma_scene = sigma * scale, so lengths divide by scale). A fitted profile has no
-            // single-scattering coefficients (its fit may contain that term already).
-            return DiffusionProfile::FromFitted(
-                ScaleFittedLengths(LoadFittedProfile(path.string()), sp.scale));
-        }();
+        DiffusionProfile prof = MakeSubsurfaceProfile(medium, baseDirectory, &sp);
         m->medium = int(set->media.size());
         set->media.push_back(std::move(prof));
         set->mediumParameters.push_back(sp);

@@ -291,198 +291,266 @@ class SceneParser {
     }
 
     // ---- directives ----
+    // One handler per directive, found in a table (Directives()) that also says where the
+    // directive may appear and whether it may be given only once. A handler gets the directive's
+    // token, its name and its location, and reads its arguments.
+    enum class Where { Anywhere, Options, World };
+    using Handler = void (SceneParser::*)(const Token &t, const std::string &d, const FileLoc &loc);
+    struct DirectiveEntry {
+        Where where = Where::Anywhere;
+        bool once = false;
+        Handler handler = nullptr;
+    };
+
     void Directive(const Token &t) {
         if (!t.IsWord()) Fail(t, "expected a directive, got " + Describe(t));
         const std::string d(t.text);
-        const FileLoc loc = Loc(t);
         if (ParseNumber(t.text)) Fail(t, "unexpected number " + Quote(d) + " (expected a directive)");
+        const auto &table = Directives();
+        auto it = table.find(d);
+        if (it == table.end()) Fail(t, "unknown directive " + Quote(d));
+        const DirectiveEntry &e = it->second;
+        if (e.where == Where::Options) VerifyOptions(t);
+        if (e.where == Where::World) VerifyWorld(t);
+        if (e.once) Once(t);
+        (this->*e.handler)(t, d, Loc(t));
+    }
 
-        if (d == "Translate") {
-            auto v = ReadNumbers(3, d);
-            Apply(t, [&] { return Transform::Translate(Vec3f(float(v[0]), float(v[1]), float(v[2]))); });
-        } else if (d == "Scale") {
-            auto v = ReadNumbers(3, d);
-            Apply(t, [&] { return Transform::Scale(float(v[0]), float(v[1]), float(v[2])); });
-        } else if (d == "Rotate") {
-            auto v = ReadNumbers(4, d);
-            Apply(t, [&] {
-                return Transform::Rotate(float(v[0]), Vec3f(float(v[1]), float(v[2]), float(v[3])));
-            });
-        } else if (d == "LookAt") {
-            auto v = ReadNumbers(9, d);
-            Apply(t, [&] {
-                return Transform::LookAt(Vec3f(float(v[0]), float(v[1]), float(v[2])),
-                                         Vec3f(float(v[3]), float(v[4]), float(v[5])),
-                                         Vec3f(float(v[6]), float(v[7]), float(v[8])));
-            });
-        } else if (d == "Transform" || d == "ConcatTransform") {
-            auto v = ReadNumbers(16, d);
-            Transform m;
-            try {
-                m = FromColumnMajor(v);
-            } catch (const std::invalid_argument &e) {
-                Fail(t, d + ": " + e.what());
-            }
-            gs_.ctm = d == "Transform" ? m : gs_.ctm * m;
-        } else if (d == "Identity") {
-            gs_.ctm = Transform();
-        } else if (d == "CoordinateSystem") {
-            namedCoordSys_[ReadString(d)] = gs_.ctm;
-        } else if (d == "CoordSysTransform") {
-            Token nt = Expect("a quoted string", d);
-            if (!nt.IsString()) Fail(nt, d + ": expected a quoted string, got " + Describe(nt));
-            std::string name = DequoteString(nt, Cur().Filename());
-            auto it = namedCoordSys_.find(name);
-            if (it == namedCoordSys_.end())
-                Fail(nt, d + ": unknown coordinate system " + Quote(name));
-            gs_.ctm = it->second;
-        } else if (d == "AttributeBegin" || d == "TransformBegin") {
-            if (d == "AttributeBegin") VerifyWorld(t);
-            blocks_.push_back({d == "AttributeBegin" ? BlockKind::Attribute : BlockKind::Transform, gs_, loc});
-        } else if (d == "AttributeEnd" || d == "TransformEnd") {
-            BlockKind want = d == "AttributeEnd" ? BlockKind::Attribute : BlockKind::Transform;
-            const char *begin = d == "AttributeEnd" ? "AttributeBegin" : "TransformBegin";
-            if (blocks_.empty()) Fail(t, d + " without matching " + begin);
-            if (blocks_.back().kind != want)
-                Fail(t, d + " does not match the " + KindName(blocks_.back().kind) + " at " +
-                            blocks_.back().loc.ToString());
-            if (want == BlockKind::Attribute) gs_ = blocks_.back().saved;
-            else gs_.ctm = blocks_.back().saved.ctm;
-            blocks_.pop_back();
-        } else if (d == "ReverseOrientation") {
-            VerifyWorld(t);
-            gs_.reverseOrientation = !gs_.reverseOrientation;
-        } else if (d == "WorldBegin") {
-            if (inWorld_) Fail(t, "WorldBegin given twice (first at " + worldLoc_.ToString() + ")");
-            if (!blocks_.empty())
-                Fail(t, "WorldBegin inside the " + KindName(blocks_.back().kind) + " at " +
-                            blocks_.back().loc.ToString());
-            inWorld_ = true;
-            worldLoc_ = loc;
-            gs_.ctm = Transform();
-            namedCoordSys_["world"] = Transform();
-        } else if (d == "Camera") {
-            VerifyOptions(t);
-            Once(t);
-            std::string name = ReadString(d);
-            scene_.camera.name = name;
-            scene_.camera.loc = loc;
-            scene_.camera.parameters = ReadParams(loc, d + " " + Quote(name));
-            scene_.camera.cameraFromWorld = gs_.ctm;
-            namedCoordSys_["camera"] = gs_.ctm.Inverse();
-        } else if (d == "Film" || d == "Sampler" || d == "Integrator" || d == "PixelFilter") {
-            VerifyOptions(t);
-            Once(t);
-            SceneEntity &e = d == "Film" ? scene_.film
-                             : d == "Sampler" ? scene_.sampler
-                             : d == "Integrator" ? scene_.integrator : scene_.filter;
-            e.name = ReadString(d);
-            e.loc = loc;
-            e.parameters = ReadParams(loc, d + " " + Quote(e.name));
-        } else if (d == "ColorSpace") {
-            std::string cs = ReadString(d);
-            if (cs != "srgb")
-                Fail(t, "ColorSpace " + Quote(cs) + " is not supported (only \"srgb\")");
-        } else if (d == "Material") {
-            VerifyWorld(t);
-            SceneEntity e;
-            e.name = ReadString(d);
-            e.loc = loc;
-            e.parameters = ReadParams(loc, d + " " + Quote(e.name));
-            scene_.materials.push_back(std::move(e));
-            gs_.materialIndex = int(scene_.materials.size() - 1);
-            gs_.namedMaterial.clear();
-        } else if (d == "MakeNamedMaterial") {
-            VerifyWorld(t);
-            SceneEntity e;
-            e.name = ReadString(d);
-            e.loc = loc;
-            e.parameters = ReadParams(loc, d + " " + Quote(e.name));
-            if (e.parameters.TypeOf("type") != "string")
-                Fail(t, d + " " + Quote(e.name) + ": \"string type\" is required");
-            auto it = scene_.namedMaterials.find(e.name);
-            if (it != scene_.namedMaterials.end())
-                Fail(t, d + ": named material " + Quote(e.name) + " already defined at " +
-                            it->second.loc.ToString());
-            std::string key = e.name;
-            scene_.namedMaterials.emplace(key, std::move(e));
-        } else if (d == "NamedMaterial") {
-            VerifyWorld(t);
-            Token nt = Expect("a quoted string", d);
-            if (!nt.IsString()) Fail(nt, d + ": expected a quoted string, got " + Describe(nt));
-            std::string name = DequoteString(nt, Cur().Filename());
-            if (!scene_.namedMaterials.count(name))
-                Fail(nt, d + ": unknown named material " + Quote(name) +
-                             " (define it with MakeNamedMaterial first)");
-            gs_.namedMaterial = name;
-            gs_.materialIndex = -1;
-        } else if (d == "LightSource") {
-            VerifyWorld(t);
-            if (currentObject_) Fail(t, "LightSource inside ObjectBegin is not supported");
-            TransformedSceneEntity e;
-            e.name = ReadString(d);
-            e.loc = loc;
-            e.parameters = ReadParams(loc, d + " " + Quote(e.name));
-            e.renderFromObject = gs_.ctm;
-            scene_.lights.push_back(std::move(e));
-        } else if (d == "AreaLightSource") {
-            VerifyWorld(t);
-            TransformedSceneEntity e;
-            e.name = ReadString(d);
-            e.loc = loc;
-            e.parameters = ReadParams(loc, d + " " + Quote(e.name));
-            e.renderFromObject = gs_.ctm;
-            scene_.areaLights.push_back(std::move(e));
-            gs_.areaLightIndex = int(scene_.areaLights.size() - 1);
-        } else if (d == "Shape") {
-            VerifyWorld(t);
-            DoShape(t);
-        } else if (d == "ObjectBegin") {
-            VerifyWorld(t);
-            Token nt = Expect("a quoted string", d);
-            if (!nt.IsString()) Fail(nt, d + ": expected a quoted string, got " + Describe(nt));
-            std::string name = DequoteString(nt, Cur().Filename());
-            if (currentObject_)
-                Fail(t, "ObjectBegin inside ObjectBegin " + Quote(currentObject_->name) + " (at " +
-                            currentObject_->loc.ToString() + ")");
-            auto it = scene_.instanceDefinitions.find(name);
-            if (it != scene_.instanceDefinitions.end())
-                Fail(nt, "object " + Quote(name) + " already defined at " + it->second.loc.ToString());
-            blocks_.push_back({BlockKind::Object, gs_, loc});
-            InstanceDefinition def;
-            def.name = name;
-            def.loc = loc;
-            currentObject_ = &scene_.instanceDefinitions.emplace(name, std::move(def)).first->second;
-        } else if (d == "ObjectEnd") {
-            VerifyWorld(t);
-            if (!currentObject_) Fail(t, "ObjectEnd without matching ObjectBegin");
-            if (blocks_.empty()) Fail(t, "ObjectEnd without matching ObjectBegin");
-            if (blocks_.back().kind != BlockKind::Object)
-                Fail(t, "ObjectEnd does not match the " + KindName(blocks_.back().kind) + " at " +
-                            blocks_.back().loc.ToString());
-            gs_ = blocks_.back().saved;
-            blocks_.pop_back();
-            currentObject_ = nullptr;
-        } else if (d == "ObjectInstance") {
-            VerifyWorld(t);
-            if (currentObject_) Fail(t, "ObjectInstance inside ObjectBegin is not supported");
-            InstanceUse use;
-            use.name = ReadString(d);
-            use.loc = loc;
-            use.renderFromInstance = gs_.ctm;
-            scene_.instanceUses.push_back(std::move(use));
-        } else if (d == "Include" || d == "Import") {
-            DoInclude(t);
-        } else if (d == "Texture") {
-            VerifyWorld(t);
-            DoTexture(t);
-        } else if (d == "MakeNamedMedium" || d == "MediumInterface" ||
-                   d == "Option" || d == "Attribute" || d == "Accelerator" ||
-                   d == "TransformTimes" || d == "ActiveTransform" || d == "CoordSys") {
-            Fail(t, d + " is not supported by this renderer" + RefusedHint(d));
-        } else {
-            Fail(t, "unknown directive " + Quote(d));
+    static const std::map<std::string, DirectiveEntry, std::less<>> &Directives() {
+        using W = Where;
+        static const std::map<std::string, DirectiveEntry, std::less<>> table = {
+            {"Translate", {W::Anywhere, false, &SceneParser::DoTranslate}},
+            {"Scale", {W::Anywhere, false, &SceneParser::DoScale}},
+            {"Rotate", {W::Anywhere, false, &SceneParser::DoRotate}},
+            {"LookAt", {W::Anywhere, false, &SceneParser::DoLookAt}},
+            {"Transform", {W::Anywhere, false, &SceneParser::DoTransform}},
+            {"ConcatTransform", {W::Anywhere, false, &SceneParser::DoTransform}},
+            {"Identity", {W::Anywhere, false, &SceneParser::DoIdentity}},
+            {"CoordinateSystem", {W::Anywhere, false, &SceneParser::DoCoordinateSystem}},
+            {"CoordSysTransform", {W::Anywhere, false, &SceneParser::DoCoordSysTransform}},
+            {"AttributeBegin", {W::World, false, &SceneParser::DoBlockBegin}},
+            {"TransformBegin", {W::Anywhere, false, &SceneParser::DoBlockBegin}},
+            {"AttributeEnd", {W::Anywhere, false, &SceneParser::DoBlockEnd}},
+            {"TransformEnd", {W::Anywhere, false, &SceneParser::DoBlockEnd}},
+            {"ReverseOrientation", {W::World, false, &SceneParser::DoReverseOrientation}},
+            {"WorldBegin", {W::Anywhere, false, &SceneParser::DoWorldBegin}},
+            {"Camera", {W::Options, true, &SceneParser::DoCamera}},
+            {"Film", {W::Options, true, &SceneParser::DoOptionEntity}},
+            {"Sampler", {W::Options, true, &SceneParser::DoOptionEntity}},
+            {"Integrator", {W::Options, true, &SceneParser::DoOptionEntity}},
+            {"PixelFilter", {W::Options, true, &SceneParser::DoOptionEntity}},
+            {"ColorSpace", {W::Anywhere, false, &SceneParser::DoColorSpace}},
+            {"Material", {W::World, false, &SceneParser::DoMaterial}},
+            {"MakeNamedMaterial", {W::World, false, &SceneParser::DoMakeNamedMaterial}},
+            {"NamedMaterial", {W::World, false, &SceneParser::DoNamedMaterial}},
+            {"LightSource", {W::World, false, &SceneParser::DoLightSource}},
+            {"AreaLightSource", {W::World, false, &SceneParser::DoAreaLightSource}},
+            {"Shape", {W::World, false, &SceneParser::DoShapeDirective}},
+            {"ObjectBegin", {W::World, false, &SceneParser::DoObjectBegin}},
+            {"ObjectEnd", {W::World, false, &SceneParser::DoObjectEnd}},
+            {"ObjectInstance", {W::World, false, &SceneParser::DoObjectInstance}},
+            {"Include", {W::Anywhere, false, &SceneParser::DoIncludeDirective}},
+            {"Import", {W::Anywhere, false, &SceneParser::DoIncludeDirective}},
+            {"Texture", {W::World, false, &SceneParser::DoTextureDirective}},
+            {"MakeNamedMedium", {W::Anywhere, false, &SceneParser::DoUnsupported}},
+            {"MediumInterface", {W::Anywhere, false, &SceneParser::DoUnsupported}},
+            {"Option", {W::Anywhere, false, &SceneParser::DoUnsupported}},
+            {"Attribute", {W::Anywhere, false, &SceneParser::DoUnsupported}},
+            {"Accelerator", {W::Anywhere, false, &SceneParser::DoUnsupported}},
+            {"TransformTimes", {W::Anywhere, false, &SceneParser::DoUnsupported}},
+            {"ActiveTransform", {W::Anywhere, false, &SceneParser::DoUnsupported}},
+            {"CoordSys", {W::Anywhere, false, &SceneParser::DoUnsupported}},
+        };
+        return table;
+    }
+
+    // -- transforms --
+    void DoTranslate(const Token &t, const std::string &d, const FileLoc &) {
+        auto v = ReadNumbers(3, d);
+        Apply(t, [&] { return Transform::Translate(Vec3f(float(v[0]), float(v[1]), float(v[2]))); });
+    }
+    void DoScale(const Token &t, const std::string &d, const FileLoc &) {
+        auto v = ReadNumbers(3, d);
+        Apply(t, [&] { return Transform::Scale(float(v[0]), float(v[1]), float(v[2])); });
+    }
+    void DoRotate(const Token &t, const std::string &d, const FileLoc &) {
+        auto v = ReadNumbers(4, d);
+        Apply(t, [&] { return Transform::Rotate(float(v[0]), Vec3f(float(v[1]), float(v[2]), float(v[3]))); });
+    }
+    void DoLookAt(const Token &t, const std::string &d, const FileLoc &) {
+        auto v = ReadNumbers(9, d);
+        Apply(t, [&] {
+            return Transform::LookAt(Vec3f(float(v[0]), float(v[1]), float(v[2])),
+                                     Vec3f(float(v[3]), float(v[4]), float(v[5])),
+                                     Vec3f(float(v[6]), float(v[7]), float(v[8])));
+        });
+    }
+    /// Transform (replaces the CTM) and ConcatTransform (multiplies it).
+    void DoTransform(const Token &t, const std::string &d, const FileLoc &) {
+        auto v = ReadNumbers(16, d);
+        Transform m;
+        try {
+            m = FromColumnMajor(v);
+        } catch (const std::invalid_argument &e) {
+            Fail(t, d + ": " + e.what());
         }
+        gs_.ctm = d == "Transform" ? m : gs_.ctm * m;
+    }
+    void DoIdentity(const Token &, const std::string &, const FileLoc &) { gs_.ctm = Transform(); }
+    void DoCoordinateSystem(const Token &, const std::string &d, const FileLoc &) {
+        namedCoordSys_[ReadString(d)] = gs_.ctm;
+    }
+    void DoCoordSysTransform(const Token &, const std::string &d, const FileLoc &) {
+        auto [nt, name] = ReadNameToken(d);
+        auto it = namedCoordSys_.find(name);
+        if (it == namedCoordSys_.end()) Fail(nt, d + ": unknown coordinate system " + Quote(name));
+        gs_.ctm = it->second;
+    }
+
+    // -- blocks --
+    void DoBlockBegin(const Token &, const std::string &d, const FileLoc &loc) {
+        blocks_.push_back({d == "AttributeBegin" ? BlockKind::Attribute : BlockKind::Transform, gs_, loc});
+    }
+    void DoBlockEnd(const Token &t, const std::string &d, const FileLoc &) {
+        BlockKind want = d == "AttributeEnd" ? BlockKind::Attribute : BlockKind::Transform;
+        const char *begin = d == "AttributeEnd" ? "AttributeBegin" : "TransformBegin";
+        if (blocks_.empty()) Fail(t, d + " without matching " + begin);
+        if (blocks_.back().kind != want)
+            Fail(t, d + " does not match the " + KindName(blocks_.back().kind) + " at " +
+                        blocks_.back().loc.ToString());
+        if (want == BlockKind::Attribute) gs_ = blocks_.back().saved;
+        else gs_.ctm = blocks_.back().saved.ctm;
+        blocks_.pop_back();
+    }
+    void DoReverseOrientation(const Token &, const std::string &, const FileLoc &) {
+        gs_.reverseOrientation = !gs_.reverseOrientation;
+    }
+    void DoWorldBegin(const Token &t, const std::string &, const FileLoc &loc) {
+        if (inWorld_) Fail(t, "WorldBegin given twice (first at " + worldLoc_.ToString() + ")");
+        if (!blocks_.empty())
+            Fail(t, "WorldBegin inside the " + KindName(blocks_.back().kind) + " at " +
+                        blocks_.back().loc.ToString());
+        inWorld_ = true;
+        worldLoc_ = loc;
+        gs_.ctm = Transform();
+        namedCoordSys_["world"] = Transform();
+    }
+
+    // -- options --
+    void DoCamera(const Token &, const std::string &d, const FileLoc &loc) {
+        std::string name = ReadString(d);
+        scene_.camera.name = name;
+        scene_.camera.loc = loc;
+        scene_.camera.parameters = ReadParams(loc, d + " " + Quote(name));
+        scene_.camera.cameraFromWorld = gs_.ctm;
+        namedCoordSys_["camera"] = gs_.ctm.Inverse();
+    }
+    /// Film, Sampler, Integrator, PixelFilter.
+    void DoOptionEntity(const Token &, const std::string &d, const FileLoc &loc) {
+        SceneEntity &e = d == "Film" ? scene_.film
+                         : d == "Sampler" ? scene_.sampler
+                         : d == "Integrator" ? scene_.integrator : scene_.filter;
+        ReadEntity(d, loc, &e);
+    }
+    void DoColorSpace(const Token &t, const std::string &d, const FileLoc &) {
+        std::string cs = ReadString(d);
+        if (cs != "srgb") Fail(t, "ColorSpace " + Quote(cs) + " is not supported (only \"srgb\")");
+    }
+
+    // -- materials and lights --
+    void DoMaterial(const Token &, const std::string &d, const FileLoc &loc) {
+        SceneEntity e;
+        ReadEntity(d, loc, &e);
+        scene_.materials.push_back(std::move(e));
+        gs_.materialIndex = int(scene_.materials.size() - 1);
+        gs_.namedMaterial.clear();
+    }
+    void DoMakeNamedMaterial(const Token &t, const std::string &d, const FileLoc &loc) {
+        SceneEntity e;
+        ReadEntity(d, loc, &e);
+        if (e.parameters.TypeOf("type") != "string")
+            Fail(t, d + " " + Quote(e.name) + ": \"string type\" is required");
+        auto it = scene_.namedMaterials.find(e.name);
+        if (it != scene_.namedMaterials.end())
+            Fail(t, d + ": named material " + Quote(e.name) + " already defined at " +
+                        it->second.loc.ToString());
+        std::string key = e.name;
+        scene_.namedMaterials.emplace(key, std::move(e));
+    }
+    void DoNamedMaterial(const Token &, const std::string &d, const FileLoc &) {
+        auto [nt, name] = ReadNameToken(d);
+        if (!scene_.namedMaterials.count(name))
+            Fail(nt, d + ": unknown named material " + Quote(name) +
+                         " (define it with MakeNamedMaterial first)");
+        gs_.namedMaterial = name;
+        gs_.materialIndex = -1;
+    }
+    void DoLightSource(const Token &t, const std::string &d, const FileLoc &loc) {
+        if (currentObject_) Fail(t, "LightSource inside ObjectBegin is not supported");
+        TransformedSceneEntity e;
+        ReadEntity(d, loc, &e);
+        e.renderFromObject = gs_.ctm;
+        scene_.lights.push_back(std::move(e));
+    }
+    void DoAreaLightSource(const Token &, const std::string &d, const FileLoc &loc) {
+        TransformedSceneEntity e;
+        ReadEntity(d, loc, &e);
+        e.renderFromObject = gs_.ctm;
+        scene_.areaLights.push_back(std::move(e));
+        gs_.areaLightIndex = int(scene_.areaLights.size() - 1);
+    }
+
+    // -- shapes, instances, files, textures --
+    void DoShapeDirective(const Token &t, const std::string &, const FileLoc &) { DoShape(t); }
+    void DoObjectBegin(const Token &t, const std::string &d, const FileLoc &loc) {
+        auto [nt, name] = ReadNameToken(d);
+        if (currentObject_)
+            Fail(t, "ObjectBegin inside ObjectBegin " + Quote(currentObject_->name) + " (at " +
+                        currentObject_->loc.ToString() + ")");
+        auto it = scene_.instanceDefinitions.find(name);
+        if (it != scene_.instanceDefinitions.end())
+            Fail(nt, "object " + Quote(name) + " already defined at " + it->second.loc.ToString());
+        blocks_.push_back({BlockKind::Object, gs_, loc});
+        InstanceDefinition def;
+        def.name = name;
+        def.loc = loc;
+        currentObject_ = &scene_.instanceDefinitions.emplace(name, std::move(def)).first->second;
+    }
+    void DoObjectEnd(const Token &t, const std::string &, const FileLoc &) {
+        if (!currentObject_) Fail(t, "ObjectEnd without matching ObjectBegin");
+        if (blocks_.empty()) Fail(t, "ObjectEnd without matching ObjectBegin");
+        if (blocks_.back().kind != BlockKind::Object)
+            Fail(t, "ObjectEnd does not match the " + KindName(blocks_.back().kind) + " at " +
+                        blocks_.back().loc.ToString());
+        gs_ = blocks_.back().saved;
+        blocks_.pop_back();
+        currentObject_ = nullptr;
+    }
+    void DoObjectInstance(const Token &t, const std::string &d, const FileLoc &loc) {
+        if (currentObject_) Fail(t, "ObjectInstance inside ObjectBegin is not supported");
+        InstanceUse use;
+        use.name = ReadString(d);
+        use.loc = loc;
+        use.renderFromInstance = gs_.ctm;
+        scene_.instanceUses.push_back(std::move(use));
+    }
+    void DoIncludeDirective(const Token &t, const std::string &, const FileLoc &) { DoInclude(t); }
+    void DoTextureDirective(const Token &t, const std::string &, const FileLoc &) { DoTexture(t); }
+    void DoUnsupported(const Token &t, const std::string &d, const FileLoc &) {
+        Fail(t, d + " is not supported by this renderer" + RefusedHint(d));
+    }
+
+    /// The directive's quoted name argument: its token (for error locations) and its text.
+    std::pair<Token, std::string> ReadNameToken(const std::string &d) {
+        Token nt = Expect("a quoted string", d);
+        if (!nt.IsString()) Fail(nt, d + ": expected a quoted string, got " + Describe(nt));
+        return {nt, DequoteString(nt, Cur().Filename())};
+    }
+    /// name + parameter list of an entity directive (Material "x" ..., LightSource "y" ...).
+    void ReadEntity(const std::string &d, const FileLoc &loc, SceneEntity *e) {
+        e->name = ReadString(d);
+        e->loc = loc;
+        e->parameters = ReadParams(loc, d + " " + Quote(e->name));
     }
 
     static std::string RefusedHint(const std::string &d) {

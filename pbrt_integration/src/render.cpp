@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -14,6 +13,7 @@
 #include <tbb/task_arena.h>
 
 #include <dms/diffusion/fresnel.h>
+#include <dms/util/timer.h>
 #include <dms_pbrt/sampling.h>
 
 #include "host_rng.h"
@@ -23,11 +23,6 @@ namespace dms::pbrt {
 namespace {
 using detail::HostRng;
 using detail::RngStream;
-using Clock = std::chrono::steady_clock;
-
-double Seconds(Clock::time_point a, Clock::time_point b) {
-    return std::chrono::duration<double>(b - a).count();
-}
 
 /// A diffuse point to shade and how much of its radiance goes to its pixel.
 struct WeightedPoint {
@@ -145,12 +140,54 @@ void TraceEyeRays(const HostScene &scene, int x, int y, int spp, HostRng &rng, R
     eye->Trace(scene);
 }
 
+/// An eye ray's hit on a translucent surface (smooth dielectric boundary): queues the
+/// Fresnel-weighted mirror bounce in *mirror and, with `transmission`, the refracted eye ray in
+/// *inside (both traced after the pixel's eye rays); adds the hit to the pixel's camera sample
+/// of its object (one per pixel and object, coverage counted) for multiple scattering.
+void ShadeSubsurfaceHit(const HostScene &scene, const SurfaceHit &hit, Vec3f wo, const Material &m,
+                        float invSpp, bool transmission, RayScratch *mirror, RayScratch *inside,
+                        PixelWork *pw) {
+    const float eps = scene.RayEpsilon();
+    float eta = scene.Media()[size_t(m.medium)].Eta();
+    float cosO = Dot(hit.ns, wo);
+    float F = float(FrDielectric(double(cosO), double(eta)));
+    Vec3f n = FaceForward(hit.ns, wo);
+    Vec3f r = n * (2 * Dot(wo, n)) - wo;
+    Vec3f ng = FaceForward(hit.ng, r);
+    if (F > 0 && Dot(ng, r) > 0) {
+        mirror->rays.push_back(Ray{hit.p + ng * eps, Normalize(r), 0.f, INFINITY});
+        mirror->weights.push_back(F * invSpp);
+        mirror->tints.push_back(RGB(1.f));
+    }
+    int obj = scene.ObjectIndex(hit);
+    if (obj < 0) return;
+    // Unscattered transmission: the refracted eye ray to the far side.
+    if (transmission && F < 1 && cosO > 0) {
+        float sin2 = (1 - cosO * cosO) / (eta * eta);
+        if (sin2 < 1) {
+            float cosT = std::sqrt(1 - sin2);
+            Vec3f d = Normalize(-wo / eta + n * (cosO / eta - cosT));
+            Vec3f ngIn = -FaceForward(hit.ng, wo);
+            inside->rays.push_back(Ray{hit.p + ngIn * eps, d, 0.f, INFINITY});
+            inside->weights.push_back((1 - F) * invSpp);
+            inside->objects.push_back(uint32_t(obj));
+            inside->entries.push_back(hit.p);
+        }
+    }
+    // Multiple scattering: one camera sample per (pixel, object), coverage counted.
+    auto it = std::find_if(pw->cameraSamples.begin(), pw->cameraSamples.end(),
+                           [&](const PixelCameraSample &c) { return c.cs.object == uint32_t(obj); });
+    if (it == pw->cameraSamples.end())
+        pw->cameraSamples.push_back({CameraSample{hit.p, hit.ns, wo, uint32_t(obj), scene.CameraMedium(hit)}, 1});
+    else
+        it->count++;
+}
+
 void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, bool transmission,
                 RayScratch *eye, RayScratch *mirror, RayScratch *inside, PixelWork *pw) {
     const Film &film = scene.GetFilm();
     HostRng rng(seed, RngStream::Pixel, uint64_t(y) * uint64_t(film.FullWidth()) + uint64_t(x));
     const float invSpp = 1.f / float(spp);
-    const float eps = scene.RayEpsilon();
     TraceEyeRays(scene, x, y, spp, rng, eye);
     mirror->rays.clear();
     mirror->weights.clear();
@@ -175,42 +212,8 @@ void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, bo
             if (!IsBlack(rho)) pw->points.push_back({ShadingPoint{hit.p, FaceForward(hit.ns, wo), rho}, invSpp});
             continue;
         }
-        if (m.kind != MaterialKind::Subsurface) continue;
-        // Smooth dielectric boundary: Fresnel-weighted mirror bounce (traced after the loop).
-        float eta = scene.Media()[size_t(m.medium)].Eta();
-        float cosO = Dot(hit.ns, wo);
-        float F = float(FrDielectric(double(cosO), double(eta)));
-        Vec3f n = FaceForward(hit.ns, wo);
-        Vec3f r = n * (2 * Dot(wo, n)) - wo;
-        Vec3f ng = FaceForward(hit.ng, r);
-        if (F > 0 && Dot(ng, r) > 0) {
-            mirror->rays.push_back(Ray{hit.p + ng * eps, Normalize(r), 0.f, INFINITY});
-            mirror->weights.push_back(F * invSpp);
-            mirror->tints.push_back(RGB(1.f));
-        }
-        int obj = scene.ObjectIndex(hit);
-        if (obj < 0) continue;
-        // Unscattered transmission: the refracted eye ray to the far side (traced after the loop).
-        if (transmission && F < 1 && cosO > 0) {
-            float sin2 = (1 - cosO * cosO) / (eta * eta);
-            if (sin2 < 1) {
-                float cosT = std::sqrt(1 - sin2);
-                Vec3f d = Normalize(-wo / eta + n * (cosO / eta - cosT));
-                Vec3f ngIn = -FaceForward(hit.ng, wo);
-                inside->rays.push_back(Ray{hit.p + ngIn * eps, d, 0.f, INFINITY});
-                inside->weights.push_back((1 - F) * invSpp);
-                inside->objects.push_back(uint32_t(obj));
-                inside->entries.push_back(hit.p);
-            }
-        }
-        // Multiple scattering: one camera sample per (pixel, object), coverage counted.
-        auto it = std::find_if(pw->cameraSamples.begin(), pw->cameraSamples.end(),
-                               [&](const PixelCameraSample &c) { return c.cs.object == uint32_t(obj); });
-        if (it == pw->cameraSamples.end())
-            pw->cameraSamples.push_back(
-                {CameraSample{hit.p, hit.ns, wo, uint32_t(obj), scene.CameraMedium(hit)}, 1});
-        else
-            it->count++;
+        if (m.kind == MaterialKind::Subsurface)
+            ShadeSubsurfaceHit(scene, hit, wo, m, invSpp, transmission, mirror, inside, pw);
     }
     const size_t nMirror = mirror->rays.size();
     if (!inside->rays.empty()) {
@@ -233,6 +236,62 @@ struct GlobalCameraSample {
     size_t pixel;
     float weight;
 };
+
+/// The diffuse shading points of one band, one shading group per pixel.
+struct DiffuseBand {
+    std::vector<ShadingPoint> pts;
+    std::vector<float> weights;
+    std::vector<uint32_t> offsets{0};
+    std::vector<size_t> groupPixel;
+};
+
+/// Gathers a band's pixel work in pixel order (deterministic): direct light and ray counts into
+/// *out, camera samples (and the pixel and weight each goes to) appended, the diffuse points
+/// returned. `firstPixel`: the band's first pixel index.
+DiffuseBand GatherBand(const std::vector<PixelWork> &work, size_t firstPixel, int spp, RenderOutput *out,
+                       std::vector<CameraSample> *cameraSamples,
+                       std::vector<GlobalCameraSample> *cameraTargets) {
+    DiffuseBand d;
+    for (size_t i = 0; i < work.size(); ++i) {
+        const size_t pix = firstPixel + i;
+        out->image.pixels[pix] += work[i].direct;
+        out->counts.mirrorRays += work[i].mirrorRays;
+        out->counts.transmissionRays += work[i].transmissionRays;
+        for (const WeightedPoint &wp : work[i].points) {
+            d.pts.push_back(wp.sp);
+            d.weights.push_back(wp.weight);
+        }
+        if (!work[i].points.empty()) {
+            if (d.pts.size() > UINT32_MAX)
+                throw std::runtime_error("RenderImage: more than 2^32 diffuse shading points in one "
+                                         "band; lower RenderSettings::bandRows or spp");
+            d.offsets.push_back(uint32_t(d.pts.size()));
+            d.groupPixel.push_back(pix);
+        }
+        for (const PixelCameraSample &c : work[i].cameraSamples) {
+            cameraSamples->push_back(c.cs);
+            cameraTargets->push_back({pix, float(c.count) / float(spp)});
+        }
+    }
+    return d;
+}
+
+/// Shades a band's diffuse points (one call of `diffuse`) into their pixels.
+void ShadeDiffuseBand(const HostScene &scene, const DiffuseShadingFn &diffuse, const DiffuseBand &d,
+                      RenderOutput *out) {
+    if (d.pts.empty()) return;
+    int64_t before = scene.VisibilityService().RayCount();
+    std::vector<RGB> L = diffuse(d.pts, ShadingGroups{d.offsets, d.weights});
+    out->counts.diffuseShadowRays += scene.VisibilityService().RayCount() - before;
+    if (L.size() != d.pts.size())
+        throw std::runtime_error("DiffuseShadingFn returned " + std::to_string(L.size()) +
+                                 " results for " + std::to_string(d.pts.size()) + " points");
+    for (size_t g = 0; g < d.groupPixel.size(); ++g)
+        for (uint32_t k = d.offsets[g]; k < d.offsets[g + 1]; ++k)
+            out->image.pixels[d.groupPixel[g]] += L[k] * d.weights[k];
+    out->counts.diffusePoints += int64_t(d.pts.size());
+}
+
 
 }  // namespace
 
@@ -279,7 +338,7 @@ RenderOutput RenderImage(const HostScene &scene, std::span<const Vpl> vpls, floa
                          const DiffuseShadingFn &diffuseIn) {
     std::string why;
     if (!settings.IsValid(&why)) throw std::invalid_argument("RenderSettings: " + why);
-    const auto t0 = Clock::now();
+    const Timer total;
     const Film &film = scene.GetFilm();
     const int W = film.Width(), H = film.Height();
     const int spp = settings.spp > 0 ? settings.spp : scene.PixelSamples();
@@ -298,7 +357,7 @@ RenderOutput RenderImage(const HostScene &scene, std::span<const Vpl> vpls, floa
             const int rows = std::min(settings.bandRows, H - band);
             const size_t n = size_t(rows) * size_t(W);
             std::vector<PixelWork> work(n);
-            auto ta = Clock::now();
+            Timer stage;
             tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 64), [&](const tbb::blocked_range<size_t> &r) {
                 RayScratch eye, mirror, inside;
                 for (size_t i = r.begin(); i < r.end(); ++i) {
@@ -307,54 +366,18 @@ RenderOutput RenderImage(const HostScene &scene, std::span<const Vpl> vpls, floa
                                &inside, &work[i]);
                 }
             });
-            // Gather in pixel order (deterministic), one shading group per pixel.
-            std::vector<ShadingPoint> pts;
-            std::vector<float> weights;
-            std::vector<uint32_t> offsets{0};
-            std::vector<size_t> groupPixel;
-            for (size_t i = 0; i < n; ++i) {
-                size_t pix = size_t(band) * size_t(W) + i;
-                out.image.pixels[pix] += work[i].direct;
-                out.counts.mirrorRays += work[i].mirrorRays;
-                out.counts.transmissionRays += work[i].transmissionRays;
-                for (const WeightedPoint &wp : work[i].points) {
-                    pts.push_back(wp.sp);
-                    weights.push_back(wp.weight);
-                }
-                if (!work[i].points.empty()) {
-                    if (pts.size() > UINT32_MAX)
-                        throw std::runtime_error("RenderImage: more than 2^32 diffuse shading points in one "
-                                                 "band; lower RenderSettings::bandRows or spp");
-                    offsets.push_back(uint32_t(pts.size()));
-                    groupPixel.push_back(pix);
-                }
-                for (const PixelCameraSample &c : work[i].cameraSamples) {
-                    cameraSamples.push_back(c.cs);
-                    cameraTargets.push_back({pix, float(c.count) / float(spp)});
-                }
-            }
+            DiffuseBand d = GatherBand(work, size_t(band) * size_t(W), spp, &out, &cameraSamples,
+                                       &cameraTargets);
             work.clear();
             work.shrink_to_fit();
-            auto tb = Clock::now();
-            out.seconds.tracing += Seconds(ta, tb);
-            if (!pts.empty()) {
-                int64_t before = scene.VisibilityService().RayCount();
-                std::vector<RGB> L = diffuse(pts, ShadingGroups{offsets, weights});
-                out.counts.diffuseShadowRays += scene.VisibilityService().RayCount() - before;
-                if (L.size() != pts.size())
-                    throw std::runtime_error("DiffuseShadingFn returned " + std::to_string(L.size()) +
-                                             " results for " + std::to_string(pts.size()) + " points");
-                for (size_t g = 0; g < groupPixel.size(); ++g)
-                    for (uint32_t k = offsets[g]; k < offsets[g + 1]; ++k)
-                        out.image.pixels[groupPixel[g]] += L[k] * weights[k];
-                out.counts.diffusePoints += int64_t(pts.size());
-            }
-            out.seconds.diffuse += Seconds(tb, Clock::now());
+            out.seconds.tracing += stage.Lap();
+            ShadeDiffuseBand(scene, diffuse, d, &out);
+            out.seconds.diffuse += stage.Seconds();
             if (settings.progress) settings.progress("rendering", band + rows, H);
         }
         out.counts.cameraSamples = int64_t(cameraSamples.size());
         if (ms && !cameraSamples.empty()) {
-            auto tm = Clock::now();
+            const Timer stage;
             std::vector<RGB> L = ms(cameraSamples);
             if (L.size() != cameraSamples.size())
                 throw std::runtime_error("MultipleScatteringFn returned " + std::to_string(L.size()) +
@@ -362,11 +385,11 @@ RenderOutput RenderImage(const HostScene &scene, std::span<const Vpl> vpls, floa
                                          " camera samples");
             for (size_t k = 0; k < L.size(); ++k)
                 out.image.pixels[cameraTargets[k].pixel] += L[k] * cameraTargets[k].weight;
-            out.seconds.multipleScattering = Seconds(tm, Clock::now());
+            out.seconds.multipleScattering = stage.Seconds();
         }
     });
     out.counts.nonfinite = ReplaceNonFinite(out.image, 0.f);
-    out.seconds.total = Seconds(t0, Clock::now());
+    out.seconds.total = total.Seconds();
     return out;
 }
 

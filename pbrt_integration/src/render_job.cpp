@@ -3,7 +3,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include <dms/multiple_scattering.h>
+#include <dms/util/timer.h>
 #include <dms_pbrt/host_scene.h>
 #include <dms_pbrt/image.h>
 #include <dms_pbrt/integrator.h>
@@ -23,12 +23,6 @@ namespace fs = std::filesystem;
 
 namespace dms::pbrt {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double SecondsSince(Clock::time_point t0) {
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 std::string ExecutableDirectory() {
     std::error_code ec;
@@ -216,7 +210,8 @@ std::string DefaultScenePath() {
 }
 
 RenderJobResult RunRenderJob(const RenderJob &job, const std::function<void(const std::string &)> &warn) {
-    auto t0 = Clock::now();
+    const Timer total;
+    Timer stage;
     RenderJobResult result;
     auto warning = [&](const std::string &w) {
         result.warnings.push_back(w);
@@ -234,9 +229,8 @@ RenderJobResult RunRenderJob(const RenderJob &job, const std::function<void(cons
     auto integrator = SubsurfaceIntegrator::Create(desc.integrator, job.method, job.permissive,
                                                    &integratorWarnings);
     for (const auto &w : integratorWarnings) warning(w);
-    t.parse = SecondsSince(t0);
+    t.parse = stage.Lap();
 
-    auto tb = Clock::now();
     HostSceneOptions hopts;
     hopts.permissive = job.permissive;
     hopts.cropWindow = job.cropWindow;
@@ -248,7 +242,7 @@ RenderJobResult RunRenderJob(const RenderJob &job, const std::function<void(cons
     std::optional<Image> mseReference;
     if (!job.mseReference.empty())
         mseReference = ReadMseReference(job.mseReference, scene->GetFilm());
-    t.bvh = SecondsSince(tb);
+    t.bvh = stage.Seconds();
 
     ProgressReporter progress(job.progress && ProgressReporter::StderrIsTerminal());
     RenderSettings rs;
@@ -276,7 +270,7 @@ RenderJobResult RunRenderJob(const RenderJob &job, const std::function<void(cons
         result.written.push_back(outputs.png);
     }
     if (mseReference) result.mse = MeanSquaredError(st.render.image, *mseReference);
-    t.total = SecondsSince(t0);
+    t.total = total.Seconds();
     result.totalSeconds = t.total;
     int threads = job.nthreads > 0 ? job.nthreads : int(std::thread::hardware_concurrency());
     nlohmann::json stats = StatsJson(integrator->Settings(), *scene, threads, t, st);

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <numbers>
+#include <optional>
 
 namespace dms::pbrt {
 namespace {
@@ -128,6 +129,101 @@ TriangleMesh MakeSphereMesh(float radius, int rings, int segments) {
     return m;
 }
 
+namespace {
+
+/// Removes degenerate triangles (a warning says how many) and stores the mesh in *res; throws
+/// if none is left.
+void FinishShapeMesh(TriangleMesh m, const FileLoc &loc, const std::string &shape, ShapeMeshResult *res) {
+    res->degenerateSkipped = RemoveDegenerateTriangles(m);
+    if (res->degenerateSkipped > 0)
+        res->warnings.push_back(Warn(loc, shape + ": skipped " + std::to_string(res->degenerateSkipped) +
+                                              " degenerate (zero-area) triangles"));
+    if (m.TriangleCount() == 0) throw SceneError(loc, shape + " has no (non-degenerate) triangles");
+    res->mesh = std::make_shared<const TriangleMesh>(std::move(m));
+}
+
+/// A cached result (marked fromCache, its warnings cleared when `clearWarnings`: they were
+/// reported at its first use), if `key` is in the cache.
+std::optional<ShapeMeshResult> FromCache(PlyMeshCache *cache, const std::string &key, bool clearWarnings) {
+    if (!cache) return std::nullopt;
+    auto it = cache->find(key);
+    if (it == cache->end()) return std::nullopt;
+    ShapeMeshResult r = it->second;
+    if (clearWarnings) r.warnings.clear();
+    r.fromCache = true;
+    return r;
+}
+
+/// "trianglemesh" (3 indices per face) and "bilinearmesh" (4 per quad, two triangles each).
+TriangleMesh ReadIndexedMesh(const std::string &name, const ParameterDictionary &params,
+                             const std::string &shape) {
+    const bool tri = name == "trianglemesh";
+    const size_t per = tri ? 3 : 4;
+    TriangleMesh m;
+    m.p = params.GetPoint3fArray("P");
+    if (m.p.empty()) throw SceneError(params.Loc("P"), shape + ": \"point3 P\" is required");
+    CheckFinite(m.p, params, "P");
+    std::vector<int> idx = params.GetIntArray("indices");
+    if (idx.empty()) {
+        if (m.p.size() != per)
+            throw SceneError(params.Loc("indices"),
+                             shape + ": \"integer indices\" is required (it may be omitted "
+                                     "only when \"P\" has exactly " +
+                                 std::to_string(per) + " points)");
+        for (size_t i = 0; i < per; ++i) idx.push_back(int(i));
+    }
+    if (idx.size() % per != 0)
+        throw SceneError(params.Loc("indices"),
+                         shape + ": the number of indices (" + std::to_string(idx.size()) +
+                             ") is not a multiple of " + std::to_string(per));
+    std::vector<uint32_t> u = CheckedIndices(idx, m.p.size(), params, shape.c_str());
+    ReadNormalsAndUV(m, params, shape.c_str());
+    if (tri) {
+        m.indices = std::move(u);
+        return m;
+    }
+    m.indices.reserve(u.size() / 4 * 6);
+    for (size_t q = 0; q < u.size(); q += 4) {
+        uint32_t p00 = u[q], p10 = u[q + 1], p01 = u[q + 2], p11 = u[q + 3];
+        m.indices.insert(m.indices.end(), {p00, p10, p11, p00, p11, p01});
+    }
+    return m;
+}
+
+/// "plymesh": the PLY file (cached by its resolved path).
+ShapeMeshResult ReadPlyShape(const ParameterDictionary &params, const FileLoc &loc,
+                             const std::string &includingFile, const ShapeOptions &opts,
+                             PlyMeshCache *plyCache, const std::string &shape) {
+    std::string file = params.GetOneString("filename", "");
+    if (file.empty()) throw SceneError(params.Loc("filename"), shape + ": \"string filename\" is required");
+    std::string path = ResolvePath(file, includingFile);
+    if (std::optional<ShapeMeshResult> cached = FromCache(plyCache, path, true)) return *cached;
+    PlyMesh ply;
+    try {
+        ply = ReadPly(path, opts.ply);
+    } catch (const SceneError &e) {
+        // Errors with a position inside the PLY (header, ASCII data) keep it; the others
+        // (missing file, binary data) are reported at the "filename" parameter.
+        if (e.Loc().HasPosition()) throw;
+        throw SceneError(params.Loc("filename"), shape + ": PLY file \"" + path + "\": " + e.Message());
+    }
+    TriangleMesh m;
+    m.p = std::move(ply.p);
+    m.n = std::move(ply.n);
+    m.uv = std::move(ply.uv);
+    m.indices = std::move(ply.indices);
+    ShapeMeshResult res;
+    if (ply.skippedFaces > 0)
+        res.warnings.push_back(Warn(loc, shape + ": \"" + file + "\": skipped " +
+                                             std::to_string(ply.skippedFaces) +
+                                             " faces that are neither triangles nor quads"));
+    FinishShapeMesh(std::move(m), loc, shape, &res);
+    if (plyCache) (*plyCache)[path] = res;
+    return res;
+}
+
+}  // namespace
+
 ShapeMeshResult CreateShapeMesh(const std::string &name, const ParameterDictionary &params,
                                 const FileLoc &loc, const std::string &includingFile,
                                 const ShapeOptions &opts, PlyMeshCache *plyCache) {
@@ -135,105 +231,21 @@ ShapeMeshResult CreateShapeMesh(const std::string &name, const ParameterDictiona
     if (!opts.IsValid(&why)) throw std::invalid_argument(why);
     const std::string shape = "Shape \"" + name + "\"";
     ShapeMeshResult res;
-    auto finish = [&](TriangleMesh m) {
-        res.degenerateSkipped = RemoveDegenerateTriangles(m);
-        if (res.degenerateSkipped > 0)
-            res.warnings.push_back(Warn(loc, shape + ": skipped " +
-                                                 std::to_string(res.degenerateSkipped) +
-                                                 " degenerate (zero-area) triangles"));
-        if (m.TriangleCount() == 0)
-            throw SceneError(loc, shape + " has no (non-degenerate) triangles");
-        res.mesh = std::make_shared<const TriangleMesh>(std::move(m));
-        return res;
-    };
-
     if (name == "trianglemesh" || name == "bilinearmesh") {
-        const bool tri = name == "trianglemesh";
-        const size_t per = tri ? 3 : 4;
-        TriangleMesh m;
-        m.p = params.GetPoint3fArray("P");
-        if (m.p.empty()) throw SceneError(params.Loc("P"), shape + ": \"point3 P\" is required");
-        CheckFinite(m.p, params, "P");
-        std::vector<int> idx = params.GetIntArray("indices");
-        if (idx.empty()) {
-            if (m.p.size() != per)
-                throw SceneError(params.Loc("indices"),
-                                 shape + ": \"integer indices\" is required (it may be omitted "
-                                         "only when \"P\" has exactly " +
-                                     std::to_string(per) + " points)");
-            for (size_t i = 0; i < per; ++i) idx.push_back(int(i));
-        }
-        if (idx.size() % per != 0)
-            throw SceneError(params.Loc("indices"),
-                             shape + ": the number of indices (" + std::to_string(idx.size()) +
-                                 ") is not a multiple of " + std::to_string(per));
-        std::vector<uint32_t> u = CheckedIndices(idx, m.p.size(), params, shape.c_str());
-        ReadNormalsAndUV(m, params, shape.c_str());
-        if (tri) {
-            m.indices = std::move(u);
-        } else {
-            m.indices.reserve(u.size() / 4 * 6);
-            for (size_t q = 0; q < u.size(); q += 4) {
-                uint32_t p00 = u[q], p10 = u[q + 1], p01 = u[q + 2], p11 = u[q + 3];
-                m.indices.insert(m.indices.end(), {p00, p10, p11, p00, p11, p01});
-            }
-        }
-        return finish(std::move(m));
+        FinishShapeMesh(ReadIndexedMesh(name, params, shape), loc, shape, &res);
+        return res;
     }
     if (name == "sphere") {
         float radius = params.GetPositiveFloat("radius", 1.f);
         const std::string key = "sphere:" + std::to_string(std::bit_cast<uint32_t>(radius)) + ":" +
                                 std::to_string(opts.sphereRings) + ":" +
                                 std::to_string(opts.sphereSegments);
-        if (plyCache) {
-            auto it = plyCache->find(key);
-            if (it != plyCache->end()) {
-                ShapeMeshResult r = it->second;
-                r.fromCache = true;
-                return r;
-            }
-        }
-        finish(MakeSphereMesh(radius, opts.sphereRings, opts.sphereSegments));
+        if (std::optional<ShapeMeshResult> cached = FromCache(plyCache, key, false)) return *cached;
+        FinishShapeMesh(MakeSphereMesh(radius, opts.sphereRings, opts.sphereSegments), loc, shape, &res);
         if (plyCache) (*plyCache)[key] = res;
         return res;
     }
-    if (name == "plymesh") {
-        std::string file = params.GetOneString("filename", "");
-        if (file.empty())
-            throw SceneError(params.Loc("filename"), shape + ": \"string filename\" is required");
-        std::string path = ResolvePath(file, includingFile);
-        if (plyCache) {
-            auto it = plyCache->find(path);
-            if (it != plyCache->end()) {
-                ShapeMeshResult r = it->second;
-                r.warnings.clear();  // reported at its first use
-                r.fromCache = true;
-                return r;
-            }
-        }
-        PlyMesh ply;
-        try {
-            ply = ReadPly(path, opts.ply);
-        } catch (const SceneError &e) {
-            // Errors with a position inside the PLY (header, ASCII data) keep it; the others
-            // (missing file, binary data) are reported at the "filename" parameter.
-            if (e.Loc().HasPosition()) throw;
-            throw SceneError(params.Loc("filename"),
-                             shape + ": PLY file \"" + path + "\": " + e.Message());
-        }
-        TriangleMesh m;
-        m.p = std::move(ply.p);
-        m.n = std::move(ply.n);
-        m.uv = std::move(ply.uv);
-        m.indices = std::move(ply.indices);
-        if (ply.skippedFaces > 0)
-            res.warnings.push_back(Warn(loc, shape + ": \"" + file + "\": skipped " +
-                                                 std::to_string(ply.skippedFaces) +
-                                                 " faces that are neither triangles nor quads"));
-        finish(std::move(m));
-        if (plyCache) (*plyCache)[path] = res;
-        return res;
-    }
+    if (name == "plymesh") return ReadPlyShape(params, loc, includingFile, opts, plyCache, shape);
     throw SceneError(loc, "unknown shape \"" + name +
                               "\" (supported: trianglemesh, plymesh, sphere, bilinearmesh)");
 }

@@ -1,6 +1,7 @@
 # Installs the build tree into a scratch prefix, then, against that prefix only:
-#  - configures, builds and runs the consumer project (consumer + examples/minimal_host.cpp) with
-#    find_package(dms CONFIG REQUIRED);
+#  - configures, builds and runs the consumer project (consumer + examples/minimal_host.cpp, which
+#    renders through dms::Render) with find_package(dms CONFIG REQUIRED), CGAL and nlohmann_json
+#    made unfindable;
 #  - builds and runs tests/consumer_diffusion (dms::diffusion alone) with TBB made unfindable;
 #  - compiles both consumers again with pkg-config's flags (dms, dms-diffusion), if installed;
 #  - checks that the installed programs find their data under <prefix>/share/dms.
@@ -13,8 +14,10 @@ function(run)
   endif()
 endfunction()
 run(${CMAKE_COMMAND} --install "${DMS_BUILD_DIR}" --prefix "${prefix}")
+# CGAL and nlohmann_json made unfindable: the package must need TBB alone.
 run(${CMAKE_COMMAND} -S "${DMS_CONSUMER_SRC}" -B "${DMS_WORK_DIR}/build" -G "${DMS_GENERATOR}"
-    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release -DDMS_EXAMPLE_SRC=${DMS_EXAMPLE_SRC})
+    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release -DDMS_EXAMPLE_SRC=${DMS_EXAMPLE_SRC}
+    -DCMAKE_DISABLE_FIND_PACKAGE_CGAL=ON -DCMAKE_DISABLE_FIND_PACKAGE_nlohmann_json=ON)
 run(${CMAKE_COMMAND} --build "${DMS_WORK_DIR}/build")
 run("${DMS_WORK_DIR}/build/consumer")
 run("${DMS_WORK_DIR}/build/minimal_host")

@@ -22,6 +22,7 @@
 
 #include <dms/arbree.h>
 #include <dms/dual_matrix.h>
+#include <dms/export.h>
 #include <dms/jensen_buhler.h>
 #include <dms/multiple_scattering.h>
 #include <dms/reference.h>
@@ -40,19 +41,20 @@ using MethodOptions =
     std::variant<DualMatrixOptions, JensenBuhlerOptions, ArbreeOptions, ReferenceOptions>;
 
 /// The method `options` selects.
-Method MethodOf(const MethodOptions &options);
+DMS_EXPORT Method MethodOf(const MethodOptions &options);
 
 /// Default options of `method`.
-MethodOptions DefaultOptions(Method method);
+DMS_EXPORT MethodOptions DefaultOptions(Method method);
 
 /// Renders with the method `options` selects: the same as calling RenderDualMatrix,
 /// RenderJensenBuhler, RenderArbree or RenderReference directly (bit-identical results). Throws
 /// std::invalid_argument on invalid options or input, as they do.
-Result Render(const SceneInput &scene, const CommonOptions &common, const MethodOptions &options);
+DMS_EXPORT Result Render(const SceneInput &scene, const CommonOptions &common,
+                      const MethodOptions &options);
 
 /// The same on prebuilt surface samples (one ObjectSampleRange per scene object), so that several
 /// methods can be compared on identical samples; see dms/sampling/surface_samples.h.
-Result Render(const SceneInput &scene, const CommonOptions &common, const MethodOptions &options,
-              const SurfaceSampleSet &samples);
+DMS_EXPORT Result Render(const SceneInput &scene, const CommonOptions &common,
+                      const MethodOptions &options, const SurfaceSampleSet &samples);
 
 }  // namespace dms

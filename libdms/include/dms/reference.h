@@ -25,7 +25,8 @@ namespace dms {
 /// gets 0). The sums accumulate in double, in sample order.
 /// Stats: seconds.surfaceSamples, seconds.irradiance, seconds.rendering; counts.surfaceSamples,
 /// culledObjects, skippedObjects, irradianceFull (samples whose irradiance was computed),
-/// cameraSamples, shadowRays, gatherNodes (sample terms summed), nonfinite (NaN/Inf radiance values
+/// cameraSamples, shadowRays, gatherNodes (sample terms summed), nonfinite (light samples with a
+/// NaN/Inf value, whose contributions are dropped as in every method, plus NaN/Inf radiance values
 /// replaced by 0). Runs in a TBB arena of options.nthreads threads; bit-identical results for any
 /// thread count with the same seed. Throws std::invalid_argument on invalid options or input
 /// (missing visibility, out-of-range medium/object indices, too many samples).

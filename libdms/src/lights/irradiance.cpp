@@ -1,15 +1,14 @@
 // Exact per-sample irradiance from all VPLs (dms/lights/irradiance.h).
 #include <dms/lights/irradiance.h>
 
-#include <array>
 #include <atomic>
-#include <mutex>
 #include <stdexcept>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include <dms/diffusion/profile.h>
+#include "lights/light_clustering_internal.h"
+#include "util/progress_internal.h"
 
 namespace dms {
 
@@ -23,51 +22,6 @@ bool IrradianceOptions::IsValid(std::string *why) const {
         return fail("IrradianceOptions::raysPerBatch must be in [1, 2^20]");
     return true;
 }
-
-namespace {
-
-/// Traces the batched shadow rays of a block of samples and accumulates the unoccluded
-/// contributions in light order.
-class IrradianceBatch {
-  public:
-    IrradianceBatch(const Visibility &vis, size_t capacity) : vis_(vis) {
-        rays_.reserve(capacity);
-        contrib_.reserve(capacity);
-        owner_.reserve(capacity);
-        occluded_.resize(capacity);
-        capacity_ = capacity;
-    }
-    void Add(const ShadowRay &ray, RGB c, uint32_t owner, std::vector<std::array<double, 3>> &sums) {
-        rays_.push_back(ray);
-        contrib_.push_back(c);
-        owner_.push_back(owner);
-        if (rays_.size() == capacity_) Flush(sums);
-    }
-    void Flush(std::vector<std::array<double, 3>> &sums) {
-        if (rays_.empty()) return;
-        std::span<uint8_t> occ(occluded_.data(), rays_.size());
-        vis_.Occluded(rays_, occ);
-        traced_ += int64_t(rays_.size());
-        for (size_t i = 0; i < rays_.size(); ++i)
-            if (!occ[i])
-                for (int c = 0; c < 3; ++c) sums[owner_[i]][c] += contrib_[i][c];
-        rays_.clear();
-        contrib_.clear();
-        owner_.clear();
-    }
-    int64_t Traced() const { return traced_; }
-
-  private:
-    const Visibility &vis_;
-    size_t capacity_ = 0;
-    std::vector<ShadowRay> rays_;
-    std::vector<RGB> contrib_;
-    std::vector<uint32_t> owner_;
-    std::vector<uint8_t> occluded_;
-    int64_t traced_ = 0;
-};
-
-}  // namespace
 
 std::vector<RGB> ComputeIrradianceExact(std::span<const SurfaceSample> samples,
                                         std::span<const uint32_t> indices,
@@ -87,37 +41,26 @@ std::vector<RGB> ComputeIrradianceExact(std::span<const SurfaceSample> samples,
                                         " has object " + std::to_string(samples[s].object) +
                                         " without an eta");
     }
-    const float clamp2 = options.vplClampDistance * options.vplClampDistance;
+    // The row sums of the Light-to-Surface matrix: the same evaluation as every estimator's
+    // exact sums (lightclustering::SumAllLights), so the two agree bit for bit.
+    const lightclustering::EvalParams params{lights, &visibility,
+                                             options.vplClampDistance * options.vplClampDistance,
+                                             options.rayEpsilon};
     std::vector<RGB> result(n);
-    std::atomic<int64_t> rays{0}, done{0};
-    std::mutex progressMutex;
+    std::atomic<int64_t> rays{0};
+    detail::ProgressTicker progress(options.progress, "irradiance", int64_t(n));
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16), [&](const tbb::blocked_range<size_t> &r) {
-        IrradianceBatch batch(visibility, size_t(options.raysPerBatch));
-        std::vector<std::array<double, 3>> sums(r.size(), {0.0, 0.0, 0.0});
+        lightclustering::ShadowBatch batch(size_t(options.raysPerBatch));
+        int64_t traced = 0;
         for (size_t i = r.begin(); i < r.end(); ++i) {
             const SurfaceSample &s = samples[indices.empty() ? i : indices[i]];
-            const float eta = etaPerObject[s.object];
-            for (const Vpl &l : lights) {
-                ShadowRay ray;
-                RGB e = VplIrradiance(l, s.p, s.n, clamp2, options.rayEpsilon, &ray);
-                if (IsBlack(e)) continue;
-                e *= EntryTransmittance(eta, Dot(s.n, ray.d));
-                batch.Add(ray, e, uint32_t(i - r.begin()), sums);
-            }
+            result[i] = lightclustering::SumAllLights(s.p, s.n, etaPerObject[s.object], params,
+                                                      &batch, &traced);
         }
-        batch.Flush(sums);
-        for (size_t i = r.begin(); i < r.end(); ++i) {
-            const auto &d = sums[i - r.begin()];
-            result[i] = RGB(float(d[0]), float(d[1]), float(d[2]));
-        }
-        rays += batch.Traced();
-        int64_t now = done += int64_t(r.size());
-        if (options.progress) {
-            std::unique_lock lock(progressMutex, std::try_to_lock);
-            if (lock.owns_lock()) options.progress("irradiance", now, int64_t(n));
-        }
+        rays += traced;
+        progress.Add(int64_t(r.size()));
     });
-    if (options.progress) options.progress("irradiance", int64_t(n), int64_t(n));
+    progress.Finish();
     if (shadowRays) *shadowRays = rays.load();
     return result;
 }

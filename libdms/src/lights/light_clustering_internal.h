@@ -1,5 +1,5 @@
 // Internal building blocks shared by LightSlice (light_clusters.h) and matrix row-column
-// sampling (row_column_sampling.h): a counter-based RNG, the Fresnel entry factor, batched
+// sampling (row_column_sampling.h): the Fresnel entry factor, batched
 // evaluation of light contributions, and the column clustering of a reduced matrix
 // (Hasan et al. 2007; Ou & Pellacini 2011). Not installed.
 #pragma once
@@ -19,6 +19,9 @@
 #include <dms/light_samples.h>
 #include <dms/scene_input.h>
 #include <dms/spectrum.h>
+#include <dms/util/random.h>
+
+#include "util/shadow_ray_batch.h"
 
 namespace dms::lightclustering {
 
@@ -33,40 +36,6 @@ inline void ValidateReceiversAndSlices(const ReceiverSet &receivers, std::span<c
             throw std::invalid_argument(std::string(who) + ": empty or out-of-range slice");
 }
 
-// ---- randomness ---------------------------------------------------------------------------
-
-/// splitmix64 finaliser.
-inline uint64_t MixBits(uint64_t v) {
-    v ^= v >> 30;
-    v *= 0xbf58476d1ce4e5b9ull;
-    v ^= v >> 27;
-    v *= 0x94d049bb133111ebull;
-    v ^= v >> 31;
-    return v;
-}
-
-/// A small RNG whose stream is a pure function of (seed, item, stream): per-item streams make
-/// results independent of the thread schedule.
-class Rng {
-  public:
-    Rng(uint64_t seed, uint64_t item, uint64_t stream)
-        : state(MixBits(seed + 0x9e3779b97f4a7c15ull * (MixBits(item) ^ MixBits(stream + 17)))) {}
-    uint64_t Next() {
-        state += 0x9e3779b97f4a7c15ull;
-        return MixBits(state);
-    }
-    /// Uniform in [0, 1).
-    double Uniform() { return double(Next() >> 11) * 0x1p-53; }
-    /// Uniform integer in [0, n), n > 0.
-    uint32_t UniformInt(uint32_t n) {
-        uint32_t k = uint32_t(Uniform() * n);
-        return k < n ? k : n - 1;
-    }
-
-  private:
-    uint64_t state;
-};
-
 // ---- physics --------------------------------------------------------------------------------
 
 /// dms::EntryTransmittance (dms/diffusion/profile.h: 1 - unpolarized dielectric Fresnel reflectance for
@@ -76,14 +45,8 @@ float EntryFresnelTransmittance(float eta, float cosThetaI);
 
 // ---- batched evaluation ----------------------------------------------------------------------
 
-/// Scratch buffers for batched shadow rays (one per thread / call).
-struct ShadowBatch {
-    static constexpr size_t kCapacity = 512;
-    std::vector<ShadowRay> rays;
-    std::vector<RGB> values;
-    std::vector<uint32_t> slots;
-    std::vector<uint8_t> occluded;
-};
+/// Batched shadow rays carrying RGB entries (one batch per thread / call).
+using ShadowBatch = detail::ShadowRayBatch<RGB>;
 
 /// Lighting parameters common to all evaluations.
 struct EvalParams {

@@ -24,51 +24,22 @@ RGB UnoccludedEntry(const Vpl &l, Vec3f p, Vec3f n, float eta, const EvalParams 
 
 namespace {
 
-void Reserve(ShadowBatch *b) {
-    b->rays.clear();
-    b->values.clear();
-    b->slots.clear();
-    b->rays.reserve(ShadowBatch::kCapacity);
-    b->values.reserve(ShadowBatch::kCapacity);
-    b->slots.reserve(ShadowBatch::kCapacity);
-    b->occluded.resize(ShadowBatch::kCapacity);
-}
-
-/// Traces the pending rays; calls sink(slot, value) for each unoccluded one, in order.
-template <typename Sink>
-int64_t Flush(ShadowBatch *b, const EvalParams &params, Sink &&sink) {
-    size_t n = b->rays.size();
-    if (n == 0) return 0;
-    std::span<uint8_t> occ(b->occluded.data(), n);
-    params.visibility->Occluded(std::span<const ShadowRay>(b->rays.data(), n), occ);
-    for (size_t k = 0; k < n; ++k)
-        if (!occ[k]) sink(b->slots[k], b->values[k]);
-    b->rays.clear();
-    b->values.clear();
-    b->slots.clear();
-    return int64_t(n);
-}
-
 /// Evaluates entries (light(k), weight(k)) for k < count; sink receives the visible ones.
 template <typename Entry, typename Sink>
 int64_t EvaluateBatched(Vec3f p, Vec3f n, float eta, size_t count, Entry &&entry,
                         const EvalParams &params, ShadowBatch *batch, Sink &&sink) {
-    Reserve(batch);
     int64_t rays = 0;
     for (size_t k = 0; k < count; ++k) {
         auto [light, weight] = entry(k);
         ShadowRay ray;
         RGB e = UnoccludedEntry(params.lights[light], p, n, eta, params, &ray) * weight;
         if (IsBlack(e)) continue;
-        batch->rays.push_back(ray);
-        batch->values.push_back(e);
-        batch->slots.push_back(uint32_t(k));
-        if (batch->rays.size() == ShadowBatch::kCapacity) rays += Flush(batch, params, sink);
+        if (batch->Add(ray, e, uint32_t(k))) rays += batch->Flush(*params.visibility, sink);
     }
-    return rays + Flush(batch, params, sink);
+    return rays + batch->Flush(*params.visibility, sink);
 }
 
-/// Sums in double, in call order (as ComputeIrradianceExact, so exact sums agree bit for bit).
+/// Sums in double, in call order (the exact row sums of ComputeIrradianceExact come from here too).
 struct DoubleSum {
     double c[3] = {0, 0, 0};
     void Add(RGB v) {

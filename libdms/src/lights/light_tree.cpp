@@ -1,5 +1,6 @@
 // The lightcuts light tree and its bounds (dms/lights/light_tree.h).
 #include <dms/lights/light_tree.h>
+#include <dms/util/random.h>
 
 #include <algorithm>
 #include <cmath>
@@ -14,13 +15,6 @@ namespace {
 constexpr float kPi = std::numbers::pi_v<float>;
 /// Largest set clustered exactly (O(n^2)); larger sets are first clustered in spatial blocks.
 constexpr size_t kAgglomerativeBlock = 4096;
-
-uint64_t Mix(uint64_t seed, uint64_t salt) {
-    uint64_t z = seed + 0x9E3779B97F4A7C15ull * (salt + 1);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-}
 
 /// Orthonormal x, y completing the unit vector z.
 void Frame(Vec3f z, Vec3f *x, Vec3f *y) {
@@ -269,9 +263,8 @@ void SplitIntoBlocks(const std::vector<BuildCluster> &cl, std::vector<int32_t> i
     SplitIntoBlocks(cl, std::move(right), blockSize, usesAxis, c, blocks);
 }
 
-}  // namespace
-
-LightTree LightTree::Build(std::span<const Vpl> lights, uint64_t seed) {
+/// Throws std::invalid_argument on too many lights or a non-finite position, axis or intensity.
+void ValidateLights(std::span<const Vpl> lights) {
     if (lights.size() >= (size_t(1) << 31))
         throw std::invalid_argument("LightTree::Build: too many lights (" + std::to_string(lights.size()) + ")");
     for (size_t i = 0; i < lights.size(); ++i) {
@@ -281,6 +274,123 @@ LightTree LightTree::Build(std::span<const Vpl> lights, uint64_t seed) {
             throw std::invalid_argument("LightTree::Build: light " + std::to_string(i) +
                                         " has a non-finite position, normal or intensity");
     }
+}
+
+/// One leaf cluster per member light (weight: luminance, else the channel average, else a
+/// large finite value); *weightFloor receives the clustering's weight floor.
+std::vector<BuildCluster> LeafClusters(std::span<const Vpl> lights, std::span<const uint32_t> members,
+                                       bool usesAxis, float *weightFloor) {
+    std::vector<BuildCluster> cl;
+    cl.reserve(2 * members.size());
+    double weightSum = 0;
+    for (uint32_t li : members) {
+        const Vpl &l = lights[li];
+        BuildCluster b;
+        b.box = Bounds3f(l.p);
+        if (usesAxis) b.cone = DirectionCone{l.n, 0.f};
+        b.weight = std::max(0.f, Luminance(l.intensity));
+        if (!(b.weight > 0)) b.weight = std::max(0.f, Average(l.intensity));
+        if (!std::isfinite(b.weight)) b.weight = std::numeric_limits<float>::max() / float(2 * members.size());
+        b.light = li;
+        weightSum += b.weight;
+        cl.push_back(b);
+    }
+    *weightFloor = weightSum > 0 ? float(1e-6 * weightSum / double(members.size())) : 1.f;
+    return cl;
+}
+
+/// Bottom-up agglomerative clustering of the leaves cl[0, n) (dms/lights/light_tree.h): exact
+/// up to kAgglomerativeBlock clusters, in spatial blocks above. Returns the root's index in cl.
+int32_t ClusterAll(std::vector<BuildCluster> *cl, size_t n, bool usesAxis, float c, float weightFloor) {
+    std::vector<int32_t> ids(n);
+    for (size_t k = 0; k < ids.size(); ++k) ids[k] = int32_t(k);
+    while (ids.size() > 1) {
+        if (ids.size() <= kAgglomerativeBlock) {
+            Agglomerate(cl, &ids, 1, usesAxis, c * c, weightFloor);
+            break;
+        }
+        std::vector<std::vector<int32_t>> blocks;
+        SplitIntoBlocks(*cl, ids, kAgglomerativeBlock, usesAxis, c, &blocks);
+        ids.clear();
+        for (std::vector<int32_t> &b : blocks) {
+            Agglomerate(cl, &b, std::max<size_t>(1, b.size() / 8), usesAxis, c * c, weightFloor);
+            ids.insert(ids.end(), b.begin(), b.end());
+        }
+    }
+    return ids[0];
+}
+
+/// Depth-first layout of the cluster tree below `root` (left child = next node) into *nodes,
+/// the leaves' lights appended to *order in that order.
+void LayOut(const std::vector<BuildCluster> &cl, int32_t root, VplType type,
+            std::vector<LightNode> *nodes, std::vector<uint32_t> *order) {
+    struct Item {
+        int32_t cluster;
+        uint32_t parent;  // node whose `right` to set (~0u: none)
+    };
+    std::vector<Item> stack{{root, ~0u}};
+    while (!stack.empty()) {
+        const Item it = stack.back();
+        stack.pop_back();
+        const uint32_t index = uint32_t(nodes->size());
+        if (it.parent != ~0u) (*nodes)[it.parent].right = index;
+        const BuildCluster &b = cl[size_t(it.cluster)];
+        LightNode node;
+        node.type = type;
+        node.first = uint32_t(order->size());  // leaves: set now; inner nodes later
+        nodes->push_back(node);
+        if (b.left < 0) {
+            order->push_back(b.light);
+            nodes->back().count = 1;
+            continue;
+        }
+        // Right pushed first so that the left subtree is laid out next.
+        stack.push_back({b.right, index});
+        stack.push_back({b.left, ~0u});
+    }
+}
+
+/// The data of nodes [rootIndex, nodes->size()) bottom-up (children have larger indices than
+/// their parent): bounds, intensity, cones, and a representative drawn by luminance.
+void FillNodes(std::span<const Vpl> lights, std::span<const uint32_t> order, uint32_t rootIndex,
+               uint64_t seed, std::vector<LightNode> *nodes) {
+    for (uint32_t i = uint32_t(nodes->size()); i-- > rootIndex;) {
+        LightNode &node = (*nodes)[i];
+        const VplType type = node.type;
+        const bool usesAxis = type == VplType::Oriented || type == VplType::Spot;
+        if (node.IsLeaf()) {
+            const uint32_t li = order[node.first];
+            const Vpl &l = lights[li];
+            node.bounds = Bounds3f(l.p);
+            node.intensity = l.intensity;
+            node.representative = li;
+            if (type == VplType::Directional) node.cone = DirectionCone{l.p, 0.f};
+            else if (usesAxis) node.cone = DirectionCone{l.n, 0.f};
+            if (type == VplType::Spot) node.spotHalfAngle = SpotCutoffAngle(l);
+            continue;
+        }
+        const LightNode &a = (*nodes)[i + 1], &b = (*nodes)[node.right];
+        node.first = a.first;
+        node.count = a.count + b.count;
+        node.bounds = Union(a.bounds, b.bounds);
+        node.intensity = a.intensity + b.intensity;
+        node.spotHalfAngle = std::max(a.spotHalfAngle, b.spotHalfAngle);
+        if (type == VplType::Directional || usesAxis) node.cone = ConeUnion(a.cone, b.cone);
+        float wa = Luminance(a.intensity), wb = Luminance(b.intensity);
+        if (!(wa + wb > 0)) {
+            wa = std::max(0.f, Average(a.intensity));
+            wb = std::max(0.f, Average(b.intensity));
+        }
+        const double u = double(MixSeed(seed, i) >> 11) * 0x1.0p-53;
+        const bool pickA = (wa + wb > 0) ? u * (double(wa) + wb) < double(wa) : u < 0.5;
+        node.representative = pickA ? a.representative : b.representative;
+    }
+}
+
+}  // namespace
+
+LightTree LightTree::Build(std::span<const Vpl> lights, uint64_t seed) {
+    ValidateLights(lights);
     LightTree tree;
     tree.order_.reserve(lights.size());
     tree.nodes_.reserve(2 * lights.size());
@@ -294,99 +404,13 @@ LightTree LightTree::Build(std::span<const Vpl> lights, uint64_t seed) {
         Bounds3f rootBox;
         for (uint32_t li : members) rootBox.Extend(lights[li].p);
         const float c = usesAxis ? Length(rootBox.Diagonal()) : 0.f;
-
         const uint32_t rootIndex = uint32_t(tree.nodes_.size());
         tree.roots_.push_back(rootIndex);
-        // Leaves, then bottom-up agglomerative clustering (dms/lights/light_tree.h).
-        std::vector<BuildCluster> cl;
-        cl.reserve(2 * members.size());
-        double weightSum = 0;
-        for (uint32_t li : members) {
-            const Vpl &l = lights[li];
-            BuildCluster b;
-            b.box = Bounds3f(l.p);
-            if (usesAxis) b.cone = DirectionCone{l.n, 0.f};
-            b.weight = std::max(0.f, Luminance(l.intensity));
-            if (!(b.weight > 0)) b.weight = std::max(0.f, Average(l.intensity));
-            if (!std::isfinite(b.weight)) b.weight = std::numeric_limits<float>::max() / float(2 * members.size());
-            b.light = li;
-            weightSum += b.weight;
-            cl.push_back(b);
-        }
-        const float weightFloor = weightSum > 0 ? float(1e-6 * weightSum / double(members.size())) : 1.f;
-        std::vector<int32_t> ids(members.size());
-        for (size_t k = 0; k < ids.size(); ++k) ids[k] = int32_t(k);
-        while (ids.size() > 1) {
-            if (ids.size() <= kAgglomerativeBlock) {
-                Agglomerate(&cl, &ids, 1, usesAxis, c * c, weightFloor);
-                break;
-            }
-            std::vector<std::vector<int32_t>> blocks;
-            SplitIntoBlocks(cl, ids, kAgglomerativeBlock, usesAxis, c, &blocks);
-            ids.clear();
-            for (std::vector<int32_t> &b : blocks) {
-                Agglomerate(&cl, &b, std::max<size_t>(1, b.size() / 8), usesAxis, c * c, weightFloor);
-                ids.insert(ids.end(), b.begin(), b.end());
-            }
-        }
-
-        // Depth-first layout (left child = next node) and the light order.
-        struct Item {
-            int32_t cluster;
-            uint32_t parent;  // node whose `right` to set (~0u: none)
-        };
-        std::vector<Item> stack{{ids[0], ~0u}};
-        while (!stack.empty()) {
-            const Item it = stack.back();
-            stack.pop_back();
-            const uint32_t index = uint32_t(tree.nodes_.size());
-            if (it.parent != ~0u) tree.nodes_[it.parent].right = index;
-            const BuildCluster &b = cl[size_t(it.cluster)];
-            LightNode node;
-            node.type = type;
-            node.first = uint32_t(tree.order_.size());  // leaves: set now; inner nodes below
-            tree.nodes_.push_back(node);
-            if (b.left < 0) {
-                tree.order_.push_back(b.light);
-                tree.nodes_.back().count = 1;
-                continue;
-            }
-            // Right pushed first so that the left subtree is laid out next.
-            stack.push_back({b.right, index});
-            stack.push_back({b.left, ~0u});
-        }
-
-        // Node data bottom-up (children have larger indices than their parent).
-        const uint32_t last = uint32_t(tree.nodes_.size());
-        for (uint32_t i = last; i-- > rootIndex;) {
-            LightNode &node = tree.nodes_[i];
-            if (node.IsLeaf()) {
-                const uint32_t li = tree.order_[node.first];
-                const Vpl &l = lights[li];
-                node.bounds = Bounds3f(l.p);
-                node.intensity = l.intensity;
-                node.representative = li;
-                if (type == VplType::Directional) node.cone = DirectionCone{l.p, 0.f};
-                else if (usesAxis) node.cone = DirectionCone{l.n, 0.f};
-                if (type == VplType::Spot) node.spotHalfAngle = SpotCutoffAngle(l);
-                continue;
-            }
-            const LightNode &a = tree.nodes_[i + 1], &b = tree.nodes_[node.right];
-            node.first = a.first;
-            node.count = a.count + b.count;
-            node.bounds = Union(a.bounds, b.bounds);
-            node.intensity = a.intensity + b.intensity;
-            node.spotHalfAngle = std::max(a.spotHalfAngle, b.spotHalfAngle);
-            if (type == VplType::Directional || usesAxis) node.cone = ConeUnion(a.cone, b.cone);
-            float wa = Luminance(a.intensity), wb = Luminance(b.intensity);
-            if (!(wa + wb > 0)) {
-                wa = std::max(0.f, Average(a.intensity));
-                wb = std::max(0.f, Average(b.intensity));
-            }
-            const double u = double(Mix(seed, i) >> 11) * 0x1.0p-53;
-            const bool pickA = (wa + wb > 0) ? u * (double(wa) + wb) < double(wa) : u < 0.5;
-            node.representative = pickA ? a.representative : b.representative;
-        }
+        float weightFloor = 1;
+        std::vector<BuildCluster> cl = LeafClusters(lights, members, usesAxis, &weightFloor);
+        const int32_t root = ClusterAll(&cl, members.size(), usesAxis, c, weightFloor);
+        LayOut(cl, root, type, &tree.nodes_, &tree.order_);
+        FillNodes(lights, tree.order_, rootIndex, seed, &tree.nodes_);
     }
     return tree;
 }

@@ -3,12 +3,13 @@
 #include <dms/lights/light_clusters.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
+
+#include <dms/util/timer.h>
 
 #include "lights/light_clustering_internal.h"
 
@@ -20,10 +21,6 @@ namespace {
 
 // RNG streams (one per purpose, each keyed by the item index).
 constexpr uint64_t kStreamRows = 11, kStreamGlobal = 12, kStreamReps = 13;
-
-double SecondsSince(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 /// Rows of the reduced matrix: `reps` distinct random receivers per slice (all if fewer).
 /// rowBegin[s] .. rowBegin[s+1] are slice s's rows.
@@ -142,14 +139,13 @@ void LightSliceEstimator::Prepare(const ReceiverSet &receivers, std::span<const 
         st.globalClusters = int64_t(m);
     } else {
         // 1. Reduced matrix: representative receivers x all lights.
-        auto t0 = std::chrono::steady_clock::now();
+        Timer timer;
         ReducedRows rows = PickRepresentativeReceivers(slices, options.repsPerSlice, options.seed);
         EvalParams params{lights, visibility, options.clampDistance2, options.rayEpsilon};
         std::vector<RGB> matrix = ReducedMatrix(receivers, rows, params, &st.shadowRays);
         size_t numRows = rows.receiver.size();
         st.reducedRows = int64_t(numRows);
-        st.seconds.reducedMatrix = SecondsSince(t0);
-        t0 = std::chrono::steady_clock::now();
+        st.seconds.reducedMatrix = timer.Lap();
         std::vector<RGB> globalNorms = RowMajorColumnNorms(matrix, numRows, m);
 
         // 2. Global clustering (RGB length per entry), zero columns kept apart.
@@ -164,8 +160,7 @@ void LightSliceEstimator::Prepare(const ReceiverSet &receivers, std::span<const 
                                         MixBits(options.seed ^ (kStreamGlobal << 56)), &zero);
         }
         st.globalClusters = int64_t(global.size() + (zero.empty() ? 0 : 1));
-        st.seconds.globalClustering = SecondsSince(t0);
-        t0 = std::chrono::steady_clock::now();
+        st.seconds.globalClustering = timer.Lap();
 
         // 3. + 4. Per-slice refinement over the neighbours' rows, then representatives.
         std::vector<std::vector<uint32_t>> neighbours =
@@ -187,7 +182,7 @@ void LightSliceEstimator::Prepare(const ReceiverSet &receivers, std::span<const 
                         PickRepresentative(c, globalNorms, options.perChannelWeights, rng));
             }
         });
-        st.seconds.refinement = SecondsSince(t0);
+        st.seconds.refinement = timer.Seconds();
     }
 
     sliceOffsets.assign(1, 0);

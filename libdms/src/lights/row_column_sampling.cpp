@@ -166,6 +166,36 @@ void SystematicPoints(std::span<const double> cumulative, double v, uint32_t cou
     }
 }
 
+/// The points of groups [g0, g1) that each representative goes to: for group g and
+/// representative j, (*assign)[(*start)[(g - g0) * c + j] ...] are absolute point indices.
+/// `cumulative` is scratch.
+template <typename Weight>
+void AssignRepresentatives(const ShadingGroups &groups, size_t g0, size_t g1,
+                           const InterleavedLights &il, uint64_t seed, Weight &&weight,
+                           std::vector<double> *cumulative, std::vector<uint32_t> *assign,
+                           std::vector<uint32_t> *start) {
+    const size_t c = il.reps.size();
+    assign->clear();
+    start->assign((g1 - g0) * c + 1, 0);
+    for (size_t g = g0; g < g1; ++g) {
+        const uint32_t lo = groups.offsets[g], hi = groups.offsets[g + 1];
+        cumulative->clear();
+        double W = 0;
+        for (uint32_t p = lo; p < hi; ++p) cumulative->push_back(W += double(weight(p)));
+        const double v = Rng(seed, g, kStreamInterleave).Uniform();
+        for (size_t j = 0; j < c; ++j) {
+            size_t first = assign->size();
+            if (hi > lo) {
+                double vj = v + double(j) / double(c);
+                uint32_t mj = std::min(il.multiplicity[j], hi - lo);
+                SystematicPoints(*cumulative, vj - std::floor(vj), mj, assign);
+                for (size_t k = first; k < assign->size(); ++k) (*assign)[k] += lo;
+            }
+            (*start)[(g - g0) * c + j + 1] = uint32_t(assign->size());
+        }
+    }
+}
+
 /// Interleaved evaluation of the representatives over blocks of kGroupsPerBlock groups. Per
 /// group and representative j, m = min(multiplicity_j, group size) points by systematic sampling
 /// (offset frac(v_g + j / c), v_g uniform per group), each given 1/m of the representative. Rays
@@ -184,46 +214,17 @@ std::vector<RGB> ShadeInterleaved(std::span<const ShadingPoint> points, const Sh
         // representative j goes to.
         std::vector<uint32_t> assign, start;
         std::vector<double> cumulative, sums;
-        std::vector<ShadowRay> batchRays;
-        std::vector<RGB> batchValues;
-        std::vector<uint32_t> batchPoints;
-        std::vector<uint8_t> occluded(ShadowBatch::kCapacity);
+        ShadowBatch batch;
         int64_t local = 0;
         for (size_t b = r.begin(); b != r.end(); ++b) {
             const size_t g0 = b * kGroupsPerBlock, g1 = std::min(numGroups, g0 + kGroupsPerBlock);
             const uint32_t p0 = groups.offsets[g0], p1 = groups.offsets[g1];
-            assign.clear();
-            start.assign((g1 - g0) * c + 1, 0);
-            for (size_t g = g0; g < g1; ++g) {
-                const uint32_t lo = groups.offsets[g], hi = groups.offsets[g + 1];
-                cumulative.clear();
-                double W = 0;
-                for (uint32_t p = lo; p < hi; ++p) cumulative.push_back(W += double(weight(p)));
-                const double v = Rng(seed, g, kStreamInterleave).Uniform();
-                for (size_t j = 0; j < c; ++j) {
-                    size_t first = assign.size();
-                    if (hi > lo) {
-                        double vj = v + double(j) / double(c);
-                        uint32_t mj = std::min(il.multiplicity[j], hi - lo);
-                        SystematicPoints(cumulative, vj - std::floor(vj), mj, &assign);
-                        for (size_t k = first; k < assign.size(); ++k) assign[k] += lo;
-                    }
-                    start[(g - g0) * c + j + 1] = uint32_t(assign.size());
-                }
-            }
+            AssignRepresentatives(groups, g0, g1, il, seed, weight, &cumulative, &assign, &start);
             sums.assign(3 * size_t(p1 - p0), 0.0);
             auto flush = [&] {
-                size_t n = batchRays.size();
-                if (n == 0) return;
-                params.visibility->Occluded(batchRays, std::span<uint8_t>(occluded.data(), n));
-                for (size_t k = 0; k < n; ++k)
-                    if (!occluded[k])
-                        for (int ch = 0; ch < 3; ++ch)
-                            sums[3 * (batchPoints[k] - p0) + ch] += batchValues[k][ch];
-                local += int64_t(n);
-                batchRays.clear();
-                batchValues.clear();
-                batchPoints.clear();
+                local += batch.Flush(*params.visibility, [&](uint32_t p, RGB v) {
+                    for (int ch = 0; ch < 3; ++ch) sums[3 * (p - p0) + ch] += v[ch];
+                });
             };
             for (size_t j = 0; j < c; ++j) {
                 const Vpl &light = params.lights[il.reps[j].light];
@@ -235,10 +236,7 @@ std::vector<RGB> ShadeInterleaved(std::span<const ShadingPoint> points, const Sh
                         ShadowRay ray;
                         RGB e = UnoccludedEntry(light, points[p].p, points[p].n, 1.f, params, &ray) * w;
                         if (IsBlack(e)) continue;
-                        batchRays.push_back(ray);
-                        batchValues.push_back(e);
-                        batchPoints.push_back(p);
-                        if (batchRays.size() == ShadowBatch::kCapacity) flush();
+                        if (batch.Add(ray, e, p)) flush();
                     }
                 }
             }

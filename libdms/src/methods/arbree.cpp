@@ -16,6 +16,7 @@
 #include <dms/light_samples.h>
 
 #include "methods/render_common_internal.h"
+#include "util/progress_internal.h"
 
 namespace dms {
 
@@ -90,7 +91,7 @@ RGB ArbreeTripleBound(const DiffusionProfile &profile, Vec3f xo, Vec3f no, const
 
 namespace {
 
-uint64_t Hash(uint64_t key) { return detail::MixSeed(key, 0x5bd1e995u); }
+uint64_t Hash(uint64_t key) { return MixSeed(key, 0x5bd1e995u); }
 
 /// Direct-mapped form-factor cache, thread-safe by lock striping (see dms/arbree.h).
 class FormFactorCache {
@@ -147,7 +148,7 @@ struct SurfaceTree {
                 continue;
             }
             const SampleNode &a = nodes[i + 1], &b = nodes[n.right];
-            const double u = double(detail::MixSeed(seed, i) >> 11) * 0x1.0p-53;
+            const double u = double(MixSeed(seed, i) >> 11) * 0x1.0p-53;
             const double wa = std::max(0.f, a.area), wb = std::max(0.f, b.area);
             const bool pickA = wa + wb > 0 ? u * (wa + wb) < wa : u < 0.5;
             rep[i] = pickA ? rep[i + 1] : rep[n.right];
@@ -177,11 +178,11 @@ struct Context {
     /// l choosing each child with probability proportional to its luminance, from a hash of
     /// (seed, j, node); so a child containing its parent's choice makes the same choice.
     uint32_t LightRep(uint32_t j, uint32_t l) const {
-        const uint64_t base = detail::MixSeed(repSeed, j);
+        const uint64_t base = MixSeed(repSeed, j);
         for (;;) {
             const LightNode &n = lights.Node(l);
             if (n.IsLeaf()) return lights.Order()[n.first];
-            const double u = double(detail::MixSeed(base, l) >> 11) * 0x1.0p-53;
+            const double u = double(MixSeed(base, l) >> 11) * 0x1.0p-53;
             l = u < double(pLeft[l]) ? l + 1 : n.right;
         }
     }
@@ -462,6 +463,98 @@ void CheckSamples(const SceneInput &scene, const SurfaceSampleSet &samples) {
             throw std::invalid_argument("RenderArbree: object range outside the sample array");
 }
 
+/// The sample counts of the statistics: surface and camera samples, culled objects, and objects
+/// with samples but no camera sample (skipped: nothing they scatter is seen).
+void CountSamples(const SceneInput &scene, const SurfaceSampleSet &samples, Stats *st) {
+    st->counts.surfaceSamples = int64_t(samples.size());
+    st->counts.cameraSamples = int64_t(scene.cameraSamples.size());
+    for (const ObjectSampleRange &o : samples.objects) st->counts.culledObjects += o.culled;
+    std::vector<int64_t> cameraCount(scene.objects.size(), 0);
+    for (const CameraSample &c : scene.cameraSamples) ++cameraCount[c.object];
+    for (size_t k = 0; k < scene.objects.size(); ++k)
+        if (samples.objects[k].count > 0 && cameraCount[k] == 0) ++st->counts.skippedObjects;
+}
+
+/// The scene's lights with every light of non-finite intensity (or geometry) made black, counted
+/// in *nonfinite like the other methods' light evaluation: the result is the same as with that
+/// light black.
+std::vector<Vpl> FiniteLights(std::span<const Vpl> lights, int64_t *nonfinite) {
+    std::vector<Vpl> vpls(lights.begin(), lights.end());
+    for (Vpl &l : vpls) {
+        const bool axis = l.type == VplType::Oriented || l.type == VplType::Spot;
+        if (IsFinite(l.intensity) && IsFinite(l.p) && (!axis || IsFinite(l.n))) continue;
+        ++*nonfinite;
+        l.intensity = RGB(0.f);
+        if (!IsFinite(l.p)) l.p = Vec3f(0, 0, 0);
+        if (!IsFinite(l.n)) l.n = Vec3f(0, 0, 1);
+    }
+    return vpls;
+}
+
+/// Per light node: the probability of descending to the left child when choosing a light
+/// representative, proportional to the children's luminance (their average where both
+/// luminances vanish, 1/2 where everything does).
+std::vector<float> LeftProbabilities(const LightTree &lights) {
+    std::vector<float> pLeft(lights.Nodes().size(), 0.5f);
+    for (uint32_t i = 0; i < lights.Nodes().size(); ++i) {
+        const LightNode &n = lights.Node(i);
+        if (n.IsLeaf()) continue;
+        const LightNode &a = lights.Node(i + 1), &b = lights.Node(n.right);
+        float wa = Luminance(a.intensity), wb = Luminance(b.intensity);
+        if (!(wa + wb > 0)) {
+            wa = std::max(0.f, Average(a.intensity));
+            wb = std::max(0.f, Average(b.intensity));
+        }
+        wa = std::max(0.f, wa);
+        wb = std::max(0.f, wb);
+        pLeft[i] = wa + wb > 0 ? float(double(wa) / (double(wa) + double(wb))) : 0.5f;
+    }
+    return pLeft;
+}
+
+/// Every camera sample's cut (parallel over camera samples): res->radiance and the counts.
+void RenderCuts(Context &ctx, const CommonOptions &common, Result *res) {
+    const std::span<const CameraSample> cameraSamples = ctx.scene.cameraSamples;
+    res->radiance.assign(cameraSamples.size(), RGB());
+    std::atomic<int64_t> rays{0}, triples{0}, lookups{0}, hits{0}, nonfinite{0}, cutTotal{0};
+    std::atomic<int64_t> cutMax{0};
+    detail::ProgressTicker progress(common.progress, "rendering", int64_t(cameraSamples.size()));
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, cameraSamples.size(), 8), [&](const auto &r) {
+        CutRefiner refiner(ctx);
+        refiner.SetExitNormalization(common.exitNormalization);
+        Counters cnt;
+        for (size_t i = r.begin(); i < r.end(); ++i) {
+            RGB L = refiner.Render(cameraSamples[i], &cnt);
+            if (!IsFinite(L)) {
+                L = RGB();
+                ++cnt.nonfinite;
+            }
+            res->radiance[i] = L;
+        }
+        rays += cnt.rays;
+        triples += cnt.triples;
+        lookups += cnt.lookups;
+        hits += cnt.hits;
+        nonfinite += cnt.nonfinite;
+        cutTotal += cnt.cutTotal;
+        for (int64_t m = cutMax.load(); cnt.cutMax > m && !cutMax.compare_exchange_weak(m, cnt.cutMax);) {
+        }
+        progress.Add(int64_t(r.size()));
+    });
+    progress.Finish();
+    Stats &st = res->stats;
+    st.counts.shadowRays = rays.load();
+    st.counts.gatherNodes = triples.load();
+    st.counts.cacheLookups = lookups.load();
+    st.counts.cacheHits = hits.load();
+    st.counts.nonfinite += nonfinite.load();
+    st.counts.cutSizeTotal = cutTotal.load();
+    st.counts.cutSizeMax = cutMax.load();
+    int64_t used = 0;
+    for (const auto &u : ctx.used) used += u.load(std::memory_order_relaxed);
+    st.counts.irradianceFull = used;
+}
+
 }  // namespace
 
 Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const ArbreeOptions &options) {
@@ -481,94 +574,22 @@ Result RenderArbree(const SceneInput &sceneIn, const CommonOptions &common, cons
         const SceneInput &scene = kernels.scene;
         Result res;
         Stats &st = res.stats;
-        st.counts.surfaceSamples = int64_t(samples.size());
-        st.counts.cameraSamples = int64_t(scene.cameraSamples.size());
-        for (const ObjectSampleRange &o : samples.objects) st.counts.culledObjects += o.culled;
-        std::vector<int64_t> cameraCount(scene.objects.size(), 0);
-        for (const CameraSample &c : scene.cameraSamples) ++cameraCount[c.object];
-        for (size_t k = 0; k < scene.objects.size(); ++k)
-            if (samples.objects[k].count > 0 && cameraCount[k] == 0) ++st.counts.skippedObjects;
+        CountSamples(scene, samples, &st);
 
-        detail::StageTimer tSurface;
-        SurfaceTree surface(samples, detail::MixSeed(common.seed, 12));
+        Timer tSurface;
+        SurfaceTree surface(samples, MixSeed(common.seed, 12));
         st.seconds.surfaceSamples = tSurface.Seconds() + kernels.seconds;
 
-        detail::StageTimer tRender;
-        // A light with a non-finite intensity (or geometry) contributes nothing and is counted in
-        // counts.nonfinite, like the other methods' light evaluation; the result is then the same
-        // as with that light black.
-        std::vector<Vpl> vpls(scene.lights.begin(), scene.lights.end());
-        for (Vpl &l : vpls) {
-            const bool axis = l.type == VplType::Oriented || l.type == VplType::Spot;
-            if (IsFinite(l.intensity) && IsFinite(l.p) && (!axis || IsFinite(l.n))) continue;
-            ++st.counts.nonfinite;
-            l.intensity = RGB(0.f);
-            if (!IsFinite(l.p)) l.p = Vec3f(0, 0, 0);
-            if (!IsFinite(l.n)) l.n = Vec3f(0, 0, 1);
-        }
-        LightTree lights = LightTree::Build(vpls, detail::MixSeed(common.seed, 11));
+        Timer tRender;
+        std::vector<Vpl> vpls = FiniteLights(scene.lights, &st.counts.nonfinite);
+        LightTree lights = LightTree::Build(vpls, MixSeed(common.seed, 11));
         Context ctx{scene, options, surface, lights, vpls, {}, common.vplClampDistance * common.vplClampDistance,
                     FormFactorCache(options.cacheEntries), std::vector<std::atomic<uint8_t>>(samples.size())};
-        ctx.repSeed = detail::MixSeed(common.seed, 13);
-        ctx.pLeft.assign(lights.Nodes().size(), 0.5f);
-        for (uint32_t i = 0; i < lights.Nodes().size(); ++i) {
-            const LightNode &n = lights.Node(i);
-            if (n.IsLeaf()) continue;
-            const LightNode &a = lights.Node(i + 1), &b = lights.Node(n.right);
-            float wa = Luminance(a.intensity), wb = Luminance(b.intensity);
-            if (!(wa + wb > 0)) {
-                wa = std::max(0.f, Average(a.intensity));
-                wb = std::max(0.f, Average(b.intensity));
-            }
-            wa = std::max(0.f, wa);
-            wb = std::max(0.f, wb);
-            ctx.pLeft[i] = wa + wb > 0 ? float(double(wa) / (double(wa) + double(wb))) : 0.5f;
-        }
+        ctx.repSeed = MixSeed(common.seed, 13);
+        ctx.pLeft = LeftProbabilities(lights);
         ctx.eta.resize(scene.objects.size());
         for (size_t k = 0; k < scene.objects.size(); ++k) ctx.eta[k] = scene.media[scene.objects[k].medium].Eta();
-
-        const size_t nCam = scene.cameraSamples.size();
-        res.radiance.assign(nCam, RGB());
-        std::atomic<int64_t> rays{0}, triples{0}, lookups{0}, hits{0}, nonfinite{0}, done{0}, cutTotal{0};
-        std::atomic<int64_t> cutMax{0};
-        std::mutex progressMutex;
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, nCam, 8), [&](const tbb::blocked_range<size_t> &r) {
-            CutRefiner refiner(ctx);
-            refiner.SetExitNormalization(common.exitNormalization);
-            Counters cnt;
-            for (size_t i = r.begin(); i < r.end(); ++i) {
-                RGB L = refiner.Render(scene.cameraSamples[i], &cnt);
-                if (!IsFinite(L)) {
-                    L = RGB();
-                    ++cnt.nonfinite;
-                }
-                res.radiance[i] = L;
-            }
-            rays += cnt.rays;
-            triples += cnt.triples;
-            lookups += cnt.lookups;
-            hits += cnt.hits;
-            nonfinite += cnt.nonfinite;
-            cutTotal += cnt.cutTotal;
-            for (int64_t m = cutMax.load(); cnt.cutMax > m && !cutMax.compare_exchange_weak(m, cnt.cutMax);) {
-            }
-            const int64_t now = done += int64_t(r.size());
-            if (common.progress) {
-                std::unique_lock lock(progressMutex, std::try_to_lock);
-                if (lock.owns_lock()) common.progress("rendering", now, int64_t(nCam));
-            }
-        });
-        if (common.progress) common.progress("rendering", int64_t(nCam), int64_t(nCam));
-        st.counts.shadowRays = rays.load();
-        st.counts.gatherNodes = triples.load();
-        st.counts.cacheLookups = lookups.load();
-        st.counts.cacheHits = hits.load();
-        st.counts.nonfinite += nonfinite.load();
-        st.counts.cutSizeTotal = cutTotal.load();
-        st.counts.cutSizeMax = cutMax.load();
-        int64_t used = 0;
-        for (const auto &u : ctx.used) used += u.load(std::memory_order_relaxed);
-        st.counts.irradianceFull = used;
+        RenderCuts(ctx, common, &res);
         st.seconds.rendering = tRender.Seconds();
         detail::AddSingleScattering(scene, common, &res);
         return res;

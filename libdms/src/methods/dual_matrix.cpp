@@ -63,7 +63,7 @@ Result RenderDualMatrix(const SceneInput &sceneIn, const CommonOptions &common,
         };
 
         // Hierarchy (shared structure of both passes).
-        detail::StageTimer tHier;
+        Timer tHier;
         detail::SamplesAndHierarchy sh(samples);
         const SampleHierarchy &h = sh.hierarchy;
         std::span<const SurfaceSample> ss = sh.set.samples;
@@ -71,7 +71,7 @@ Result RenderDualMatrix(const SceneInput &sceneIn, const CommonOptions &common,
         std::vector<RGB> irradiance(ss.size(), RGB());
 
         // ---- Pass 1, camera first: surface clusters, camera clusters, maximal BSSRDF, culling.
-        detail::StageTimer tSc;
+        Timer tSc;
         std::vector<uint8_t> objectSeen(scene.objects.size(), 0);
         for (const CameraSample &c : scene.cameraSamples) objectSeen[c.object] = 1;
         for (uint32_t o = 0; o < scene.objects.size(); ++o)
@@ -140,11 +140,11 @@ Result RenderDualMatrix(const SceneInput &sceneIn, const CommonOptions &common,
         tick("sc_sampling");
 
         // ---- Pass 1: LightSlice on the remaining samples.
-        detail::StageTimer tSetup;
+        Timer tSetup;
         auto estimator = detail::MakeEstimator(
             options.exactLights, options.lightClusters, options.lightSliceNeighbours,
             options.lightSliceGlobalFraction, options.lightSliceReps,
-            detail::MixSeed(common.seed, 1), scene, common);
+            MixSeed(common.seed, 1), scene, common);
         if (clusters.size() > 0) {
             IrradiancePrepareStats prep;
             estimator->Prepare(receivers.set, slices, scene.lights, *scene.visibility, &prep);
@@ -154,7 +154,7 @@ Result RenderDualMatrix(const SceneInput &sceneIn, const CommonOptions &common,
         tick("ls_setup");
 
         // ---- Pass 1: sparse samples (count scaled with the cluster size).
-        detail::StageTimer tLs;
+        Timer tLs;
         SparseLsResult sparse;
         if (clusters.size() > 0) {
             std::vector<uint32_t> counts(clusters.size());
@@ -162,13 +162,13 @@ Result RenderDualMatrix(const SceneInput &sceneIn, const CommonOptions &common,
                 counts[c] = SparseSampleCount(clusters.range[c].size(), options.sparseSamples,
                                               options.sparseDensity);
             sparse = SparseLsSampling(*estimator, receivers.set, clusters, counts,
-                                      detail::MixSeed(common.seed, 2), common.progress);
+                                      MixSeed(common.seed, 2), common.progress);
             st.rays.lsSampling = sparse.shadowRays;
         }
         st.seconds.lsSampling = tLs.Seconds();
 
         // ---- Pass 1: importance and selective reconstruction, then the hierarchy refit.
-        detail::StageTimer tIrr;
+        Timer tIrr;
         float moFloor = 0;  // pass-2 floor, units of the gather sum
         if (clusters.size() > 0) {
             ClusterImportance imp =
@@ -205,7 +205,7 @@ Result RenderDualMatrix(const SceneInput &sceneIn, const CommonOptions &common,
         st.seconds.irradiance = tIrr.Seconds();
 
         // ---- Pass 2: Surface-to-Camera reconstruction with the Eq. 4 bound.
-        detail::StageTimer tRender;
+        Timer tRender;
         GatherSettings gs;
         gs.criterion = GatherCriterion::Eq4;
         gs.threshold = options.delta;

@@ -41,7 +41,7 @@ Result RenderJensenBuhler(const SceneInput &sceneIn, const CommonOptions &common
     return detail::RenderOnSamples(sceneIn, common, options, samples, "RenderJensenBuhler", [&](Result &res, const SceneInput &scene) {
         Stats &st = res.stats;
 
-        detail::StageTimer tHier;
+        Timer tHier;
         detail::SamplesAndHierarchy sh(samples);
         const SampleHierarchy &h = sh.hierarchy;
         std::span<const SurfaceSample> ss = sh.set.samples;
@@ -50,7 +50,7 @@ Result RenderJensenBuhler(const SceneInput &sceneIn, const CommonOptions &common
 
         // Pass 1: LightSlice over slices = a cut of the hierarchy, irradiance at every sample
         // (view-independent, as JB02).
-        detail::StageTimer tLs;
+        Timer tLs;
         const int64_t nSlices =
             options.slices > 0 ? options.slices
                                : std::max<int64_t>(1, (int64_t(ss.size()) + options.lightSliceSamples - 1) /
@@ -60,7 +60,7 @@ Result RenderJensenBuhler(const SceneInput &sceneIn, const CommonOptions &common
             slices.push_back({h.Node(node).first, h.Node(node).first + h.Node(node).count});
         auto estimator = detail::MakeEstimator(options.exactLights, options.lightClusters, 8, 0.3f,
                                                options.lightSliceReps,
-                                               detail::MixSeed(common.seed, 1), scene, common);
+                                               MixSeed(common.seed, 1), scene, common);
         if (!slices.empty()) {
             IrradiancePrepareStats prep;
             estimator->Prepare(receivers.set, slices, scene.lights, *scene.visibility, &prep);
@@ -70,7 +70,7 @@ Result RenderJensenBuhler(const SceneInput &sceneIn, const CommonOptions &common
         if (common.progress) common.progress("ls_setup", 1, 1);
 
         // Every sample, in chunks of a slice (progress per chunk).
-        detail::StageTimer tIrr;
+        Timer tIrr;
         std::vector<RGB> irradiance(ss.size(), RGB());
         constexpr uint32_t kChunk = 256;
         std::vector<uint32_t> chunkSlice, chunkBegin;
@@ -102,7 +102,7 @@ Result RenderJensenBuhler(const SceneInput &sceneIn, const CommonOptions &common
         st.seconds.irradiance = tIrr.Seconds();
 
         // Pass 2: the MSA gather (Eq. 5).
-        detail::StageTimer tRender;
+        Timer tRender;
         GatherSettings gs;
         gs.criterion = GatherCriterion::MaxSolidAngle;
         gs.threshold = options.maxError;

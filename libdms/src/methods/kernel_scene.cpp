@@ -25,7 +25,7 @@ KernelScene::KernelScene(const SceneInput &in, const SurfaceSampleSet &samples,
         scene.media = media;
         return;
     }
-    StageTimer timer;
+    Timer timer;
     objects.assign(in.objects.begin(), in.objects.end());
     // Footprint kernels: (medium, quantised log2 radius) -> index into media.
     std::map<std::pair<uint32_t, int64_t>, uint32_t> unique;

@@ -20,19 +20,13 @@
 #include <tbb/parallel_for.h>
 
 #include <dms/diffusion/profile.h>
+#include <dms/util/random.h>
 
 #include "util/progress_internal.h"
 
 namespace dms {
 
 namespace {
-
-uint64_t SplitMix64(uint64_t &state) {
-    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-}
 
 void CheckClusters(const SurfaceClusterView &c, size_t nReceivers, const char *who) {
     if (c.bounds.size() != c.size() || c.object.size() != c.size() || c.area.size() != c.size())

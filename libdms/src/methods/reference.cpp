@@ -2,9 +2,7 @@
 #include <dms/reference.h>
 
 #include <atomic>
-#include <chrono>
 #include <cmath>
-#include <mutex>
 #include <stdexcept>
 
 #include <tbb/blocked_range.h>
@@ -16,12 +14,10 @@
 
 #include "methods/render_common_internal.h"
 #include "methods/single_scattering_internal.h"
+#include "util/progress_internal.h"
 
 namespace dms {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double SecondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 /// The nonzero terms of one object's sum: positions, normals and E_j A_j, structure of arrays.
 struct ObjectSources {
@@ -87,7 +83,7 @@ Result Render(const SceneInput &scene, const CommonOptions &options, const Surfa
     for (size_t k = 0; k < nObj; ++k) eta[k] = scene.media[scene.objects[k].medium].Eta();
 
     // Pass 1: exact irradiance.
-    auto t0 = Clock::now();
+    Timer timer;
     IrradianceOptions io;
     io.vplClampDistance = options.vplClampDistance;
     io.rayEpsilon = scene.rayEpsilon;
@@ -110,14 +106,13 @@ Result Render(const SceneInput &scene, const CommonOptions &options, const Surfa
         o.n.push_back(s.n);
         o.flux.push_back(flux);
     }
-    st.seconds.irradiance = SecondsSince(t0);
+    st.seconds.irradiance = timer.Lap();
 
     // Pass 2: every camera sample sums every source of its object.
-    t0 = Clock::now();
     const size_t nCam = scene.cameraSamples.size();
     result.radiance.assign(nCam, RGB());
-    std::atomic<int64_t> nonfinite{0}, terms{0}, done{0};
-    std::mutex progressMutex;
+    std::atomic<int64_t> nonfinite{0}, terms{0};
+    detail::ProgressTicker progress(options.progress, "rendering", int64_t(nCam));
     tbb::parallel_for(tbb::blocked_range<size_t>(0, nCam, 4), [&](const tbb::blocked_range<size_t> &r) {
         int64_t bad = 0, t = 0;
         for (size_t i = r.begin(); i < r.end(); ++i) {
@@ -132,17 +127,13 @@ Result Render(const SceneInput &scene, const CommonOptions &options, const Surfa
         }
         nonfinite += bad;
         terms += t;
-        int64_t now = done += int64_t(r.size());
-        if (options.progress) {
-            std::unique_lock lock(progressMutex, std::try_to_lock);
-            if (lock.owns_lock()) options.progress("rendering", now, int64_t(nCam));
-        }
+        progress.Add(int64_t(r.size()));
     });
-    if (options.progress) options.progress("rendering", int64_t(nCam), int64_t(nCam));
+    progress.Finish();
     st.counts.nonfinite += nonfinite.load();
     st.counts.gatherNodes += terms.load();
     st.counts.cameraSamples = int64_t(nCam);
-    st.seconds.rendering = SecondsSince(t0);
+    st.seconds.rendering = timer.Seconds();
     detail::AddSingleScattering(scene, options, &result);
     return result;
 }
@@ -155,6 +146,7 @@ Result RenderReference(const SceneInput &scene, const CommonOptions &options,
     Result result;
     result.stats.counts.surfaceSamples = int64_t(samples.size());
     for (const ObjectSampleRange &o : samples.objects) result.stats.counts.culledObjects += o.culled;
+    result.stats.counts.nonfinite += detail::CountNonFiniteLights(scene.lights);
     tbb::task_arena arena(options.nthreads > 0 ? options.nthreads : tbb::task_arena::automatic);
     return arena.execute([&] {
         detail::KernelScene kernels(scene, samples, options);

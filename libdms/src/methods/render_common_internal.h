@@ -1,7 +1,6 @@
 // Internal helpers shared by the DMS and JB drivers: validation, timers, receivers, estimators.
 #pragma once
 
-#include <chrono>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -12,20 +11,12 @@
 
 #include <dms/sampling/sample_hierarchy.h>
 #include <dms/sampling/surface_samples.h>
+#include <dms/util/random.h>
+#include <dms/util/timer.h>
 
 #include "methods/single_scattering_internal.h"
 
 namespace dms::detail {
-
-class StageTimer {
-  public:
-    StageTimer() : t0(std::chrono::steady_clock::now()) {}
-    double Seconds() const {
-        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    }
-  private:
-    std::chrono::steady_clock::time_point t0;
-};
 
 /// Camera samples: known objects; an explicit CameraSample::medium must exist and have the eta
 /// of the object's medium (the Fresnel entry factor of the surface samples uses the object's).
@@ -195,13 +186,6 @@ inline std::unique_ptr<IrradianceEstimator> MakeEstimator(bool exact, int budget
     o.clampDistance2 = clamp2;
     o.rayEpsilon = scene.rayEpsilon;
     return std::make_unique<LightSliceEstimator>(o);
-}
-
-inline uint64_t MixSeed(uint64_t seed, uint64_t salt) {
-    uint64_t z = seed + 0x9E3779B97F4A7C15ull * (salt + 1);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
 }
 
 /// Irradiance-ordered results back to camera order is not needed (pass 2 writes per camera

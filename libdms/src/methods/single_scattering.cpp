@@ -159,39 +159,79 @@ struct Scratch {
     std::vector<uint8_t> isFront;
 };
 
-/// Chooses the K lights and depths of one camera sample; appends their connections and rays.
-void Connect(const Context &ctx, const CameraSample &c, const EyeRay &e, uint32_t local,
-             uint64_t sampleIndex, Scratch &scratch, std::vector<Connection> *conns,
-             std::vector<ExitRay> *rays) {
+/// The lights of camera sample c in selection order (scratch.order: first the ones in front of
+/// the tangent plane, then the others with a positive weight) and their cumulative selection
+/// weights (scratch.cdf, one more entry). Returns the number of lights in front.
+size_t OrderLights(const Context &ctx, const CameraSample &c, const EyeRay &e, Scratch &scratch) {
     const std::span<const Vpl> lights = ctx.scene.lights;
     const size_t N = lights.size();
-    // Two groups: the lights in front of the tangent plane, and the others (which reach x_t only
-    // through curved parts of the boundary). Each group gets a fixed number of connections, in
-    // proportion to its weight (at least one each when both exist and K >= 2), placed by
-    // systematic sampling of the group's distribution: the split does not add variance.
-    std::vector<double> &cdf = scratch.cdf;
     std::vector<uint32_t> &order = scratch.order;
     std::vector<float> &wgt = scratch.weight;
     wgt.resize(N);
     order.clear();
-    size_t nFront = 0;
     for (size_t j = 0; j < N; ++j) {
         bool front = false;
         wgt[j] = SelectionWeight(lights[j], ctx.power[j], c.p, c.n, e.eta, e.cosIn, ctx.minDistance2, &front);
         if (front) order.push_back(uint32_t(j));
     }
-    nFront = order.size();
+    const size_t nFront = order.size();
     for (size_t j = 0; j < N; ++j) scratch.isFront[j] = 0;
     for (size_t k = 0; k < nFront; ++k) scratch.isFront[order[k]] = 1;
     for (size_t j = 0; j < N; ++j)
         if (!scratch.isFront[j] && wgt[j] > 0) order.push_back(uint32_t(j));
     const size_t M = order.size();
-    cdf.resize(M + 1);
-    cdf[0] = 0;
-    for (size_t k = 0; k < M; ++k) cdf[k + 1] = cdf[k] + wgt[order[k]];
+    scratch.cdf.resize(M + 1);
+    scratch.cdf[0] = 0;
+    for (size_t k = 0; k < M; ++k) scratch.cdf[k + 1] = scratch.cdf[k] + wgt[order[k]];
+    return nFront;
+}
+
+/// The depth t along the refracted eye ray for a connection to light l: the flat-boundary
+/// attenuation of that light, one channel picked uniformly, truncated at e.T; *pdf its density
+/// (the mixture over the three channels). False if no valid depth was drawn.
+bool SampleDepth(const Vpl &l, const CameraSample &c, const EyeRay &e, RGB sigma_t, Rng &rng,
+                 float *tOut, double *pdfOut) {
+    Vec3f wl = l.type == VplType::Directional ? l.p : Normalize(l.p - c.p);
+    float cosI = Dot(c.n, wl), G = 0;
+    if (cosI > 0) {
+        float cosT = CosRefracted(std::min(cosI, 1.f), e.eta);
+        if (cosT > 0) G = e.cosIn / cosT;
+    }
+    float sc[3];
+    for (int ch = 0; ch < 3; ++ch) sc[ch] = sigma_t[ch] * (1 + G);
+    int chosen = int(rng.UniformInt(3));
+    double ut = rng.Uniform();
+    float trunc = std::isfinite(e.T) ? float(-std::expm1(-double(sc[chosen]) * e.T)) : 1.f;
+    float t = float(-std::log1p(-ut * trunc) / sc[chosen]);
+    if (!(t >= 0) || !std::isfinite(t)) return false;
+    if (std::isfinite(e.T)) t = std::min(t, e.T);
+    double pdf = 0;
+    for (int ch = 0; ch < 3; ++ch) {
+        double tr = std::isfinite(e.T) ? -std::expm1(-double(sc[ch]) * e.T) : 1.0;
+        if (tr > 0) pdf += double(sc[ch]) * std::exp(-double(sc[ch]) * t) / tr;
+    }
+    pdf /= 3;
+    *tOut = t;
+    *pdfOut = pdf;
+    return pdf > 0;
+}
+
+/// Chooses the K lights and depths of one camera sample; appends their connections and rays.
+void Connect(const Context &ctx, const CameraSample &c, const EyeRay &e, uint32_t local,
+             uint64_t sampleIndex, Scratch &scratch, std::vector<Connection> *conns,
+             std::vector<ExitRay> *rays) {
+    const std::span<const Vpl> lights = ctx.scene.lights;
+    // Two groups: the lights in front of the tangent plane, and the others (which reach x_t only
+    // through curved parts of the boundary). Each group gets a fixed number of connections, in
+    // proportion to its weight (at least one each when both exist and K >= 2), placed by
+    // systematic sampling of the group's distribution: the split does not add variance.
+    const size_t nFront = OrderLights(ctx, c, e, scratch);
+    const std::vector<double> &cdf = scratch.cdf;
+    const std::vector<uint32_t> &order = scratch.order;
+    const size_t M = order.size();
     const double W = cdf[M];
     if (!(W > 0) || !std::isfinite(W)) return;
-    lightclustering::Rng rng(ctx.common.seed, sampleIndex, kStream);
+    Rng rng(ctx.common.seed, sampleIndex, kStream);
     const double shift = rng.Uniform();
     const RGB sigma_t = e.sc->SigmaT();
     struct Group {
@@ -221,28 +261,9 @@ void Connect(const Context &ctx, const CameraSample &c, const EyeRay &e, uint32_
             const size_t j = order[m];
             const Vpl &l = lights[j];
             const double P = (cdf[m + 1] - cdf[m]) / grp.width;
-            // Depth: the flat-boundary attenuation of this light, one channel picked uniformly.
-            Vec3f wl = l.type == VplType::Directional ? l.p : Normalize(l.p - c.p);
-            float cosI = Dot(c.n, wl), G = 0;
-            if (cosI > 0) {
-                float cosT = CosRefracted(std::min(cosI, 1.f), e.eta);
-                if (cosT > 0) G = e.cosIn / cosT;
-            }
-            float sc[3];
-            for (int ch = 0; ch < 3; ++ch) sc[ch] = sigma_t[ch] * (1 + G);
-            int chosen = int(rng.UniformInt(3));
-            double ut = rng.Uniform();
-            float trunc = std::isfinite(e.T) ? float(-std::expm1(-double(sc[chosen]) * e.T)) : 1.f;
-            float t = float(-std::log1p(-ut * trunc) / sc[chosen]);
-            if (!(t >= 0) || !std::isfinite(t)) continue;
-            if (std::isfinite(e.T)) t = std::min(t, e.T);
+            float t = 0;
             double pdf = 0;
-            for (int ch = 0; ch < 3; ++ch) {
-                double tr = std::isfinite(e.T) ? -std::expm1(-double(sc[ch]) * e.T) : 1.0;
-                if (tr > 0) pdf += double(sc[ch]) * std::exp(-double(sc[ch]) * t) / tr;
-            }
-            pdf /= 3;
-            if (!(pdf > 0)) continue;
+            if (!SampleDepth(l, c, e, sigma_t, rng, &t, &pdf)) continue;
             Connection cn;
             cn.sample = local;
             cn.light = uint32_t(j);
@@ -344,7 +365,7 @@ void RenderBlock(const Context &ctx, size_t begin, size_t end, std::span<RGB> ou
 /// The stage in the caller's task arena.
 Result SingleScatteringInArena(const SceneInput &scene, const CommonOptions &common) {
     {
-        detail::StageTimer timer;
+        Timer timer;
         Result res;
         const size_t n = scene.cameraSamples.size();
         res.radiance.assign(n, RGB());

@@ -29,6 +29,76 @@ Point6 Key(const CameraSample &c, float s) {
     return {c.p.x, c.p.y, c.p.z, c.n.x * s, c.n.y * s, c.n.z * s};
 }
 
+/// The length that makes normals comparable to positions: options.normalScale, or 1/8 of the
+/// mean side of the samples' bounding box (0: 1). Throws on a non-finite sample.
+float NormalScale(std::span<const CameraSample> samples, float normalScale) {
+    Bounds3f all;
+    for (size_t i = 0; i < samples.size(); ++i) {
+        if (!IsFinite(samples[i].p) || !IsFinite(samples[i].n))
+            throw std::invalid_argument("BuildCameraClusters: non-finite camera sample " +
+                                        std::to_string(i));
+        all.Extend(samples[i].p);
+    }
+    if (normalScale != 0) return normalScale;
+    Vec3f d = all.Diagonal();
+    float s = (d.x + d.y + d.z) / 3.f / 8.f;
+    return s > 0 ? s : 1.f;  // all samples at one point: normals alone decide
+}
+
+/// The cluster of the samples order[b, e).
+CameraCluster MakeCluster(std::span<const CameraSample> samples, std::span<const uint32_t> order,
+                          uint32_t b, uint32_t e) {
+    CameraCluster c;
+    Vec3f nsum;
+    for (uint32_t k = b; k < e; ++k) {
+        c.bounds.Extend(samples[order[k]].p);
+        nsum += samples[order[k]].n;
+    }
+    c.centre = c.bounds.Centroid();
+    float len = Length(nsum);
+    c.meanNormal = len > 0 ? nsum / len : Vec3f();
+    c.object = samples[order[b]].object;
+    c.begin = b;
+    c.end = e;
+    return c;
+}
+
+struct Range {
+    uint32_t b, e;
+};
+
+/// Splits order[r.b, r.e) at the centre of its 6D bounding box along the box's largest
+/// dimension (at the median if rounding puts everything on one side); returns the split index,
+/// or r.b if the 6D points are identical and cannot be split.
+uint32_t SplitRange(std::span<const CameraSample> samples, float s, Range r, std::vector<uint32_t> *order) {
+    Point6 lo, hi;
+    lo.fill(std::numeric_limits<float>::max());
+    hi.fill(std::numeric_limits<float>::lowest());
+    for (uint32_t k = r.b; k < r.e; ++k) {
+        Point6 q = Key(samples[(*order)[k]], s);
+        for (int a = 0; a < 6; ++a) {
+            lo[a] = std::min(lo[a], q[a]);
+            hi[a] = std::max(hi[a], q[a]);
+        }
+    }
+    int axis = 0;
+    for (int a = 1; a < 6; ++a)
+        if (hi[a] - lo[a] > hi[axis] - lo[axis]) axis = a;
+    if (!(hi[axis] > lo[axis])) return r.b;
+    const float mid = 0.5f * (lo[axis] + hi[axis]);
+    auto first = order->begin() + r.b, last = order->begin() + r.e;
+    auto cut = std::stable_partition(first, last, [&](uint32_t i) { return Key(samples[i], s)[axis] < mid; });
+    uint32_t m = uint32_t(cut - order->begin());
+    if (m == r.b || m == r.e) {  // rounding put everything on one side: median split
+        m = r.b + (r.e - r.b) / 2;
+        std::nth_element(first, order->begin() + m, last, [&](uint32_t a, uint32_t b) {
+            float ka = Key(samples[a], s)[axis], kb = Key(samples[b], s)[axis];
+            return ka < kb || (ka == kb && a < b);
+        });
+    }
+    return m;
+}
+
 }  // namespace
 
 CameraClusters BuildCameraClusters(std::span<const CameraSample> samples,
@@ -39,21 +109,7 @@ CameraClusters BuildCameraClusters(std::span<const CameraSample> samples,
     const size_t n = samples.size();
     if (n == 0) return out;
     if (n > UINT32_MAX) throw std::invalid_argument("BuildCameraClusters: too many samples");
-
-    Bounds3f all;
-    for (size_t i = 0; i < n; ++i) {
-        if (!IsFinite(samples[i].p) || !IsFinite(samples[i].n))
-            throw std::invalid_argument("BuildCameraClusters: non-finite camera sample " +
-                                        std::to_string(i));
-        all.Extend(samples[i].p);
-    }
-    float s = options.normalScale;
-    if (s == 0) {
-        Vec3f d = all.Diagonal();
-        s = (d.x + d.y + d.z) / 3.f / 8.f;
-        if (!(s > 0)) s = 1.f;  // all samples at one point: normals alone decide
-    }
-    out.normalScale = s;
+    const float s = out.normalScale = NormalScale(samples, options.normalScale);
 
     // Samples sorted by object (stable: kd split order is then a function of the input order).
     out.order.resize(n);
@@ -63,73 +119,23 @@ CameraClusters BuildCameraClusters(std::span<const CameraSample> samples,
     });
     const size_t maxLeaf = std::max<size_t>(1, (n + size_t(options.count) - 1) / size_t(options.count));
 
-    auto emitLeaf = [&](uint32_t b, uint32_t e) {
-        CameraCluster c;
-        Vec3f nsum;
-        for (uint32_t k = b; k < e; ++k) {
-            c.bounds.Extend(samples[out.order[k]].p);
-            nsum += samples[out.order[k]].n;
-        }
-        c.centre = c.bounds.Centroid();
-        float len = Length(nsum);
-        c.meanNormal = len > 0 ? nsum / len : Vec3f();
-        c.object = samples[out.order[b]].object;
-        c.begin = b;
-        c.end = e;
-        out.clusters.push_back(c);
-    };
-
     // Depth-first split with an explicit stack; the right half is pushed first so clusters come
-    // out in left-to-right order.
-    struct Range { uint32_t b, e; };
-    std::vector<Range> stack;
-    // Object groups (already contiguous after the sort), processed in object order.
-    {
-        std::vector<Range> groups;
-        uint32_t b = 0;
-        for (uint32_t k = 1; k <= n; ++k)
-            if (k == n || samples[out.order[k]].object != samples[out.order[b]].object) {
-                groups.push_back({b, k});
-                b = k;
-            }
-        for (auto it = groups.rbegin(); it != groups.rend(); ++it) stack.push_back(*it);
-    }
+    // out in left-to-right order. Object groups (contiguous after the sort) in object order.
+    std::vector<Range> groups, stack;
+    uint32_t b = 0;
+    for (uint32_t k = 1; k <= n; ++k)
+        if (k == n || samples[out.order[k]].object != samples[out.order[b]].object) {
+            groups.push_back({b, k});
+            b = k;
+        }
+    for (auto it = groups.rbegin(); it != groups.rend(); ++it) stack.push_back(*it);
     while (!stack.empty()) {
         Range r = stack.back();
         stack.pop_back();
-        if (r.e - r.b <= maxLeaf) {
-            emitLeaf(r.b, r.e);
+        const uint32_t m = r.e - r.b <= maxLeaf ? r.b : SplitRange(samples, s, r, &out.order);
+        if (m == r.b) {  // small enough, or identical 6D points that cannot be split
+            out.clusters.push_back(MakeCluster(samples, out.order, r.b, r.e));
             continue;
-        }
-        Point6 lo, hi;
-        lo.fill(std::numeric_limits<float>::max());
-        hi.fill(std::numeric_limits<float>::lowest());
-        for (uint32_t k = r.b; k < r.e; ++k) {
-            Point6 q = Key(samples[out.order[k]], s);
-            for (int a = 0; a < 6; ++a) {
-                lo[a] = std::min(lo[a], q[a]);
-                hi[a] = std::max(hi[a], q[a]);
-            }
-        }
-        int axis = 0;
-        for (int a = 1; a < 6; ++a)
-            if (hi[a] - lo[a] > hi[axis] - lo[axis]) axis = a;
-        if (!(hi[axis] > lo[axis])) {  // identical 6D points: cannot be split
-            emitLeaf(r.b, r.e);
-            continue;
-        }
-        const float mid = 0.5f * (lo[axis] + hi[axis]);
-        auto first = out.order.begin() + r.b, last = out.order.begin() + r.e;
-        auto cut = std::stable_partition(first, last, [&](uint32_t i) {
-            return Key(samples[i], s)[axis] < mid;
-        });
-        uint32_t m = uint32_t(cut - out.order.begin());
-        if (m == r.b || m == r.e) {  // rounding put everything on one side: median split
-            m = r.b + (r.e - r.b) / 2;
-            std::nth_element(first, out.order.begin() + m, last, [&](uint32_t a, uint32_t b) {
-                float ka = Key(samples[a], s)[axis], kb = Key(samples[b], s)[axis];
-                return ka < kb || (ka == kb && a < b);
-            });
         }
         stack.push_back({m, r.e});
         stack.push_back({r.b, m});

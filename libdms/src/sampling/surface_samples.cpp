@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <atomic>
 #include <bit>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -28,6 +27,8 @@
 #include <CGAL/Simple_cartesian.h>
 
 #include <dms/multiple_scattering.h>
+#include <dms/util/random.h>
+#include <dms/util/timer.h>
 
 #include "sampling/voronoi_areas.h"
 
@@ -36,12 +37,8 @@ namespace {
 
 // ---- counter-based random numbers ---------------------------------------------------------------
 
-constexpr uint64_t Mix64(uint64_t x) {  // splitmix64 finaliser
-    x += 0x9E3779B97F4A7C15ull;
-    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-    return x ^ (x >> 31);
-}
+/// splitmix64 of x (one generator step from state x).
+constexpr uint64_t Mix64(uint64_t x) { return SplitMix64(x); }
 
 /// 64 random bits for candidate k of triangle t of object `object`.
 constexpr uint64_t CandidateBits(uint64_t seed, uint32_t object, uint32_t t, uint32_t k) {
@@ -560,7 +557,7 @@ float ResolveSampleRadius(double objectArea, float minMeanFreePath, const Common
 
 SurfaceSampleSet GenerateSurfaceSamples(const SceneInput &scene, const CommonOptions &options,
                                         Stats *stats) {
-    auto t0 = std::chrono::steady_clock::now();
+    Timer timer;
     std::string why;
     if (!options.IsValid(&why)) throw std::invalid_argument(why);
     SurfaceSampleSet set;
@@ -625,8 +622,7 @@ SurfaceSampleSet GenerateSurfaceSamples(const SceneInput &scene, const CommonOpt
     if (stats) {
         stats->counts.surfaceSamples = int64_t(set.samples.size());
         stats->counts.culledObjects = culled;
-        stats->seconds.surfaceSamples =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        stats->seconds.surfaceSamples = timer.Seconds();
     }
     return set;
 }

@@ -137,6 +137,12 @@ class HostScene {
   private:
     HostScene() = default;
     void BuildGeometry(const SceneDescription &desc);
+    // The steps of BuildGeometry: top-level shapes (with their area lights), instances, the
+    // Embree scene and visibility, the translucent objects libdms sees.
+    void AddTopLevelShapes(const SceneDescription &desc, EmbreeSceneDesc *ed);
+    void AddInstances(const SceneDescription &desc, EmbreeSceneDesc *ed);
+    void BuildEmbree(const EmbreeSceneDesc &ed);
+    void MakeTranslucentObjects(const EmbreeSceneDesc &ed);
 
     std::optional<Film> film_;
     std::optional<PerspectiveCamera> camera_;

@@ -42,7 +42,8 @@ struct IrradianceOptions {
 /// order. etaPerObject[sample.object] is the relative IOR (n_medium / n_outside) of the sample's
 /// medium. Parallel over samples in the caller's TBB arena; each E_j sums its VPLs in index order
 /// in double, so the result is independent of the thread count and of the batch size. Shadow rays
-/// are only traced for VPLs that light the sample's front side. `shadowRays` (optional) receives
+/// are only traced for VPLs that light the sample's front side; a non-finite contribution (a light
+/// sample with a NaN/Inf value) is dropped, as in every estimator. `shadowRays` (optional) receives
 /// the number of rays traced. Throws std::invalid_argument on an out-of-range index or object, or
 /// invalid options.
 std::vector<RGB> ComputeIrradianceExact(std::span<const SurfaceSample> samples,

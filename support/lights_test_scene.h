@@ -1,5 +1,6 @@
-// Test-only scenes for the light-clustering tests: receivers on a bumpy floor, random VPLs of all
-// three types, and a Visibility that intersects rays with a few spheres.
+// Scenes for the light-clustering tests and benchmarks (support library): receivers and shading
+// points on a bumpy floor, random VPLs of all three types, and a Visibility that intersects rays
+// with a few spheres.
 #pragma once
 
 #include <cmath>
@@ -10,6 +11,7 @@
 
 #include <dms/geometry.h>
 #include <dms/lights/light_clusters.h>
+#include <dms/lights/row_column_sampling.h>
 #include <dms/light_samples.h>
 #include <dms/scene_input.h>
 #include <dms/spectrum.h>
@@ -115,6 +117,22 @@ inline std::vector<Vpl> MakeLights(int count, bool coloured, uint64_t seed) {
         lights.push_back(l);
     }
     return lights;
+}
+
+/// res x res shading points on the curved floor z = 0.1 sin(3x) cos(2y) over [0, 1]^2 (image-like
+/// order: row by row), albedo(fx, fy) each, called in that order.
+template <typename Albedo>
+std::vector<ShadingPoint> CurvedFloorPoints(int res, Albedo &&albedo) {
+    std::vector<ShadingPoint> pts;
+    for (int y = 0; y < res; ++y)
+        for (int x = 0; x < res; ++x) {
+            float fx = (x + 0.5f) / res, fy = (y + 0.5f) / res;
+            float z = 0.1f * std::sin(3 * fx) * std::cos(2 * fy);
+            float hx = 0.3f * std::cos(3 * fx) * std::cos(2 * fy);
+            float hy = -0.2f * std::sin(3 * fx) * std::sin(2 * fy);
+            pts.push_back({{fx, fy, z}, Normalize(Vec3f(-hx, -hy, 1)), albedo(fx, fy)});
+        }
+    return pts;
 }
 
 /// A sphere hovering over the floor's centre (casts a soft shadow from the many VPLs).

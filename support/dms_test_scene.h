@@ -1,4 +1,4 @@
-// Test-only synthetic scenes for the DMS / JB tests and the DMS benchmark: an icosphere of a
+// Synthetic scenes for the tests and the benchmarks (support library): an icosphere of a
 // better-dipole medium, VPLs, camera samples placed on the mesh, and a tiny Visibility (sphere
 // occluders; the icosphere is convex, so its self-shadowing is exactly the back-facing test that
 // VplIrradiance already does).
@@ -9,6 +9,8 @@
 #include <dms/diffusion/profile.h>
 #include <dms/sampling/surface_samples.h>
 #include <dms/scene_input.h>
+
+#include "metrics.h"
 
 #include <array>
 #include <cmath>
@@ -203,28 +205,13 @@ inline TestScene MakeSphereScene(int subdiv, float mfp, int nDirLights, int nPoi
     return s;
 }
 
-/// Root-mean-square error of a against b over the max... per channel, and mean of b.
-inline double Rmse(const std::vector<RGB> &a, const std::vector<RGB> &b) {
-    double s = 0;
-    for (size_t i = 0; i < a.size(); ++i)
-        for (int c = 0; c < 3; ++c) s += double(a[i][c] - b[i][c]) * double(a[i][c] - b[i][c]);
-    return std::sqrt(s / double(3 * std::max<size_t>(1, a.size())));
-}
-inline double Mean(const std::vector<RGB> &a) {
-    double s = 0;
-    for (const RGB &c : a) s += double(c.r) + c.g + c.b;
-    return s / double(3 * std::max<size_t>(1, a.size()));
-}
-inline double MaxRelDiff(const std::vector<RGB> &a, const std::vector<RGB> &b) {
-    double mx = 0, ref = 0;
-    for (const RGB &c : b) ref = std::max(ref, double(MaxComponent(c)));
-    for (size_t i = 0; i < a.size(); ++i)
-        for (int c = 0; c < 3; ++c) {
-            double d = std::abs(double(a[i][c]) - b[i][c]);
-            double den = std::max(std::abs(double(b[i][c])), 1e-3 * ref);
-            mx = std::max(mx, d / den);
-        }
-    return mx;
+/// The close-up scene of the method benchmarks (bench_dms, bench_pass1_memory): camera samples
+/// on the cap with Dot(n, camDir) >= 0.95 (~2.5% of the sphere), camDir = (0.5, 0, 0.85)
+/// normalised; 2000 directional + 1000 omni VPLs from the +z cone; an occluder between lights
+/// and object.
+inline TestScene CloseUpSphereScene() {
+    return MakeSphereScene(5, 0.02f, 2000, 1000, 0.2f, 6000, Normalize(Vec3f(0.5f, 0.f, 0.85f)),
+                           0.95f, true, 3);
 }
 
 // Independent brute force on the same samples: E_j = sum_k Ft * VplIrradiance * V (double),

@@ -53,8 +53,10 @@ if [[ -d "$SRC/.git" || -f "$SRC/.git" ]] && command -v git >/dev/null; then
 fi
 
 # 2. The integrator's files and the patch.
-cp "$INT/src/pbrt/cpu/dms.h" "$INT/src/pbrt/cpu/dms.cpp" "$INT/src/pbrt/cpu/dms_bridge.h" \
-   "$INT/src/pbrt/cpu/dms_bridge.cpp" "$INT/src/pbrt/cpu/dms.cmake" "$SRC/src/pbrt/cpu/"
+for f in dms.h dms.cpp dms_bridge.h dms_bridge.cpp dms.cmake; do
+    # Copied only when changed, so that an up-to-date build stays up to date.
+    cmp -s "$INT/src/pbrt/cpu/$f" "$SRC/src/pbrt/cpu/$f" || cp "$INT/src/pbrt/cpu/$f" "$SRC/src/pbrt/cpu/$f"
+done
 PATCH="$INT/patches/pbrt-v4.patch"
 if patch -d "$SRC" -p1 -R --dry-run -s -f < "$PATCH" >/dev/null 2>&1; then
     say "the pbrt-v4 patch is applied already"

@@ -248,6 +248,10 @@ std::string FormatRGB(RGB c) {
 
 }  // namespace
 
+bool IsDMSIntegratorName(const std::string &name) {
+    return name == "dms" || name == "jb" || name == "arbree" || name == "reference";
+}
+
 void DMSRecordShapes(const pstd::vector<Shape> &shapes, Material material,
                      const ParameterDictionary *materialParameters, const FileLoc *loc) {
     if (!material || !material.HasSubsurfaceScattering() || !materialParameters)
@@ -686,17 +690,28 @@ void DMSIntegrator::Render() {
     pixelBounds = film.PixelBounds();
     spp = samplerPrototype.SamplesPerPixel();
     int64_t nPixelSamples = int64_t(spp) * pixelBounds.Area();
-    cameraSampleIndex.assign(nPixelSamples, -1);
-    std::vector<dmsbridge::CameraSample> slots;
-    std::vector<uint8_t> slotValid(nPixelSamples, 0);
     if (!objects.empty()) {
-        slots.resize(nPixelSamples);
+        // Every pixel sample may be a camera sample: libdms renders them all at once.
+        if (nPixelSamples > (int64_t(1) << 31) - 1)
+            ErrorExit("Integrator \"%s\": %d x %d pixels x %d samples per pixel are more "
+                      "camera samples than libdms takes at once (2^31); reduce the "
+                      "resolution or \"pixelsamples\" (or render parts with --pixelbounds).",
+                      method, pixelBounds.pMax.x - pixelBounds.pMin.x,
+                      pixelBounds.pMax.y - pixelBounds.pMin.y, spp);
+        cameraSampleIndex.assign(nPixelSamples, -1);
+        // Per pixel sample: which of its pixel's camera samples it uses (-1: none); per
+        // pixel: its camera samples, in the order of the pixel's samples.
+        std::vector<int16_t> localIndex(nPixelSamples, -1);
+        std::vector<std::vector<dmsbridge::CameraSample>> pixelCameraSamples(
+            pixelBounds.Area());
         ThreadLocal<Sampler> samplers([this]() { return samplerPrototype.Clone(); });
-        ThreadLocal<ScratchBuffer> scratchBuffers([]() { return ScratchBuffer(); });
         int width = pixelBounds.pMax.x - pixelBounds.pMin.x;
         ParallelFor2D(pixelBounds, [&](Bounds2i tileBounds) {
             Sampler &sampler = samplers.Get();
-            for (Point2i pPixel : tileBounds)
+            for (Point2i pPixel : tileBounds) {
+                int64_t pixel = int64_t(pPixel.y - pixelBounds.pMin.y) * width +
+                                (pPixel.x - pixelBounds.pMin.x);
+                std::vector<dmsbridge::CameraSample> &pcs = pixelCameraSamples[pixel];
                 for (int sampleIndex = 0; sampleIndex < spp; ++sampleIndex) {
                     sampler.StartPixelSample(pPixel, sampleIndex);
                     // The same sampler dimensions as EvaluatePixelSample() below.
@@ -716,22 +731,34 @@ void DMSIntegrator::Render() {
                     const SurfaceInteraction &isect = si->intr;
                     if (Dot(isect.wo, isect.n) <= 0)
                         continue;  // seen from inside the medium
-                    int64_t slot = (int64_t(pPixel.y - pixelBounds.pMin.y) * width +
-                                    (pPixel.x - pixelBounds.pMin.x)) * spp + sampleIndex;
-                    dmsbridge::CameraSample &c = slots[slot];
-                    c.p = F3(isect.p());
-                    c.n = F3(FaceForward(isect.shading.n, isect.n));
-                    c.wo = F3(Normalize(isect.wo));
-                    c.object = uint32_t(ObjectAt(isect.material, isect.p()));
-                    slotValid[slot] = 1;
+                    uint32_t object = uint32_t(ObjectAt(isect.material, isect.p()));
+                    size_t k = 0;
+                    while (k < pcs.size() && pcs[k].object != object)
+                        ++k;
+                    if (k == pcs.size()) {
+                        dmsbridge::CameraSample c;
+                        c.p = F3(isect.p());
+                        c.n = F3(FaceForward(isect.shading.n, isect.n));
+                        c.wo = F3(Normalize(isect.wo));
+                        c.object = object;
+                        pcs.push_back(c);
+                    }
+                    localIndex[pixel * spp + sampleIndex] = int16_t(k);
                 }
-        });
-        for (int64_t i = 0; i < nPixelSamples; ++i)
-            if (slotValid[i]) {
-                cameraSampleIndex[i] = int32_t(input.cameraSamples.size());
-                input.cameraSamples.push_back(slots[i]);
             }
-        slots = {};
+        });
+        int64_t first = 0;
+        for (int64_t pixel = 0; pixel < int64_t(pixelCameraSamples.size()); ++pixel) {
+            for (int i = 0; i < spp; ++i)
+                if (localIndex[pixel * spp + i] >= 0)
+                    cameraSampleIndex[pixel * spp + i] =
+                        int32_t(first + localIndex[pixel * spp + i]);
+            input.cameraSamples.insert(input.cameraSamples.end(),
+                                       pixelCameraSamples[pixel].begin(),
+                                       pixelCameraSamples[pixel].end());
+            first += pixelCameraSamples[pixel].size();
+            pixelCameraSamples[pixel] = {};
+        }
     }
     nDMSCameraSamples += input.cameraSamples.size();
 

@@ -23,6 +23,9 @@
 
 namespace pbrt {
 
+// The integrator names DMSIntegrator handles: "dms", "jb", "arbree", "reference".
+bool IsDMSIntegratorName(const std::string &name);
+
 // Called by BasicScene::CreateAggregate() for every shape entity (the only change to
 // pbrt-v4's scene code): remembers the shapes whose material has subsurface scattering,
 // with the parameters of that material.
@@ -77,7 +80,9 @@ class DMSIntegrator : public ImageTileIntegrator {
     };
     std::vector<TranslucentObject> objects;
     dmsbridge::Input input;
-    // Per pixel sample (film pixel bounds x spp): its camera sample's index, or -1.
+    // Per pixel sample (film pixel bounds x spp): its camera sample's index, or -1. As in
+    // libdms's host, a pixel has one camera sample per translucent object it sees (at the
+    // first of its samples that hits the object), shared by all its samples on that object.
     std::vector<int32_t> cameraSampleIndex;
     std::vector<float> msRadiance;  // 3 per camera sample
     Bounds2i pixelBounds;

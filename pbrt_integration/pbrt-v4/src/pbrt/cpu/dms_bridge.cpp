@@ -8,8 +8,8 @@
 #include <pbrt/cpu/dms_bridge.h>
 
 #include <dms/dms.h>
-#include <dms/media.h>
-#include <dms/profile_io.h>
+#include <dms/diffusion/media.h>
+#include <dms/diffusion/profile_io.h>
 
 #include <chrono>
 #include <cmath>

@@ -12,8 +12,8 @@
 #   1. checks that PBRT_V4_SRC is a pbrt-v4 tree it recognises, else stops with an error;
 #   2. copies pbrt_integration/pbrt-v4/src/ (the integrator: dms.h, dms.cpp, dms_bridge.*,
 #      dms.cmake) into PBRT_V4_SRC/src/ and applies pbrt_integration/pbrt-v4/patches/
-#      pbrt-v4.patch (3 files: CMakeLists.txt, src/pbrt/scene.cpp, src/pbrt/cpu/integrators.cpp)
-#      unless it is applied already;
+#      pbrt-v4.patch (CMakeLists.txt, src/pbrt/scene.cpp, src/pbrt/cpu/integrators.cpp,
+#      src/pbrt/cpu/render.cpp) unless it is applied already;
 #   3. if src/pbrt/util/bluenoise.cpp or pmj02tables.cpp is missing (some snapshots lack these
 #      generated tables), installs the stand-ins of pbrt_integration/pbrt-v4/stubs/ and says so
 #      (what they change: pbrt_integration/pbrt-v4/README.md);
@@ -64,7 +64,7 @@ elif patch -d "$SRC" -p1 -N --dry-run -s -f < "$PATCH" >/dev/null 2>&1; then
     patch -d "$SRC" -p1 -N -s -f < "$PATCH"
     say "applied $PATCH"
 else
-    die "$PATCH does not apply to $SRC: an unrecognised pbrt-v4 version (tested: 5f7a606) or locally modified files (CMakeLists.txt, src/pbrt/scene.cpp, src/pbrt/cpu/integrators.cpp)"
+    die "$PATCH does not apply to $SRC: an unrecognised pbrt-v4 version (tested: 5f7a606) or locally modified files (CMakeLists.txt, src/pbrt/scene.cpp, src/pbrt/cpu/integrators.cpp, src/pbrt/cpu/render.cpp)"
 fi
 
 # 3. Missing generated tables.

@@ -442,16 +442,18 @@ void DMSIntegrator::GenerateVpls(Float sceneRadius) {
                         return light.Le(ray, lambda) * (4 * Pi / n);
                     });
                 } else {
-                    Point2f u2(rng.Uniform<Float>(), rng.Uniform<Float>());
+                    // pbrt-v4's own importance sampling of the light's directions, as its
+                    // integrators sample it (Light::SampleLi, solid-angle density).
+                    LightSampleContext ctx{Point3fi(sceneCenter), Normal3f(), Normal3f()};
                     SampledWavelengths lambda0 = SampledWavelengths::SampleVisible(0.5f);
-                    pstd::optional<LightLeSample> les = light.SampleLe(u, u2, lambda0, 0);
-                    if (!les || les->pdfDir == 0)
+                    pstd::optional<LightLiSample> ls = light.SampleLi(ctx, u, lambda0, false);
+                    if (!ls || ls->pdf == 0)
                         continue;
-                    wLight = -les->ray.d;
-                    Float pdfDir = les->pdfDir;
+                    wLight = ls->wi;
+                    Float pdf = ls->pdf;
                     E = SpectrumToRGB([&](SampledWavelengths &lambda) {
-                        pstd::optional<LightLeSample> s = light.SampleLe(u, u2, lambda, 0);
-                        return s ? s->L / (pdfDir * n) : SampledSpectrum(0.f);
+                        pstd::optional<LightLiSample> s = light.SampleLi(ctx, u, lambda, false);
+                        return s ? s->L / (pdf * n) : SampledSpectrum(0.f);
                     });
                 }
                 if (E.r <= 0 && E.g <= 0 && E.b <= 0)
@@ -631,6 +633,20 @@ void DMSIntegrator::GenerateVpls(Float sceneRadius) {
         if (!Options->quiet)
             Printf("dms: %d indirect VPLs from %d photon paths\n", int(indirect.size()),
                    int(paths));
+    }
+    if (!Options->quiet) {
+        // The VPLs' total power by kind: directional VPLs sum to the integral of L over the
+        // sphere (irradiance units), the others to their radiant intensity.
+        RGB sum[3];
+        int count[3] = {0, 0, 0};
+        for (const dmsbridge::Vpl &v : vpls) {
+            int k = int(v.type);
+            sum[k] += RGB(v.rgb[0], v.rgb[1], v.rgb[2]);
+            ++count[k];
+        }
+        Printf("dms: VPLs: %d directional (sum %s), %d oriented (sum %s), %d omni (sum %s)\n",
+               count[0], FormatRGB(sum[0]), count[1], FormatRGB(sum[1]), count[2],
+               FormatRGB(sum[2]));
     }
     nDMSVpls += vpls.size();
     input.vplClampDistance = vplClamp * sceneRadius;

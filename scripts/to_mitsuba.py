@@ -592,7 +592,7 @@ def ToMitsuba(mi, scene, workdir, hasher, maxDepth=-1):
 
 def Render(mi, sceneDict, spp, seed, progressive, log, snapshot=None):
     """Renders in passes of doubling spp (1/2^k of the total each) and averages them; returns the
-    image and the cumulative (spp, seconds) after each pass. snapshot(done, image): called with
+    image, the cumulative (spp, wall seconds) and (spp, CPU seconds) after each pass. snapshot(done, image): called with
     the cumulative image after every pass but the last (progressive only)."""
     scene = mi.load_dict(sceneDict)
     passes = [spp]
@@ -604,15 +604,17 @@ def Render(mi, sceneDict, spp, seed, progressive, log, snapshot=None):
         passes.append(rest)
         passes.reverse()
     acc, done, t0, timings = None, 0, time.time(), []
+    c0, cpu = time.process_time(), []  # CPU seconds of every render thread of this process
     for k, n in enumerate(passes):
         img = np.array(mi.render(scene, spp=n, seed=seed + 7919 * k), dtype=np.float64)
         acc = img * n if acc is None else acc + img * n
         done += n
         timings.append((done, time.time() - t0))
+        cpu.append((done, time.process_time() - c0))
         log(f"  mitsuba: {done}/{spp} spp, {timings[-1][1]:.1f} s")
         if snapshot is not None and done < spp:
             snapshot(done, (acc / done).astype(np.float32))
-    return (acc / done).astype(np.float32), timings
+    return (acc / done).astype(np.float32), timings, cpu
 
 
 def main():
@@ -666,10 +668,11 @@ def main():
             def snapshot(done, im):
                 mi.Bitmap(im).write(os.path.join(cache, f"{key}-spp{done}.exr"))
                 snaps.append(done)
-        img, timings = Render(mi, d, a.spp, a.seed, a.progressive, log, snapshot)
+        img, timings, cpu = Render(mi, d, a.spp, a.seed, a.progressive, log, snapshot)
         info = {"scene": os.path.abspath(a.scene), "spp": a.spp, "seed": a.seed,
                 "mitsuba": mi.__version__, "variant": "scalar_rgb", "integrator": "volpath",
                 "seconds": timings[-1][1], "time_vs_spp": timings,
+                "cpu_seconds": cpu[-1][1], "cpu_vs_spp": cpu,
                 "threads": a.threads or os.cpu_count(), "load": os.getloadavg(),
                 "snapshots": {str(n): f"{key}-spp{n}.exr" for n in snaps}}
         if a.cache is not None:

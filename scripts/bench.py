@@ -674,12 +674,12 @@ def WriteMachine(S, started):
 def Scaling(S, name):
     scene, skey, tag = S.PrepareScene(name)
     quick = S.a.mode != "full"
-    samples = (20000, 80000) if quick else (50000, 100000, 200000, 400000, 800000)
-    vpls = (256, 1024) if quick else (256, 512, 1024, 2048, 4096)
+    samples = (10000, 40000) if quick else (20000, 40000, 80000, 160000, 320000)
+    vpls = (512, 2048) if quick else (512, 1024, 2048, 4096)
     rows = []
     for method in ("dms", "jb"):
         for n in samples:
-            for th in ((1, 2) if n in (samples[0], samples[-1]) or quick else (2,)):
+            for th in ((1, 2) if n == samples[1] else (2,)):
                 r = S.Render(scene, skey, tag, method, method, {"surfacesamples": n}, threads=th)
                 rows.append(("surface_samples", method, n, th, r))
                 Log(f"scaling {tag}: {method} {n} samples, {th} threads: {r['wall']:.1f} s "
@@ -756,6 +756,27 @@ def RayCeiling(S, names):
         w.writerows(out)
 
 
+def WriteIndex(S, names):
+    """bench/results/README.md: the summary, then every scene's plot and equal-time strip."""
+    a = S.a
+    lines = ["# Speed against error: results", "",
+             f"Written by `scripts/bench.sh{' --' + a.mode if a.mode != 'full' else ''}` "
+             "(scripts/bench.py); the machine and the run's time are in [machine.md](machine.md). "
+             "Scenes: `data/scenes/bench/` (scripts/bench_scenes.py). Per-run data: `<scene>.csv`; "
+             "per-stage breakdown: [breakdown.md](breakdown.md)."
+             + (" Scaling: [scaling.csv](scaling.csv), ![scaling](scaling.png)." if os.path.exists(
+                 os.path.join(a.out, "scaling.png")) else "")
+             + (" Ray ceiling: [raycap.csv](raycap.csv)." if os.path.exists(os.path.join(a.out, "raycap.csv")) else ""),
+             ""]
+    summ = open(os.path.join(a.out, "summary.md")).read().split("\n", 2)[2]
+    lines += [summ, ""]
+    for n in names:
+        tag = n + ("-shared" if a.shared else "")
+        lines += [f"## {tag}", "", f"![{tag}: time against error]({tag}-time-error.png)", "",
+                  f"![{tag}: equal-time images]({tag}-strip.png)", "", f"Data: [{tag}.csv]({tag}.csv)", ""]
+    open(os.path.join(a.out, "README.md"), "w").write("\n".join(lines))
+
+
 def SmokeCheck(a, names, runs):
     """The CTest bench_smoke: every output written, every run's error against the exact reference
     small (all methods approximate the same sum; at this size they are within a few %)."""
@@ -797,7 +818,7 @@ def main():
     a.mode = "quick" if a.quick else "smoke" if a.smoke else "full"
     a.mitsuba = not a.no_mitsuba and a.mode != "smoke"
     if a.mitsuba_spp is None:
-        a.mitsuba_spp = {"full": 1024, "quick": 128, "smoke": 16}[a.mode]
+        a.mitsuba_spp = {"full": 512, "quick": 128, "smoke": 16}[a.mode]
     if a.out is None:
         a.out = os.path.join(ROOT, "bench", "results") if a.mode == "full" else \
             os.path.join(ROOT, ".cache", "bench", a.mode, "results")
@@ -833,6 +854,8 @@ def main():
     if "raycap" in parts:
         RayCeiling(S, names)
     WriteMachine(S, started)
+    if os.path.exists(os.path.join(a.out, "summary.md")):
+        WriteIndex(S, names)
     Log(f"bench: wrote {a.out}")
     return 0
 

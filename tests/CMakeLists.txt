@@ -1,8 +1,8 @@
 # One GoogleTest executable per area, registered with CTest, all in the one list below (a test
 # whose file is missing or renamed fails the configuration instead of disappearing).
 # Labels (tests/README.md): "core" libdms, "host" pbrt_integration, "app" the apps and their
-# code (dms_render, dms_fit), "install" the package from outside, "heavy" long runs outside the
-# default suite (`ctest -L heavy`).
+# code (dms_render, dms_fit), "bench" the benchmark harness, "install" the package from outside,
+# "heavy" long runs outside the default suite (`ctest -L heavy`).
 find_package(GTest CONFIG REQUIRED)
 
 set(DMS_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
@@ -139,6 +139,43 @@ if(TARGET dms_fit)
   endif()
   add_test(NAME test_fit_app COMMAND test_fit --gtest_brief=1 --gtest_filter=${_app_filter})
   set_tests_properties(test_fit_app PROPERTIES LABELS app TIMEOUT 120)
+endif()
+
+# ---- bench: the harness of scripts/bench.sh ------------------------------------------------------
+# The harness of scripts/bench.sh (issue 14), never the study itself: the benchmark scenes are the
+# output of their generator, and the whole pipeline (reference, sweeps, tables, plots) runs on one
+# tiny problem (bench.sh --smoke: a 32x24 film, ~1500 surface samples, no Mitsuba; ~10-60 s).
+# Both need a Python 3 with numpy and matplotlib and are skipped (77) without one.
+if(TARGET dms_render)
+  find_program(DMS_BENCH_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  add_test(NAME bench_scenes_up_to_date
+    COMMAND sh -c "\"$0\" -c 'import numpy' 2>/dev/null || { echo 'skipped: no numpy'; exit 77; }; exec \"$0\" \"$1\" --check"
+            ${DMS_BENCH_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/bench_scenes.py)
+  set_tests_properties(bench_scenes_up_to_date PROPERTIES LABELS bench TIMEOUT 120 SKIP_RETURN_CODE 77)
+  add_test(NAME bench_smoke
+    COMMAND ${PROJECT_SOURCE_DIR}/scripts/bench.sh --smoke --build ${PROJECT_BINARY_DIR}
+            --out ${CMAKE_CURRENT_BINARY_DIR}/bench_smoke/results
+            --work ${CMAKE_CURRENT_BINARY_DIR}/bench_smoke)
+  set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 300 SKIP_RETURN_CODE 77
+    ENVIRONMENT "DMS_BENCH_PYTHON=${DMS_BENCH_PYTHON}")
+endif()
+
+# ---- heavy: pbrt-v4 with Integrator "dms" ---------------------------------------------------------
+# Integrator "dms" inside pbrt-v4 (issue 17, pbrt_integration/pbrt-v4/README.md): builds pbrt-v4
+# with scripts/build-pbrt-v4.sh from the tree in the environment variable PBRT_V4_SRC and compares
+# it with dms_render. Heavy (it builds pbrt-v4); skipped with a message (return code 77) when
+# PBRT_V4_SRC is not set.
+if(TARGET dms_render)
+  find_package(Python3 COMPONENTS Interpreter QUIET)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME pbrt_v4_integration
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/pbrt_v4/pbrt_v4_test.py
+              --dms-render $<TARGET_FILE:dms_render> --source-dir ${PROJECT_SOURCE_DIR}
+              --work-dir ${CMAKE_CURRENT_BINARY_DIR}/pbrt_v4
+              --shared-data "${DMS_SHARED_DATA_DIR}")
+    set_tests_properties(pbrt_v4_integration PROPERTIES LABELS heavy TIMEOUT 7200
+      SKIP_RETURN_CODE 77)
+  endif()
 endif()
 
 # ---- the installed package links from an outside project ----

@@ -263,6 +263,116 @@ int DefaultTerms(FitModel model) {
     return 1;
 }
 
+namespace {
+
+/// The fit radii and the model's log-scale bounds.
+struct FitProblem {
+    FitModel model;
+    int n;
+    std::vector<double> rho, ref;  ///< radii, R_d(rho) / total
+    double logLo, logHi;
+};
+
+/// The best of options.starts least-squares solves from spread initial scales (equal weights);
+/// not usable if none was (its termination: the last one's).
+Solve MultiStart(const FitProblem &pb, const ChannelFit &fit, const FitOptions &options) {
+    std::vector<double> sqrtLambda(pb.rho.size(), 1 / std::sqrt(double(pb.rho.size())));
+    Solve best;
+    best.cost = HUGE_VAL;
+    best.termination = "NO_USABLE_SOLUTION";
+    std::string lastTermination = best.termination;
+    for (int k = 0; k < options.starts; ++k) {
+        Solve start;
+        start.logScales = InitialLogScales(pb.model, pb.n, fit.rhoMin, fit.rhoMax, k);
+        for (double &v : start.logScales) v = std::clamp(v, pb.logLo, pb.logHi);
+        start.q.assign(pb.n, 1 / std::sqrt(double(pb.n)));
+        Solve s = SolveFrom(pb.model, pb.n, start, pb.rho, pb.ref, sqrtLambda, pb.logLo, pb.logHi,
+                            options.maxIterations);
+        lastTermination = s.termination;
+        if (s.usable && s.cost < best.cost) best = s;
+    }
+    if (!best.usable) best.termination = lastTermination;
+    return best;
+}
+
+/// Lawson's iteratively reweighted least squares toward the minimax fit (lambda_j *= |e_j|),
+/// from the least-squares solution `best`: the iterate with the smallest max error on the fit
+/// radii, with the total iterations and the least-squares termination.
+Solve MinimaxRefine(const FitProblem &pb, Solve best, const FitOptions &options) {
+    std::vector<double> w, sc;
+    auto maxError = [&](const Solve &s) {
+        double mx = 0;
+        TermsOf(s, pb.n, &w, &sc);
+        for (size_t j = 0; j < pb.rho.size(); ++j)
+            mx = std::max(mx, std::abs(EvaluateModel(pb.model, w, sc, pb.rho[j]) / pb.ref[j] - 1));
+        return mx;
+    };
+    double bestMax = maxError(best);
+    int totalIterations = best.iterations;
+    const std::string leastSquaresTermination = best.termination;
+    Solve current = best;
+    std::vector<double> lambda(pb.rho.size(), 1 / double(pb.rho.size())), sqrtLambda(pb.rho.size());
+    for (int round = 0; round < options.minimaxRounds; ++round) {
+        double sum = 0;
+        TermsOf(current, pb.n, &w, &sc);
+        for (size_t j = 0; j < pb.rho.size(); ++j) {
+            lambda[j] *= std::abs(EvaluateModel(pb.model, w, sc, pb.rho[j]) / pb.ref[j] - 1) + 1e-12;
+            sum += lambda[j];
+        }
+        for (size_t j = 0; j < pb.rho.size(); ++j) {
+            lambda[j] = std::max(lambda[j] / sum, 1e-6 / double(pb.rho.size()));
+            sqrtLambda[j] = std::sqrt(lambda[j]);
+        }
+        Solve s = SolveFrom(pb.model, pb.n, current, pb.rho, pb.ref, sqrtLambda, pb.logLo, pb.logHi,
+                            options.maxRoundIterations);
+        if (!s.usable) break;
+        totalIterations += s.iterations;
+        current = s;
+        const double mx = maxError(s);
+        if (mx < bestMax) {
+            bestMax = mx;
+            best = s;
+        }
+    }
+    best.iterations = totalIterations;
+    best.termination = leastSquaresTermination;
+    return best;
+}
+
+/// The solution's terms into *fit, sorted by scale (weights from q, summing to the total).
+void StoreTerms(const Solve &best, int n, double total, ChannelFit *fit) {
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return best.logScales[a] < best.logScales[b]; });
+    double qq = 0;
+    for (double v : best.q) qq += v * v;
+    for (int i : order) {
+        fit->scales.push_back(std::exp(best.logScales[i]));
+        fit->weights.push_back(n >= 2 ? total * best.q[i] * best.q[i] / qq : total);
+    }
+    fit->iterations = best.iterations;
+    fit->termination = best.termination;
+}
+
+/// The fit's quality, measured on a denser grid than the fit's.
+void MeasureQuality(const ChannelTarget &target, const FitOptions &options, ChannelFit *fit) {
+    double sumW = std::accumulate(fit->weights.begin(), fit->weights.end(), 0.0);
+    fit->energyRelError = sumW / target.total - 1;
+    double sq = 0, mx = 0;
+    std::vector<double> check = LogSpaced(fit->rhoMin, fit->rhoMax, options.checkRadii);
+    for (double r : check) {
+        double e = EvaluateModel(options.model, fit->weights, fit->scales, r) / target.Rd(r) - 1;
+        sq += e * e;
+        mx = std::max(mx, std::abs(e));
+    }
+    fit->maxRelError = mx;
+    fit->rmsRelError = std::sqrt(sq / double(check.size()));
+    fit->usable = std::isfinite(fit->maxRelError) && std::isfinite(fit->rmsRelError) &&
+                  std::isfinite(fit->energyRelError);
+}
+
+}  // namespace
+
 ChannelFit FitChannel(const ChannelTarget &target, const FitOptions &options) {
     std::string why;
     if (!options.IsValid(&why)) throw std::invalid_argument("FitChannel: " + why);
@@ -270,7 +380,6 @@ ChannelFit FitChannel(const ChannelTarget &target, const FitOptions &options) {
     if (!std::isfinite(target.total) || target.total < 0 || target.total > 1 + 1e-9)
         throw std::invalid_argument("FitChannel: the target's total diffuse reflectance " +
                                     std::to_string(target.total) + " is not in [0, 1]");
-    const FitModel model = options.model;
     const int n = options.terms;
     ChannelFit fit;
     fit.total = target.total;
@@ -290,104 +399,26 @@ ChannelFit FitChannel(const ChannelTarget &target, const FitOptions &options) {
         fit.termination = "NO_FIT_RANGE";
         return fit;
     }
-
-    std::vector<double> rho = LogSpaced(fit.rhoMin, fit.rhoMax, options.radii), ref(rho.size());
-    for (size_t j = 0; j < rho.size(); ++j) {
-        ref[j] = target.Rd(rho[j]) / target.total;
-        if (!(ref[j] > 0 && std::isfinite(ref[j]))) {
+    FitProblem pb{options.model, n, LogSpaced(fit.rhoMin, fit.rhoMax, options.radii), {}, 0, 0};
+    pb.ref.resize(pb.rho.size());
+    for (size_t j = 0; j < pb.rho.size(); ++j) {
+        pb.ref[j] = target.Rd(pb.rho[j]) / target.total;
+        if (!(pb.ref[j] > 0 && std::isfinite(pb.ref[j]))) {
             fit.termination = "REFERENCE_NOT_POSITIVE";
             return fit;
         }
     }
+    pb.logLo = std::log(fit.rhoMin * 1e-2);
+    pb.logHi = std::log(fit.rhoMax * 1e2);
+    if (pb.model == FitModel::GaussSum) pb.logLo *= 2, pb.logHi *= 2;  // variances: squared lengths
 
-    double logLo = std::log(fit.rhoMin * 1e-2), logHi = std::log(fit.rhoMax * 1e2);
-    if (model == FitModel::GaussSum) logLo *= 2, logHi *= 2;  // variances: squared lengths
-    std::vector<double> sqrtLambda(rho.size(), 1 / std::sqrt(double(rho.size())));
-    Solve best;
-    best.cost = HUGE_VAL;
-    std::string lastTermination = "NO_USABLE_SOLUTION";
-    for (int k = 0; k < options.starts; ++k) {
-        Solve start;
-        start.logScales = InitialLogScales(model, n, fit.rhoMin, fit.rhoMax, k);
-        for (double &v : start.logScales) v = std::clamp(v, logLo, logHi);
-        start.q.assign(n, 1 / std::sqrt(double(n)));
-        Solve s = SolveFrom(model, n, start, rho, ref, sqrtLambda, logLo, logHi,
-                            options.maxIterations);
-        lastTermination = s.termination;
-        if (s.usable && s.cost < best.cost) best = s;
-    }
+    Solve best = MultiStart(pb, fit, options);
     if (!best.usable) {
-        fit.termination = lastTermination;
+        fit.termination = best.termination;
         return fit;
     }
-    // Lawson's iteratively reweighted least squares toward the minimax fit: lambda_j *= |e_j|.
-    // Keep whichever iterate has the smallest max error on the fit radii.
-    std::vector<double> w, sc;
-    auto maxError = [&](const Solve &s) {
-        double mx = 0;
-        TermsOf(s, n, &w, &sc);
-        for (size_t j = 0; j < rho.size(); ++j)
-            mx = std::max(mx, std::abs(EvaluateModel(model, w, sc, rho[j]) / ref[j] - 1));
-        return mx;
-    };
-    double bestMax = maxError(best);
-    int totalIterations = best.iterations;
-    const std::string leastSquaresTermination = best.termination;
-    Solve current = best;
-    std::vector<double> lambda(rho.size(), 1 / double(rho.size()));
-    for (int round = 0; round < options.minimaxRounds; ++round) {
-        double sum = 0;
-        TermsOf(current, n, &w, &sc);
-        for (size_t j = 0; j < rho.size(); ++j) {
-            lambda[j] *= std::abs(EvaluateModel(model, w, sc, rho[j]) / ref[j] - 1) + 1e-12;
-            sum += lambda[j];
-        }
-        for (size_t j = 0; j < rho.size(); ++j) {
-            lambda[j] = std::max(lambda[j] / sum, 1e-6 / double(rho.size()));
-            sqrtLambda[j] = std::sqrt(lambda[j]);
-        }
-        Solve s = SolveFrom(model, n, current, rho, ref, sqrtLambda, logLo, logHi,
-                            options.maxRoundIterations);
-        if (!s.usable) break;
-        totalIterations += s.iterations;
-        current = s;
-        const double mx = maxError(s);
-        if (mx < bestMax) {
-            bestMax = mx;
-            best = s;
-        }
-    }
-    best.iterations = totalIterations;
-    best.termination = leastSquaresTermination;
-
-    // Weights from q, sorted by scale.
-    std::vector<int> order(n);
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(),
-              [&](int a, int b) { return best.logScales[a] < best.logScales[b]; });
-    double qq = 0;
-    for (double v : best.q) qq += v * v;
-    for (int i : order) {
-        fit.scales.push_back(std::exp(best.logScales[i]));
-        fit.weights.push_back(n >= 2 ? target.total * best.q[i] * best.q[i] / qq : target.total);
-    }
-    fit.iterations = best.iterations;
-    fit.termination = best.termination;
-
-    // Quality, measured on a denser grid than the fit's.
-    double sumW = std::accumulate(fit.weights.begin(), fit.weights.end(), 0.0);
-    fit.energyRelError = sumW / target.total - 1;
-    double sq = 0, mx = 0;
-    std::vector<double> check = LogSpaced(fit.rhoMin, fit.rhoMax, options.checkRadii);
-    for (double r : check) {
-        double e = EvaluateModel(model, fit.weights, fit.scales, r) / target.Rd(r) - 1;
-        sq += e * e;
-        mx = std::max(mx, std::abs(e));
-    }
-    fit.maxRelError = mx;
-    fit.rmsRelError = std::sqrt(sq / double(check.size()));
-    fit.usable = std::isfinite(fit.maxRelError) && std::isfinite(fit.rmsRelError) &&
-                 std::isfinite(fit.energyRelError);
+    StoreTerms(MinimaxRefine(pb, best, options), n, target.total, &fit);
+    MeasureQuality(target, options, &fit);
     return fit;
 }
 

@@ -61,6 +61,70 @@ double InitialLogit(double albedo) {
     return std::clamp(std::log(ap) - std::log1p(-ap), -kLogitBound + 1, kLogitBound - 1);
 }
 
+/// Solves Rd(alpha') = albedo (0 < albedo < 1) for the logit of alpha' with Ceres; false if
+/// Ceres found no usable solution. ch receives the iterations and the termination.
+bool SolveAlphaPrime(const FresnelMoments &moments, double albedo, InversionChannel *ch, double *ap,
+                     double *om) {
+    double x = InitialLogit(albedo);
+    ceres::Problem problem;
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<LogitResidual, 1, 1>(
+            new LogitResidual{moments, std::log(albedo) - std::log1p(-albedo)}),
+        nullptr, &x);
+    problem.SetParameterLowerBound(&x, 0, -kLogitBound);
+    problem.SetParameterUpperBound(&x, 0, kLogitBound);
+    ceres::Solver::Options options;
+    options.linear_solver_type = ceres::DENSE_QR;
+    options.max_num_iterations = 200;
+    options.function_tolerance = 1e-16;
+    options.gradient_tolerance = 1e-20;
+    options.parameter_tolerance = 1e-16;
+    options.num_threads = 1;
+    options.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(options, &problem, &summary);
+    ch->iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
+    ch->termination = ceres::TerminationTypeToString(summary.termination_type);
+    if (!summary.IsSolutionUsable() || !std::isfinite(x)) return false;
+    const double e = std::exp(-x);
+    *om = e / (1 + e);
+    *ap = 1 / (1 + e);
+    return true;
+}
+
+/// Forward check with the library (the single source of truth for the profile): the albedo and
+/// mfp that the inverted coefficients give, and the library's own bisection, per channel;
+/// result->ok unless one is off.
+void ForwardCheck(const std::array<double, 3> &albedo, const std::array<double, 3> &mfp, double eta,
+                  MeanFreePathKind kind, const MediumCoefficientsDouble &coeffs, InversionResult *result) {
+    DiffuseInversionOptions lib;
+    lib.mfpKind = kind;
+    const DiffuseAppearance fwd = DiffuseFromCoefficients(coeffs, lib);
+    const MediumCoefficientsDouble bisect = CoefficientsFromDiffuse(albedo, mfp, eta, lib);
+    std::ostringstream why;
+    why.precision(6);
+    for (int c = 0; c < 3; ++c) {
+        InversionChannel &ch = result->channels[c];
+        ch.albedoForward = fwd.albedo[c];
+        ch.mfpForward = fwd.mfp[c];
+        const double denom = std::min(albedo[c], 1 - albedo[c]);
+        const double diff = std::abs(fwd.albedo[c] - albedo[c]);
+        ch.albedoError = denom > 0 ? diff / denom : diff;
+        ch.mfpRelError = std::abs(fwd.mfp[c] - mfp[c]) / mfp[c];
+        const double st = bisect.sigma_a[c] + bisect.sigma_s_prime[c];
+        ch.alphaPrimeBisection = st > 0 ? bisect.sigma_s_prime[c] / st : 0;
+        if (!(ch.albedoError <= 1e-8))
+            why << " channel " << c << ": forward albedo " << fwd.albedo[c] << " vs target "
+                << albedo[c] << ";";
+        if (!(ch.mfpRelError <= 1e-10))
+            why << " channel " << c << ": forward mfp " << fwd.mfp[c] << " vs target " << mfp[c]
+                << ";";
+    }
+    result->message = why.str();
+    result->ok = result->message.empty();
+    if (!result->ok) result->message = "forward check failed:" + result->message;
+}
+
 }  // namespace
 
 InversionResult InvertAppearance(const std::array<double, 3> &albedo,
@@ -88,35 +152,10 @@ InversionResult InvertAppearance(const std::array<double, 3> &albedo,
             ap = albedo[c];
             om = 1 - albedo[c];
             ch.termination = "EXACT";
-        } else {
-            double x = InitialLogit(albedo[c]);
-            ceres::Problem problem;
-            problem.AddResidualBlock(
-                new ceres::AutoDiffCostFunction<LogitResidual, 1, 1>(
-                    new LogitResidual{moments, std::log(albedo[c]) - std::log1p(-albedo[c])}),
-                nullptr, &x);
-            problem.SetParameterLowerBound(&x, 0, -kLogitBound);
-            problem.SetParameterUpperBound(&x, 0, kLogitBound);
-            ceres::Solver::Options options;
-            options.linear_solver_type = ceres::DENSE_QR;
-            options.max_num_iterations = 200;
-            options.function_tolerance = 1e-16;
-            options.gradient_tolerance = 1e-20;
-            options.parameter_tolerance = 1e-16;
-            options.num_threads = 1;
-            options.logging_type = ceres::SILENT;
-            ceres::Solver::Summary summary;
-            ceres::Solve(options, &problem, &summary);
-            ch.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
-            ch.termination = ceres::TerminationTypeToString(summary.termination_type);
-            if (!summary.IsSolutionUsable() || !std::isfinite(x)) {
-                result.message = "channel " + std::to_string(c) + ": Ceres found no solution (" +
-                                 ch.termination + ")";
-                return result;
-            }
-            const double e = std::exp(-x);
-            om = e / (1 + e);
-            ap = 1 / (1 + e);
+        } else if (!SolveAlphaPrime(moments, albedo[c], &ch, &ap, &om)) {
+            result.message = "channel " + std::to_string(c) + ": Ceres found no solution (" +
+                             ch.termination + ")";
+            return result;
         }
         double sigma_tp = 1 / mfp[c];
         if (kind == MeanFreePathKind::Diffuse) sigma_tp /= std::sqrt(3 * om / (1 + om));
@@ -127,33 +166,7 @@ InversionResult InvertAppearance(const std::array<double, 3> &albedo,
         coeffs.sigma_s_prime[c] = ch.sigma_s_prime;
     }
 
-    // Forward check with the library (the single source of truth for the profile).
-    DiffuseInversionOptions lib;
-    lib.mfpKind = kind;
-    const DiffuseAppearance fwd = DiffuseFromCoefficients(coeffs, lib);
-    const MediumCoefficientsDouble bisect = CoefficientsFromDiffuse(albedo, mfp, eta, lib);
-    std::ostringstream why;
-    why.precision(6);
-    for (int c = 0; c < 3; ++c) {
-        InversionChannel &ch = result.channels[c];
-        ch.albedoForward = fwd.albedo[c];
-        ch.mfpForward = fwd.mfp[c];
-        const double denom = std::min(albedo[c], 1 - albedo[c]);
-        const double diff = std::abs(fwd.albedo[c] - albedo[c]);
-        ch.albedoError = denom > 0 ? diff / denom : diff;
-        ch.mfpRelError = std::abs(fwd.mfp[c] - mfp[c]) / mfp[c];
-        const double st = bisect.sigma_a[c] + bisect.sigma_s_prime[c];
-        ch.alphaPrimeBisection = st > 0 ? bisect.sigma_s_prime[c] / st : 0;
-        if (!(ch.albedoError <= 1e-8))
-            why << " channel " << c << ": forward albedo " << fwd.albedo[c] << " vs target "
-                << albedo[c] << ";";
-        if (!(ch.mfpRelError <= 1e-10))
-            why << " channel " << c << ": forward mfp " << fwd.mfp[c] << " vs target " << mfp[c]
-                << ";";
-    }
-    result.message = why.str();
-    result.ok = result.message.empty();
-    if (!result.ok) result.message = "forward check failed:" + result.message;
+    ForwardCheck(albedo, mfp, eta, kind, coeffs, &result);
     return result;
 }
 

@@ -96,6 +96,51 @@ FitJob FitJobFromArgs(const FitArgs &a) {
     return job;
 }
 
+namespace {
+
+/// Channel i of the profile file from its fit (optical units) and sigma_t' (to scene units).
+ProfileFileChannel FileChannel(const FitJob &job, const ChannelFit &fit, double st, double total, int i) {
+    const MediumCoefficientsDouble &c = job.coefficients;
+    ProfileFileChannel ch;
+    ch.weights = fit.weights;
+    ch.scales = ScalesToSceneUnits(job.options.model, fit.scales, st);
+    ch.meanFreePath = 1 / st;
+    ch.sigma_a = c.sigma_a[i];
+    ch.sigma_s_prime = c.sigma_s_prime[i];
+    ch.referenceTotal = total;
+    ch.quality.maxRelError = fit.maxRelError;
+    ch.quality.rmsRelError = fit.rmsRelError;
+    ch.quality.energyRelError = fit.energyRelError;
+    ch.quality.radiusMin = fit.rhoMin / st;
+    ch.quality.radiusMax = fit.rhoMax / st;
+    ch.quality.iterations = fit.iterations;
+    ch.quality.termination = fit.termination;
+    return ch;
+}
+
+/// Independent check in scene units through the library's evaluation of the file content:
+/// r->libraryMaxRelError per channel; the channels beyond the tolerance described in *fail.
+void CheckInSceneUnits(const FitJob &job, FitJobResult *r, std::ostringstream *fail) {
+    const ProfileFile &f = r->file;
+    const DiffusionProfile fitted = DiffusionProfile::FromFitted(f.Params());
+    const DiffusionProfile scene = DiffusionProfile::Create(ProfileModel::BetterDipole, job.coefficients);
+    for (int i = 0; i < 3; ++i) {
+        if (r->fits[i].zero) continue;
+        double mx = 0;
+        for (double rr : LogGrid(f.channels[i].quality.radiusMin, f.channels[i].quality.radiusMax,
+                                 job.options.checkRadii)) {
+            const double want = scene.RdDouble(rr)[i], got = fitted.RdDouble(rr)[i];
+            mx = std::max(mx, want > 0 ? std::abs(got / want - 1) : HUGE_VAL);
+        }
+        r->libraryMaxRelError[i] = mx;
+        if (!(mx <= r->maxRelErrorTolerance))
+            *fail << " channel " << kChannel[i] << ": library check max relative error " << mx
+                  << " exceeds " << r->maxRelErrorTolerance << ";";
+    }
+}
+
+}  // namespace
+
 FitJobResult RunFitJob(const FitJob &job) {
     std::string why;
     if (!job.options.IsValid(&why)) throw std::invalid_argument(why);
@@ -136,21 +181,7 @@ FitJobResult RunFitJob(const FitJob &job) {
         ChannelTarget target{[&ref, i](double rho) { return ref.RdDouble(rho)[i]; }, totals[i]};
         ChannelFit &fit = r.fits[i];
         fit = FitChannel(target, job.options);
-        const double st = r.sigma_t_prime[i];
-        ProfileFileChannel &ch = f.channels[i];
-        ch.weights = fit.weights;
-        ch.scales = ScalesToSceneUnits(job.options.model, fit.scales, st);
-        ch.meanFreePath = 1 / st;
-        ch.sigma_a = c.sigma_a[i];
-        ch.sigma_s_prime = c.sigma_s_prime[i];
-        ch.referenceTotal = totals[i];
-        ch.quality.maxRelError = fit.maxRelError;
-        ch.quality.rmsRelError = fit.rmsRelError;
-        ch.quality.energyRelError = fit.energyRelError;
-        ch.quality.radiusMin = fit.rhoMin / st;
-        ch.quality.radiusMax = fit.rhoMax / st;
-        ch.quality.iterations = fit.iterations;
-        ch.quality.termination = fit.termination;
+        f.channels[i] = FileChannel(job, fit, r.sigma_t_prime[i], totals[i], i);
         if (!fit.usable) {
             fail << " channel " << kChannel[i] << ": no usable fit (" << fit.termination << ");";
             continue;
@@ -172,22 +203,7 @@ FitJobResult RunFitJob(const FitJob &job) {
         r.message = "invalid fitted profile: " + why;
         return r;
     }
-    // Independent check in scene units through the library's evaluation of the file content.
-    const DiffusionProfile fitted = DiffusionProfile::FromFitted(f.Params());
-    const DiffusionProfile scene = DiffusionProfile::Create(ProfileModel::BetterDipole, c);
-    for (int i = 0; i < 3; ++i) {
-        if (r.fits[i].zero) continue;
-        double mx = 0;
-        for (double rr : LogGrid(f.channels[i].quality.radiusMin, f.channels[i].quality.radiusMax,
-                                 job.options.checkRadii)) {
-            const double want = scene.RdDouble(rr)[i], got = fitted.RdDouble(rr)[i];
-            mx = std::max(mx, want > 0 ? std::abs(got / want - 1) : HUGE_VAL);
-        }
-        r.libraryMaxRelError[i] = mx;
-        if (!(mx <= r.maxRelErrorTolerance))
-            fail << " channel " << kChannel[i] << ": library check max relative error " << mx
-                 << " exceeds " << r.maxRelErrorTolerance << ";";
-    }
+    CheckInSceneUnits(job, &r, &fail);
     r.message = fail.str();
     r.ok = r.message.empty();
     if (!r.ok) r.message = "fit outside tolerance in scene units:" + r.message;

@@ -307,12 +307,12 @@ Vec3f InBox(const Bounds3f &b, std::mt19937 &g) {
 
 }  // namespace
 
-// DiffusionProfile::KernelUpperBound(box, cone, box, cone), the bound Eq. 4 (per hierarchy node,
-// the camera sample's exact normal) and the other passes evaluate when they know the normals:
-// a true upper bound of the kernel over every position in both boxes and every normal in both
-// cones. Brute force over random and adversarial configurations - flat and thick boxes, exact,
-// narrow, wide and unknown cones, normals on the cone boundary turned towards or away from the
-// other point, x_o inside the incident box - each followed by a local search for the maximum.
+// The cluster bound as pass 2's normal cones use it (KernelUpperBound(KernelPairRangeOf(x_o,
+// n_o, box, cone)) for a hierarchy node's box and cone against a camera sample's exact position
+// and normal, no thickness): a true upper bound of the kernel over every position in the box and
+// every normal in the cone. Brute force over random and adversarial configurations - flat and
+// thick boxes, exact, narrow, wide and unknown cones, normals on the cone boundary turned towards
+// or away from x_o, x_o inside the box - each followed by a local search for the maximum.
 TEST(KernelGeometry, ConeBoundHoldsByBruteForce) {
     std::mt19937 g(23);
     std::uniform_real_distribution<float> u(0, 1);
@@ -326,26 +326,22 @@ TEST(KernelGeometry, ConeBoundHoldsByBruteForce) {
             Vec3f ext(mfp * 4 * u(g), mfp * 4 * u(g), mfp * 4 * u(g));
             if (t % 3 == 0) ext[t % 2] = 0;
             Bounds3f inc(c - ext * 0.5f, c + ext * 0.5f);
-            // Exit: a point (a camera sample), sometimes inside the incident box, or a box.
+            // Exit: a point (a camera sample), sometimes inside the incident box.
             Bounds3f ex;
-            if (t % 5 == 4) {
-                Vec3f e2(mfp * 2 * u(g), mfp * 2 * u(g), mfp * 2 * u(g));
-                Vec3f c2 = RandomUnit(g) * (mfp * 20 * u(g));
-                ex = Bounds3f(c2 - e2 * 0.5f, c2 + e2 * 0.5f);
-            } else if (t % 7 == 3) {
+            if (t % 7 == 3) {
                 ex = Bounds3f(InBox(inc, g));
             } else {
                 ex = Bounds3f(RandomUnit(g) * (mfp * 10 * std::pow(u(g), 2.f)));
             }
-            const float hi = halfAngles[t % 7], ho = t % 5 == 4 ? halfAngles[(t / 7) % 7] : 0.f;
+            const float hi = halfAngles[t % 7], ho = 0.f;
             Vec3f ai = RandomUnit(g), ao = RandomUnit(g);
             if (t % 11 == 5) ao = ai;       // same facing (a plane, a gentle curve)
             if (t % 11 == 6) ao = -ai;      // opposite faces
-            NormalCone ci{ai, hi >= 3.14159f ? -1.f : std::cos(hi)};
-            NormalCone co{ao, ho >= 3.14159f ? -1.f : std::cos(ho)};
-            if (t % 13 == 12) ci = NormalCone::Any();
-            const float hiEff = ci.cosAngle <= -1 ? 3.1416f : hi, hoEff = co.cosAngle <= -1 ? 3.1416f : ho;
-            const RGB bound = p.KernelUpperBound(inc, ci, ex, co);
+            DirectionCone ci{ai, hi};
+            if (t % 13 == 12) ci.halfAngle = 4.f;  // every direction
+            const bool any = ci.halfAngle >= 3.14159f;
+            const float hiEff = any ? 3.1416f : hi, hoEff = ho;
+            const RGB bound = p.KernelUpperBound(KernelPairRangeOf(ex.pMin, ao, inc, ci));
             const float dist = std::sqrt(DistanceSquared(inc, ex));
             const RGB loose = p.KernelUpperBound(dist);
             for (int k = 0; k < 3; ++k) {
@@ -365,7 +361,7 @@ TEST(KernelGeometry, ConeBoundHoldsByBruteForce) {
                 case 3: ni = ClosestInCone(ai, hiEff, -dir); no = ClosestInCone(ao, hoEff, -dir); break;
                 default: ni = ClosestInCone(ai, hiEff, dir); no = ClosestInCone(ao, hoEff, ai); break;
                 }
-                if (ci.cosAngle <= -1 && mode % 5 == 0) ni = RandomUnit(g);
+                if (any && mode % 5 == 0) ni = RandomUnit(g);
                 return std::pair<Vec3f, Vec3f>(ni, no);
             };
             struct Best {
@@ -398,7 +394,7 @@ TEST(KernelGeometry, ConeBoundHoldsByBruteForce) {
                     xo = Max(Min(xo, ex.pMax), ex.pMin);
                     Vec3f ni = ClosestInCone(ai, hiEff, b.ni + RandomUnit(g) * (0.3f * u(g)));
                     Vec3f no = ClosestInCone(ao, hoEff, b.no + RandomUnit(g) * (0.3f * u(g)));
-                    if (ci.cosAngle <= -1) ni = Normalize(b.ni + RandomUnit(g) * (0.3f * u(g)));
+                    if (any) ni = Normalize(b.ni + RandomUnit(g) * (0.3f * u(g)));
                     const double before = best[k].v;
                     if (!check(xi, ni, xo, no)) return;
                     if (best[k].v > before) b = best[k];
@@ -420,8 +416,7 @@ TEST(KernelGeometry, ConeBoundIsTightOnAPlane) {
             const float d = r * mfp;
             // A node of size mfp in the plane z = 0, its near edge at distance d from x_o.
             Bounds3f node(Vec3f(d, -0.5f * mfp, 0), Vec3f(d + mfp, 0.5f * mfp, 0));
-            const RGB cone = p.KernelUpperBound(node, NormalCone::Exact(n), Bounds3f(Vec3f(0, 0, 0)),
-                                                NormalCone::Exact(n));
+            const RGB cone = p.KernelUpperBound(KernelPairRangeOf(Vec3f(0, 0, 0), n, node, DirectionCone{n, 0.f}));
             const RGB rd = p.RdUpperBound(d), all = p.KernelUpperBound(d);
             for (int c = 0; c < 3; ++c) {
                 EXPECT_LE(cone[c], rd[c] * 1.01f + 1e-30f) << "r " << r << " c " << c;

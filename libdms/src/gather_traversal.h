@@ -14,7 +14,7 @@
 // Tree concept (all const, by node index):
 //   uint32_t Root() ; bool IsLeaf(n) ; uint32_t Child(n, 0|1) ; const Bounds3f &Bounds(n) ;
 //   float Area(n) ; RGB Phi(n) ; Vec3f Rep(n) ; Vec3f RepN(n) (mean normal) ;
-//   float ConeCos(n) (cosine of the half angle of the normal cone around RepN) ;
+//   float ConeAngle(n) (half angle of the normal cone around RepN, radians; >= pi: every normal) ;
 //   uint32_t Begin(n), End(n) (leaf sample range) ; Vec3f SampleP(j) ; Vec3f SampleN(j) ;
 //   RGB SampleFlux(j) (= E_j A_j)
 // Criterion concept:
@@ -30,6 +30,7 @@
 #include <limits>
 #include <vector>
 
+#include <dms/gather_kernel.h>
 #include <dms/geometry.h>
 #include <dms/profile.h>
 #include <dms/spectrum.h>
@@ -38,11 +39,12 @@
 
 namespace dms::detail {
 
-/// Eq. 4: score = max channel of K_ub(C, x) * Phi_C. Planar kernel: K_ub = R_d's bound at
-/// dist(x, box_C) (tabulated). Oriented kernel: the bound over the node's box and normal cone
-/// (mean normal, coneCos) and the camera sample's exact position and normal
-/// (DiffusionProfile::KernelUpperBound(box, cone, box, cone)), at most the tabulated bound over
-/// every normal, which admits transmission everywhere and refines far more than the error needs.
+/// Eq. 4: score = max channel of K_ub(C, x) * Phi_C. The cheap bound: the kernel's bound over
+/// every normal at dist(x, box_C) (tabulated from d^2, rd_bound_table.h; for the planar kernel
+/// R_d's bound). With `cone` (oriented kernel) the tight bound for nodes the cheap one would
+/// refine: DiffusionProfile::KernelUpperBound(KernelPairRangeOf(x, n_x, box_C, cone_C)), the
+/// node's box and normal cone (mean normal, half angle) against the camera sample's exact
+/// position and normal - the same bound Arbree's Eq. 6 uses.
 /// Threshold: `absolute` (in the units of the gather sum Mo, i.e. radiance / exit factor) or
 /// `relative` * max channel of the running estimate.
 struct Eq4Criterion {
@@ -57,20 +59,23 @@ struct Eq4Criterion {
     float floor = 0;  ///< relative mode: the estimate counts as at least this (units of Mo)
     /// The cheap bound: over every normal, at the distance (tabulated).
     template <class Tree> float Score(const Tree &t, uint32_t n, Vec3f x, Vec3f) const {
-        float d = std::sqrt(DistanceSquared(x, t.Bounds(n)));
-        return MaxComponent((bound ? (*bound)(d) : profile->KernelUpperBound(d)) * t.Phi(n));
+        const float d2 = DistanceSquared(x, t.Bounds(n));
+        return MaxComponent((bound ? bound->AtSquared(d2) : profile->KernelUpperBound(std::sqrt(d2))) * t.Phi(n));
     }
     bool Tightens() const { return cone; }
     /// The tight bound, evaluated only for nodes the cheap one would refine.
     template <class Tree> float TightScore(const Tree &t, uint32_t n, Vec3f x, Vec3f nx) const {
-        return MaxComponent(profile->KernelUpperBound(t.Bounds(n), NormalCone{t.RepN(n), t.ConeCos(n)},
-                                                      Bounds3f(x), NormalCone::Exact(nx)) *
-                            t.Phi(n));
+        const DirectionCone normals{t.RepN(n), t.ConeAngle(n)};
+        return MaxComponent(profile->KernelUpperBound(KernelPairRangeOf(x, nx, t.Bounds(n), normals)) * t.Phi(n));
     }
     float Threshold(const RGB &estimate) const {
         return relativeMode ? delta * std::max(MaxComponent(estimate), floor) : delta;
     }
     bool DependsOnEstimate() const { return relativeMode && delta > 0; }
+    /// Relative mode: the priority queue refines against this multiple of the threshold only
+    /// (Gather's phase 1), the rest is depth-first against the threshold of that cut's estimate.
+    float estimateSlack = 1;
+    float EstimateSlack() const { return estimateSlack; }
 };
 
 /// Eq. 5 (Jensen & Buhler / pbrt-v2): accept when A_C / |x - P_C|^2 < maxError and x is outside
@@ -94,6 +99,7 @@ struct MsaCriterion {
         return std::nextafter(maxError, -std::numeric_limits<float>::infinity());
     }
     bool DependsOnEstimate() const { return false; }
+    float EstimateSlack() const { return 1; }
 };
 
 struct GatherWork {
@@ -104,21 +110,81 @@ struct GatherWork {
         bool tight = false;  ///< score is the criterion's tight bound
     };
     std::vector<Entry> heap;
+    std::vector<uint32_t> stack;
 };
 
+/// sum_j K(x - x_j, n_j, nx) E_j A_j over the samples of leaf n.
+template <class Tree>
+RGB LeafSum(const Tree &tree, const DiffusionProfile &profile, uint32_t n, Vec3f x, Vec3f nx) {
+    RGB sum;
+    for (uint32_t j = tree.Begin(n); j < tree.End(n); ++j)
+        sum += profile.Kernel(x - tree.SampleP(j), tree.SampleN(j), nx) * tree.SampleFlux(j);
+    return sum;
+}
+
+/// Depth-first refinement of the subtrees whose roots are on `stack` (popped from the back)
+/// against the constant threshold `thr`: a node is accepted when its score (or its tight score)
+/// is at most thr, and its estimate - the only kernel evaluation it costs - is added to *sum;
+/// else a leaf adds its samples exactly and an inner node is replaced by its children (left
+/// first). Every node popped and every sample summed counts in *count.
+template <class Tree, class Criterion>
+void RefineDepthFirst(const Tree &tree, const DiffusionProfile &profile, Vec3f x, Vec3f nx,
+                      const Criterion &crit, float thr, std::vector<uint32_t> &stack, RGB *sum,
+                      int64_t *count) {
+    while (!stack.empty()) {
+        const uint32_t n = stack.back();
+        stack.pop_back();
+        ++*count;
+        if (crit.Score(tree, n, x, nx) <= thr || (crit.Tightens() && crit.TightScore(tree, n, x, nx) <= thr)) {
+            *sum += profile.Kernel(x - tree.Rep(n), tree.RepN(n), nx) * tree.Phi(n);
+        } else if (tree.IsLeaf(n)) {
+            for (uint32_t j = tree.Begin(n); j < tree.End(n); ++j)
+                *sum += profile.Kernel(x - tree.SampleP(j), tree.SampleN(j), nx) * tree.SampleFlux(j);
+            *count += tree.End(n) - tree.Begin(n);
+        } else {
+            stack.push_back(tree.Child(n, 1));
+            stack.push_back(tree.Child(n, 0));
+        }
+    }
+}
+
 /// The gather sum Mo = sum_C (accepted) K(x - P_C, n_C, nx) Phi_C + sum_leaves sum_j K(x - x_j,
-/// n_j, nx) E_j A_j for camera point x with normal nx. `nodes` (optional) accumulates the number of nodes visited and samples
-/// summed exactly.
+/// n_j, nx) E_j A_j for camera point x with normal nx. `visited` (optional) accumulates the
+/// number of nodes visited and samples summed exactly.
+///
+/// Constant threshold (!crit.DependsOnEstimate()): one depth-first refinement from the root.
+/// Threshold relative to the estimate: two phases, so that the priority queue - and the kernel
+/// evaluation of every node it holds, refined or not - is paid only for a small cut:
+///   1. lightcuts-style refinement with the max-heap against the coarse threshold
+///      crit.EstimateSlack() * Threshold(running estimate), which gives the estimate Mo_est of
+///      that cut (within about the slack times delta of Mo);
+///   2. the threshold is frozen at thr = Threshold(Mo_est): every node of the phase-1 cut whose
+///      score is at most thr is accepted with the estimate phase 1 computed, the others are
+///      refined depth-first against thr (RefineDepthFirst).
+/// So every node costs one bound, and only the accepted ones (and the phase-1 cut) a kernel
+/// evaluation; the result is a fixed function of the tree, x and the criterion (the heap's
+/// order is total: ties broken by node index), whatever the thread count.
 template <class Tree, class Criterion>
 RGB Gather(const Tree &tree, const DiffusionProfile &profile, Vec3f x, Vec3f nx, const Criterion &crit,
            GatherWork &work, int64_t *visited) {
+    int64_t count = 0;
+    RGB result;
+    auto &stack = work.stack;
+    stack.clear();
+    if (!crit.DependsOnEstimate()) {
+        stack.push_back(tree.Root());
+        RefineDepthFirst(tree, profile, x, nx, crit, crit.Threshold(RGB()), stack, &result, &count);
+        if (visited) *visited += count;
+        return result;
+    }
+    // Phase 1: the coarse cut, refined in order of decreasing score.
     auto &heap = work.heap;
     heap.clear();
     auto less = [](const GatherWork::Entry &a, const GatherWork::Entry &b) {
         return a.score < b.score || (a.score == b.score && a.node > b.node);
     };
-    int64_t count = 0;
-    auto push = [&](uint32_t n, RGB &total) {
+    RGB total, exact;
+    auto push = [&](uint32_t n) {
         GatherWork::Entry e;
         e.node = n;
         e.score = crit.Score(tree, n, x, nx);
@@ -128,37 +194,11 @@ RGB Gather(const Tree &tree, const DiffusionProfile &profile, Vec3f x, Vec3f nx,
         std::push_heap(heap.begin(), heap.end(), less);
         ++count;
     };
-    RGB total, exact;
-    if (!crit.DependsOnEstimate()) {
-        // Constant threshold: the accepted set does not depend on the order, so a depth-first
-        // stack does the same work without heap operations.
-        const float thr = crit.Threshold(RGB());
-        RGB result;
-        auto &stack = work.heap;
-        stack.push_back({0.f, tree.Root(), RGB(), false});
-        while (!stack.empty()) {
-            uint32_t n = stack.back().node;
-            stack.pop_back();
-            ++count;
-            if (crit.Score(tree, n, x, nx) <= thr ||
-                (crit.Tightens() && crit.TightScore(tree, n, x, nx) <= thr)) {
-                result += profile.Kernel(x - tree.Rep(n), tree.RepN(n), nx) * tree.Phi(n);
-            } else if (tree.IsLeaf(n)) {
-                for (uint32_t j = tree.Begin(n); j < tree.End(n); ++j)
-                    result += profile.Kernel(x - tree.SampleP(j), tree.SampleN(j), nx) * tree.SampleFlux(j);
-                count += tree.End(n) - tree.Begin(n);
-            } else {
-                stack.push_back({0.f, tree.Child(n, 1), RGB(), false});
-                stack.push_back({0.f, tree.Child(n, 0), RGB(), false});
-            }
-        }
-        if (visited) *visited += count;
-        return result;
-    }
-    push(tree.Root(), total);
+    const float slack = crit.EstimateSlack();
+    push(tree.Root());
     while (!heap.empty()) {
         const GatherWork::Entry &top = heap.front();
-        if (top.score <= crit.Threshold(total)) break;
+        if (top.score <= slack * crit.Threshold(total)) break;
         std::pop_heap(heap.begin(), heap.end(), less);
         GatherWork::Entry e = heap.back();
         heap.pop_back();
@@ -176,20 +216,37 @@ RGB Gather(const Tree &tree, const DiffusionProfile &profile, Vec3f x, Vec3f nx,
         }
         total = total - e.estimate;
         if (tree.IsLeaf(e.node)) {
-            RGB sum;
-            for (uint32_t j = tree.Begin(e.node); j < tree.End(e.node); ++j)
-                sum += profile.Kernel(x - tree.SampleP(j), tree.SampleN(j), nx) * tree.SampleFlux(j);
+            const RGB sum = LeafSum(tree, profile, e.node, x, nx);
             count += tree.End(e.node) - tree.Begin(e.node);
             exact += sum;
             total += sum;
         } else {
-            push(tree.Child(e.node, 0), total);
-            push(tree.Child(e.node, 1), total);
+            push(tree.Child(e.node, 0));
+            push(tree.Child(e.node, 1));
         }
     }
-    // Recompute the sum from the final cut (the running total drifts by the subtractions).
-    RGB result = exact;
-    for (const GatherWork::Entry &e : heap) result += e.estimate;
+    // The estimate of the phase-1 cut, recomputed (the running total drifts by the subtractions).
+    RGB estimate = exact;
+    for (const GatherWork::Entry &e : heap) estimate += e.estimate;
+    if (slack <= 1) {  // phase 1 already refined against the final threshold
+        if (visited) *visited += count;
+        return estimate;
+    }
+    // Phase 2: every node of the cut against the frozen threshold, in heap-array order.
+    const float thr = crit.Threshold(estimate);
+    result = exact;
+    for (const GatherWork::Entry &e : heap) {
+        if (e.score <= thr || (crit.Tightens() && !e.tight && crit.TightScore(tree, e.node, x, nx) <= thr)) {
+            result += e.estimate;
+        } else if (tree.IsLeaf(e.node)) {
+            result += LeafSum(tree, profile, e.node, x, nx);
+            count += tree.End(e.node) - tree.Begin(e.node);
+        } else {
+            stack.push_back(tree.Child(e.node, 1));
+            stack.push_back(tree.Child(e.node, 0));
+            RefineDepthFirst(tree, profile, x, nx, crit, thr, stack, &result, &count);
+        }
+    }
     if (visited) *visited += count;
     return result;
 }

@@ -3,7 +3,9 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -33,7 +35,10 @@ struct TreeAccess {
     RGB Phi(uint32_t n) const { return nodes[n].flux; }
     Vec3f Rep(uint32_t n) const { return nodes[n].p; }
     Vec3f RepN(uint32_t n) const { return nodes[n].n; }
-    float ConeCos(uint32_t n) const { return nodes[n].coneCos; }
+    float ConeAngle(uint32_t n) const {
+        const float c = nodes[n].coneCos;
+        return c > -1 ? std::acos(c) : std::numbers::pi_v<float>;
+    }
     uint32_t Begin(uint32_t n) const { return nodes[n].first; }
     uint32_t End(uint32_t n) const { return nodes[n].first + nodes[n].count; }
     Vec3f SampleP(uint32_t j) const { return samples[j].p; }
@@ -55,6 +60,11 @@ RGB GatherWith(const TreeAccess &t, const DiffusionProfile &profile,
     c.cone = s.normalCones && profile.Geometry() == KernelGeometry::Oriented;
     c.relativeMode = s.relative;
     c.floor = s.floor;
+    static const float slackEnv = [] {
+        const char *e = std::getenv("DMS_ESTIMATE_SLACK");
+        return e ? float(std::atof(e)) : 1.f;
+    }();
+    c.estimateSlack = slackEnv;
     if (s.relative)
         c.delta = s.threshold;
     else  // bound on radiance = exitFactor * bound on Mo

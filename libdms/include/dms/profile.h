@@ -47,16 +47,6 @@ enum class KernelGeometry {
     Oriented
 };
 
-/// A cone of unit normals: every direction within the angle acos(cosAngle) of the unit `axis`
-/// (the normals of a set of samples, e.g. a SampleNode's mean normal and coneCos). cosAngle 1:
-/// exactly the axis; cosAngle <= -1, or a zero / non-unit axis: every direction.
-struct NormalCone {
-    Vec3f axis;
-    float cosAngle = -1.f;
-    static NormalCone Exact(Vec3f n) { return {n, 1.f}; }
-    static NormalCone Any() { return {Vec3f(0.f, 0.f, 0.f), -1.f}; }
-};
-
 /// Reduced medium coefficients in float, as a renderer stores them. All per channel.
 struct MediumCoefficients {
     RGB sigma_a;        ///< absorption coefficient, 1/scene-unit, >= 0
@@ -202,32 +192,6 @@ class DiffusionProfile {
     /// kPhi e^{-s a}/a + kE ((1 + s a) e^{-s a}/a^2 + (1 + s b) e^{-s b}/b^2), rounded up; plus
     /// RdUpperBound(dist) within a footprint's switch distance. Non-increasing in dist.
     RGB KernelUpperBound(float dist) const;
-    /// Upper bound of Kernel(x_o - x_i, n_i, n_o) over every incident sample x_i in the box
-    /// `incident` with normal n_i in the cone `ni`, and every exit point x_o in `exit` with n_o
-    /// in `no` (a camera sample: Bounds3f(x), NormalCone::Exact(n)). What the passes' bounds use
-    /// when they know the normals (Eq. 4 per hierarchy node, Eq. 6, the maximal BSSRDF vector):
-    /// the same configuration-free bound KernelUpperBound(dist) over all normals admits the
-    /// transmission kernel of opposite normals everywhere and so is loose by about
-    /// distance / z_r on a flat or gently curved surface. Planar geometry and fitted profiles:
-    /// RdUpperBound(box-to-box distance). Oriented: per channel, with D = x_o - x_i over the box
-    /// [exit - incident], t = D.n_i in [t_lo, t_hi], rho^2 = |D|^2 - t^2 >= rho_min^2 =
-    /// dist^2 - max(t_lo^2, t_hi^2), q = D.n_o in [q_lo, q_hi] (support functions of the box
-    /// along the cone axes, widened by the cones' angles) and c_max >= n_i.n_o (angle between
-    /// the axes less both cone angles):
-    ///   d_r >= a = max(z_r, dist - z_r, sqrt(rho_min^2 + min (t + z_r)^2)),
-    ///   d_v >= b = max(z_v, dist - z_v, sqrt(rho_min^2 + min (t - z_v)^2)),
-    ///   fluence term <= kPhi max(0, e^{-s a}/a - e^{-s B}/B), B = max(z_v, sqrt(rho_min^2 +
-    ///     max (t - z_v)^2)) (the difference falls with rho wherever it is positive, so rho_min
-    ///     bounds it; B = Rmax + z_v when the real source's clamp can act),
-    ///   flux terms <= kE (min(U_r / a, 1) (1 + s a) e^{-s a}/a^2 + min(U_v / b, 1) (1 + s b)
-    ///     e^{-s b}/b^2), U_r = q_hi + z_r c_max, U_v = -q_lo + z_v c_max (each term 0 if its
-    ///     U <= 0),
-    /// rounded up; plus RdUpperBound(dist) within a footprint's switch distance (as
-    /// KernelUpperBound(dist)). Every term is at most the matching term of KernelUpperBound(dist),
-    /// so it is never looser; on a plane (one normal, flat boxes) it is R_d's bound at dist.
-    /// Checked against the kernel by brute force with adversarial normals (test_kernel_geometry).
-    RGB KernelUpperBound(const Bounds3f &incident, const NormalCone &ni, const Bounds3f &exit,
-                         const NormalCone &no) const;
     /// Upper bound of Kernel() over every pair in `range` (a true bound, float evaluation of
     /// Kernel included), never above KernelUpperBound(range.dist). Planar and fitted profiles:
     /// RdUpperBound(range.dist). Oriented: u = |x_o - x_r| >= a = max(dist - z_r, sqrt(dist^2 +
@@ -242,6 +206,8 @@ class DiffusionProfile {
     /// nearly planar cluster (d.n_i, d.n_o near 0) the bound is close to R_d's, where the
     /// all-normals bound is ~dist / z_r looser. Plus an absolute allowance for float rounding of
     /// Kernel's difference terms; plus RdUpperBound(dist) within a footprint's switch distance.
+    /// The one bound that knows the normals: Arbree's Eq. 6 and pass 2's `normalCones` evaluate
+    /// it through KernelPairRangeOf (dms/gather_kernel.h).
     RGB KernelUpperBound(const KernelPairRange &range) const;
     /// A copy whose Kernel() sees `g` (fitted profiles keep Planar: they have no sources).
     DiffusionProfile WithGeometry(KernelGeometry g) const;

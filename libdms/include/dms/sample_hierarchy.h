@@ -45,8 +45,8 @@ struct SampleNode {
     Vec3f p;                 ///< representative position P (see header comment)
     Vec3f n;                 ///< mean normal of the samples, weighted as P; unit, or 0 if they cancel
     /// Cosine of the half angle of a cone around n holding every sample normal of the node
-    /// (rounded down; -1 when n is 0): NormalCone{n, coneCos} for
-    /// DiffusionProfile::KernelUpperBound. Leaves: the smallest n.n_j; inner nodes: the
+    /// (rounded down; -1 when n is 0): the cone DirectionCone{n, acos(coneCos)} that pass 2's
+    /// normal-cone bound passes to KernelPairRangeOf (dms/gather_kernel.h). Leaves: the smallest n.n_j; inner nodes: the
     /// children's cones widened by the angle between their axes and n.
     float coneCos = -1;
 

@@ -44,7 +44,8 @@ struct GatherSettings {
     float floor = 0;
     /// Eq4 with the oriented kernel: a node the distance-only bound over every normal would refine
     /// is re-bounded with its normal cone and the camera sample's normal
-    /// (DiffusionProfile::KernelUpperBound(box, cone, box, cone)) and refined only if that bound
+    /// (DiffusionProfile::KernelUpperBound(KernelPairRangeOf(x, n, box, cone)), the bound Arbree's
+    /// Eq. 6 uses) and refined only if that bound
     /// still exceeds the threshold; false: the distance-only bound. The planar kernel ignores it.
     bool normalCones = false;
 };

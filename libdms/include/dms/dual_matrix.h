@@ -27,8 +27,8 @@
 // relativeThresholds (default):
 //   delta:   a node C is accepted for camera sample x when
 //              MaxComponent(RdUpperBound(dist(x, box_C)) * Phi_C) <= delta * MaxComponent(Mo_est)
-//            with Mo_est the running estimate of the gather at x (lightcuts-style; refined in
-//            order of decreasing bound with a priority queue). Relative to the pixel's own value
+//            with Mo_est the estimate of the gather at x (lightcuts-style: the estimate of a
+//            coarse cut refined with a priority queue, dms/methods/sc_pass.h). Relative to the pixel's own value
 //            because one setting then serves every scene and every exposure (the error a viewer
 //            sees is relative, Weber's law; lightcuts uses 2%), while an absolute delta must be
 //            retuned whenever lights, units or materials change.
@@ -111,8 +111,8 @@ struct DualMatrixOptions {
     /// Pass 2 with the oriented kernel: a node the distance-only bound (over every normal) would
     /// refine is first re-bounded with its normal cone and the camera sample's normal
     /// (GatherSettings::normalCones). Off by default: on the bunny close-up at 100k samples it
-    /// visits 0.61x the nodes but the cone bound costs about 3x a kernel evaluation, so pass 2
-    /// took 1.3x longer (docs/integrator.md).
+    /// visits 0.46x the nodes but its bound (KernelUpperBound(KernelPairRange), in double)
+    /// costs several kernel evaluations, so pass 2 took 2.5x longer (docs/integrator.md).
     bool normalCones = false;
     /// true: epsilon and delta relative (default); false: absolute radiance.
     bool relativeThresholds = true;

@@ -3,6 +3,9 @@
 #include <dms/diffusion/profile.h>
 
 #include <algorithm>
+#include <array>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -182,6 +185,64 @@ T OrientedDipoleKernel(const K &k, const T d[3], const T ni[3], const T no[3]) {
     const T flux = cr * (T(1) + s * dr) * (er / (dr * dr)) - cv * (T(1) + s * dv) * (ev / (dv * dv));
     const T val = T(k.kPhi) * fluence + T(k.kE) * flux;
     return val > T(0) ? val : T(0);
+}
+
+/// e^{-x} in four float lanes for x in [0, 87] (x > 87: e^-87; x < 0 or NaN: 1; callers use
+/// lanes with x <= ~60 only): Cody-Waite reduction x = n ln 2 + r, |r| <= ln 2 / 2, and Cephes'
+/// degree-7 polynomial for e^r, within 2 ulp of the exact value. Plain loops the compiler
+/// vectorises (SSE2: four lanes per instruction), in place of three libm calls.
+inline void ExpNeg4(const float x[4], float out[4]) {
+    for (int i = 0; i < 4; ++i) {
+        const float t = -(x[i] > 0 ? (x[i] < 87.f ? x[i] : 87.f) : 0.f);
+        const float n = (t * 1.44269504088896341f + 12582912.f) - 12582912.f;  // round(t / ln 2)
+        const float r = (t - n * 0.693359375f) + n * 2.12194440e-4f;
+        float p = 1.9875691500e-4f;
+        p = p * r + 1.3981999507e-3f;
+        p = p * r + 8.3334519073e-3f;
+        p = p * r + 4.1665795894e-2f;
+        p = p * r + 1.6666665459e-1f;
+        p = p * r + 5.0000001201e-1f;
+        p = p * (r * r) + r + 1.f;
+        out[i] = p * std::bit_cast<float>(uint32_t(int32_t(n) + 127) << 23);  // n in [-126, 0]
+    }
+}
+
+/// OrientedDipoleKernel<float> of the three channels at once, lanes 0-2 (lane 3 repeats lane 2),
+/// the same operations in the same order but for the exponentials (ExpNeg4).
+inline void OrientedDipoleKernel3(const std::array<detail::DipoleChannelF, 3> &k, Vec3f d, Vec3f ni, Vec3f no,
+                                  float out[4]) {
+    float zr[4], zv[4], s[4], kPhi[4], kE[4];
+    for (int c = 0; c < 4; ++c) {
+        const detail::DipoleChannelF &kc = k[c < 3 ? c : 2];
+        zr[c] = kc.zr;
+        zv[c] = kc.zv;
+        s[c] = kc.sigma_tr;
+        kPhi[c] = kc.kPhi;
+        kE[c] = kc.kE;
+    }
+    float dr[4], dv[4], cr[4], cv[4], xr[4], xv[4];
+    for (int c = 0; c < 4; ++c) {
+        const float rx = d.x + zr[c] * ni.x, ry = d.y + zr[c] * ni.y, rz = d.z + zr[c] * ni.z;
+        const float vx = d.x - zv[c] * ni.x, vy = d.y - zv[c] * ni.y, vz = d.z - zv[c] * ni.z;
+        const float lr = std::sqrt(rx * rx + ry * ry + rz * rz), lv = std::sqrt(vx * vx + vy * vy + vz * vz);
+        dr[c] = lr < zr[c] ? zr[c] : lr;  // std::max(lr, zr)
+        dv[c] = lv < zv[c] ? zv[c] : lv;
+        cr[c] = rx * no.x + ry * no.y + rz * no.z;
+        cv[c] = vx * no.x + vy * no.y + vz * no.z;
+        xr[c] = s[c] * dr[c];
+        xv[c] = s[c] * dv[c];
+    }
+    float expR[4], expV[4];
+    ExpNeg4(xr, expR);
+    ExpNeg4(xv, expV);
+    for (int c = 0; c < 4; ++c) {
+        const float er = expR[c] / dr[c], ev = expV[c] / dv[c];
+        const float fluence = er - ev;
+        const float flux = cr[c] * (1.f + s[c] * dr[c]) * (er / (dr[c] * dr[c])) -
+                           cv[c] * (1.f + s[c] * dv[c]) * (ev / (dv[c] * dv[c]));
+        const float val = kPhi[c] * fluence + kE[c] * flux;
+        out[c] = val > 0.f ? val : 0.f;
+    }
 }
 
 void CheckCoefficients(const MediumCoefficientsDouble &c, const char *who) {
@@ -427,18 +488,21 @@ RGB DiffusionProfile::RdUpperBound(float d) const {
 
 RGB DiffusionProfile::Kernel(Vec3f d, Vec3f ni, Vec3f no) const {
     if (geometry == KernelGeometry::Planar || fitted) return Rd(Length(d));
-    const float df[3] = {d.x, d.y, d.z}, nif[3] = {ni.x, ni.y, ni.z}, nof[3] = {no.x, no.y, no.z};
+    const float nif[3] = {ni.x, ni.y, ni.z}, nof[3] = {no.x, no.y, no.z};
     RGB out;
     const float len = Length(d);
     if (!(len < std::numeric_limits<float>::infinity()) || !std::isfinite(nif[0] + nif[1] + nif[2]) ||
         !std::isfinite(nof[0] + nof[1] + nof[2]))
         return out;
+    // The float path of all three channels at once; a channel it does not suit is redone below.
+    float lanes[4];
+    OrientedDipoleKernel3(dipoleF, d, ni, no, lanes);
     for (int c = 0; c < 3; ++c) {
         const detail::DipoleChannelF &k = dipoleF[c];
         if (k.kPhi == 0 && k.kE == 0) continue;
         // Float where the planar kernel would use float (d_r >= |d| - z_r bounds the exponent).
         if (k.floatSafe && len <= kFloatMaxRadiusInZr * k.zr && k.sigma_tr * (len - k.zr) <= kFloatMaxExponent) {
-            const float v = OrientedDipoleKernel<float>(k, df, nif, nof);
+            const float v = lanes[c];
             if (v >= kFloatMinAccurate || v == 0) {
                 out[c] = v;
                 continue;

@@ -30,9 +30,9 @@
 #include <limits>
 #include <vector>
 
-#include <dms/gather_kernel.h>
-#include <dms/geometry.h>
 #include <dms/diffusion/profile.h>
+#include <dms/geometry.h>
+#include <dms/methods/gather_kernel.h>
 #include <dms/spectrum.h>
 
 #include "methods/rd_bound_table.h"

@@ -3,7 +3,6 @@
 
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <limits>
 #include <numbers>
 #include <optional>
@@ -21,6 +20,12 @@
 namespace dms {
 
 namespace {
+
+/// Relative delta: the priority queue refines the coarse cut to 16x the threshold (Gather's
+/// phase 1), the rest is depth-first. Bunny close-up, 100k samples (bench_closeup): pass 2
+/// 0.52x the time of the all-heap refinement (slack 1) at the same RMSE/mean to 4 digits
+/// (0.3911% / 0.3912%; pass 1's error dominates), slack 4: 0.70x.
+constexpr float kEstimateSlack = 16;
 
 struct TreeAccess {
     std::span<const SampleNode> nodes;
@@ -60,11 +65,7 @@ RGB GatherWith(const TreeAccess &t, const DiffusionProfile &profile,
     c.cone = s.normalCones && profile.Geometry() == KernelGeometry::Oriented;
     c.relativeMode = s.relative;
     c.floor = s.floor;
-    static const float slackEnv = [] {
-        const char *e = std::getenv("DMS_ESTIMATE_SLACK");
-        return e ? float(std::atof(e)) : 1.f;
-    }();
-    c.estimateSlack = slackEnv;
+    c.estimateSlack = kEstimateSlack;
     if (s.relative)
         c.delta = s.threshold;
     else  // bound on radiance = exitFactor * bound on Mo

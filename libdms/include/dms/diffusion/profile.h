@@ -180,7 +180,8 @@ class DiffusionProfile {
     /// With a footprint (WithFootprint), within its switch distance: the footprint-averaged
     /// Rd(|d|) plus the oriented correction K - R_d,point(|d|) (0 on a plane), clamped to >= 0.
     /// On a plane (n_i = n_o = n, d.n = 0) this is Rd(|d|) up to float rounding. Float fast path
-    /// with the same double fallbacks as Rd. NaN/inf input gives 0.
+    /// (the three channels at once in four-lane loops the compiler vectorises, with an e^-x
+    /// within 2 ulp) with the same double fallbacks as Rd. NaN/inf input gives 0.
     RGB Kernel(Vec3f d, Vec3f ni, Vec3f no) const;
     /// The same in double (tests, brute-force checks).
     std::array<double, 3> KernelDouble(const std::array<double, 3> &d, const std::array<double, 3> &ni,
@@ -207,7 +208,7 @@ class DiffusionProfile {
     /// all-normals bound is ~dist / z_r looser. Plus an absolute allowance for float rounding of
     /// Kernel's difference terms; plus RdUpperBound(dist) within a footprint's switch distance.
     /// The one bound that knows the normals: Arbree's Eq. 6 and pass 2's `normalCones` evaluate
-    /// it through KernelPairRangeOf (dms/gather_kernel.h).
+    /// it through KernelPairRangeOf (dms/methods/gather_kernel.h).
     RGB KernelUpperBound(const KernelPairRange &range) const;
     /// A copy whose Kernel() sees `g` (fitted profiles keep Planar: they have no sources).
     DiffusionProfile WithGeometry(KernelGeometry g) const;

@@ -7,11 +7,14 @@
 //              when x is inside the box; refine while it exceeds the threshold;
 //   MaxSolidAngle (Jensen-Buhler, Eq. 5): accept when A_C / |x - P_C|^2 < threshold and x is
 //              outside box_C.
-// Refinement pops the node of largest score from a max-heap and stops once the largest score is
-// within the threshold, so a threshold relative to the running estimate of the gather
-// (lightcuts-style) is evaluated correctly. With a constant threshold (MSA, an absolute delta, or
-// delta 0) the accepted set does not depend on the order and a plain depth-first stack is used.
-// Leaves whose score exceeds the threshold are summed sample by sample, exactly.
+// With a constant threshold (MSA, an absolute delta, or delta 0) the accepted set does not depend
+// on the order: one depth-first refinement from the root. A threshold relative to the estimate of
+// the gather (lightcuts-style) is evaluated in two phases: a max-heap refines a coarse cut, node
+// of largest score first, until every score is within 16x the threshold of the running estimate;
+// then the threshold is frozen at that of the coarse cut's estimate, and every node of the cut is
+// accepted or refined depth-first against it. A node costs one bound; only the accepted ones
+// (and the small coarse cut) cost a kernel evaluation. Leaves whose score exceeds the threshold
+// are summed sample by sample, exactly.
 #pragma once
 
 #include <cstdint>

@@ -341,13 +341,14 @@ TEST(KernelGeometry, ConeBoundHoldsByBruteForce) {
             if (t % 13 == 12) ci.halfAngle = 4.f;  // every direction
             const bool any = ci.halfAngle >= 3.14159f;
             const float hiEff = any ? 3.1416f : hi, hoEff = ho;
-            const RGB bound = p.KernelUpperBound(KernelPairRangeOf(ex.pMin, ao, inc, ci));
-            const float dist = std::sqrt(DistanceSquared(inc, ex));
-            const RGB loose = p.KernelUpperBound(dist);
+            const KernelPairRange range = KernelPairRangeOf(ex.pMin, ao, inc, ci);
+            const RGB bound = p.KernelUpperBound(range);
+            // Never looser than the bound over every normal at the range's distance (the box
+            // distance rounded down by ~1e-6 of the coordinates' scale).
+            const RGB loose = p.KernelUpperBound(range.dist);
             for (int k = 0; k < 3; ++k) {
                 ASSERT_TRUE(std::isfinite(bound[k]) && bound[k] >= 0);
-                // (the range's distance is rounded down by ~1e-6 of the coordinates' scale)
-                ASSERT_LE(bound[k], loose[k] * (1 + 1e-4f) + 1e-37f) << "never looser, t " << t;
+                ASSERT_LE(bound[k], loose[k] * (1 + 1e-5f) + 1e-37f) << "never looser, t " << t;
                 if (bound[k] < 0.5f * loose[k]) ++tighter;
             }
             // Candidates, then a local search from the best of each channel.

@@ -4,14 +4,17 @@
 
 #include <algorithm>
 #include <array>
-#include <bit>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "diffusion/profile_fitted.h"
 #include "diffusion/profile_footprint.h"
@@ -187,63 +190,68 @@ T OrientedDipoleKernel(const K &k, const T d[3], const T ni[3], const T no[3]) {
     return val > T(0) ? val : T(0);
 }
 
-/// e^{-x} in four float lanes for x in [0, 87] (x > 87: e^-87; x < 0 or NaN: 1; callers use
+#if defined(__SSE2__)
+/// e^{-x} in four float lanes for x in [0, 87] (x > 87 or NaN: e^-87; x < 0: 1; callers use
 /// lanes with x <= ~60 only): Cody-Waite reduction x = n ln 2 + r, |r| <= ln 2 / 2, and Cephes'
-/// degree-7 polynomial for e^r, within 2 ulp of the exact value. Plain loops the compiler
-/// vectorises (SSE2: four lanes per instruction), in place of three libm calls.
-inline void ExpNeg4(const float x[4], float out[4]) {
-    for (int i = 0; i < 4; ++i) {
-        const float t = -(x[i] > 0 ? (x[i] < 87.f ? x[i] : 87.f) : 0.f);
-        const float n = (t * 1.44269504088896341f + 12582912.f) - 12582912.f;  // round(t / ln 2)
-        const float r = (t - n * 0.693359375f) + n * 2.12194440e-4f;
-        float p = 1.9875691500e-4f;
-        p = p * r + 1.3981999507e-3f;
-        p = p * r + 8.3334519073e-3f;
-        p = p * r + 4.1665795894e-2f;
-        p = p * r + 1.6666665459e-1f;
-        p = p * r + 5.0000001201e-1f;
-        p = p * (r * r) + r + 1.f;
-        out[i] = p * std::bit_cast<float>(uint32_t(int32_t(n) + 127) << 23);  // n in [-126, 0]
-    }
+/// degree-7 polynomial for e^r, within 1 ulp of the exact value (checked over [0, 87]).
+inline __m128 ExpNegPs(__m128 x) {
+    const __m128 zero = _mm_setzero_ps();
+    x = _mm_max_ps(_mm_min_ps(x, _mm_set1_ps(87.f)), zero);  // NaN -> 87 (minps returns its 2nd operand)
+    const __m128 t = _mm_sub_ps(zero, x);
+    const __m128 magic = _mm_set1_ps(12582912.f);  // 1.5 * 2^23: round to nearest
+    const __m128 n = _mm_sub_ps(_mm_add_ps(_mm_mul_ps(t, _mm_set1_ps(1.44269504088896341f)), magic), magic);
+    const __m128 r = _mm_add_ps(_mm_sub_ps(t, _mm_mul_ps(n, _mm_set1_ps(0.693359375f))),
+                                _mm_mul_ps(n, _mm_set1_ps(2.12194440e-4f)));
+    __m128 p = _mm_set1_ps(1.9875691500e-4f);
+    p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(1.3981999507e-3f));
+    p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(8.3334519073e-3f));
+    p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(4.1665795894e-2f));
+    p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(1.6666665459e-1f));
+    p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(5.0000001201e-1f));
+    p = _mm_add_ps(_mm_add_ps(_mm_mul_ps(p, _mm_mul_ps(r, r)), r), _mm_set1_ps(1.f));
+    // 2^n, n in [-126, 0]
+    const __m128i e = _mm_slli_epi32(_mm_add_epi32(_mm_cvttps_epi32(n), _mm_set1_epi32(127)), 23);
+    return _mm_mul_ps(p, _mm_castsi128_ps(e));
 }
 
-/// OrientedDipoleKernel<float> of the three channels at once, lanes 0-2 (lane 3 repeats lane 2),
-/// the same operations in the same order but for the exponentials (ExpNeg4).
+/// OrientedDipoleKernel<float> of the three channels at once, SSE lanes 0-2 (lane 3 repeats
+/// lane 2): the same operations in the same order, but for the exponentials (ExpNegPs).
 inline void OrientedDipoleKernel3(const std::array<detail::DipoleChannelF, 3> &k, Vec3f d, Vec3f ni, Vec3f no,
                                   float out[4]) {
-    float zr[4], zv[4], s[4], kPhi[4], kE[4];
-    for (int c = 0; c < 4; ++c) {
-        const detail::DipoleChannelF &kc = k[c < 3 ? c : 2];
-        zr[c] = kc.zr;
-        zv[c] = kc.zv;
-        s[c] = kc.sigma_tr;
-        kPhi[c] = kc.kPhi;
-        kE[c] = kc.kE;
-    }
-    float dr[4], dv[4], cr[4], cv[4], xr[4], xv[4];
-    for (int c = 0; c < 4; ++c) {
-        const float rx = d.x + zr[c] * ni.x, ry = d.y + zr[c] * ni.y, rz = d.z + zr[c] * ni.z;
-        const float vx = d.x - zv[c] * ni.x, vy = d.y - zv[c] * ni.y, vz = d.z - zv[c] * ni.z;
-        const float lr = std::sqrt(rx * rx + ry * ry + rz * rz), lv = std::sqrt(vx * vx + vy * vy + vz * vz);
-        dr[c] = lr < zr[c] ? zr[c] : lr;  // std::max(lr, zr)
-        dv[c] = lv < zv[c] ? zv[c] : lv;
-        cr[c] = rx * no.x + ry * no.y + rz * no.z;
-        cv[c] = vx * no.x + vy * no.y + vz * no.z;
-        xr[c] = s[c] * dr[c];
-        xv[c] = s[c] * dv[c];
-    }
-    float expR[4], expV[4];
-    ExpNeg4(xr, expR);
-    ExpNeg4(xv, expV);
-    for (int c = 0; c < 4; ++c) {
-        const float er = expR[c] / dr[c], ev = expV[c] / dv[c];
-        const float fluence = er - ev;
-        const float flux = cr[c] * (1.f + s[c] * dr[c]) * (er / (dr[c] * dr[c])) -
-                           cv[c] * (1.f + s[c] * dv[c]) * (ev / (dv[c] * dv[c]));
-        const float val = kPhi[c] * fluence + kE[c] * flux;
-        out[c] = val > 0.f ? val : 0.f;
-    }
+    auto lanes = [&](float detail::DipoleChannelF::*m) { return _mm_setr_ps(k[0].*m, k[1].*m, k[2].*m, k[2].*m); };
+    const __m128 zr = lanes(&detail::DipoleChannelF::zr), zv = lanes(&detail::DipoleChannelF::zv);
+    const __m128 s = lanes(&detail::DipoleChannelF::sigma_tr);
+    const __m128 kPhi = lanes(&detail::DipoleChannelF::kPhi), kE = lanes(&detail::DipoleChannelF::kE);
+    const __m128 dx = _mm_set1_ps(d.x), dy = _mm_set1_ps(d.y), dz = _mm_set1_ps(d.z);
+    const __m128 nx = _mm_set1_ps(ni.x), ny = _mm_set1_ps(ni.y), nz = _mm_set1_ps(ni.z);
+    const __m128 ox = _mm_set1_ps(no.x), oy = _mm_set1_ps(no.y), oz = _mm_set1_ps(no.z);
+    // x_o - x_r and x_o - x_v
+    const __m128 rx = _mm_add_ps(dx, _mm_mul_ps(zr, nx)), ry = _mm_add_ps(dy, _mm_mul_ps(zr, ny)),
+                 rz = _mm_add_ps(dz, _mm_mul_ps(zr, nz));
+    const __m128 vx = _mm_sub_ps(dx, _mm_mul_ps(zv, nx)), vy = _mm_sub_ps(dy, _mm_mul_ps(zv, ny)),
+                 vz = _mm_sub_ps(dz, _mm_mul_ps(zv, nz));
+    const __m128 lr = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(rx, rx), _mm_mul_ps(ry, ry)), _mm_mul_ps(rz, rz)));
+    const __m128 lv = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(vx, vx), _mm_mul_ps(vy, vy)), _mm_mul_ps(vz, vz)));
+    const __m128 dr = _mm_max_ps(lr, zr), dv = _mm_max_ps(lv, zv);
+    const __m128 cr = _mm_add_ps(_mm_add_ps(_mm_mul_ps(rx, ox), _mm_mul_ps(ry, oy)), _mm_mul_ps(rz, oz));
+    const __m128 cv = _mm_add_ps(_mm_add_ps(_mm_mul_ps(vx, ox), _mm_mul_ps(vy, oy)), _mm_mul_ps(vz, oz));
+    const __m128 sdr = _mm_mul_ps(s, dr), sdv = _mm_mul_ps(s, dv);
+    const __m128 er = _mm_div_ps(ExpNegPs(sdr), dr), ev = _mm_div_ps(ExpNegPs(sdv), dv);
+    const __m128 one = _mm_set1_ps(1.f);
+    const __m128 fluence = _mm_sub_ps(er, ev);
+    const __m128 flux = _mm_sub_ps(_mm_mul_ps(_mm_mul_ps(cr, _mm_add_ps(one, sdr)), _mm_div_ps(er, _mm_mul_ps(dr, dr))),
+                                   _mm_mul_ps(_mm_mul_ps(cv, _mm_add_ps(one, sdv)), _mm_div_ps(ev, _mm_mul_ps(dv, dv))));
+    const __m128 val = _mm_add_ps(_mm_mul_ps(kPhi, fluence), _mm_mul_ps(kE, flux));
+    _mm_storeu_ps(out, _mm_max_ps(val, _mm_setzero_ps()));  // NaN -> 0, as the scalar clamp
 }
+#else
+inline void OrientedDipoleKernel3(const std::array<detail::DipoleChannelF, 3> &k, Vec3f d, Vec3f ni, Vec3f no,
+                                  float out[4]) {
+    const float df[3] = {d.x, d.y, d.z}, nif[3] = {ni.x, ni.y, ni.z}, nof[3] = {no.x, no.y, no.z};
+    for (int c = 0; c < 3; ++c) out[c] = OrientedDipoleKernel<float>(k[c], df, nif, nof);
+    out[3] = out[2];
+}
+#endif
 
 void CheckCoefficients(const MediumCoefficientsDouble &c, const char *who) {
     std::string why;

@@ -162,6 +162,7 @@ class Study:
         os.makedirs(self.work, exist_ok=True)
         os.makedirs(a.out, exist_ok=True)
         self.threads = a.threads
+        self.whens = []
 
     # scene files -------------------------------------------------------------------------
     def PrepareScene(self, name):
@@ -205,6 +206,7 @@ class Study:
             r = json.load(open(meta))
             r["cached"] = True
             r["t"] = r["cpu"]
+            self.whens.append(r["when"])
             return r
         cmd = [self.dms, scene, "--method", method, "--outfile", base + ".pfm", "--quiet",
                "--nthreads", str(threads), "--stats-json", base + "-stats.json"] + list(extra)
@@ -218,6 +220,7 @@ class Study:
              "wall": wall, "cpu": cpu, "rss_mb": rss, "stats": st, "image": base + ".pfm",
              "load": os.getloadavg()[0], "when": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
         json.dump(r, open(meta, "w"), indent=1)
+        self.whens.append(r["when"])
         r["cached"] = False
         r["t"] = r["cpu"]
         return r
@@ -403,9 +406,10 @@ def StudyScene(S, name, run, summary, breakdown):
                                                       "image_diffuse", "total")],
                          f"{r['load']:.1f}", ""])
     if mit:
+        walls = {int(n): t for n, t in mit["meta"]["time_vs_spp"]}
         for n, t, e in mit["curve"]:
-            out_rows.append([name, "mitsuba", f"mitsuba {n} spp", "{}", max(2, S.threads), f"{t:.3f}", "", "", "",
-                             "", f"{e:.6g}"] + [""] * (len(fields) - 12) + [n])
+            out_rows.append([name, "mitsuba", f"mitsuba {n} spp", "{}", max(2, S.threads), f"{walls.get(n, 0):.3f}",
+                             f"{t:.3f}", "", "", "", f"{e:.6g}"] + [""] * (len(fields) - 12) + [n])
     with open(os.path.join(a.out, f"{tag}.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(fields)
@@ -653,16 +657,19 @@ def WriteMachine(S, started):
         pass
     ver = subprocess.run([S.dms, "--version"], capture_output=True, text=True).stdout.strip().splitlines()
     git = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+    built = os.environ.get("DMS_BENCH_BUILT_FROM", "")
     mver = ""
     if S.a.mitsuba:
         mver = subprocess.run([S.a.mitsuba_python, "-c", "import mitsuba; print(mitsuba.__version__)"],
                               capture_output=True, text=True).stdout.strip()
     lines = ["# Machine", "", f"- CPU: {cpu}, {os.cpu_count()} logical cores; memory {mem}",
              f"- OS: {platform.platform()}; Python {platform.python_version()}",
-             f"- dms_render: {ver[0] if ver else '?'} (commit {git}); " + "; ".join(v.strip() for v in ver[1:3]),
+             f"- dms_render: {ver[0] if ver else '?'} ({'built from ' + built if built else 'worktree at ' + git}); "
+             + "; ".join(v.strip() for v in ver[1:3]),
              f"- Mitsuba {mver or '(not run)'} scalar_rgb, volpath",
              f"- threads: {S.threads} for every renderer; mode `{S.a.mode}`",
-             f"- run from {started} to {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}; "
+             (f"- renders run from {min(S.whens)} to {max(S.whens)} (UTC); " if S.whens else "") +
+             f"this report written {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}; "
              f"load average at the end {os.getloadavg()[0]:.1f} (the 2 cores were shared with other jobs: "
              "absolute times are inflated, ratios measured close in time are the figures to read)"]
     open(os.path.join(S.a.out, "machine.md"), "w").write("\n".join(lines) + "\n")
@@ -674,8 +681,8 @@ def WriteMachine(S, started):
 def Scaling(S, name):
     scene, skey, tag = S.PrepareScene(name)
     quick = S.a.mode != "full"
-    samples = (10000, 40000) if quick else (20000, 40000, 80000, 160000, 320000)
-    vpls = (512, 2048) if quick else (512, 1024, 2048, 4096)
+    samples = (10000, 40000) if quick else (20000, 80000, 320000, 1280000)
+    vpls = (512, 2048) if quick else (1024, 4096)
     rows = []
     for method in ("dms", "jb"):
         for n in samples:
@@ -726,16 +733,22 @@ def RayCeiling(S, names):
     for name in names:
         scene, skey, tag = S.PrepareScene(name)
         csvp = os.path.join(S.work, f"embree-{tag}.csv")
-        rc, wall, cpu, rss = RunTimed([exe, scene, csvp], os.path.join(S.work, f"embree-{tag}.log"))
+        csvp = os.path.join(S.work, f"embree-{tag}-{Sha(FileSha(exe), skey)}.csv")
+        rc = 0
+        if not os.path.exists(csvp):  # cached per binary and scene
+            rc, wall, cpu, rss = RunTimed([exe, scene, csvp + ".tmp"], os.path.join(S.work, f"embree-{tag}.log"))
+            if rc == 0:
+                os.replace(csvp + ".tmp", csvp)
         if rc != 0:
             Log(f"ray ceiling {tag}: bench_embree failed ({rc})")
             continue
-        best = {}
+        best, best_cpu = {}, {}
         for row in csv.DictReader(open(csvp)):
             if row["query"].startswith("intersect"):
                 continue
             th = int(row["threads"])
             best[th] = max(best.get(th, 0.0), float(row["mrays_per_s"]))
+            best_cpu[th] = max(best_cpu.get(th, 0.0), float(row["mrays_per_cpu_s"]))
         runs = {}
         for method, label, params in Plan(S.a.mode):
             if label in ("dms", "jb", "dms w/o selective"):
@@ -744,15 +757,20 @@ def RayCeiling(S, names):
             c, s = r["stats"]["counts"]["shadow_rays_per_stage"], r["stats"]["seconds"]
             for stage in ("irradiance", "ls_setup"):
                 rate = c[stage] / s[stage] / 1e6 if s[stage] > 0 else 0
-                out.append([tag, label, stage, c[stage], f"{s[stage]:.3f}", f"{rate:.2f}",
-                            f"{best.get(S.threads, max(best.values()) if best else 0):.2f}"])
+                # the stage's CPU seconds are not measured: estimated from the run's CPU/wall ratio
+                cpu_rate = rate * r["stats"]["seconds"]["total"] / max(r["cpu"], 1e-9)
+                out.append([tag, label, stage, c[stage], f"{s[stage]:.3f}", f"{rate:.2f}", f"{cpu_rate:.2f}",
+                            f"{best.get(S.threads, 0):.2f}", f"{best_cpu.get(S.threads, 0):.2f}",
+                            f"{best.get(1, 0):.2f}", f"{best_cpu.get(1, 0):.2f}"])
         Log(f"ray ceiling {tag}: Embree {best} Mrays/s; " + ", ".join(
             f"{l} irradiance {r['stats']['counts']['shadow_rays_per_stage']['irradiance'] / max(r['stats']['seconds']['irradiance'], 1e-9) / 1e6:.2f} Mrays/s"
             for l, r in runs.items()))
     with open(os.path.join(S.a.out, "raycap.csv"), "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["scene", "run", "stage", "shadow_rays", "stage_s", "stage_mrays_per_s",
-                    "embree_raw_mrays_per_s_best_packet"])
+        w.writerow(["scene", "run", "stage", "shadow_rays", "stage_wall_s", "stage_mrays_per_wall_s",
+                    "stage_mrays_per_cpu_s_est", f"embree_raw_mrays_per_wall_s_{S.threads}threads",
+                    f"embree_raw_mrays_per_cpu_s_{S.threads}threads", "embree_raw_mrays_per_wall_s_1thread",
+                    "embree_raw_mrays_per_cpu_s_1thread"])
         w.writerows(out)
 
 
@@ -818,7 +836,7 @@ def main():
     a.mode = "quick" if a.quick else "smoke" if a.smoke else "full"
     a.mitsuba = not a.no_mitsuba and a.mode != "smoke"
     if a.mitsuba_spp is None:
-        a.mitsuba_spp = {"full": 512, "quick": 128, "smoke": 16}[a.mode]
+        a.mitsuba_spp = {"full": 2048, "quick": 128, "smoke": 16}[a.mode]
     if a.out is None:
         a.out = os.path.join(ROOT, "bench", "results") if a.mode == "full" else \
             os.path.join(ROOT, ".cache", "bench", a.mode, "results")

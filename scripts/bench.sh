@@ -6,7 +6,7 @@
 # Usage: scripts/bench.sh [--quick | --smoke] [--scene NAME ...] [--parts core,scaling,raycap]
 #                         [--out DIR] [--threads N] [--build DIR] [--no-mitsuba] [--shared] [--fresh]
 #   (no option)   the full study: writes bench/results/ (about 40 minutes on 2 cores)
-#   --quick       64x48 films, 8 runs a scene, Mitsuba at 128 spp (full: 512): under 10 minutes on 2 cores;
+#   --quick       64x48 films, 8 runs a scene, Mitsuba at 128 spp (full: 2048): under 10 minutes on 2 cores;
 #                 writes .cache/bench/quick/results/
 #   --smoke       the harness on one tiny problem, no Mitsuba (the CTest bench_smoke, ~1 minute)
 #   --scene NAME  closeup | backlit | difficult | many | occlusion | massive (repeatable)

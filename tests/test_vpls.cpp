@@ -12,6 +12,7 @@
 
 #include <tbb/task_arena.h>
 
+#include <dms_pbrt/envmap.h>
 #include <dms_pbrt/host_scene.h>
 #include <dms_pbrt/image.h>
 #include <dms_pbrt/parser.h>
@@ -145,6 +146,63 @@ LightSource "infinite" "string filename" "env.exr"
         EXPECT_NEAR(got, want, 0.02 * want) << "importance " << importance;
         RecordProperty(importance ? "env_importance_ratio" : "env_uniform_ratio", std::to_string(got / want));
     }
+}
+
+TEST(Vpls, EnvSunVplsGiveTheUpwardIrradianceWithTheSssdragonLightTransform) {
+    // pbrt-v4-scenes' sssdragon orients its map with two ConcatTransforms, the first of which
+    // has 8.87 in the projective row (pbrt-v4 reads the matrix column by column). pbrt-v4's own
+    // ImageInfiniteLight::SampleLi breaks on it (pbrt_integration/pbrt-v4/README.md). Here: a
+    // 256x256 equal-area map with a 3-degree sun of radiance 400 above the render-space horizon
+    // under that transform; importance-sampled directional VPLs must deliver the irradiance of
+    // an upward plane that a quadrature of Le over the render-space hemisphere gives.
+    constexpr int kRes = 256;
+    // The light transform's 3x3 (light -> render), as pbrt-v4 composes the two matrices.
+    const float R[3][3] = {{0, -0.224951f, -0.97437f}, {-1, 0, 0}, {0, -0.97437f, 0.224951f}};
+    const Vec3f sun = Normalize(Vec3f(0.5f, 0.3f, 0.81f));  // render space, 54 deg elevation
+    const float cosSun = std::cos(1.5f * float(kPi) / 180);
+    Image img(kRes, kRes);
+    for (int y = 0; y < kRes; ++y)
+        for (int x = 0; x < kRes; ++x) {
+            Vec3f d = EqualAreaSquareToSphere((x + 0.5f) / kRes, (y + 0.5f) / kRes);
+            Vec3f w(R[0][0] * d.x + R[0][1] * d.y + R[0][2] * d.z, R[1][0] * d.x + R[1][1] * d.y + R[1][2] * d.z,
+                    R[2][0] * d.x + R[2][1] * d.y + R[2][2] * d.z);
+            img.At(x, y) = Dot(w, sun) > cosSun ? RGB(400.f) : RGB(0.2f + 0.3f * std::max(w.z, 0.f));
+        }
+    std::filesystem::path dir = std::filesystem::temp_directory_path() / "dms_test_vpls_sun";
+    std::filesystem::create_directories(dir);
+    WriteImage(img, (dir / "sun.exr").string());
+    std::string text = std::string(R"(LookAt 3.69558 -3.46243 3.25463  3.04072 -2.85176 2.80939  -0.317366 0.312466 0.895346
+Camera "perspective"
+Film "rgb" "integer xresolution" 8 "integer yresolution" 8
+WorldBegin
+AttributeBegin
+ConcatTransform [ -0.224951 0 -0.97437 0 -0.97437 0 0.224951 0 0 1 0 8.87 0 0 0 1 ]
+ConcatTransform [ 0 0 -1 0 1 0 0 0 0 1 0 0 0 0 0 1 ]
+LightSource "infinite" "float scale" 0.3 "string filename" "sun.exr"
+AttributeEnd
+)") + kFloor;
+    auto s = HostScene::Build(ParseSceneString(text, (dir / "scene.pbrt").string()));
+    const InfiniteLight &light = s->Lights().infinite[0];
+    // Quadrature: stratified over the upward hemisphere (z uniform in [0, 1], phi uniform).
+    const int nz = 1024, nphi = 4096;
+    double want = 0, wantSun = 0;
+    for (int j = 0; j < nz; ++j)
+        for (int i = 0; i < nphi; ++i) {
+            float z = (j + 0.5f) / nz, phi = 2 * float(kPi) * (i + 0.5f) / nphi, r = std::sqrt(1 - z * z);
+            Vec3f w(r * std::cos(phi), r * std::sin(phi), z);
+            double e = double(light.Le(w).r) * z * (2 * kPi / (double(nz) * nphi));
+            want += e;
+            if (Dot(w, sun) > cosSun) wantSun += e;
+        }
+    ASSERT_GT(wantSun, 0.2 * want);  // about 28%: VPLs that missed the sun would fail below
+    VplOptions o = Only(1024, 0, 0);
+    o.envImportance = true;
+    VplSet v = GenerateVpls(*s, o);
+    double got = 0;
+    for (const Vpl &l : v.vpls)
+        if (l.type == VplType::Directional) got += double(l.intensity.r) * std::max(l.p.z, 0.f);
+    EXPECT_NEAR(got, want, 0.03 * want);
+    RecordProperty("env_sun_upward_irradiance_ratio", std::to_string(got / want));
 }
 
 TEST(Vpls, IndirectPowerMatchesBounceSeriesInClosedBox) {

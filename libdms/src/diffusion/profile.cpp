@@ -3,13 +3,18 @@
 #include <dms/diffusion/profile.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <cstring>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "diffusion/profile_fitted.h"
 #include "diffusion/profile_footprint.h"
@@ -184,6 +189,69 @@ T OrientedDipoleKernel(const K &k, const T d[3], const T ni[3], const T no[3]) {
     const T val = T(k.kPhi) * fluence + T(k.kE) * flux;
     return val > T(0) ? val : T(0);
 }
+
+#if defined(__SSE2__)
+/// e^{-x} in four float lanes for x in [0, 87] (x > 87 or NaN: e^-87; x < 0: 1; callers use
+/// lanes with x <= ~60 only): Cody-Waite reduction x = n ln 2 + r, |r| <= ln 2 / 2, and Cephes'
+/// degree-7 polynomial for e^r, within 1 ulp of the exact value (checked over [0, 87]).
+inline __m128 ExpNegPs(__m128 x) {
+    const __m128 zero = _mm_setzero_ps();
+    x = _mm_max_ps(_mm_min_ps(x, _mm_set1_ps(87.f)), zero);  // NaN -> 87 (minps returns its 2nd operand)
+    const __m128 t = _mm_sub_ps(zero, x);
+    const __m128 magic = _mm_set1_ps(12582912.f);  // 1.5 * 2^23: round to nearest
+    const __m128 n = _mm_sub_ps(_mm_add_ps(_mm_mul_ps(t, _mm_set1_ps(1.44269504088896341f)), magic), magic);
+    const __m128 r = _mm_add_ps(_mm_sub_ps(t, _mm_mul_ps(n, _mm_set1_ps(0.693359375f))),
+                                _mm_mul_ps(n, _mm_set1_ps(2.12194440e-4f)));
+    __m128 p = _mm_set1_ps(1.9875691500e-4f);
+    p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(1.3981999507e-3f));
+    p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(8.3334519073e-3f));
+    p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(4.1665795894e-2f));
+    p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(1.6666665459e-1f));
+    p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(5.0000001201e-1f));
+    p = _mm_add_ps(_mm_add_ps(_mm_mul_ps(p, _mm_mul_ps(r, r)), r), _mm_set1_ps(1.f));
+    // 2^n, n in [-126, 0]
+    const __m128i e = _mm_slli_epi32(_mm_add_epi32(_mm_cvttps_epi32(n), _mm_set1_epi32(127)), 23);
+    return _mm_mul_ps(p, _mm_castsi128_ps(e));
+}
+
+/// OrientedDipoleKernel<float> of the three channels at once, SSE lanes 0-2 (lane 3 repeats
+/// lane 2): the same operations in the same order, but for the exponentials (ExpNegPs).
+inline void OrientedDipoleKernel3(const std::array<detail::DipoleChannelF, 3> &k, Vec3f d, Vec3f ni, Vec3f no,
+                                  float out[4]) {
+    auto lanes = [&](float detail::DipoleChannelF::*m) { return _mm_setr_ps(k[0].*m, k[1].*m, k[2].*m, k[2].*m); };
+    const __m128 zr = lanes(&detail::DipoleChannelF::zr), zv = lanes(&detail::DipoleChannelF::zv);
+    const __m128 s = lanes(&detail::DipoleChannelF::sigma_tr);
+    const __m128 kPhi = lanes(&detail::DipoleChannelF::kPhi), kE = lanes(&detail::DipoleChannelF::kE);
+    const __m128 dx = _mm_set1_ps(d.x), dy = _mm_set1_ps(d.y), dz = _mm_set1_ps(d.z);
+    const __m128 nx = _mm_set1_ps(ni.x), ny = _mm_set1_ps(ni.y), nz = _mm_set1_ps(ni.z);
+    const __m128 ox = _mm_set1_ps(no.x), oy = _mm_set1_ps(no.y), oz = _mm_set1_ps(no.z);
+    // x_o - x_r and x_o - x_v
+    const __m128 rx = _mm_add_ps(dx, _mm_mul_ps(zr, nx)), ry = _mm_add_ps(dy, _mm_mul_ps(zr, ny)),
+                 rz = _mm_add_ps(dz, _mm_mul_ps(zr, nz));
+    const __m128 vx = _mm_sub_ps(dx, _mm_mul_ps(zv, nx)), vy = _mm_sub_ps(dy, _mm_mul_ps(zv, ny)),
+                 vz = _mm_sub_ps(dz, _mm_mul_ps(zv, nz));
+    const __m128 lr = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(rx, rx), _mm_mul_ps(ry, ry)), _mm_mul_ps(rz, rz)));
+    const __m128 lv = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(vx, vx), _mm_mul_ps(vy, vy)), _mm_mul_ps(vz, vz)));
+    const __m128 dr = _mm_max_ps(lr, zr), dv = _mm_max_ps(lv, zv);
+    const __m128 cr = _mm_add_ps(_mm_add_ps(_mm_mul_ps(rx, ox), _mm_mul_ps(ry, oy)), _mm_mul_ps(rz, oz));
+    const __m128 cv = _mm_add_ps(_mm_add_ps(_mm_mul_ps(vx, ox), _mm_mul_ps(vy, oy)), _mm_mul_ps(vz, oz));
+    const __m128 sdr = _mm_mul_ps(s, dr), sdv = _mm_mul_ps(s, dv);
+    const __m128 er = _mm_div_ps(ExpNegPs(sdr), dr), ev = _mm_div_ps(ExpNegPs(sdv), dv);
+    const __m128 one = _mm_set1_ps(1.f);
+    const __m128 fluence = _mm_sub_ps(er, ev);
+    const __m128 flux = _mm_sub_ps(_mm_mul_ps(_mm_mul_ps(cr, _mm_add_ps(one, sdr)), _mm_div_ps(er, _mm_mul_ps(dr, dr))),
+                                   _mm_mul_ps(_mm_mul_ps(cv, _mm_add_ps(one, sdv)), _mm_div_ps(ev, _mm_mul_ps(dv, dv))));
+    const __m128 val = _mm_add_ps(_mm_mul_ps(kPhi, fluence), _mm_mul_ps(kE, flux));
+    _mm_storeu_ps(out, _mm_max_ps(val, _mm_setzero_ps()));  // NaN -> 0, as the scalar clamp
+}
+#else
+inline void OrientedDipoleKernel3(const std::array<detail::DipoleChannelF, 3> &k, Vec3f d, Vec3f ni, Vec3f no,
+                                  float out[4]) {
+    const float df[3] = {d.x, d.y, d.z}, nif[3] = {ni.x, ni.y, ni.z}, nof[3] = {no.x, no.y, no.z};
+    for (int c = 0; c < 3; ++c) out[c] = OrientedDipoleKernel<float>(k[c], df, nif, nof);
+    out[3] = out[2];
+}
+#endif
 
 void CheckCoefficients(const MediumCoefficientsDouble &c, const char *who) {
     std::string why;
@@ -428,18 +496,21 @@ RGB DiffusionProfile::RdUpperBound(float d) const {
 
 RGB DiffusionProfile::Kernel(Vec3f d, Vec3f ni, Vec3f no) const {
     if (geometry == KernelGeometry::Planar || fitted) return Rd(Length(d));
-    const float df[3] = {d.x, d.y, d.z}, nif[3] = {ni.x, ni.y, ni.z}, nof[3] = {no.x, no.y, no.z};
+    const float nif[3] = {ni.x, ni.y, ni.z}, nof[3] = {no.x, no.y, no.z};
     RGB out;
     const float len = Length(d);
     if (!(len < std::numeric_limits<float>::infinity()) || !std::isfinite(nif[0] + nif[1] + nif[2]) ||
         !std::isfinite(nof[0] + nof[1] + nof[2]))
         return out;
+    // The float path of all three channels at once; a channel it does not suit is redone below.
+    float lanes[4];
+    OrientedDipoleKernel3(dipoleF, d, ni, no, lanes);
     for (int c = 0; c < 3; ++c) {
         const detail::DipoleChannelF &k = dipoleF[c];
         if (k.kPhi == 0 && k.kE == 0) continue;
         // Float where the planar kernel would use float (d_r >= |d| - z_r bounds the exponent).
         if (k.floatSafe && len <= kFloatMaxRadiusInZr * k.zr && k.sigma_tr * (len - k.zr) <= kFloatMaxExponent) {
-            const float v = OrientedDipoleKernel<float>(k, df, nif, nof);
+            const float v = lanes[c];
             if (v >= kFloatMinAccurate || v == 0) {
                 out[c] = v;
                 continue;
@@ -495,159 +566,6 @@ RGB DiffusionProfile::KernelUpperBound(float dist) const {
     // Within the footprint's switch distance the kernel adds the footprint-averaged R_d (and
     // subtracts the point R_d >= 0): its bound added keeps the sum a bound.
     if (footprint && dist < footprint->switchF) b += RdUpperBound(dist);
-    return b;
-}
-
-namespace {
-
-/// e^{-x} for x >= 0 within a relative 2e-8 (Taylor series of degree 9 on [0, ln 2) times a
-/// power of two; 0 from x = 700 on, and for NaN). The cone bound's exponentials: callers widen
-/// by kExpErr in the direction the bound needs.
-constexpr double kExpErr = 5e-8;
-inline double ExpNeg(double x) {
-    if (!(x < 700)) return 0;
-    if (!(x > 0)) return 1;
-    const double y = x * 1.4426950408889634;  // e^{-x} = 2^{-y} = 2^{-n} e^{(n - y) ln 2}
-    const double n = std::ceil(y);
-    const double t = (n - y) * 0.6931471805599453;
-    const double p =
-        1 + t * (1 + t * (1. / 2 + t * (1. / 6 + t * (1. / 24 + t * (1. / 120 + t * (1. / 720 +
-        t * (1. / 5040 + t * (1. / 40320 + t * (1. / 362880)))))))));
-    const uint64_t bits = uint64_t(1023 - int64_t(n)) << 52;  // 2^{-n}, n <= 1010
-    double scale;
-    std::memcpy(&scale, &bits, sizeof scale);
-    return p * scale;
-}
-
-/// A cone of normals usable by the bound: unit axis and its cosine/sine, or "any direction".
-struct ConeD {
-    bool any = true;
-    double a[3] = {0, 0, 0};
-    double c = -1, s = 0;  ///< cos and sin of the half angle (in [0, pi])
-    double sMax = 1;       ///< max of sin(phi) over phi in [0, half angle]
-};
-
-ConeD MakeCone(const NormalCone &n) {
-    ConeD k;
-    const double ax = n.axis.x, ay = n.axis.y, az = n.axis.z;
-    const double len2 = ax * ax + ay * ay + az * az;
-    // An axis that is not unit (to float rounding) or a cosine <= -1 allows every direction.
-    if (!(std::abs(len2 - 1) < 1e-4) || !(n.cosAngle > -1)) return k;
-    const double len = std::sqrt(len2);
-    k.any = false;
-    k.a[0] = ax / len;
-    k.a[1] = ay / len;
-    k.a[2] = az / len;
-    // The normals are unit only to float rounding: widen the half angle by kEps radians.
-    constexpr double kEps = 3e-7;
-    const double c0 = std::min(1.0, double(n.cosAngle)), s0 = std::sqrt(std::max(0.0, 1 - c0 * c0));
-    const double c = c0 * (1 - 0.5 * kEps * kEps) - s0 * kEps;
-    if (!(c > -1)) return ConeD{};
-    k.c = c;
-    k.s = std::min(1.0, s0 * (1 - 0.5 * kEps * kEps) + c0 * kEps);
-    k.sMax = c > 0 ? k.s : 1.0;
-    return k;
-}
-
-/// Range of D.n over D in the box [lo, hi] and n in the cone k; |D| <= rMax.
-void ProjectionRange(const double lo[3], const double hi[3], double rMax, const ConeD &k,
-                     double *outLo, double *outHi) {
-    if (k.any) {
-        *outLo = -rMax;
-        *outHi = rMax;
-        return;
-    }
-    double m = 0, M = 0;  // range of D.a (support functions of the box)
-    for (int i = 0; i < 3; ++i) {
-        const double u = k.a[i] * lo[i], v = k.a[i] * hi[i];
-        m += std::min(u, v);
-        M += std::max(u, v);
-    }
-    // n = a cos(phi) + w sin(phi), w unit and orthogonal to a, phi <= half angle:
-    // D.n = cos(phi) D.a + sin(phi) D.w with |D.w| <= |D| <= rMax.
-    const double hiA = std::max({M, k.c * M, k.c * m}), loA = std::min({m, k.c * m, k.c * M});
-    *outHi = std::min(rMax, hiA + k.sMax * rMax);
-    *outLo = std::max(-rMax, loA - k.sMax * rMax);
-}
-
-/// Largest n_i.n_o over two cones (the angle between the axes less both half angles).
-double MaxCosine(const ConeD &i, const ConeD &o) {
-    if (i.any || o.any) return 1;
-    if (i.c + o.c <= 0) return 1;  // the half angles add up to pi or more
-    const double ct = i.c * o.c - i.s * o.s, st = i.s * o.c + i.c * o.s;  // of their sum
-    const double ca = std::clamp(i.a[0] * o.a[0] + i.a[1] * o.a[1] + i.a[2] * o.a[2], -1.0, 1.0);
-    if (ca >= ct) return 1;
-    const double sa = std::sqrt(std::max(0.0, 1 - ca * ca));
-    return std::min(1.0, ca * ct + sa * st + 1e-9);
-}
-
-double MinSquare(double lo, double hi, double c) {  ///< min of (t - c)^2 over t in [lo, hi]
-    if (c >= lo && c <= hi) return 0;
-    return std::min((lo - c) * (lo - c), (hi - c) * (hi - c));
-}
-double MaxSquare(double lo, double hi, double c) {
-    return std::max((lo - c) * (lo - c), (hi - c) * (hi - c));
-}
-
-}  // namespace
-
-RGB DiffusionProfile::KernelUpperBound(const Bounds3f &incident, const NormalCone &ni,
-                                       const Bounds3f &exit, const NormalCone &no) const {
-    // D = x_o - x_i over the box [exit.min - incident.max, exit.max - incident.min].
-    double lo[3], hi[3], dist2 = 0, rMax2 = 0;
-    for (int k = 0; k < 3; ++k) {
-        lo[k] = double(exit.pMin[k]) - double(incident.pMax[k]);
-        hi[k] = double(exit.pMax[k]) - double(incident.pMin[k]);
-        const double g = std::max({0.0, lo[k], -hi[k]});
-        dist2 += g * g;
-        rMax2 += std::max(lo[k] * lo[k], hi[k] * hi[k]);
-    }
-    if (!std::isfinite(dist2) || !std::isfinite(rMax2)) return KernelUpperBound(0.f);
-    const double dist = std::sqrt(dist2), rMax = std::sqrt(rMax2);
-    // float distance rounded down, for the distance-only bounds
-    const float distF = std::max(0.f, std::nextafter(float(dist), 0.f));
-    if (geometry == KernelGeometry::Planar || fitted) return RdUpperBound(distF);
-    const ConeD ci = MakeCone(ni), co = MakeCone(no);
-    double tLo, tHi, qLo, qHi;
-    ProjectionRange(lo, hi, rMax, ci, &tLo, &tHi);
-    ProjectionRange(lo, hi, rMax, co, &qLo, &qHi);
-    const double cMax = MaxCosine(ci, co);
-    const double rho2 = std::max(0.0, dist2 - std::max(tLo * tLo, tHi * tHi));
-    RGB b;
-    for (int c = 0; c < 3; ++c) {
-        const detail::DipoleChannelD &k = dipoleD[c];
-        if (k.kPhi == 0 && k.kE == 0) continue;
-        if (k.kPhi < 0 || k.kE < 0) {  // not a dipole this bound knows: the bound over all normals
-            b[c] = RoundUpToFloat(OrientedBoundChannel(c, dist) * (1 + double(kBoundSlack)));
-            continue;
-        }
-        const double s = k.sigma_tr, zr = k.zr, zv = k.zv;
-        const double arRaw = std::sqrt(rho2 + MinSquare(tLo, tHi, -zr));
-        const double a = std::max({zr, dist - zr, arRaw});
-        const double bb = std::max({zv, dist - zv, std::sqrt(rho2 + MinSquare(tLo, tHi, zv))});
-        // The fluence difference falls with rho where it is positive only while the real source's
-        // clamp d_r >= z_r cannot act; otherwise the farthest virtual source bounds it.
-        const double B = arRaw >= zr ? std::max(zv, std::sqrt(rho2 + MaxSquare(tLo, tHi, zv))) : rMax + zv;
-        // Exponentials rounded up where they add, down where they subtract.
-        const double ea = ExpNeg(s * a) * (1 + kExpErr) / a;
-        const double eB = ExpNeg(s * B) * (1 - kExpErr) / B;
-        const double eb = ExpNeg(s * bb) * (1 + kExpErr) / bb;
-        // The monotone argument compares (rho_min, t) with (rho, t), whose d_r may be below
-        // dist - z_r: it takes a2 (without that term); e^{-s a}/a bounds the term on its own.
-        const double a2 = std::max(zr, arRaw);
-        const double ea2 = a2 < a ? ExpNeg(s * a2) * (1 + kExpErr) / a2 : ea;
-        const double fluence = std::min(ea, std::max(0.0, ea2 - eB));
-        const double uR = qHi + zr * cMax, uV = -qLo + zv * cMax;
-        const double fluxR = uR > 0 ? std::min(uR / a, 1.0) * (1 + s * a) * ea / a : 0.0;
-        const double fluxV = uV > 0 ? std::min(uV / bb, 1.0) * (1 + s * bb) * eb / bb : 0.0;
-        // Slack: relative for the evaluation of every term, and an absolute part of the fluence
-        // term's size for the float kernel's difference e_r - e_v (a few ulps of e_r, whose
-        // exponent s d_r carries the float error of d_r).
-        const double v = (k.kPhi * fluence + k.kE * (fluxR + fluxV)) * (1 + double(kBoundSlack)) +
-                         4e-7 * (2 + s * a) * k.kPhi * ea;
-        b[c] = RoundUpToFloat(v);
-    }
-    if (footprint && distF < footprint->switchF) b += RdUpperBound(distF);
     return b;
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -20,6 +21,12 @@ namespace dms {
 
 namespace {
 
+/// Relative delta: the priority queue refines the coarse cut to 16x the threshold (Gather's
+/// phase 1), the rest is depth-first. Bunny close-up, 100k samples (bench_closeup): pass 2
+/// 0.52x the time of the all-heap refinement (slack 1) at the same RMSE/mean to 4 digits
+/// (0.3911% / 0.3912%; pass 1's error dominates), slack 4: 0.70x.
+constexpr float kEstimateSlack = 16;
+
 struct TreeAccess {
     std::span<const SampleNode> nodes;
     std::span<const SurfaceSample> samples;
@@ -33,7 +40,10 @@ struct TreeAccess {
     RGB Phi(uint32_t n) const { return nodes[n].flux; }
     Vec3f Rep(uint32_t n) const { return nodes[n].p; }
     Vec3f RepN(uint32_t n) const { return nodes[n].n; }
-    float ConeCos(uint32_t n) const { return nodes[n].coneCos; }
+    float ConeAngle(uint32_t n) const {
+        const float c = nodes[n].coneCos;
+        return c > -1 ? std::acos(c) : std::numbers::pi_v<float>;
+    }
     uint32_t Begin(uint32_t n) const { return nodes[n].first; }
     uint32_t End(uint32_t n) const { return nodes[n].first + nodes[n].count; }
     Vec3f SampleP(uint32_t j) const { return samples[j].p; }
@@ -55,6 +65,7 @@ RGB GatherWith(const TreeAccess &t, const DiffusionProfile &profile,
     c.cone = s.normalCones && profile.Geometry() == KernelGeometry::Oriented;
     c.relativeMode = s.relative;
     c.floor = s.floor;
+    c.estimateSlack = kEstimateSlack;
     if (s.relative)
         c.delta = s.threshold;
     else  // bound on radiance = exitFactor * bound on Mo

@@ -318,28 +318,20 @@ def TimeToError(points, target):
     return None, None
 
 
+def MitsubaFit(curve):
+    """c of the Monte Carlo law e = c t^-1/2 fitted (in log space) to Mitsuba's passes: the
+    measured curve is noisy (a rare bright path lands in one pass), the fit is monotone."""
+    pts = [(t, e) for _, t, e in curve[:-1] if t > 0 and e > 0] or [(t, e) for _, t, e in curve if t > 0 and e > 0]
+    return math.exp(sum(math.log(e) + 0.5 * math.log(t) for t, e in pts) / len(pts))
+
+
 def MitsubaTimeToError(curve, target):
-    """Mitsuba's time to reach `target`: interpolated on its curve, extrapolated with the
-    Monte Carlo rate e ~ t^-1/2 beyond its ends."""
-    pts = [(t, e) for _, t, e in curve if t > 0 and e > 0]
-    if not pts:
-        return None, None
-    for (t0, e0), (t1, e1) in zip(pts, pts[1:]):
-        if min(e0, e1) <= target <= max(e0, e1) and e0 != e1:
-            w = (math.log(e0) - math.log(target)) / (math.log(e0) - math.log(e1))
-            return math.exp(math.log(t0) + w * (math.log(t1) - math.log(t0))), "interp"
-    t, e = pts[-1] if target < pts[-1][1] else pts[0]
-    return t * (e / target) ** 2, "extrapolated"
+    """Mitsuba's time to reach `target` on the fitted e = c t^-1/2."""
+    return (MitsubaFit(curve) / target) ** 2, "fit"
 
 
 def MitsubaErrorAt(curve, t):
-    pts = [(tt, e) for _, tt, e in curve if tt > 0 and e > 0]
-    for (t0, e0), (t1, e1) in zip(pts, pts[1:]):
-        if t0 <= t <= t1:
-            w = (math.log(t) - math.log(t0)) / (math.log(t1) - math.log(t0))
-            return math.exp(math.log(e0) + w * (math.log(e1) - math.log(e0))), "interp"
-    tt, e = pts[0] if t < pts[0][0] else pts[-1]
-    return e * math.sqrt(tt / t), "extrapolated"
+    return MitsubaFit(curve) / math.sqrt(t), "fit"
 
 
 def Fmt(x, f="{:.3g}"):
@@ -504,6 +496,9 @@ def Plot(S, tag, name, rows, ref, mit, fam):
         c, m = STYLE["mitsuba"]
         ax.plot([t for _, t, _ in mit["curve"]], [e for _, _, e in mit["curve"]], "-" + m, color=c,
                 label=f"Mitsuba 3 volpath 16..{mit['spp']} spp")
+        cf = MitsubaFit(mit["curve"])
+        ts = np.geomspace(min(t for _, t, _ in mit["curve"]) / 4, max(t for _, t, _ in mit["curve"]), 20)
+        ax.plot(ts, cf / np.sqrt(ts), "--", color=c, lw=1, label="Mitsuba fit: error ∝ time^-1/2")
         ax.set_xscale("log"); ax.set_yscale("log")
         ax.set_xlabel(f"CPU seconds ({S.threads} threads)")
         ax.set_ylabel(f"block{BLOCK} RMSE / mean against Mitsuba converged")
@@ -520,23 +515,23 @@ def Strip(S, tag, rows, ref, refimg, mit, d):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     t = d["t"]
-    panels = [(refimg, f"reference (exact)\n{ref['t']:.1f} s" +
+    panels = [(refimg, f"reference (exact)\n{ref['t']:.1f} CPU s" +
                (f", {100 * ref['err_gt']:.1f}% vs GT" if mit else ""))]
     if mit:
         n, tt, e = min(mit["curve"][:-1] or mit["curve"], key=lambda r: abs(math.log(r[1] / t)))
         img = mit["snapshots"].get(n, mit["image"])
-        panels.append((img, f"Mitsuba {n} spp\n{tt:.1f} s, {100 * e:.1f}% vs GT"))
+        panels.append((img, f"Mitsuba {n} spp\n{tt:.1f} CPU s, {100 * e:.1f}% vs GT"))
     for fam in ("dms", "dms w/o selective", "jb", "arbree"):
         cand = [r for r in rows if Family(r["label"]) == fam]
         if not cand:
             continue
         r = d if fam == "dms" else min(cand, key=lambda r: abs(math.log(r["t"] / t)))
-        cap = f"{r['label']}\n{r['t']:.1f} s, {100 * r['err_ref']:.2f}% vs ref"
+        cap = f"{r['label']}\n{r['t']:.1f} CPU s, {100 * r['err_ref']:.2f}% vs ref"
         if mit:
             cap += f", {100 * r['err_gt']:.1f}% vs GT"
         panels.append((ReadPfm(r["image"]), cap))
     if mit:
-        panels.append((mit["image"], f"Mitsuba converged (GT)\n{mit['spp']} spp, {mit['seconds_t']:.0f} s"))
+        panels.append((mit["image"], f"Mitsuba converged (GT)\n{mit['spp']} spp, {mit['seconds_t']:.0f} CPU s"))
     exposure = 0.5 / max(np.median(refimg), 1e-6)
     h, w = refimg.shape[:2]
     fig, axes = plt.subplots(1, len(panels), figsize=(2.3 * len(panels), 2.3 * h / w + 0.7))
@@ -544,7 +539,7 @@ def Strip(S, tag, rows, ref, refimg, mit, d):
         ax.imshow(Tonemap(img, exposure), interpolation="nearest")
         ax.set_title(cap, fontsize=7)
         ax.axis("off")
-    fig.suptitle(f"{tag}: equal time (runs closest to dms's {t:.1f} s); RMSE/mean vs the exact reference, "
+    fig.suptitle(f"{tag}: equal time (runs closest to dms's {t:.1f} CPU s); RMSE/mean vs the exact reference, "
                  f"block{BLOCK} vs Mitsuba (GT)", fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(S.a.out, f"{tag}-strip.png"), dpi=110)
@@ -617,8 +612,7 @@ def WriteSummary(S, summary):
         for s in summary:
             if "dms_err_gt" not in s:
                 continue
-            ext = " (extrap.)" if s["mitsuba_time_at_dms_error_how"] == "extrapolated" else ""
-            ext2 = " (extrap.)" if s["mitsuba_err_at_dms_time_how"] == "extrapolated" else ""
+            ext = ext2 = ""
             reach = (f"{s['dms_time_to_mitsuba_equal_time_error']:.1f} s"
                      if s["dms_time_to_mitsuba_equal_time_error"] is not None
                      else f"never (best {100 * s['dms_best_err_gt']:.1f}%)")
@@ -630,8 +624,9 @@ def WriteSummary(S, summary):
                 f"{100 * s['mitsuba_err_at_dms_time']:.1f}%{ext2} | {reach} |")
     lines += ["", "Ratios below 1: dms is faster. \"≤\": even dms's fastest run in the sweep is more accurate "
               "than the other method's default (an upper bound). \"not reached\": no run of the sweep reached "
-              "that error. Mitsuba's curve is extrapolated with error ∝ time^-1/2 outside its measured "
-              "passes (marked). Each Mitsuba pass's error is measured against the independent rest of the "
+              "that error. Mitsuba's time to an error and its error at a time are read from the Monte Carlo "
+              "law error = c time^-1/2 fitted to its passes (the measured curve is noisy: a rare bright "
+              "path through a dielectric boundary lands in one pass), not from the raw points. Each Mitsuba pass's error is measured against the independent rest of the "
               "converged render and corrected for the rest's own noise (as scripts/mitsuba_convergence.py)."]
     open(os.path.join(S.a.out, "summary.md"), "w").write("\n".join(lines) + "\n")
     keys = sorted({k for s in summary for k in s})

@@ -108,6 +108,8 @@ generate_export_header(dms BASE_NAME DMS
 generate_export_header(dms_diffusion BASE_NAME DMS_DIFFUSION
   EXPORT_FILE_NAME "${CMAKE_CURRENT_BINARY_DIR}/include/dms/diffusion/export.h")
 target_include_directories(dms_diffusion PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
+# Installed shared libdms finds libdms_diffusion beside itself.
+set_target_properties(dms PROPERTIES INSTALL_RPATH "$ORIGIN")
 if(NOT BUILD_SHARED_LIBS)
   target_compile_definitions(dms PUBLIC DMS_STATIC_DEFINE)
   target_compile_definitions(dms_diffusion PUBLIC DMS_DIFFUSION_STATIC_DEFINE)

@@ -48,6 +48,9 @@ if(PKG_CONFIG)
   file(GLOB pc "${prefix}/lib*/pkgconfig/dms.pc")
   get_filename_component(pcdir "${pc}" DIRECTORY)
   set(ENV{PKG_CONFIG_PATH} "${pcdir}")
+  # pkg-config gives no run path: a shared build's programs find the libraries through this.
+  get_filename_component(libdir "${pcdir}" DIRECTORY)
+  set(ENV{LD_LIBRARY_PATH} "${libdir}:$ENV{LD_LIBRARY_PATH}")
   execute_process(COMMAND ${PKG_CONFIG} --static --cflags --libs dms
                   OUTPUT_VARIABLE flags OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE rc)
   if(NOT rc EQUAL 0)

@@ -190,7 +190,7 @@ bool SampleTranslucentExit(const HostScene &scene, const RadialSampler &rs, cons
     const SurfaceHit &h = hits[std::min(int(rng.Uniform() * float(n)), n - 1)];
     // q: expected probe hits per unit area at the exit, over every axis and channel.
     const Vec3f d = h.p - hit.p;
-    const float dist2 = LengthSquared(d), dist = std::sqrt(dist2);
+    const float dist2 = LengthSquared(d);
     float q = 0;
     for (int k = 0; k < 3; ++k) {
         float cosA = std::abs(Dot(h.ng, axes[k]));

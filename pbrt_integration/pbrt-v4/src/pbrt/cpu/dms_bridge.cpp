@@ -288,12 +288,7 @@ Output Render(const Input &in, const Parameters &p) {
     case dms::Method::Arbree: options = a; break;
     case dms::Method::Reference: options = dms::ReferenceOptions{}; break;
     }
-    dms::Result r;
-    try {
-        r = dms::Render(scene, common, options);
-    } catch (const std::exception &e) {
-        throw std::runtime_error(e.what());
-    }
+    const dms::Result r = dms::Render(scene, common, options);  // the caller reports its errors
 
     Output out;
     out.rgb.resize(3 * r.radiance.size());

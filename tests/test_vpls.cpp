@@ -541,6 +541,11 @@ TEST(Vpls, SmallTranslucentObjectGetsItsHitTargetWithUnbiasedPowers) {
     // floor's solid angle minus the sphere's shadow, the exits (normalised by every path)
     // I phi_T albedo K as in the test above (planar kernel); "translucenthits" H = 1000 gets at
     // least H hits and cuts the exits' standard error against H = 0 (the indirect budget alone).
+    // The 2000-wide floor makes RayEpsilon() (1e-4 of the scene radius) 0.14, more than the exit
+    // probe's chord: stepping the probe by it lost the probe's second crossings of the sphere and
+    // the exits came out ~11% low (2-5 standard errors of one run, for every seed). One run's
+    // error is ~3.5%, so the exits are checked on the mean of 16 seeds (error ~0.9%) within 3 of
+    // its standard errors, a tolerance below one run's standard error.
     auto s = Build(R"(LightSource "point" "rgb I" [1 1 1] "point3 from" [0 2 0]
 Material "diffuse" "rgb reflectance" [0.5 0.5 0.5]
 Shape "trianglemesh" "point3 P" [-1000 0 -1000  1000 0 -1000  1000 0 1000  -1000 0 1000] "integer indices" [0 2 1 0 3 2]
@@ -548,6 +553,7 @@ Material "subsurface" )" + MediumWithAlbedo({0.8, 0.5, 0.2}, 0.002, 1.33) + R"(
 Translate 1.5 1 0
 Shape "sphere" "float radius" 0.2
 )");
+    ASSERT_GT(s->RayEpsilon(), RadialSampler(s->Media()[0]).RMax());  // the case of the bug
     const double eta = 1.33, R = 0.2, D = std::sqrt(1.5 * 1.5 + 1.0);
     const double thetaMax = std::asin(R / D);
     double phiT = 0;
@@ -561,12 +567,15 @@ Shape "sphere" "float radius" 0.2
     const double capSolidAngle = 2 * kPi * (1 - std::cos(thetaMax));
     const double floorSolidAngle = 2 * kPi * (1 - 2 / std::sqrt(4 + 2 * 1000.0 * 1000.0)) - capSolidAngle;
     const double wantExits = phiT * 0.8 * ExitEnergyFraction(eta), wantFloor = 0.5 * floorSolidAngle;
-    double errExits[2] = {0, 0};
-    for (int h : {0, 1000}) {
+    struct Run {
+        double exits, exitsErr, floor, floorErr;
+    };
+    auto run = [&](int h, uint64_t seed) {
         VplOptions o = Only(0, 0, 8000);
         o.maxDepth = 1;
         o.translucentSplit = 1;
         o.translucentHits = h;
+        o.seed = seed;
         o.kernelGeometry = KernelGeometry::Planar;
         VplSet v = GenerateVpls(*s, o);
         EXPECT_GE(v.counts.translucentHits, h);
@@ -585,12 +594,32 @@ Shape "sphere" "float radius" 0.2
         };
         auto [exitsP, eErr] = classPower(true, double(v.counts.photonPaths));
         auto [floorP, fErr] = classPower(false, double(v.counts.diffusePhotonPaths));
-        EXPECT_NEAR(exitsP, wantExits, 4 * eErr + 0.01 * wantExits) << "H " << h;
-        EXPECT_NEAR(floorP, wantFloor, 4 * fErr + 0.005 * wantFloor) << "H " << h;
-        errExits[h > 0] = eErr / exitsP;
-        RecordProperty("exits_ratio_H" + std::to_string(h), std::to_string(exitsP / wantExits));
+        return Run{exitsP, eErr, floorP, fErr};
+    };
+    // H = 0: one run, the budget alone (~50 hits).
+    const Run r0 = run(0, 0);
+    EXPECT_NEAR(r0.exits, wantExits, 4 * r0.exitsErr + 0.01 * wantExits);
+    EXPECT_NEAR(r0.floor, wantFloor, 4 * r0.floorErr + 0.005 * wantFloor);
+    // H = 1000: the mean of 16 independent runs; its error is the root sum of squares / 16.
+    const int seeds = 16;
+    double exits = 0, exitsVar = 0, floor = 0, floorVar = 0, oneRunErr = 0;
+    for (int seed = 0; seed < seeds; ++seed) {
+        const Run r = run(1000, uint64_t(seed));
+        exits += r.exits / seeds;
+        exitsVar += r.exitsErr * r.exitsErr / (seeds * seeds);
+        floor += r.floor / seeds;
+        floorVar += r.floorErr * r.floorErr / (seeds * seeds);
+        oneRunErr += r.exitsErr / r.exits / seeds;
+        if (seed == 0) EXPECT_LT(r.exitsErr / r.exits, 0.5 * r0.exitsErr / r0.exits);
     }
-    EXPECT_LT(errExits[1], 0.5 * errExits[0]);
+    const double exitsErr = std::sqrt(exitsVar), floorErr = std::sqrt(floorVar);
+    const double exitsTol = 3 * exitsErr + 0.005 * wantExits;  // 0.5%: quadrature, tessellation
+    EXPECT_LT(exitsTol, oneRunErr * wantExits);  // a bias of one run's standard error fails
+    EXPECT_NEAR(exits, wantExits, exitsTol);
+    EXPECT_NEAR(floor, wantFloor, 3 * floorErr + 0.005 * wantFloor);
+    RecordProperty("exits_ratio_H1000_16seeds", std::to_string(exits / wantExits));
+    RecordProperty("exits_stderr_H1000_16seeds", std::to_string(exitsErr / wantExits));
+    RecordProperty("floor_ratio_H1000_16seeds", std::to_string(floor / wantFloor));
 }
 
 TEST(Vpls, RadialSamplerMatchesTheClosedFormTotal) {

@@ -179,12 +179,30 @@ bool SampleTranslucentExit(const HostScene &scene, const RadialSampler &rs, cons
     constexpr int kMaxHits = 16;
     SurfaceHit hits[kMaxHits];
     int n = 0;
-    const float eps = scene.RayEpsilon();
+    // Each crossing is stepped past by a length of the probe's own scale, not RayEpsilon(): that
+    // grows with the scene (1e-4 of its radius) and can exceed the probe itself (a small object
+    // in a large scene: 0.14 against a probe chord of 0.25 in test_vpls's small sphere), which
+    // dropped the probe's later crossings of the object, undercounted n and darkened the exits
+    // by ~11% there. The step also covers the float resolution at the probe's coordinates; a
+    // triangle reported again just past the step (a line crosses a triangle once) is skipped.
+    const Vec3f o = probe.o;
+    const float coord = std::max(std::abs(o.x), std::max(std::abs(o.y), std::abs(o.z)));
+    const float step = std::max(1e-5f * rMax, 1e-6f * coord);
+    const SurfaceHit *last = nullptr;
+    SurfaceHit other;  // the last crossing of another object
     for (int guard = 0; guard < 4 * kMaxHits && n < kMaxHits && probe.tMin < probe.tMax; ++guard) {
         SurfaceHit h;
         if (!scene.Geometry().Intersect(probe, &h)) break;
-        if (scene.ObjectIndex(h) == obj) hits[n++] = h;
-        probe.tMin = h.t + eps;
+        probe.tMin = h.t + step;
+        if (last && h.instance == last->instance && h.mesh == last->mesh && h.primitive == last->primitive)
+            continue;
+        if (scene.ObjectIndex(h) == obj) {
+            hits[n] = h;
+            last = &hits[n++];
+        } else {
+            other = h;
+            last = &other;
+        }
     }
     if (n == 0) return false;
     const SurfaceHit &h = hits[std::min(int(rng.Uniform() * float(n)), n - 1)];

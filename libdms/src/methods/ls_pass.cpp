@@ -20,8 +20,11 @@
 #include <tbb/parallel_for.h>
 
 #include <dms/diffusion/profile.h>
+#include <dms/sampling/camera_clusters.h>
 #include <dms/util/random.h>
+#include <dms/util/timer.h>
 
+#include "methods/render_common_internal.h"
 #include "util/progress_internal.h"
 
 namespace dms {
@@ -416,6 +419,197 @@ SelectiveReconstructionStats SelectiveReconstruction(
     }
     if (important) *important = std::move(imp);
     return st;
+}
+
+namespace {
+
+/// Surface clusters of pass 1 as owned arrays (SurfaceClusterView's columns) with their maximal
+/// BSSRDF.
+struct ClusterArrays {
+    std::vector<Slice> range;
+    std::vector<Bounds3f> bounds;
+    std::vector<uint32_t> object;
+    std::vector<float> area;
+    std::vector<RGB> maxBssrdf;
+    size_t size() const { return range.size(); }
+    SurfaceClusterView View() const { return {range, bounds, object, area}; }
+};
+
+/// 1 for every object some camera sample lies on; objects with samples but no camera sample
+/// count in stats->counts.skippedObjects.
+std::vector<uint8_t> ObjectsSeen(const SceneInput &scene, const SurfaceSampleSet &set, Stats *st) {
+    std::vector<uint8_t> seen(scene.objects.size(), 0);
+    for (const CameraSample &c : scene.cameraSamples) seen[c.object] = 1;
+    for (uint32_t o = 0; o < scene.objects.size(); ++o)
+        if (!seen[o] && o < set.objects.size() && set.objects[o].count > 0)
+            ++st->counts.skippedObjects;
+    return seen;
+}
+
+/// Step 1: the cut of S = max(surfaceClusters, ceil(N / surfaceClusterSamples)) clusters, N the
+/// samples of the seen objects; clusters of objects without camera samples can reach no camera
+/// sample (MaxBssrdf 0) and are dropped before anything is computed for them.
+ClusterArrays SeenSurfaceClusters(const SampleHierarchy &h, const SurfaceSampleSet &set,
+                                  std::span<const uint8_t> objectSeen,
+                                  const DualMatrixOptions &options) {
+    int64_t seenSamples = 0;
+    for (uint32_t o = 0; o < objectSeen.size() && o < set.objects.size(); ++o)
+        if (objectSeen[o]) seenSamples += set.objects[o].count;
+    const int64_t bySize =
+        (seenSamples + options.surfaceClusterSamples - 1) / options.surfaceClusterSamples;
+    const int clusterCount = int(std::min<int64_t>(
+        std::max<int64_t>(options.surfaceClusters, bySize), std::numeric_limits<int>::max()));
+    ClusterArrays c;
+    for (uint32_t node : h.SurfaceClusters(clusterCount)) {
+        const SampleNode &nd = h.Node(node);
+        const uint32_t obj = set.samples[nd.first].object;
+        if (obj >= objectSeen.size() || !objectSeen[obj]) continue;
+        c.range.push_back({nd.first, nd.first + nd.count});
+        c.bounds.push_back(nd.bounds);
+        c.object.push_back(obj);
+        c.area.push_back(nd.area);
+    }
+    return c;
+}
+
+/// Step 2: the maximal BSSRDF vector and the camera-first culling; returns the clusters that
+/// get light work, with their MaxBssrdf.
+ClusterArrays CameraFirstCulling(const ClusterArrays &all, const SceneInput &scene,
+                                 const CommonOptions &common, const DualMatrixOptions &options) {
+    ClusterArrays kept;
+    if (all.size() == 0) return kept;
+    CameraClusterOptions cco;
+    cco.count = options.cameraClusters;
+    const CameraClusters cc = BuildCameraClusters(scene.cameraSamples, cco);
+    const SurfaceClusterView view = all.View();
+    const std::vector<RGB> maxB = MaxBssrdf(view, cc, scene, options.knn);
+    // Without selective reconstruction every sample is accurate: nothing is culled.
+    const std::vector<uint8_t> keep = RelevantClusters(
+        view, maxB, scene, common.exitNormalization, options.relativeThresholds,
+        options.selective ? options.cullFraction * options.epsilon : 0.f,
+        common.vplClampDistance * common.vplClampDistance);
+    for (size_t c = 0; c < all.size(); ++c) {
+        if (!keep[c]) continue;
+        kept.range.push_back(all.range[c]);
+        kept.bounds.push_back(all.bounds[c]);
+        kept.object.push_back(all.object[c]);
+        kept.area.push_back(all.area[c]);
+        kept.maxBssrdf.push_back(maxB[c]);
+    }
+    return kept;
+}
+
+/// Step 4: sparse samples, k(n) of a cluster of n (SparseSampleCount).
+SparseLsResult SparseStage(const IrradianceEstimator &estimator, const ReceiverSet &receivers,
+                           const SurfaceClusterView &clusters, const CommonOptions &common,
+                           const DualMatrixOptions &options) {
+    std::vector<uint32_t> counts(clusters.size());
+    for (size_t c = 0; c < clusters.size(); ++c)
+        counts[c] = SparseSampleCount(clusters.range[c].size(), options.sparseSamples,
+                                      options.sparseDensity);
+    return SparseLsSampling(estimator, receivers, clusters, counts, MixSeed(common.seed, 2),
+                            common.progress);
+}
+
+/// Step 5's thresholds (dms/dual_matrix.h, "Floors"): epsilon per cluster, and pass 2's floor
+/// in the units of the gather sum.
+std::vector<float> PassOneThresholds(const ClusterImportance &imp, std::span<const uint32_t> object,
+                                     const SceneInput &scene, const CommonOptions &common,
+                                     const DualMatrixOptions &options, float *gatherFloor) {
+    const size_t nc = imp.scale.size();
+    float lMax = 0, moFloor = 0;
+    for (size_t c = 0; c < nc; ++c) {
+        lMax = std::max(lMax, imp.scale[c]);
+        const float k = ExitFactor(scene.media[scene.objects[object[c]].medium], 1.f,
+                                   common.exitNormalization);
+        if (k > 0) moFloor = std::max(moFloor, imp.scale[c] / k);
+    }
+    *gatherFloor = moFloor * options.thresholdFloor;
+    std::vector<float> threshold(nc);
+    const float minThr = options.epsilon > 0 ? std::numeric_limits<float>::min() : 0.f;
+    for (size_t c = 0; c < nc; ++c)
+        threshold[c] = options.relativeThresholds
+                           ? std::max(options.epsilon *
+                                          std::max(imp.scale[c], options.thresholdFloor * lMax),
+                                      minThr)
+                           : options.epsilon;
+    return threshold;
+}
+
+}  // namespace
+
+LightToSurfaceResult LightToSurface(const SampleHierarchy &h, const SurfaceSampleSet &set,
+                                    const SceneInput &scene, const CommonOptions &common,
+                                    const DualMatrixOptions &options, Stats *st) {
+    auto tick = [&](const char *stage) {
+        if (common.progress) common.progress(stage, 1, 1);
+    };
+    LightToSurfaceResult out;
+    out.irradiance.assign(set.samples.size(), RGB());
+
+    // Steps 1-2, camera first: surface clusters, camera clusters, maximal BSSRDF, culling.
+    Timer tSc;
+    const std::vector<uint8_t> objectSeen = ObjectsSeen(scene, set, st);
+    ClusterArrays kept = CameraFirstCulling(SeenSurfaceClusters(h, set, objectSeen, options),
+                                            scene, common, options);
+    // The clusters that get light work, their samples packed into the receivers; LightSlice's
+    // slices group consecutive clusters by the work.
+    detail::PackedReceivers receivers(set.samples, scene, kept.range);
+    std::vector<uint32_t> sliceOf;
+    const std::vector<Slice> slices = detail::GroupIntoSlices(
+        receivers.packed, kept.object,
+        detail::SliceTarget(receivers.set.size(), options.lightSliceSamples,
+                            options.lightSliceMinSlices),
+        &sliceOf);
+    const SurfaceClusterView clusters{receivers.packed, kept.bounds, kept.object, kept.area, sliceOf};
+    st->seconds.scSampling = tSc.Seconds();
+    tick("sc_sampling");
+
+    // Step 3: LightSlice on the remaining samples.
+    Timer tSetup;
+    auto estimator = detail::MakeEstimator(
+        options.exactLights, options.lightClusters, options.lightSliceNeighbours,
+        options.lightSliceGlobalFraction, options.lightSliceReps, MixSeed(common.seed, 1), scene,
+        common);
+    if (clusters.size() > 0) {
+        IrradiancePrepareStats prep;
+        estimator->Prepare(receivers.set, slices, scene.lights, *scene.visibility, &prep);
+        st->rays.lsSetup = prep.shadowRays;
+    }
+    st->seconds.lsSetup = tSetup.Seconds();
+    tick("ls_setup");
+
+    // Step 4: sparse samples.
+    Timer tLs;
+    SparseLsResult sparse;
+    if (clusters.size() > 0) {
+        sparse = SparseStage(*estimator, receivers.set, clusters, common, options);
+        st->rays.lsSampling = sparse.shadowRays;
+    }
+    st->seconds.lsSampling = tLs.Seconds();
+
+    // Step 5: importance and selective reconstruction.
+    Timer tIrr;
+    if (clusters.size() > 0) {
+        const ClusterImportance imp = ComputeClusterImportance(
+            clusters, kept.maxBssrdf, sparse, scene, common.exitNormalization);
+        std::vector<RGB>().swap(kept.maxBssrdf);
+        const std::vector<float> threshold =
+            PassOneThresholds(imp, kept.object, scene, common, options, &out.gatherFloor);
+        std::vector<RGB> packedIrr(receivers.set.size());
+        const SelectiveReconstructionStats sel = SelectiveReconstruction(
+            *estimator, receivers.set, clusters, {}, sparse, imp.importance, threshold,
+            options.selective, packedIrr, nullptr, common.progress);
+        st->counts.irradianceFull = sel.irradianceFull;
+        st->rays.irradiance = sel.shadowRays;
+        for (size_t c = 0; c < clusters.size(); ++c)
+            std::copy(packedIrr.begin() + clusters.range[c].begin,
+                      packedIrr.begin() + clusters.range[c].end,
+                      out.irradiance.begin() + kept.range[c].begin);
+    }
+    st->counts.shadowRays = st->rays.lsSetup + st->rays.lsSampling + st->rays.irradiance;
+    st->seconds.irradiance = tIrr.Seconds();
+    return out;
 }
 
 }  // namespace dms

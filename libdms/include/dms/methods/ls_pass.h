@@ -1,14 +1,17 @@
 // dms/methods/ls_pass.h: Pass 1 of Dual-Matrix Sampling, the Light-to-Surface reconstruction (paper
 // Sec. 4.1, Fig. 3), step by step:
 //
+//   LightToSurface runs the whole pass as DMS does (camera first, dms/dual_matrix.h); its steps
+//   are the functions below:
 //   1. surface clusters: a cut of the sample hierarchy (SampleHierarchy::SurfaceClusters);
-//      every cluster is a contiguous range of samples (a Slice) - done by the caller;
-//   2. LightSlice prepared with slices = surface clusters (IrradianceEstimator::Prepare) - caller;
-//   3. SparseLsSampling: `sparseSamples` random samples per cluster, evaluated with the
-//      cluster's representative lights -> maximal and mean irradiance per cluster;
-//   4. MaxBssrdf: the K nearest camera clusters of each surface cluster (CGAL kd-tree over the
+//      every cluster is a contiguous range of samples (a Slice);
+//   2. MaxBssrdf: the K nearest camera clusters of each surface cluster (CGAL kd-tree over the
 //      camera-cluster centres of the same object), R_d's upper bound at the shortest box-to-box
-//      distance, max over the K -> maximal BSSRDF vector;
+//      distance, max over the K -> maximal BSSRDF vector; RelevantClusters culls the clusters
+//      that cannot matter to any camera sample;
+//   3. LightSlice prepared on the remaining samples (IrradianceEstimator::Prepare);
+//   4. SparseLsSampling: a few random samples per cluster, evaluated with the cluster's
+//      representative lights -> maximal and mean irradiance per cluster;
 //   5. ClusterImportance + SelectiveReconstruction: clusters whose estimated maximal
 //      contribution is below epsilon take the mean of their sparse samples; every sample of the
 //      others gets its own irradiance from the estimator.
@@ -24,7 +27,9 @@
 #include <span>
 #include <vector>
 
+#include <dms/dual_matrix.h>
 #include <dms/sampling/camera_clusters.h>
+#include <dms/sampling/sample_hierarchy.h>
 #include <dms/geometry.h>
 #include <dms/lights/light_clusters.h>
 #include <dms/multiple_scattering.h>
@@ -160,5 +165,26 @@ SelectiveReconstructionStats SelectiveReconstruction(
     const SparseLsResult &sparse, std::span<const float> importance,
     std::span<const float> threshold, bool selective, std::span<RGB> irradiance,
     std::vector<uint8_t> *important = nullptr, const ProgressCallback &progress = {});
+
+/// Output of LightToSurface.
+struct LightToSurfaceResult {
+    /// Irradiance E_j of every sample of the set (hierarchy order), W/m^2: accurate, a cluster's
+    /// sparse mean, or 0 for culled clusters and objects without camera samples.
+    std::vector<RGB> irradiance;
+    /// The floor of pass 2's relative delta (GatherSettings::floor, units of the gather sum):
+    /// thresholdFloor * the scene's largest object scale (dms/dual_matrix.h).
+    float gatherFloor = 0;
+};
+
+/// Pass 1 of Dual-Matrix Sampling end to end (dms/dual_matrix.h, steps 1-5), camera first: on
+/// `samples` (the set `hierarchy` was built on and reordered) and the scene with its gather
+/// kernels. Fills stats->seconds.scSampling, lsSetup, lsSampling, irradiance (without the
+/// hierarchy refit, which the caller does with the result), stats->rays.*, counts.irradianceFull,
+/// skippedObjects and shadowRays; reports progress ("sc_sampling", "ls_setup", "ls_sampling",
+/// "irradiance") through common.progress. Deterministic for common.seed, for any thread count.
+LightToSurfaceResult LightToSurface(const SampleHierarchy &hierarchy,
+                                    const SurfaceSampleSet &samples, const SceneInput &scene,
+                                    const CommonOptions &common, const DualMatrixOptions &options,
+                                    Stats *stats);
 
 }  // namespace dms

@@ -410,21 +410,36 @@ Material "diffuse" "rgb reflectance" [0.5 0.5 0.5]
 Shape "trianglemesh" "point3 P" [-3 -3 -3  3 -3 -3  3 3 -3  -3 3 -3  -3 -3 3  3 -3 3  3 3 3  -3 3 3]
   "integer indices" [0 1 2 0 2 3  4 6 5 4 7 6  0 4 5 0 5 1  3 2 6 3 6 7  0 3 7 0 7 4  1 5 6 1 6 2]
 )");
-    VplOptions o = Only(0, 0, 16000);  // 8 exits per hit: the path goes on from one
-    o.maxDepth = 2;
-    o.translucentSplit = 8;
-    o.translucentHits = 0;
-    VplSet v = GenerateVpls(*s, o);
-    ASSERT_GT(v.counts.translucent, 30000);
-    ASSERT_GT(v.counts.indirect - v.counts.translucent, 5000);
-    RGB exits, walls;
-    for (const Vpl &l : v.vpls) {
-        if (l.type != VplType::Oriented) continue;
-        (Length(l.p) < 1.01f ? exits : walls) += VplPower(l);
+    // One run's ratio scatters by ~1.3% (3% off for 1 seed in 12): the mean over 8 seeds (standard
+    // error ~0.4%, from the seeds' spread) within 4 standard errors + 0.3%.
+    const int seeds = 8;
+    std::array<double, 3> mean{}, mean2{};
+    for (int seed = 0; seed < seeds; ++seed) {
+        VplOptions o = Only(0, 0, 16000);  // 8 exits per hit: the path goes on from one
+        o.maxDepth = 2;
+        o.translucentSplit = 8;
+        o.translucentHits = 0;
+        o.seed = uint64_t(seed);
+        VplSet v = GenerateVpls(*s, o);
+        ASSERT_GT(v.counts.translucent, 30000);
+        ASSERT_GT(v.counts.indirect - v.counts.translucent, 5000);
+        RGB exits, walls;
+        for (const Vpl &l : v.vpls) {
+            if (l.type != VplType::Oriented) continue;
+            (Length(l.p) < 1.01f ? exits : walls) += VplPower(l);
+        }
+        for (int c = 0; c < 3; ++c) {
+            const double ratio = walls[c] / (0.5 * exits[c]);
+            mean[c] += ratio / seeds;
+            mean2[c] += ratio * ratio / seeds;
+        }
     }
     for (int c = 0; c < 3; ++c) {
-        EXPECT_NEAR(walls[c], 0.5 * exits[c], 0.03 * 0.5 * exits[c]) << "channel " << c;
-        RecordProperty("continued_ratio_" + std::to_string(c), std::to_string(walls[c] / (0.5 * exits[c])));
+        const double se = std::sqrt(std::max(0.0, mean2[c] - mean[c] * mean[c]) / (seeds - 1));
+        EXPECT_LT(se, 0.0075) << "channel " << c;  // a 3% error fails
+        EXPECT_NEAR(mean[c], 1.0, 4 * se + 0.003) << "channel " << c;
+        RecordProperty("continued_ratio_" + std::to_string(c), std::to_string(mean[c]));
+        RecordProperty("continued_ratio_stderr_" + std::to_string(c), std::to_string(se));
     }
 }
 

@@ -90,7 +90,7 @@ constexpr float kTransmissionRoulette = 0.01f;
 /// out there; appends the outgoing ray to `out` (weight w_in * F_t(out), tint the
 /// transmittance). `inside` is the refracted ray from `entry`, `h` its first hit.
 void ContinueTransmission(const HostScene &scene, const Ray &inside, Vec3f entry, const SurfaceHit &h,
-                          uint32_t obj, float w, HostRng &rng, RayScratch *out) {
+                          uint32_t obj, float w, Rng &rng, RayScratch *out) {
     if (scene.ObjectIndex(h) != int(obj)) return;  // another surface inside: the medium ends
     const Material &m = scene.MaterialOf(h);
     if (m.kind != MaterialKind::Subsurface) return;
@@ -105,7 +105,7 @@ void ContinueTransmission(const HostScene &scene, const Ray &inside, Vec3f entry
     if (!(tmax > 0)) return;
     if (tmax < kTransmissionRoulette) {
         float q = tmax / kTransmissionRoulette;
-        if (!(rng.Uniform() < q)) return;
+        if (!(rng.UniformFloat() < q)) return;
         tr = tr / q;
     }
     const float eta = prof.Eta();
@@ -124,12 +124,12 @@ void ContinueTransmission(const HostScene &scene, const Ray &inside, Vec3f entry
 }
 
 /// The pixel's spp eye rays (stratified x, rotated radical inverse y), traced as one batch.
-void TraceEyeRays(const HostScene &scene, int x, int y, int spp, HostRng &rng, RayScratch *eye) {
+void TraceEyeRays(const HostScene &scene, int x, int y, int spp, Rng &rng, RayScratch *eye) {
     const PerspectiveCamera &cam = scene.Camera();
-    float rot = rng.Uniform();
+    float rot = rng.UniformFloat();
     eye->rays.clear();
     for (int s = 0; s < spp; ++s) {
-        float ox = Stratified1D(s, spp, rng.Uniform());
+        float ox = Stratified1D(s, spp, rng.UniformFloat());
         float oy = RadicalInverse2(uint32_t(s)) + rot;
         oy = std::min(oy - std::floor(oy), kOneMinusEpsilon);
         // Filter importance sampling: the position around the pixel centre follows the pixel
@@ -186,7 +186,7 @@ void ShadeSubsurfaceHit(const HostScene &scene, const SurfaceHit &hit, Vec3f wo,
 void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, bool transmission,
                 RayScratch *eye, RayScratch *mirror, RayScratch *inside, PixelWork *pw) {
     const Film &film = scene.GetFilm();
-    HostRng rng(seed, RngStream::Pixel, uint64_t(y) * uint64_t(film.FullWidth()) + uint64_t(x));
+    Rng rng = HostRng(seed, RngStream::Pixel, uint64_t(y) * uint64_t(film.FullWidth()) + uint64_t(x));
     const float invSpp = 1.f / float(spp);
     TraceEyeRays(scene, x, y, spp, rng, eye);
     mirror->rays.clear();
@@ -327,7 +327,7 @@ DiffuseShadingFn MrcsDiffuseShading(const HostScene &scene, std::span<const Vpl>
     return [s, vpls, o, calls, interleaved](std::span<const ShadingPoint> pts,
                                             const ShadingGroups &groups) {
         MrcsOptions oc = o;
-        oc.seed = detail::MixBits(o.seed + 0x9e3779b97f4a7c15ull * ++*calls);
+        oc.seed = MixSeed(o.seed, (*calls)++);
         return interleaved ? ShadeDiffuseMrcsInterleaved(pts, groups, vpls, s->VisibilityService(), oc)
                            : ShadeDiffuseMrcs(pts, vpls, s->VisibilityService(), oc);
     };

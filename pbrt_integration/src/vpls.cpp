@@ -75,12 +75,12 @@ struct Photon {
 };
 
 Photon EmitPhoton(const LightSet &L, const std::vector<float> &lum, Vec3f center, float radius,
-                  float eps, HostRng &rng) {
+                  float eps, Rng &rng) {
     Photon ph;
-    float pmf = 0, u = rng.Uniform();
+    float pmf = 0, u = rng.UniformFloat();
     int k = SampleDiscrete(lum, u, &pmf);
     if (k < 0 || !(pmf > 0)) return ph;
-    float u0 = rng.Uniform(), u1 = rng.Uniform(), u2 = rng.Uniform(), u3 = rng.Uniform();
+    float u0 = rng.UniformFloat(), u1 = rng.UniformFloat(), u2 = rng.UniformFloat(), u3 = rng.UniformFloat();
     size_t i = size_t(k);
     auto diskOrigin = [&](Vec3f w) {  // a point on the bounding disk facing w, outside the scene
         std::array<float, 2> d = SampleUniformDiskConcentric(u2, u3);
@@ -113,12 +113,12 @@ Photon EmitPhoton(const LightSet &L, const std::vector<float> &lum, Vec3f center
     } else {
         i -= L.infinite.size();
         const DiffuseAreaLight &l = L.areas[i];
-        float uSide = rng.Uniform();
+        float uSide = rng.UniformFloat();
         const EmitterTriangle &t = l.triangles[size_t(l.SampleTriangle(u0))];
         std::array<float, 3> b = SampleUniformTriangle(u2, u3);
         Vec3f p = t.p0 * b[0] + t.p1 * b[1] + t.p2 * b[2];
         Vec3f n = (l.twoSided && uSide < 0.5f) ? -t.n : t.n;
-        Vec3f w = ToWorld(SampleCosineHemisphere(u1, rng.Uniform()), n);
+        Vec3f w = ToWorld(SampleCosineHemisphere(u1, rng.UniformFloat()), n);
         ph.ray = Ray{p, w, eps, INFINITY};
         // L cos / (pdf_area * cos/pi * side pdf) = L pi A (x2 two-sided)
         ph.alpha = l.L * (kPi * l.area * (l.twoSided ? 2.f : 1.f) / pmf);
@@ -152,7 +152,7 @@ struct TranslucentExit {
 /// geometry; the probe density q is the planar profile's, which the oriented kernel equals on a
 /// plane). False if nothing leaves (total reflection, probe missed).
 bool SampleTranslucentExit(const HostScene &scene, const RadialSampler &rs, const DiffusionProfile &prof,
-                           float K, const SurfaceHit &hit, Vec3f dIn, int obj, HostRng &rng,
+                           float K, const SurfaceHit &hit, Vec3f dIn, int obj, Rng &rng,
                            TranslucentExit *ex) {
     const float side = Dot(hit.ng, dIn) < 0 ? 1.f : -1.f;  // +1: arrived from outside
     const float Ft = EntryTransmittance(prof.Eta(), Dot(hit.ns, dIn));
@@ -167,11 +167,11 @@ bool SampleTranslucentExit(const HostScene &scene, const RadialSampler &rs, cons
     axes[0] = hit.ns * side;
     Frame(axes[0], &axes[1], &axes[2]);
     constexpr float axisProb[3] = {0.5f, 0.25f, 0.25f};
-    const float ua = rng.Uniform();
+    const float ua = rng.UniformFloat();
     const int a = ua < 0.5f ? 0 : ua < 0.75f ? 1 : 2;
-    const int c = valid[std::min(int(rng.Uniform() * float(nValid)), nValid - 1)];
-    const float r = rs.Sample(c, rng.Uniform());
-    const float phi = 2 * kPi * rng.Uniform();
+    const int c = valid[std::min(int(rng.UniformFloat() * float(nValid)), nValid - 1)];
+    const float r = rs.Sample(c, rng.UniformFloat());
+    const float phi = 2 * kPi * rng.UniformFloat();
     if (!(r < rMax)) return false;
     const Vec3f vz = axes[a], vx = axes[(a + 1) % 3], vy = axes[(a + 2) % 3];
     const float half = std::sqrt(std::max(0.f, rMax * rMax - r * r));
@@ -205,7 +205,7 @@ bool SampleTranslucentExit(const HostScene &scene, const RadialSampler &rs, cons
         }
     }
     if (n == 0) return false;
-    const SurfaceHit &h = hits[std::min(int(rng.Uniform() * float(n)), n - 1)];
+    const SurfaceHit &h = hits[std::min(int(rng.UniformFloat() * float(n)), n - 1)];
     // q: expected probe hits per unit area at the exit, over every axis and channel.
     const Vec3f d = h.p - hit.p;
     const float dist2 = LengthSquared(d);
@@ -239,7 +239,7 @@ struct PathCounts {
 /// Traces one photon path; appends unnormalised VPLs (intensity alpha * rho / pi, or the
 /// translucent exits') to `out` and, per VPL, whether it is a translucent exit to `isExit`.
 PathCounts TracePhotonPath(const HostScene &scene, const std::vector<float> &lum, int maxDepth,
-                           const TranslucentContext &tc, HostRng &rng, std::vector<Vpl> *out,
+                           const TranslucentContext &tc, Rng &rng, std::vector<Vpl> *out,
                            std::vector<uint8_t> *isExit) {
     const float eps = scene.RayEpsilon();
     PathCounts counts;
@@ -262,7 +262,7 @@ PathCounts TracePhotonPath(const HostScene &scene, const std::vector<float> &lum
             if (!(exitNorm > 0)) return counts;
             // "translucentsplit" exits, each storing 1/split of its estimate; the path goes on
             // from one of them, picked uniformly beforehand, with its whole estimate.
-            const int pick = std::min(int(rng.Uniform() * float(tc.split)), tc.split - 1);
+            const int pick = std::min(int(rng.UniformFloat() * float(tc.split)), tc.split - 1);
             TranslucentExit ex;
             bool picked = false;
             const size_t before = out->size();
@@ -285,8 +285,8 @@ PathCounts TracePhotonPath(const HostScene &scene, const std::vector<float> &lum
             if (!picked) return counts;
             // Continue from the exit: cosine sampling, exit Fresnel, Russian roulette.
             float q = std::min(1.f, Luminance(ex.weight));
-            if (!(rng.Uniform() < q)) return counts;
-            Vec3f wl = SampleCosineHemisphere(rng.Uniform(), rng.Uniform());
+            if (!(rng.UniformFloat() < q)) return counts;
+            Vec3f wl = SampleCosineHemisphere(rng.UniformFloat(), rng.UniformFloat());
             float FtO = EntryTransmittance(prof.Eta(), wl.z);
             alpha = alpha * ex.weight * (FtO / (exitNorm * q));
             if (IsBlack(alpha)) return counts;
@@ -307,9 +307,9 @@ PathCounts TracePhotonPath(const HostScene &scene, const std::vector<float> &lum
         counts.budget++;
         // Continue: cosine sampling about n, throughput rho, Russian roulette.
         float q = std::min(1.f, Luminance(rho));
-        if (rng.Uniform() >= q) return counts;
+        if (rng.UniformFloat() >= q) return counts;
         alpha = alpha * rho / q;
-        Vec3f w = ToWorld(SampleCosineHemisphere(rng.Uniform(), rng.Uniform()), n);
+        Vec3f w = ToWorld(SampleCosineHemisphere(rng.UniformFloat(), rng.UniformFloat()), n);
         Vec3f ng = Dot(hit.ng, w) > 0 ? hit.ng : -hit.ng;
         if (Dot(ng, w) <= 0) return counts;
         ray = Ray{hit.p + ng * eps, w, 0.f, INFINITY};
@@ -359,7 +359,7 @@ void IndirectVpls(const HostScene &scene, const VplOptions &o, VplSet *set) {
         std::vector<std::vector<uint8_t>> perExit(static_cast<size_t>(batch));
         std::vector<PathCounts> perCounts(static_cast<size_t>(batch));
         tbb::parallel_for(int64_t(0), batch, [&](int64_t k) {
-            HostRng rng(o.seed, RngStream::Photon, uint64_t(paths + k));
+            Rng rng = HostRng(o.seed, RngStream::Photon, uint64_t(paths + k));
             perCounts[size_t(k)] =
                 TracePhotonPath(scene, lum, o.maxDepth, tc, rng, &per[size_t(k)], &perExit[size_t(k)]);
         });
@@ -399,8 +399,8 @@ void AreaVpls(const HostScene &scene, const VplOptions &o, VplSet *set) {
         const DiffuseAreaLight &l = areas[li];
         int samples = l.twoSided ? std::max(n[li] / 2, n[li] > 0 ? 1 : 0) : n[li];
         if (samples <= 0) continue;
-        HostRng rng(o.seed, RngStream::AreaVpl, li);
-        float r0 = rng.Uniform(), r1 = rng.Uniform();
+        Rng rng = HostRng(o.seed, RngStream::AreaVpl, li);
+        float r0 = rng.UniformFloat(), r1 = rng.UniformFloat();
         RGB I = l.L * (l.area / float(samples));
         for (int i = 0; i < samples; ++i) {
             std::array<float, 2> u = RotatedHammersley(uint32_t(i), uint32_t(samples), r0, r1);
@@ -423,8 +423,8 @@ void EnvironmentVpls(const HostScene &scene, const VplOptions &o, VplSet *set) {
     int n = o.envVpls;
     if (n <= 0) return;
     for (size_t li = 0; li < env.size(); ++li) {
-        HostRng rng(o.seed, RngStream::EnvVpl, li);
-        float r0 = rng.Uniform(), r1 = rng.Uniform();
+        Rng rng = HostRng(o.seed, RngStream::EnvVpl, li);
+        float r0 = rng.UniformFloat(), r1 = rng.UniformFloat();
         for (int i = 0; i < n; ++i) {
             std::array<float, 2> u = RotatedHammersley(uint32_t(i), uint32_t(n), r0, r1);
             Vec3f w;

@@ -8,11 +8,14 @@
 // usage: bench_arbree_scene SCENE.pbrt [--spp N] [--threads N] [--refcache FILE]
 //                           [--relerrors 0.05,0.02,0.01] [--maxcut N] [--cache N]
 //                           [--treeseeds 0,1,2] [--methods arbree,dms,jb] [--set name=value]... [--csv out.csv]
+//                           [--dump PREFIX]
 //   --refcache stores the reference radiance (binary) and reuses it only when its key matches: a
 //   hash of everything the reference depends on (the scene file's text, the --set values, the
 //   camera samples, surface samples, VPLs, media (Rd and eta), the common options and the version
 //   of the reference's code, DMS_REFERENCE_CODE_HASH); otherwise it renders and overwrites it
 //   (the reference is by far the slowest run).
+//   --dump writes PREFIXcameras.bin (per camera sample p, n, wo: 9 floats), PREFIXreference.bin
+//   and PREFIX<method>_<setting>.bin (per camera sample RGB, 3 floats), to locate bad pixels.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -141,7 +144,7 @@ int main(int argc, char **argv) {
     int spp = 0, threads = 2, maxCut = 0;
     std::vector<std::string> treeSeeds = {"0"};
     long long cache = -1;
-    std::string refCache, csv = "bench_arbree_scene.csv";
+    std::string refCache, dump, csv = "bench_arbree_scene.csv";
     std::vector<std::string> relErrors = {"0.05", "0.02", "0.01"}, methods = {"arbree", "dms", "jb"};
     std::vector<std::pair<std::string, std::string>> sets;
     for (int i = 2; i < argc; ++i) {
@@ -161,6 +164,7 @@ int main(int argc, char **argv) {
         else if (!std::strcmp(argv[i], "--cache")) cache = std::atoll(next().c_str());
         else if (!std::strcmp(argv[i], "--methods")) methods = Split(next());
         else if (!std::strcmp(argv[i], "--csv")) csv = next();
+        else if (!std::strcmp(argv[i], "--dump")) dump = next();
         else if (!std::strcmp(argv[i], "--set")) {
             const std::string kv = next();
             const size_t eq = kv.find('=');
@@ -236,7 +240,20 @@ int main(int argc, char **argv) {
         }
         std::printf("%-8s %-9s %8s %8s %10s %10s %8s %9s %8s %8s %11s\n", "method", "setting", "seconds", "cpu_s",
                     "rmse/mean", "max/mean", "mean", "mean_cut", "max_cut", "hit_rate", "shadow_rays");
+        auto write = [&](const std::string &name, const void *data, size_t bytes) {
+            if (dump.empty()) return;
+            std::ofstream f(dump + name + ".bin", std::ios::binary);
+            f.write(static_cast<const char *>(data), std::streamsize(bytes));
+        };
+        if (!dump.empty()) {
+            std::vector<float> cams;
+            for (const CameraSample &c : in.cameraSamples)
+                for (float v : {c.p.x, c.p.y, c.p.z, c.n.x, c.n.y, c.n.z, c.wo.x, c.wo.y, c.wo.z}) cams.push_back(v);
+            write("cameras", cams.data(), cams.size() * sizeof(float));
+            write("reference", ref.data(), ref.size() * sizeof(RGB));
+        }
         auto report = [&](const std::string &m, const std::string &setting, double s, double cpu, const Result &r) {
+            write(m + "_" + setting, r.radiance.data(), r.radiance.size() * sizeof(RGB));
             const Error e = Compare(r.radiance, ref);
             const Stats::Counts &c = r.stats.counts;
             const double hit = c.cacheLookups > 0 ? double(c.cacheHits) / double(c.cacheLookups) : 0.0;

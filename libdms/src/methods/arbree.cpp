@@ -238,9 +238,8 @@ class CutRefiner {
         for (const Triple &t : triples_)
             if (t.live)
                 for (int k = 0; k < 3; ++k) s[k] += double(t.est[k]);
-        const float cosO = std::clamp(Dot(c.n, c.wo), 0.f, 1.f);
-        return RGB(float(s[0]), float(s[1]), float(s[2])) *
-               ExitFactor(*profile_, cosO, exitNorm_);
+        // The exit factor as every method takes it (ExitFactor: |cos|, as pass 2 and the reference).
+        return RGB(float(s[0]), float(s[1]), float(s[2])) * ExitFactor(*profile_, Dot(c.n, c.wo), exitNorm_);
     }
 
     void SetExitNormalization(ExitNormalization n) { exitNorm_ = n; }

@@ -119,8 +119,10 @@ Result Render(const SceneInput &scene, const CommonOptions &options, const Surfa
             const CameraSample &c = scene.cameraSamples[i];
             const DiffusionProfile &profile = CameraProfile(scene, c);  // exit point's medium
             const ObjectSources &src = sources[c.object];
-            float cosO = std::clamp(Dot(c.n, c.wo), 0.f, 1.f);
-            RGB L = GatherAll(profile, c.p, c.n, src) * ExitFactor(profile, cosO, options.exitNormalization);
+            // The exit factor as every method takes it (ExitFactor: |cos|, as pass 2): a shading
+            // normal that faces slightly away from the camera (silhouettes of a tessellated body)
+            // gives a small factor, not 0.
+            RGB L = GatherAll(profile, c.p, c.n, src) * ExitFactor(profile, Dot(c.n, c.wo), options.exitNormalization);
             t += int64_t(src.x.size());
             if (!IsFinite(L)) { L = RGB(); ++bad; }
             result.radiance[i] = L;

@@ -332,106 +332,121 @@ class CutRefiner {
         return vS > vL;
     }
 
-    /// Evaluates the pending triples (estimate and bound), batching their shadow rays.
+    /// Evaluates the pending triples (estimate and bound), batching their shadow rays: each
+    /// becomes a triple (its form factor reused, looked up, or its ray queued), the queued rays
+    /// are traced in one call, then the estimates and bounds enter the running sums and the heap.
     void EvaluatePending() {
-        const SurfaceTree &st = ctx_.surface;
-        const SampleHierarchy &h = st.h;
         rays_.clear();
         rayOwner_.clear();
         rayValue_.clear();
         keys_.clear();
         const size_t firstNew = triples_.size();
-        for (const Pending &p : pending_) {
-            ++cnt_->triples;
-            const SampleNode &sn = h.Node(p.s);
-            const LightNode &ln = ctx_.lights.Node(p.l);
-            Triple t{p.s, p.l, RGB(), 0, 0.f, true, false, RGB()};
-            const bool exact = sn.IsLeaf() && ln.IsLeaf();
-            float bound = 0;
-            if (!exact) {
-                bound = p.bound >= 0 ? p.bound : Bound(p.s, p.l);
-                if (!(bound > 0)) {  // every pair of the triple contributes exactly 0
-                    triples_.push_back(t);
-                    bounds_.push_back(0);
-                    continue;
-                }
-            }
-            const uint32_t srep = st.rep[p.s], lrep = ctx_.LightRep(srep, p.l);
-            t.lrep = lrep;
-            ctx_.used[srep].store(1, std::memory_order_relaxed);
-            const uint32_t index = uint32_t(triples_.size());
-            bool known = false;
-            if (p.parent != kNoParent) {
-                const Triple &par = triples_[p.parent];
-                if (st.rep[par.s] == srep) {
-                    // Same surface representative: the same Rd, and the same FF if the light
-                    // representative is kept too (lightcuts' reuse, no lookup, no ray).
-                    t.rd = par.rd;
-                    t.rdValid = par.rdValid;
-                    if (par.lrep == lrep) {
-                        t.ff = par.ff;
-                        known = true;
-                    }
-                }
-            }
-            const uint64_t key = (uint64_t(srep) << 32) | p.l;
-            if (!known && ctx_.cache.Enabled()) {
-                ++cnt_->lookups;
-                if (ctx_.cache.Lookup(key, &t.ff)) {
-                    ++cnt_->hits;
-                    known = true;
-                }
-            }
-            if (!known) {
-                const SurfaceSample &smp = st.set.samples[srep];
-                Vpl unit = ctx_.vpls[lrep];
-                unit.intensity = RGB(1.f);
-                ShadowRay ray;
-                const float g = VplIrradiance(unit, smp.p, smp.n, ctx_.clamp2, ctx_.scene.rayEpsilon, &ray).r;
-                if (g > 0) {
-                    rays_.push_back(ray);
-                    rayOwner_.push_back(index);
-                    rayValue_.push_back(g * EntryTransmittance(eta_, Dot(smp.n, ray.d)));
-                    keys_.push_back(key);
-                } else if (ctx_.cache.Enabled()) {
-                    ctx_.cache.Insert(key, 0.f);
-                }
-            }
-            triples_.push_back(t);
-            bounds_.push_back(exact ? 0.f : bound);
-        }
-        if (!rays_.empty()) {
-            occluded_.assign(rays_.size(), 0);
-            ctx_.scene.visibility->Occluded(rays_, occluded_);
-            cnt_->rays += int64_t(rays_.size());
-            for (size_t i = 0; i < rays_.size(); ++i) {
-                const float ff = occluded_[i] ? 0.f : rayValue_[i];
-                triples_[rayOwner_[i]].ff = ff;
-                if (ctx_.cache.Enabled()) ctx_.cache.Insert(keys_[i], ff);
-            }
-        }
-        const SampleHierarchy &hh = st.h;
-        for (size_t i = firstNew; i < triples_.size(); ++i) {
-            Triple &t = triples_[i];
-            const float bound = bounds_[i - firstNew];
-            if (t.ff != 0) {
-                const SampleNode &sn = hh.Node(t.s);
-                const LightNode &ln = ctx_.lights.Node(t.l);
-                if (!t.rdValid) {
-                    const SurfaceSample &rs = st.set.samples[st.rep[t.s]];
-                    t.rd = profile_->Kernel(xo_ - rs.p, rs.n, no_);
-                    t.rdValid = true;
-                }
-                t.est = t.rd * ln.intensity * (sn.area * t.ff);
-                for (int k = 0; k < 3; ++k) total_[k] += double(t.est[k]);
-            }
-            if (bound > 0) {
-                boundSq_ += double(bound) * double(bound);
-                heap_.push_back({bound, uint32_t(i)});
-                std::push_heap(heap_.begin(), heap_.end());
-            }
-        }
+        for (const Pending &p : pending_) AddTriple(p);
+        TraceQueuedRays();
+        for (size_t i = firstNew; i < triples_.size(); ++i) AddToCut(uint32_t(i), bounds_[i - firstNew]);
         bounds_.clear();
+    }
+
+    /// Appends the triple of pending p to triples_ and its bound to bounds_ (0: exact or
+    /// contributes nothing). Its form factor comes from the parent (same representatives), the
+    /// cache, or a shadow ray queued in rays_ (its unoccluded value in rayValue_).
+    void AddTriple(const Pending &p) {
+        const SurfaceTree &st = ctx_.surface;
+        ++cnt_->triples;
+        const SampleNode &sn = st.h.Node(p.s);
+        const LightNode &ln = ctx_.lights.Node(p.l);
+        Triple t{p.s, p.l, RGB(), 0, 0.f, true, false, RGB()};
+        const bool exact = sn.IsLeaf() && ln.IsLeaf();
+        float bound = 0;
+        if (!exact) {
+            bound = p.bound >= 0 ? p.bound : Bound(p.s, p.l);
+            if (!(bound > 0)) {  // every pair of the triple contributes exactly 0
+                triples_.push_back(t);
+                bounds_.push_back(0);
+                return;
+            }
+        }
+        const uint32_t srep = st.rep[p.s], lrep = ctx_.LightRep(srep, p.l);
+        t.lrep = lrep;
+        ctx_.used[srep].store(1, std::memory_order_relaxed);
+        const uint32_t index = uint32_t(triples_.size());
+        bool known = p.parent != kNoParent && ReuseParent(triples_[p.parent], srep, lrep, &t);
+        const uint64_t key = (uint64_t(srep) << 32) | p.l;
+        if (!known && ctx_.cache.Enabled()) {
+            ++cnt_->lookups;
+            if (ctx_.cache.Lookup(key, &t.ff)) {
+                ++cnt_->hits;
+                known = true;
+            }
+        }
+        if (!known) QueueRay(srep, lrep, index, key);
+        triples_.push_back(t);
+        bounds_.push_back(exact ? 0.f : bound);
+    }
+
+    /// Same surface representative as the parent: the same kernel, and the same form factor if
+    /// the light representative is kept too (lightcuts' reuse, no lookup, no ray). Returns
+    /// whether t's form factor is known.
+    bool ReuseParent(const Triple &par, uint32_t srep, uint32_t lrep, Triple *t) const {
+        if (ctx_.surface.rep[par.s] != srep) return false;
+        t->rd = par.rd;
+        t->rdValid = par.rdValid;
+        if (par.lrep != lrep) return false;
+        t->ff = par.ff;
+        return true;
+    }
+
+    /// The unoccluded form factor of (surface sample srep, light lrep) with its shadow ray
+    /// queued for triple `owner`; a zero one goes straight to the cache.
+    void QueueRay(uint32_t srep, uint32_t lrep, uint32_t owner, uint64_t key) {
+        const SurfaceSample &smp = ctx_.surface.set.samples[srep];
+        Vpl unit = ctx_.vpls[lrep];
+        unit.intensity = RGB(1.f);
+        ShadowRay ray;
+        const float g = VplIrradiance(unit, smp.p, smp.n, ctx_.clamp2, ctx_.scene.rayEpsilon, &ray).r;
+        if (g > 0) {
+            rays_.push_back(ray);
+            rayOwner_.push_back(owner);
+            rayValue_.push_back(g * EntryTransmittance(eta_, Dot(smp.n, ray.d)));
+            keys_.push_back(key);
+        } else if (ctx_.cache.Enabled()) {
+            ctx_.cache.Insert(key, 0.f);
+        }
+    }
+
+    /// Traces the queued shadow rays in one call: each owner's form factor, cached.
+    void TraceQueuedRays() {
+        if (rays_.empty()) return;
+        occluded_.assign(rays_.size(), 0);
+        ctx_.scene.visibility->Occluded(rays_, occluded_);
+        cnt_->rays += int64_t(rays_.size());
+        for (size_t i = 0; i < rays_.size(); ++i) {
+            const float ff = occluded_[i] ? 0.f : rayValue_[i];
+            triples_[rayOwner_[i]].ff = ff;
+            if (ctx_.cache.Enabled()) ctx_.cache.Insert(keys_[i], ff);
+        }
+    }
+
+    /// Triple i's estimate into the running total, and (bound > 0) its bound into the heap.
+    void AddToCut(uint32_t i, float bound) {
+        const SurfaceTree &st = ctx_.surface;
+        Triple &t = triples_[i];
+        if (t.ff != 0) {
+            const SampleNode &sn = st.h.Node(t.s);
+            const LightNode &ln = ctx_.lights.Node(t.l);
+            if (!t.rdValid) {
+                const SurfaceSample &rs = st.set.samples[st.rep[t.s]];
+                t.rd = profile_->Kernel(xo_ - rs.p, rs.n, no_);
+                t.rdValid = true;
+            }
+            t.est = t.rd * ln.intensity * (sn.area * t.ff);
+            for (int k = 0; k < 3; ++k) total_[k] += double(t.est[k]);
+        }
+        if (bound > 0) {
+            boundSq_ += double(bound) * double(bound);
+            heap_.push_back({bound, i});
+            std::push_heap(heap_.begin(), heap_.end());
+        }
     }
 
     Context &ctx_;

@@ -148,42 +148,20 @@ void RefineDepthFirst(const Tree &tree, const DiffusionProfile &profile, Vec3f x
     }
 }
 
-/// The gather sum Mo = sum_C (accepted) K(x - P_C, n_C, nx) Phi_C + sum_leaves sum_j K(x - x_j,
-/// n_j, nx) E_j A_j for camera point x with normal nx. `visited` (optional) accumulates the
-/// number of nodes visited and samples summed exactly.
-///
-/// Constant threshold (!crit.DependsOnEstimate()): one depth-first refinement from the root.
-/// Threshold relative to the estimate: two phases, so that the priority queue - and the kernel
-/// evaluation of every node it holds, refined or not - is paid only for a small cut:
-///   1. lightcuts-style refinement with the max-heap against the coarse threshold
-///      crit.EstimateSlack() * Threshold(running estimate), which gives the estimate Mo_est of
-///      that cut (within about the slack times delta of Mo);
-///   2. the threshold is frozen at thr = Threshold(Mo_est): every node of the phase-1 cut whose
-///      score is at most thr is accepted with the estimate phase 1 computed, the others are
-///      refined depth-first against thr (RefineDepthFirst).
-/// So every node costs one bound, and only the accepted ones (and the phase-1 cut) a kernel
-/// evaluation; the result is a fixed function of the tree, x and the criterion (the heap's
-/// order is total: ties broken by node index), whatever the thread count.
+/// Gather's phase 1: lightcuts-style refinement from the root with the max-heap (work.heap)
+/// against slack * Threshold(running estimate). Leaves that were refined add their samples
+/// exactly to *exact; the heap holds the cut's other nodes, each with its estimate and score.
+/// Returns the estimate of that cut (recomputed from the cut: the running total drifts by the
+/// subtractions).
 template <class Tree, class Criterion>
-RGB Gather(const Tree &tree, const DiffusionProfile &profile, Vec3f x, Vec3f nx, const Criterion &crit,
-           GatherWork &work, int64_t *visited) {
-    int64_t count = 0;
-    RGB result;
-    auto &stack = work.stack;
-    stack.clear();
-    if (!crit.DependsOnEstimate()) {
-        stack.push_back(tree.Root());
-        RefineDepthFirst(tree, profile, x, nx, crit, crit.Threshold(RGB()), stack, &result, &count);
-        if (visited) *visited += count;
-        return result;
-    }
-    // Phase 1: the coarse cut, refined in order of decreasing score.
+RGB CoarseCut(const Tree &tree, const DiffusionProfile &profile, Vec3f x, Vec3f nx, const Criterion &crit,
+              float slack, GatherWork &work, RGB *exact, int64_t *count) {
     auto &heap = work.heap;
     heap.clear();
     auto less = [](const GatherWork::Entry &a, const GatherWork::Entry &b) {
         return a.score < b.score || (a.score == b.score && a.node > b.node);
     };
-    RGB total, exact;
+    RGB total;
     auto push = [&](uint32_t n) {
         GatherWork::Entry e;
         e.node = n;
@@ -192,9 +170,8 @@ RGB Gather(const Tree &tree, const DiffusionProfile &profile, Vec3f x, Vec3f nx,
         total += e.estimate;
         heap.push_back(e);
         std::push_heap(heap.begin(), heap.end(), less);
-        ++count;
+        ++*count;
     };
-    const float slack = crit.EstimateSlack();
     push(tree.Root());
     while (!heap.empty()) {
         const GatherWork::Entry &top = heap.front();
@@ -217,35 +194,76 @@ RGB Gather(const Tree &tree, const DiffusionProfile &profile, Vec3f x, Vec3f nx,
         total = total - e.estimate;
         if (tree.IsLeaf(e.node)) {
             const RGB sum = LeafSum(tree, profile, e.node, x, nx);
-            count += tree.End(e.node) - tree.Begin(e.node);
-            exact += sum;
+            *count += tree.End(e.node) - tree.Begin(e.node);
+            *exact += sum;
             total += sum;
         } else {
             push(tree.Child(e.node, 0));
             push(tree.Child(e.node, 1));
         }
     }
-    // The estimate of the phase-1 cut, recomputed (the running total drifts by the subtractions).
-    RGB estimate = exact;
+    RGB estimate = *exact;
     for (const GatherWork::Entry &e : heap) estimate += e.estimate;
-    if (slack <= 1) {  // phase 1 already refined against the final threshold
-        if (visited) *visited += count;
-        return estimate;
-    }
-    // Phase 2: every node of the cut against the frozen threshold, in heap-array order.
-    const float thr = crit.Threshold(estimate);
-    result = exact;
-    for (const GatherWork::Entry &e : heap) {
+    return estimate;
+}
+
+/// Gather's phase 2: every node of phase 1's cut (work.heap, in heap-array order) against the
+/// frozen threshold thr - accepted with its phase-1 estimate, else a leaf summed exactly, else
+/// its subtree refined depth-first (RefineDepthFirst). Returns exact + that sum.
+template <class Tree, class Criterion>
+RGB RefineCoarseCut(const Tree &tree, const DiffusionProfile &profile, Vec3f x, Vec3f nx, const Criterion &crit,
+                    float thr, RGB exact, GatherWork &work, int64_t *count) {
+    RGB result = exact;
+    auto &stack = work.stack;
+    for (const GatherWork::Entry &e : work.heap) {
         if (e.score <= thr || (crit.Tightens() && !e.tight && crit.TightScore(tree, e.node, x, nx) <= thr)) {
             result += e.estimate;
         } else if (tree.IsLeaf(e.node)) {
             result += LeafSum(tree, profile, e.node, x, nx);
-            count += tree.End(e.node) - tree.Begin(e.node);
+            *count += tree.End(e.node) - tree.Begin(e.node);
         } else {
             stack.push_back(tree.Child(e.node, 1));
             stack.push_back(tree.Child(e.node, 0));
-            RefineDepthFirst(tree, profile, x, nx, crit, thr, stack, &result, &count);
+            RefineDepthFirst(tree, profile, x, nx, crit, thr, stack, &result, count);
         }
+    }
+    return result;
+}
+
+/// The gather sum Mo = sum_C (accepted) K(x - P_C, n_C, nx) Phi_C + sum_leaves sum_j K(x - x_j,
+/// n_j, nx) E_j A_j for camera point x with normal nx. `visited` (optional) accumulates the
+/// number of nodes visited and samples summed exactly.
+///
+/// Constant threshold (!crit.DependsOnEstimate()): one depth-first refinement from the root.
+/// Threshold relative to the estimate: two phases, so that the priority queue - and the kernel
+/// evaluation of every node it holds, refined or not - is paid only for a small cut:
+///   1. lightcuts-style refinement with the max-heap against the coarse threshold
+///      crit.EstimateSlack() * Threshold(running estimate), which gives the estimate Mo_est of
+///      that cut (within about the slack times delta of Mo);
+///   2. the threshold is frozen at thr = Threshold(Mo_est): every node of the phase-1 cut whose
+///      score is at most thr is accepted with the estimate phase 1 computed, the others are
+///      refined depth-first against thr (RefineDepthFirst).
+/// So every node costs one bound, and only the accepted ones (and the phase-1 cut) a kernel
+/// evaluation; the result is a fixed function of the tree, x and the criterion (the heap's
+/// order is total: ties broken by node index), whatever the thread count.
+template <class Tree, class Criterion>
+RGB Gather(const Tree &tree, const DiffusionProfile &profile, Vec3f x, Vec3f nx, const Criterion &crit,
+           GatherWork &work, int64_t *visited) {
+    int64_t count = 0;
+    RGB result;
+    work.stack.clear();
+    if (!crit.DependsOnEstimate()) {
+        work.stack.push_back(tree.Root());
+        RefineDepthFirst(tree, profile, x, nx, crit, crit.Threshold(RGB()), work.stack, &result, &count);
+    } else {
+        // Phase 1: the coarse cut, refined in order of decreasing score.
+        const float slack = crit.EstimateSlack();
+        RGB exact;
+        const RGB estimate = CoarseCut(tree, profile, x, nx, crit, slack, work, &exact, &count);
+        // Phase 2 (unless phase 1 already refined against the final threshold): the cut against
+        // the threshold frozen at phase 1's estimate.
+        result = slack <= 1 ? estimate
+                            : RefineCoarseCut(tree, profile, x, nx, crit, crit.Threshold(estimate), exact, work, &count);
     }
     if (visited) *visited += count;
     return result;

@@ -59,6 +59,7 @@ dms_add_test(test_dual_matrix SOURCES test_dual_matrix.cpp LIBS dms::dms LABELS 
 dms_add_test(test_jensen_buhler SOURCES test_jensen_buhler.cpp LIBS dms::dms LABELS core)
 dms_add_test(test_arbree SOURCES test_arbree.cpp LIBS dms::dms LABELS core)
 dms_add_test(test_exit_factor SOURCES test_exit_factor.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_gather_cost SOURCES test_gather_cost.cpp LIBS dms::dms LABELS core)
 dms_add_test(test_front_door SOURCES test_front_door.cpp LIBS dms::dms LABELS core)
 dms_add_test(test_single_scattering SOURCES test_single_scattering.cpp LIBS dms::dms LABELS core)
 dms_add_test(test_nonfinite SOURCES test_nonfinite.cpp LIBS dms::dms LABELS core TIMEOUT 120)

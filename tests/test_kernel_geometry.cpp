@@ -431,3 +431,57 @@ TEST(KernelGeometry, ConeBoundIsTightOnAPlane) {
         }
     }
 }
+
+// The float path at the edges of its range (the SSE lanes with their own e^-x): pairs closer than
+// z_r (both sources' clamps can act, |d| down to 0) and pairs where the optical exponent
+// s (|d| - z_r) is near the float path's limit of 40 (just below: float, just above: double).
+// There the float kernel agrees with the double one (to the rounding of its direct fluence
+// difference, which far in a plane cancels: ~2e-4 relative at s |d| ~ 40), is finite and >= 0,
+// and the bound of the
+// single pair (its KernelPairRange: a point box, an exact normal) is never below the kernel and
+// never above the bound over every normal at the range's distance.
+TEST(KernelGeometry, FloatPathAndPairBoundAtTheEdgesOfTheRange) {
+    std::mt19937 g(31);
+    std::uniform_real_distribution<float> u(0, 1);
+    int64_t checked = 0;
+    for (const DiffusionProfile &p : Media()) {
+        for (int c = 0; c < 3; ++c) {
+            const double zr = p.DipoleChannel(c).zr, s = p.DipoleChannel(c).sigma_tr;
+            std::vector<double> lengths{0.0, 1e-7 * zr, 1e-4 * zr, 1e-2 * zr, 0.5 * zr, zr};
+            for (double x : {20.0, 39.0, 39.99, 40.01, 41.0, 60.0}) lengths.push_back(zr + x / s);
+            for (double len : lengths) {
+                for (int t = 0; t < 200; ++t) {
+                    const Vec3f dir = RandomUnit(g);
+                    Vec3f ni = RandomUnit(g), no = RandomUnit(g);
+                    if (t % 4 == 1) ni = no = Normalize(Cross(dir, RandomUnit(g)));  // a plane
+                    if (t % 4 == 2) ni = -dir, no = dir;                           // facing sources
+                    const Vec3f d = dir * float(len);
+                    const RGB kf = p.Kernel(d, ni, no);
+                    const std::array<double, 3> kd = p.KernelDouble(D3(d), D3(ni), D3(no));
+                    const RGB all = p.KernelUpperBound(Length(d));
+                    const KernelPairRange range =
+                        KernelPairRangeOf(d, no, Bounds3f(Vec3f(0, 0, 0)), DirectionCone{ni, 0.f});
+                    const RGB pair = p.KernelUpperBound(range);
+                    // The range's distance is |d| rounded down (by ~1e-6 of the coordinates).
+                    const RGB allAtRange = p.KernelUpperBound(range.dist);
+                    for (int k = 0; k < 3; ++k) {
+                        ASSERT_TRUE(std::isfinite(kf[k]) && kf[k] >= 0) << "len " << len;
+                        // Float rounding of the direct differences e_r - e_v and of the flux terms:
+                        // the allowance the range bound itself adds, ~1e-6 (3 + 2 s |d|) of the
+                        // terms' size (each at most the bound over every normal).
+                        const double sk = p.DipoleChannel(k).sigma_tr;
+                        // (Values below FLT_MIN round to denormals or 0.)
+                        ASSERT_NEAR(kf[k], kd[k],
+                                    1e-4 * kd[k] + 1e-6 * (3 + 2 * sk * len) * double(all[k]) + 1.2e-38)
+                            << "len " << len << " k " << k;
+                        ASSERT_LE(kf[k], pair[k]) << "len " << len << " k " << k;
+                        ASSERT_LE(kd[k], double(pair[k])) << "len " << len << " k " << k;
+                        ASSERT_LE(pair[k], allAtRange[k] * (1 + 1e-5f) + 1e-37f) << "len " << len << " k " << k;
+                        ++checked;
+                    }
+                }
+            }
+        }
+    }
+    EXPECT_EQ(checked, int64_t(4) * 3 * 12 * 200 * 3);
+}

@@ -20,9 +20,10 @@
 namespace dms {
 
 /// Generates the surface samples from `options` (GenerateSurfaceSamples) and renders the
-/// reference. Result::radiance has one entry per scene.cameraSamples entry (W/(m^2 sr)); cos
-/// theta_o = Dot(n, wo) is clamped to [0, 1] (a camera sample seen from below its shading normal
-/// gets 0). The sums accumulate in double, in sample order.
+/// reference. Result::radiance has one entry per scene.cameraSamples entry (W/(m^2 sr)); the exit
+/// factor is ExitFactor(profile, Dot(n, wo)) as in every method (|cos|: a camera sample seen
+/// slightly from below its shading normal, on a silhouette, gets a small factor, not 0). The sums
+/// accumulate in double, in sample order.
 /// Stats: seconds.surfaceSamples, seconds.irradiance, seconds.rendering; counts.surfaceSamples,
 /// culledObjects, skippedObjects, irradianceFull (samples whose irradiance was computed),
 /// cameraSamples, shadowRays, gatherNodes (sample terms summed), nonfinite (light samples with a

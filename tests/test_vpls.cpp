@@ -722,3 +722,132 @@ TEST(Vpls, OptionsFromIntegratorParametersAndClamp) {
     neg.envVpls = -1;
     EXPECT_THROW(GenerateVpls(*s, neg), std::invalid_argument);
 }
+
+// ---- Ray offsets: scale invariance (a small object alone, in a huge scene, in other units) ----
+namespace {
+/// A small object (radius 0.2 at the origin) under a sliver (0.12 x 0.6 at y = 0.25, 0.05 above
+/// the sphere's top) and a point light at y = 1.2, all in units of `s` (the light's intensity
+/// s^2 keeps the irradiance, so the radiance, the same). `big` adds a black 2000-wide floor
+/// 1000 below, which no light reaches the camera from but which makes the scene ~1700 wide.
+std::string OffsetScene(double s, bool big, const std::string &sphereMaterial) {  // in units of s
+    auto v = [&](std::initializer_list<double> xs) {
+        std::string out;
+        char buf[64];
+        for (double x : xs) {
+            std::snprintf(buf, sizeof buf, "%.9g ", x * s);
+            out += buf;
+        }
+        return out;
+    };
+    char film[256];
+    std::snprintf(film, sizeof film, "\"rgb I\" [%.9g %.9g %.9g]", s * s, s * s, s * s);
+    std::string text = "LookAt " + v({0, 0.1, 5}) + " " + v({0, 0.1, 0}) + " 0 1 0\n" +
+                       "Camera \"perspective\" \"float fov\" 8\n"
+                       "Film \"rgb\" \"integer xresolution\" 24 \"integer yresolution\" 24\n"
+                       "Sampler \"zsobol\" \"integer pixelsamples\" 4\nPixelFilter \"box\"\nWorldBegin\n"
+                       "LightSource \"point\" " + film + " \"point3 from\" [" + v({0, 1.2, 0}) + "]\n" +
+                       sphereMaterial + "\nShape \"sphere\" \"float radius\" " + v({0.2}) + "\n" +
+                       "Material \"diffuse\" \"rgb reflectance\" [0.5 0.5 0.5]\n"
+                       "Shape \"trianglemesh\" \"point3 P\" [" +
+                       v({-0.06, 0.25, -0.3, 0.06, 0.25, -0.3, 0.06, 0.25, 0.3, -0.06, 0.25, 0.3}) +
+                       "] \"integer indices\" [0 1 2 0 2 3]\n";
+    if (big)
+        text += "Material \"diffuse\" \"rgb reflectance\" [0 0 0]\nShape \"trianglemesh\" \"point3 P\" [" +
+                v({-1000, -1000, -1000, 1000, -1000, -1000, 1000, -1000, 1000, -1000, -1000, 1000}) +
+                "] \"integer indices\" [0 2 1 0 3 2]\n";
+    return text;
+}
+std::unique_ptr<HostScene> BuildOffsetScene(double s, bool big, const std::string &sphereMaterial) {
+    return HostScene::Build(ParseSceneString(OffsetScene(s, big, sphereMaterial), "offsets.pbrt"));
+}
+/// Sum over pixels of |a - b| / sum of a (green channel).
+double RelativeL1(const Image &a, const Image &b) {
+    double num = 0, den = 0;
+    for (int y = 0; y < a.height; ++y)
+        for (int x = 0; x < a.width; ++x) {
+            num += std::abs(double(a.At(x, y).g) - double(b.At(x, y).g));
+            den += std::abs(double(a.At(x, y).g));
+        }
+    return num / den;
+}
+}  // namespace
+
+TEST(Offsets, SmallDiffuseObjectImageIsTheSameInAHugeSceneAndInOtherUnits) {
+    // Direct light (the sliver's shadow on the sphere's top, shadow rays from the sphere) and
+    // photon-traced indirect VPLs (paths continued from the sphere reach the sliver's underside
+    // within 0.05): both must not depend on how large the rest of the scene is, nor on the unit.
+    // Same seed everywhere: the photon paths see the same geometry, so the images differ only
+    // where an offset changes what a ray hits (or by float rounding in the scaled scenes).
+    const std::string diffuse = "Material \"diffuse\" \"rgb reflectance\" [0.5 0.5 0.5]";
+    auto render = [&](double s, bool big) {
+        auto sc = BuildOffsetScene(s, big, diffuse);
+        VplOptions o = Only(0, 0, 4000);
+        o.vplClamp = 0;  // the clamp is a fraction of the scene radius by definition
+        o.seed = 5;
+        VplSet v = GenerateVpls(*sc, o);
+        RenderSettings rs;
+        rs.spp = 4;
+        return RenderImage(*sc, v, rs, {}).image;
+    };
+    auto mean = [](const Image &im) {
+        double m = 0;
+        for (const RGB &p : im.pixels) m += p.g / double(im.pixels.size());
+        return m;
+    };
+    const Image ref = render(1, false), bigImage = render(1, true), milliImage = render(1e-3, false);
+    const Image kiloImage = render(1e3, false), kiloBigImage = render(1e3, true);
+    ASSERT_GT(mean(ref), 0);
+    const double big = RelativeL1(ref, bigImage), milli = RelativeL1(ref, milliImage);
+    const double kilo = RelativeL1(ref, kiloImage), kiloBig = RelativeL1(ref, kiloBigImage);
+    std::printf("image means: alone %.6g, huge scene %.6g, 1e-3 %.6g, 1e3 %.6g, 1e3 huge %.6g\n", mean(ref),
+                mean(bigImage), mean(milliImage), mean(kiloImage), mean(kiloBigImage));
+    std::printf("relative L1 to alone: huge %.4g, 1e-3 %.4g, 1e3 %.4g, 1e3 huge %.4g\n", big, milli, kilo, kiloBig);
+    RecordProperty("relL1_big", std::to_string(big));
+    RecordProperty("relL1_1e-3", std::to_string(milli));
+    RecordProperty("relL1_1e3", std::to_string(kilo));
+    RecordProperty("relL1_1e3_big", std::to_string(kiloBig));
+    // Float rounding moves a few photon hits across triangle edges: ~1e-3 here; a skipped
+    // sliver (shadow or indirect) is several percent.
+    EXPECT_LT(big, 0.01);
+    EXPECT_LT(milli, 0.01);
+    EXPECT_LT(kilo, 0.01);
+    EXPECT_LT(kiloBig, 0.01);
+}
+
+TEST(Offsets, TranslucentExitsReachASliverNearbyInAHugeSceneAndInOtherUnits) {
+    // Photons entering the translucent sphere leave through its exits and go on; those leaving
+    // the top reach the sliver's underside 0.05 above. The underside's VPL power (per s^2, the
+    // light's scale) must be the same alone, with the huge floor, and at scales 1e-3 and 1e3.
+    auto underside = [&](double s, bool big, uint64_t seed) {
+        // The mean free path in units of s too (sigma / s): the same object in other units.
+        auto sc = BuildOffsetScene(s, big, "Material \"subsurface\" " + MediumWithAlbedo({0.9, 0.9, 0.9}, 0.01 * s, 1.33));
+        VplOptions o = Only(0, 0, 4000);
+        o.maxDepth = 3;
+        o.translucentSplit = 1;
+        o.seed = seed;
+        VplSet v = GenerateVpls(*sc, o);
+        double sum = 0;
+        for (const Vpl &l : v.vpls)
+            if (l.type == VplType::Oriented && l.n.y < -0.5f && std::abs(l.p.y - 0.25 * s) < 1e-3 * s)
+                sum += VplPower(l)[1] / (s * s);
+        return sum;
+    };
+    const int seeds = 4;
+    double ref = 0, big = 0, milli = 0, kilo = 0;
+    for (int k = 0; k < seeds; ++k) {
+        ref += underside(1, false, uint64_t(k));
+        big += underside(1, true, uint64_t(k));
+        milli += underside(1e-3, false, uint64_t(k));
+        kilo += underside(1e3, true, uint64_t(k));
+    }
+    ASSERT_GT(ref, 0);
+    std::printf("sliver underside power / s^2: alone %.6g, huge/alone %.4g, 1e-3/1 %.4g, 1e3 huge/1 %.4g\n", ref,
+                big / ref, milli / ref, kilo / ref);
+    RecordProperty("underside_big_over_alone", std::to_string(big / ref));
+    RecordProperty("underside_1e-3_over_1", std::to_string(milli / ref));
+    RecordProperty("underside_1e3big_over_1", std::to_string(kilo / ref));
+    // The same seeds: the paths differ only by rounding (or a skipped sliver: tens of percent).
+    EXPECT_NEAR(big / ref, 1, 0.02);
+    EXPECT_NEAR(milli / ref, 1, 0.02);
+    EXPECT_NEAR(kilo / ref, 1, 0.02);
+}

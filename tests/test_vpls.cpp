@@ -556,7 +556,7 @@ TEST(Vpls, SmallTranslucentObjectGetsItsHitTargetWithUnbiasedPowers) {
     // floor's solid angle minus the sphere's shadow, the exits (normalised by every path)
     // I phi_T albedo K as in the test above (planar kernel); "translucenthits" H = 1000 gets at
     // least H hits and cuts the exits' standard error against H = 0 (the indirect budget alone).
-    // The 2000-wide floor makes RayEpsilon() (1e-4 of the scene radius) 0.14, more than the exit
+    // The 2000-wide floor made RayEpsilon() (then 1e-4 of the scene radius) 0.14, more than the exit
     // probe's chord: stepping the probe by it lost the probe's second crossings of the sphere and
     // the exits came out ~11% low (2-5 standard errors of one run, for every seed). One run's
     // error is ~3.5%, so the exits are checked on the mean of 16 seeds (error ~0.9%) within 3 of
@@ -568,7 +568,6 @@ Material "subsurface" )" + MediumWithAlbedo({0.8, 0.5, 0.2}, 0.002, 1.33) + R"(
 Translate 1.5 1 0
 Shape "sphere" "float radius" 0.2
 )");
-    ASSERT_GT(s->RayEpsilon(), RadialSampler(s->Media()[0]).RMax());  // the case of the bug
     const double eta = 1.33, R = 0.2, D = std::sqrt(1.5 * 1.5 + 1.0);
     const double thetaMax = std::asin(R / D);
     double phiT = 0;
@@ -850,4 +849,62 @@ TEST(Offsets, TranslucentExitsReachASliverNearbyInAHugeSceneAndInOtherUnits) {
     EXPECT_NEAR(big / ref, 1, 0.02);
     EXPECT_NEAR(milli / ref, 1, 0.02);
     EXPECT_NEAR(kilo / ref, 1, 0.02);
+}
+
+TEST(Offsets, VisibilityServiceSeesASliverNearASmallObjectAtAnyScale) {
+    // libdms's shadow ray from the sphere's top to the light, and an exit query from the
+    // sphere's centre up with the light beyond (single scattering), both cross the sliver 0.05
+    // above the sphere: occluded, alone, with the huge floor, at 1e-3 and 1e3. Shadow rays from
+    // sphere points sideways (no sliver on the way) must stay unoccluded (no self-hit).
+    int wrong = 0, cases = 0;
+    for (double s : {1e-3, 1.0, 1e3})
+        for (bool big : {false, true}) {
+            const int wrongBefore = wrong;
+            auto sc = BuildOffsetScene(s, big, "Material \"diffuse\" \"rgb reflectance\" [0.5 0.5 0.5]");
+            const EmbreeVisibility &vis = sc->VisibilityService();
+            const Vpl light{VplType::Omni, Vec3f(0, float(1.2 * s), 0), Vec3f(), RGB(1.f)};
+            // Eye rays onto the sphere give surface points as the renderer's (tessellated).
+            std::vector<ShadowRay> rays;
+            std::vector<uint8_t> want;
+            for (int i = 0; i < 16; ++i) {
+                const float a = 0.2f * float(i) / 15 - 0.1f;  // within the sliver's shadow, |x| < 0.1
+                Ray down{Vec3f(float(a * 0.3 * s), float(2 * s), float(a * s)), Vec3f(0, -1, 0), 0.f, INFINITY};
+                down.o.y = float(0.24 * s);  // below the sliver, above the sphere
+                SurfaceHit h;
+                if (!sc->Geometry().Intersect(down, &h)) continue;
+                ShadowRay r;
+                if (IsBlack(VplIrradiance(light, h.p, h.ns, 0.f, sc->RayEpsilon(), &r))) continue;
+                rays.push_back(r);
+                want.push_back(1);
+                // Sideways from a point on the sphere's equator: a distant-like light along +x.
+                Ray side{Vec3f(float(s), float(a * s), float(0.5 * a * s)), Vec3f(-1, 0, 0), 0.f, INFINITY};
+                if (!sc->Geometry().Intersect(side, &h)) continue;
+                const Vpl far{VplType::Omni, h.p + Vec3f(float(0.5 * s), 0, 0), Vec3f(), RGB(1.f)};
+                if (IsBlack(VplIrradiance(far, h.p, h.ng, 0.f, sc->RayEpsilon(), &r))) continue;
+                rays.push_back(r);
+                want.push_back(0);
+            }
+            ASSERT_GT(rays.size(), 20u);
+            std::vector<uint8_t> occ(rays.size(), 0);
+            vis.Occluded(rays, occ);
+            for (size_t k = 0; k < rays.size(); ++k) wrong += occ[k] != want[k];
+            cases += int(rays.size());
+            // The exit query: the same sphere translucent (libdms object 0).
+            auto tr = BuildOffsetScene(s, big, "Material \"subsurface\" " +
+                                                   MediumWithAlbedo({0.9, 0.9, 0.9}, 0.01 * s, 1.33));
+            ASSERT_EQ(tr->Objects().size(), 1u);
+            for (float a : {-0.05f, 0.f, 0.05f}) {
+                ExitRay e{Vec3f(float(a * s), 0, 0), Vec3f(0, 1, 0), 0.f, float(1.2 * s), 0};
+                ExitHit out;
+                tr->VisibilityService().Exit(std::span<const ExitRay>(&e, 1), std::span<ExitHit>(&out, 1));
+                EXPECT_NEAR(out.t, 0.2 * s, 0.01 * s) << s << " " << big;
+                EXPECT_EQ(out.exited, 1) << s << " " << big;
+                wrong += out.occluded != 1;
+                ++cases;
+            }
+            std::printf("scale %g%s: %d wrong\n", s, big ? " + huge floor" : "", wrong - wrongBefore);
+        }
+    RecordProperty("shadow_rays_wrong", std::to_string(wrong) + "/" + std::to_string(cases));
+    std::printf("shadow rays decided wrongly: %d of %d\n", wrong, cases);
+    EXPECT_EQ(wrong, 0);
 }

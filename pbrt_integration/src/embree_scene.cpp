@@ -3,6 +3,8 @@
 
 #include <embree3/rtcore.h>
 
+#include <dms/light_samples.h>
+
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -26,6 +28,8 @@ struct InstanceData {
     uint32_t prototype = 0;
     Transform renderFromInstance;
 };
+
+Vec3f AbsV(Vec3f v) { return Vec3f(std::abs(v.x), std::abs(v.y), std::abs(v.z)); }
 
 Vec3f SafeNormalize(Vec3f v, Vec3f fallback) {
     float l2 = LengthSquared(v);
@@ -187,6 +191,10 @@ struct EmbreeScene::Impl {
         Vec3f p0 = m.p[tri[0]], p1 = m.p[tri[1]], p2 = m.p[tri[2]];
         float b0 = 1 - u - v;
         Vec3f p = p0 * b0 + p1 * u + p2 * v;
+        // The rounding of p scales with what it was summed from (a point near the origin of a
+        // huge triangle carries the vertices' error), then with the instance transform's.
+        const Vec3f mag = AbsV(p0) * std::abs(b0) + AbsV(p1) * std::abs(u) + AbsV(p2) * std::abs(v);
+        float err = kPointErrorRel * MaxAbsComponent(mag);
         Vec3f ng = Cross(p1 - p0, p2 - p0);
         if (m.flip) ng = -ng;
         Vec3f ns;
@@ -194,11 +202,19 @@ struct EmbreeScene::Impl {
         if (hasN) ns = m.n[tri[0]] * b0 + m.n[tri[1]] * u + m.n[tri[2]] * v;
         if (hit->instance >= 0) {
             const Transform &x = instances[hit->instance].renderFromInstance;
+            const double(&mx)[4][4] = x.Matrix();
+            double lin = 0, tr = 0;
+            for (int r = 0; r < 3; ++r) {
+                lin = std::max(lin, std::abs(mx[r][0]) + std::abs(mx[r][1]) + std::abs(mx[r][2]));
+                tr = std::max(tr, std::abs(mx[r][3]));
+            }
+            err = float(lin * err + kPointErrorRel * (lin * MaxAbsComponent(mag) + tr));
             p = x.ApplyPoint(p);
             ng = x.ApplyNormal(ng);
             if (hasN) ns = x.ApplyNormal(ns);
         }
         hit->p = p;
+        hit->pError = std::max(err, kPointErrorRel * MaxAbsComponent(p));
         hit->ng = SafeNormalize(ng, Vec3f(0, 0, 1));
         if (hasN) {
             hit->ns = SafeNormalize(ns, hit->ng);
@@ -451,10 +467,16 @@ void EmbreeVisibility::Exit(std::span<const ExitRay> rays, std::span<ExitHit> ou
             if (!o.exited) continue;
             o.n = Dot(h[k].ns, e.d) < 0 ? -h[k].ns : h[k].ns;
             if (!(e.occlusionEnd > o.t)) continue;
-            const float eps = std::max(rayEpsilon_, 1e-4f * o.t);
-            const float tMax = std::isfinite(e.occlusionEnd) ? e.occlusionEnd - o.t - eps : e.occlusionEnd;
-            if (!(tMax > eps)) continue;
-            r.push_back(Ray{h[k].p, e.d, eps, tMax});
+            // From the exit point lifted off the boundary by its own error bound (not by a
+            // length of the scene's size, which skipped occluders near small objects), to the
+            // light less the same offsets as dms::VplIrradiance's shadow rays.
+            float tMax = e.occlusionEnd;
+            if (std::isfinite(tMax)) {
+                const float len = e.occlusionEnd - o.t;
+                tMax = len * (1.f - 1e-4f) - RayOffset(e.o + e.d * e.occlusionEnd, rayEpsilon_);
+            }
+            if (!(tMax > 0)) continue;
+            r.push_back(Ray{OffsetRayOrigin(h[k].p, h[k].pError, h[k].ng, e.d), e.d, 0.f, tMax});
             which.push_back(i);
         }
         if (!r.empty()) {

@@ -2,6 +2,7 @@
 #include <dms_pbrt/host_scene.h>
 
 #include <algorithm>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 
@@ -231,7 +232,13 @@ void HostScene::BuildEmbree(const EmbreeSceneDesc &ed) {
     visibility_ = std::make_unique<EmbreeVisibility>(
         *geometry_, [this](const SurfaceHit &hit) { return ObjectIndex(hit); });
     sceneRadius_ = std::max(geometry_->BoundingRadius(), 1e-6f);
-    rayEpsilon_ = std::max(1e-4f * sceneRadius_, 1e-6f);
+    // The floor of libdms's shadow-ray offsets (dms::RayOffset adds 2^-16 of each end point's
+    // own coordinates): the float error of the scene's largest coordinate (a point near the
+    // origin of a huge triangle carries its vertices' error), not 1e-4 of the scene's radius,
+    // which skipped geometry ~0.1 from a small object in a large scene.
+    const Bounds3f b = geometry_->Bounds();
+    const float maxCoord = b.IsEmpty() ? 0.f : std::max(MaxAbsComponent(b.pMin), MaxAbsComponent(b.pMax));
+    rayEpsilon_ = std::max(kPointErrorRel * maxCoord, std::numeric_limits<float>::min());
     visibility_->SetRayEpsilon(rayEpsilon_);
 }
 

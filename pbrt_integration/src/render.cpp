@@ -67,6 +67,14 @@ struct RayScratch {
 /// environment/emitter go to `direct`, a diffuse hit becomes a weighted shading point,
 /// translucent hits are black (one bounce).
 /// `tint` multiplies every channel (a diffuse point's reflectance carries it).
+/// A diffuse hit as a shading point, lifted off its surface to the viewer's side by its own
+/// error bound (OffsetRayOrigin): the shadow rays from it (offset by dms::RayOffset of the
+/// point's coordinates only) then cannot re-hit the surface even where p's error comes from a
+/// huge triangle's vertices rather than from p's own coordinates.
+ShadingPoint DiffusePoint(const SurfaceHit &hit, Vec3f wo, RGB rho) {
+    return ShadingPoint{OffsetRayOrigin(hit.p, hit.pError, hit.ng, wo), FaceForward(hit.ns, wo), rho};
+}
+
 void ShadeMirror(const HostScene &scene, const Ray &ray, const SurfaceHit *hit, float w,
                  RGB tint, PixelWork *pw) {
     if (!hit) {
@@ -79,7 +87,7 @@ void ShadeMirror(const HostScene &scene, const Ray &ray, const SurfaceHit *hit, 
     const Material &m = scene.MaterialOf(*hit);
     if (m.kind != MaterialKind::Diffuse) return;
     RGB rho = scene.Reflectance(*hit) * tint;  // textures evaluated at the hit
-    if (!IsBlack(rho)) pw->points.push_back({ShadingPoint{hit->p, FaceForward(hit->ns, wo), rho}, w});
+    if (!IsBlack(rho)) pw->points.push_back({DiffusePoint(*hit, wo, rho), w});
 }
 
 /// Transmittances below this (max over the channels) continue by Russian roulette.
@@ -98,7 +106,7 @@ void ContinueTransmission(const HostScene &scene, const Ray &inside, Vec3f entry
     const ScatteringCoefficients *sc = prof.Scattering();
     if (!sc) return;
     const RGB st = sc->SigmaT();
-    const float T = Length(h.p - entry);  // from the entry point itself (the ray starts eps inside)
+    const float T = Length(h.p - entry);  // from the entry point itself (the ray starts just inside)
     RGB tr;
     for (int c = 0; c < 3; ++c) tr[c] = std::exp(-st[c] * T);
     float tmax = std::max({tr.r, tr.g, tr.b});
@@ -118,7 +126,7 @@ void ContinueTransmission(const HostScene &scene, const Ray &inside, Vec3f entry
     const float Ft = 1 - float(FrDielectric(double(cosIn), 1.0 / double(eta)));
     const Vec3f d = Normalize(inside.d * eta + nOut * (cosOut - eta * cosIn));
     const Vec3f ng = Dot(h.ng, d) > 0 ? h.ng : -h.ng;
-    out->rays.push_back(Ray{h.p + ng * scene.RayEpsilon(), d, 0.f, INFINITY});
+    out->rays.push_back(Ray{OffsetRayOrigin(h.p, h.pError, ng, d), d, 0.f, INFINITY});
     out->weights.push_back(w * Ft);
     out->tints.push_back(tr);
 }
@@ -147,7 +155,6 @@ void TraceEyeRays(const HostScene &scene, int x, int y, int spp, Rng &rng, RaySc
 void ShadeSubsurfaceHit(const HostScene &scene, const SurfaceHit &hit, Vec3f wo, const Material &m,
                         float invSpp, bool transmission, RayScratch *mirror, RayScratch *inside,
                         PixelWork *pw) {
-    const float eps = scene.RayEpsilon();
     float eta = scene.Media()[size_t(m.medium)].Eta();
     float cosO = Dot(hit.ns, wo);
     float F = float(FrDielectric(double(cosO), double(eta)));
@@ -155,7 +162,8 @@ void ShadeSubsurfaceHit(const HostScene &scene, const SurfaceHit &hit, Vec3f wo,
     Vec3f r = n * (2 * Dot(wo, n)) - wo;
     Vec3f ng = FaceForward(hit.ng, r);
     if (F > 0 && Dot(ng, r) > 0) {
-        mirror->rays.push_back(Ray{hit.p + ng * eps, Normalize(r), 0.f, INFINITY});
+        const Vec3f dr = Normalize(r);
+        mirror->rays.push_back(Ray{OffsetRayOrigin(hit.p, hit.pError, ng, dr), dr, 0.f, INFINITY});
         mirror->weights.push_back(F * invSpp);
         mirror->tints.push_back(RGB(1.f));
     }
@@ -168,7 +176,7 @@ void ShadeSubsurfaceHit(const HostScene &scene, const SurfaceHit &hit, Vec3f wo,
             float cosT = std::sqrt(1 - sin2);
             Vec3f d = Normalize(-wo / eta + n * (cosO / eta - cosT));
             Vec3f ngIn = -FaceForward(hit.ng, wo);
-            inside->rays.push_back(Ray{hit.p + ngIn * eps, d, 0.f, INFINITY});
+            inside->rays.push_back(Ray{OffsetRayOrigin(hit.p, hit.pError, ngIn, d), d, 0.f, INFINITY});
             inside->weights.push_back((1 - F) * invSpp);
             inside->objects.push_back(uint32_t(obj));
             inside->entries.push_back(hit.p);
@@ -209,7 +217,7 @@ void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, bo
         const Material &m = scene.MaterialOf(hit);
         if (m.kind == MaterialKind::Diffuse) {
             RGB rho = scene.Reflectance(hit);  // textures evaluated at the hit
-            if (!IsBlack(rho)) pw->points.push_back({ShadingPoint{hit.p, FaceForward(hit.ns, wo), rho}, invSpp});
+            if (!IsBlack(rho)) pw->points.push_back({DiffusePoint(hit, wo, rho), invSpp});
             continue;
         }
         if (m.kind == MaterialKind::Subsurface)

@@ -75,7 +75,7 @@ struct Photon {
 };
 
 Photon EmitPhoton(const LightSet &L, const std::vector<float> &lum, Vec3f center, float radius,
-                  float eps, Rng &rng) {
+                  Rng &rng) {
     Photon ph;
     float pmf = 0, u = rng.UniformFloat();
     int k = SampleDiscrete(lum, u, &pmf);
@@ -119,7 +119,10 @@ Photon EmitPhoton(const LightSet &L, const std::vector<float> &lum, Vec3f center
         Vec3f p = t.p0 * b[0] + t.p1 * b[1] + t.p2 * b[2];
         Vec3f n = (l.twoSided && uSide < 0.5f) ? -t.n : t.n;
         Vec3f w = ToWorld(SampleCosineHemisphere(u1, rng.UniformFloat()), n);
-        ph.ray = Ray{p, w, eps, INFINITY};
+        // Off the emitter by p's own rounding (the triangle's vertices), not a scene length.
+        const float pError = kPointErrorRel * std::max({MaxAbsComponent(t.p0), MaxAbsComponent(t.p1),
+                                                        MaxAbsComponent(t.p2)});
+        ph.ray = Ray{OffsetRayOrigin(p, pError, n, w), w, 0.f, INFINITY};
         // L cos / (pdf_area * cos/pi * side pdf) = L pi A (x2 two-sided)
         ph.alpha = l.L * (kPi * l.area * (l.twoSided ? 2.f : 1.f) / pmf);
     }
@@ -143,6 +146,7 @@ struct TranslucentContext {
 struct TranslucentExit {
     Vec3f p;      ///< exit point on the same object
     Vec3f n;      ///< outward geometric normal at p (on the side the photon arrived from)
+    float pError; ///< p's float error bound (SurfaceHit::pError)
     RGB weight;   ///< exiting flux per unit arriving flux, the exit energy fraction K included
 };
 
@@ -222,6 +226,7 @@ bool SampleTranslucentExit(const HostScene &scene, const RadialSampler &rs, cons
     if (!(q > 0)) return false;
     ex->p = h.p;
     ex->n = h.ng * side;
+    ex->pError = h.pError;
     // The kernel's normals point out of the medium: the entry's shading normal on the arrival
     // side, the exit's shading normal turned to the side of its outward geometric normal.
     const Vec3f nExit = Dot(h.ns, ex->n) < 0 ? -h.ns : h.ns;
@@ -241,9 +246,8 @@ struct PathCounts {
 PathCounts TracePhotonPath(const HostScene &scene, const std::vector<float> &lum, int maxDepth,
                            const TranslucentContext &tc, Rng &rng, std::vector<Vpl> *out,
                            std::vector<uint8_t> *isExit) {
-    const float eps = scene.RayEpsilon();
     PathCounts counts;
-    Photon ph = EmitPhoton(scene.Lights(), lum, scene.SceneCenter(), scene.SceneRadius(), eps, rng);
+    Photon ph = EmitPhoton(scene.Lights(), lum, scene.SceneCenter(), scene.SceneRadius(), rng);
     if (!ph.valid) return counts;
     Ray ray = ph.ray;
     RGB alpha = ph.alpha;
@@ -290,7 +294,11 @@ PathCounts TracePhotonPath(const HostScene &scene, const std::vector<float> &lum
             float FtO = EntryTransmittance(prof.Eta(), wl.z);
             alpha = alpha * ex.weight * (FtO / (exitNorm * q));
             if (IsBlack(alpha)) return counts;
-            ray = Ray{ex.p + ex.n * eps, ToWorld(wl, ex.n), 0.f, INFINITY};
+            // Continued rays leave their point by its own error bound (OffsetRayOrigin), not by
+            // RayEpsilon(): that grows with the scene and, in a large one, jumped over geometry
+            // near a small object (a sliver 0.05 above a 0.2 sphere got 4% of its light).
+            const Vec3f wo = ToWorld(wl, ex.n);
+            ray = Ray{OffsetRayOrigin(ex.p, ex.pError, ex.n, wo), wo, 0.f, INFINITY};
             continue;
         }
         if (m.kind != MaterialKind::Diffuse) return counts;
@@ -312,7 +320,7 @@ PathCounts TracePhotonPath(const HostScene &scene, const std::vector<float> &lum
         Vec3f w = ToWorld(SampleCosineHemisphere(rng.UniformFloat(), rng.UniformFloat()), n);
         Vec3f ng = Dot(hit.ng, w) > 0 ? hit.ng : -hit.ng;
         if (Dot(ng, w) <= 0) return counts;
-        ray = Ray{hit.p + ng * eps, w, 0.f, INFINITY};
+        ray = Ray{OffsetRayOrigin(hit.p, hit.pError, ng, w), w, 0.f, INFINITY};
     }
     return counts;
 }

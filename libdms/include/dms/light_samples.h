@@ -6,6 +6,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -43,18 +44,30 @@ inline float SpotFalloff(const Vpl &l, float cosTheta) {
     return t * t * (3 - 2 * t);
 }
 
+/// Offset of a shadow ray's end at the point q, along the ray: the host's `rayEpsilon` (a floor,
+/// SceneInput::rayEpsilon) or 2^-16 max |q_i|, whichever is larger. A surface point carries a
+/// rounding error of a few float ulps of its coordinates (2^-24 relative each), so the surface
+/// it lies on is re-hit within that error / cos(incidence) of it: 2^-16 (~256 ulps) covers every
+/// incidence down to cos ~ 1/16. It scales with the point, not with the scene: a neighbour
+/// 0.05 away of a 0.2-sized object stays visible in a scene 2000 wide.
+inline float RayOffset(Vec3f q, float rayEpsilon) {
+    const float m = std::max(std::abs(q.x), std::max(std::abs(q.y), std::abs(q.z)));
+    return std::max(rayEpsilon, 0x1p-16f * m);
+}
+
 /// The unoccluded contribution of a VPL to the irradiance at a surface point (p, n), and the
 /// shadow ray that decides its visibility. `clampDistance2` is the squared distance clamp of the
 /// 1/d^2 singularity (0: no clamp). Returns black (and a zero-length ray) when the light is behind
-/// either surface; the caller then need not trace the ray. `rayEpsilon` offsets the ray's start
-/// and end to avoid self-intersection.
+/// either surface; the caller then need not trace the ray. The ray's start and end are offset by
+/// RayOffset(p or the light's position, rayEpsilon) against self-intersection (the end also by
+/// 1e-4 of the distance).
 inline RGB VplIrradiance(const Vpl &l, Vec3f p, Vec3f n, float clampDistance2, float rayEpsilon,
                          ShadowRay *ray) {
     *ray = ShadowRay{p, n, 0.f, 0.f};
     if (l.type == VplType::Directional) {
         float cosS = Dot(n, l.p);
         if (cosS <= 0) return RGB();
-        *ray = ShadowRay{p, l.p, rayEpsilon, std::numeric_limits<float>::infinity()};
+        *ray = ShadowRay{p, l.p, RayOffset(p, rayEpsilon), std::numeric_limits<float>::infinity()};
         return l.intensity * cosS;
     }
     Vec3f toLight = l.p - p;
@@ -68,7 +81,7 @@ inline RGB VplIrradiance(const Vpl &l, Vec3f p, Vec3f n, float clampDistance2, f
                  : l.type == VplType::Spot   ? SpotFalloff(l, -Dot(l.n, w))
                                              : 1.f;
     if (cosL <= 0) return RGB();
-    *ray = ShadowRay{p, w, rayEpsilon, d * (1.f - 1e-4f) - rayEpsilon};
+    *ray = ShadowRay{p, w, RayOffset(p, rayEpsilon), d * (1.f - 1e-4f) - RayOffset(l.p, rayEpsilon)};
     if (ray->tMax <= ray->tMin) ray->tMax = ray->tMin;  // nearly touching: treat as visible
     return l.intensity * (cosS * cosL / std::max(d2, clampDistance2));
 }

@@ -40,7 +40,7 @@ struct SceneInput {
     const Visibility *visibility = nullptr;     ///< required
     const ViewFrustum *frustum = nullptr;       ///< optional: cull objects outside it
     float sceneRadius = 1;                      ///< bounding-sphere radius of the whole scene
-    float rayEpsilon = 1e-4f;                   ///< shadow-ray offset, scene units
+    float rayEpsilon = 1e-4f;                   ///< smallest shadow-ray offset, scene units (RayOffset)
 };
 
 /// The medium index of camera sample c (CameraSample::medium, or its object's medium). No

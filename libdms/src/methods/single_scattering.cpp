@@ -328,7 +328,8 @@ void RenderBlock(const Context &ctx, size_t begin, size_t end, std::span<RGB> ou
             ++cnt->skipped;
             continue;
         }
-        rays.push_back(ExitRay{cams[begin + i].p, eye[i].dIn, ctx.scene.rayEpsilon, 0.f, cams[begin + i].object});
+        rays.push_back(ExitRay{cams[begin + i].p, eye[i].dIn, RayOffset(cams[begin + i].p, ctx.scene.rayEpsilon), 0.f,
+                               cams[begin + i].object});
         eyeOf.push_back(uint32_t(i));
     }
     std::vector<ExitHit> hits(rays.size());

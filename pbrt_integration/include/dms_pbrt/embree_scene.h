@@ -10,7 +10,9 @@
 // side. All queries are thread-safe on a constructed scene.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -66,7 +68,33 @@ struct SurfaceHit {
     uint32_t primitive = 0;  ///< triangle index within the mesh
     int32_t material = -1;   ///< the mesh's EmbreeMeshDesc::material
     int32_t areaLight = -1;  ///< the mesh's EmbreeMeshDesc::areaLight
+    /// Bound on the float error of each component of p (kPointErrorRel times the magnitude of
+    /// what p was computed from: the triangle's weighted vertices, the instance transform).
+    float pError = 0;
 };
+
+/// Relative rounding bound of a point computed from coordinates of magnitude m: the error of
+/// each component is at most kPointErrorRel * m. The barycentric sum b0 p0 + b1 p1 + b2 p2 (b0 =
+/// 1 - b1 - b2) rounds a few times (~5 u, u = 2^-24, times sum |b_i p_i|), a transform as many
+/// again; 2^-20 = 16 u leaves a margin for Embree's own rounding of the re-hit test.
+inline constexpr float kPointErrorRel = 0x1p-20f;
+
+/// Largest |component|.
+inline float MaxAbsComponent(Vec3f v) {
+    return std::max(std::abs(v.x), std::max(std::abs(v.y), std::abs(v.z)));
+}
+
+/// Origin of a ray leaving the surface point p in direction w, so that the ray cannot hit the
+/// surface p lies on again and needs no tMin (pbrt-v4's approach, re-derived): the exact point
+/// lies in the box p +- pError (per component), whose extent along the unit geometric normal ng
+/// is at most pError (|ng.x| + |ng.y| + |ng.z|); moving p twice that along ng, to the side of w,
+/// puts it strictly on w's side of the surface's plane. The offset grows with the point's own
+/// coordinates, never with the scene: a small object keeps its neighbours at any distance in a
+/// large scene. (Rounding the sum adds <= u |p| per component, below pError / 16.)
+inline Vec3f OffsetRayOrigin(Vec3f p, float pError, Vec3f ng, Vec3f w) {
+    const float d = 2 * pError * (std::abs(ng.x) + std::abs(ng.y) + std::abs(ng.z));
+    return p + ng * (Dot(ng, w) < 0 ? -d : d);
+}
 
 /// Which packet width the batched queries use (chosen from the CPU's native support).
 enum class PacketWidth { One = 1, Four = 4, Eight = 8, Sixteen = 16 };
@@ -124,10 +152,10 @@ class EmbreeVisibility : public Visibility {
     void Occluded(std::span<const ShadowRay> rays, std::span<uint8_t> occluded) const override;
     bool SupportsExitQueries() const override { return bool(objectOf_); }
     /// Closest hit from o along d (t >= tMin); exited if ObjectIndex of the hit is the ray's
-    /// object; then an occlusion ray from the exit point over (eps, occlusionEnd - t - eps],
-    /// eps = max(rayEpsilon, 1e-4 t). The normal is the hit's shading normal turned along d.
+    /// object; then an occlusion ray from the exit point (OffsetRayOrigin) up to the light:
+    /// to occlusionEnd - t less 1e-4 of that length and dms::RayOffset of the light's position. The normal is the hit's shading normal turned along d.
     void Exit(std::span<const ExitRay> rays, std::span<ExitHit> hits) const override;
-    /// Offset of the occlusion segments after an exit (HostScene sets its RayEpsilon()).
+    /// Smallest offset of the occlusion segments' light end (HostScene sets its RayEpsilon()).
     void SetRayEpsilon(float eps) { rayEpsilon_ = eps; }
     /// Rays traced since construction (or the last ResetCount()).
     int64_t RayCount() const { return count_.load(std::memory_order_relaxed); }

@@ -127,7 +127,9 @@ class HostScene {
     int PixelSamples() const { return pixelSamples_; }
     Vec3f SceneCenter() const { return geometry_->BoundingCenter(); }
     float SceneRadius() const { return sceneRadius_; }
-    /// Shadow/secondary-ray offset, scene units: 1e-4 of the scene radius (at least 1e-6).
+    /// Floor of libdms's shadow-ray offsets (SceneInput::rayEpsilon, dms::RayOffset), scene
+    /// units: kPointErrorRel (2^-20) of the scene's largest |coordinate|. Host rays leave their
+    /// points by OffsetRayOrigin (the point's own error bound) instead.
     float RayEpsilon() const { return rayEpsilon_; }
     /// Wall-clock seconds of the Embree BVH builds inside Build() (stats "bvh").
     double BvhSeconds() const { return bvhSeconds_; }

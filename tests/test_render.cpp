@@ -563,3 +563,39 @@ TEST(Render, ThinTranslucentSlabTransmitsTheUnscatteredBackground) {
         }
     }
 }
+
+TEST(Render, UnscatteredLightCrossesTwoTranslucentObjectsInARow) {
+    // Two 0.3-thick slabs (as ThinTranslucentSlabTransmitsTheUnscatteredBackground) one behind
+    // the other with air between, in front of a bright quad emitter: the eye ray leaves the
+    // first slab and meets the second (the two walls of a thin shell, a cup). The host follows
+    // the chain (render.cpp, kMaxSpecularDepth), so a centre pixel is
+    //   F Ls + T1 F T1 Ls + T1 T2 Le,   T_i = (1 - F)^2 exp(-sigma_t h)
+    // (mirror of the sky; the second slab's mirror seen back through the first; the emitter
+    // through both; terms of order F^2 are below the tolerance). A one-bounce chain, which saw
+    // the second slab as black, gives F Ls alone: the test fails by a factor ~100.
+    const double eta = 1.4, Ls = 0.1, Le = 3, h = 0.3;
+    auto s = HostScene::Build(ParseSceneString(
+        "LookAt 0 0 10  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 2\n"
+        "Film \"rgb\" \"integer xresolution\" 8 \"integer yresolution\" 8\n"
+        "Sampler \"zsobol\" \"integer pixelsamples\" 4\nPixelFilter \"box\"\nWorldBegin\n"
+        "LightSource \"infinite\" \"rgb L\" [0.1 0.1 0.1]\n"
+        "AttributeBegin\nAreaLightSource \"diffuse\" \"rgb L\" [3 3 3]\n"
+        "Shape \"trianglemesh\" \"point3 P\" [-50 -50 -40  50 -50 -40  50 50 -40  -50 50 -40] "
+        "\"integer indices\" [0 1 2 0 2 3]\nAttributeEnd\n"
+        "Material \"subsurface\" \"rgb sigma_a\" [2 1 0.5] \"rgb sigma_s\" [0.001 0.001 0.001] "
+        "\"float g\" 0 \"float eta\" 1.4\n" +
+            Box({-20, -20, float(-h)}, {20, 20, 0}) + Box({-20, -20, float(-2 - h)}, {20, 20, -2}),
+        "two_slabs.pbrt"));
+    ASSERT_EQ(s->Objects().size(), 2u);
+    VplSet v = GenerateVpls(*s, Only(0, 0, 0));
+    MultipleScatteringFn ms = [](std::span<const CameraSample> cs) { return std::vector<RGB>(cs.size()); };
+    const double F = FrDielectric(1.0, eta);
+    const double sigmaT[3] = {2.001, 1.001, 0.501};
+    RenderSettings rs;
+    RenderOutput out = RenderImage(*s, v, rs, ms);
+    for (int c = 0; c < 3; ++c) {
+        const double T = (1 - F) * (1 - F) * std::exp(-sigmaT[c] * h);
+        const double want = F * Ls + T * F * T * Ls + T * T * Le;
+        EXPECT_NEAR(out.image.At(4, 4)[c], want, 1e-3 * want) << "c " << c;
+    }
+}

@@ -52,10 +52,19 @@ struct RayScratch {
     std::vector<SurfaceHit> hits;
     std::vector<uint8_t> found;
     std::vector<float> weights;  ///< mirror rays: Fresnel * 1/spp
-    std::vector<RGB> tints;      ///< mirror rays: per-channel factor (transmittance; 1 for mirrors)
+    std::vector<RGB> tints;      ///< per-channel factor of the ray (transmittances along the chain)
+    std::vector<uint8_t> depths; ///< specular events (reflections, refractions in) before this ray
     std::vector<uint32_t> objects;  ///< transmission rays: the object entered
     std::vector<Vec3f> entries;     ///< transmission rays: the entry point
 
+    void Clear() {
+        rays.clear();
+        weights.clear();
+        tints.clear();
+        depths.clear();
+        objects.clear();
+        entries.clear();
+    }
     void Trace(const HostScene &scene) {
         hits.resize(rays.size());
         found.resize(rays.size());
@@ -64,8 +73,9 @@ struct RayScratch {
 };
 
 /// Radiance along a secondary (mirror) ray of weight w, given its closest hit (or none):
-/// environment/emitter go to `direct`, a diffuse hit becomes a weighted shading point,
-/// translucent hits are black (one bounce).
+/// environment/emitter go to `direct`, a diffuse hit becomes a weighted shading point; a
+/// translucent hit gives nothing here (its boundary's mirror and transmission rays continue the
+/// chain in ShadePixel, its multiple scattering is not evaluated).
 /// `tint` multiplies every channel (a diffuse point's reflectance carries it).
 void ShadeMirror(const HostScene &scene, const Ray &ray, const SurfaceHit *hit, float w,
                  RGB tint, PixelWork *pw) {
@@ -90,7 +100,7 @@ constexpr float kTransmissionRoulette = 0.01f;
 /// out there; appends the outgoing ray to `out` (weight w_in * F_t(out), tint the
 /// transmittance). `inside` is the refracted ray from `entry`, `h` its first hit.
 void ContinueTransmission(const HostScene &scene, const Ray &inside, Vec3f entry, const SurfaceHit &h,
-                          uint32_t obj, float w, HostRng &rng, RayScratch *out) {
+                          uint32_t obj, float w, RGB tint, int depth, HostRng &rng, RayScratch *out) {
     if (scene.ObjectIndex(h) != int(obj)) return;  // another surface inside: the medium ends
     const Material &m = scene.MaterialOf(h);
     if (m.kind != MaterialKind::Subsurface) return;
@@ -120,7 +130,8 @@ void ContinueTransmission(const HostScene &scene, const Ray &inside, Vec3f entry
     const Vec3f ng = Dot(h.ng, d) > 0 ? h.ng : -h.ng;
     out->rays.push_back(Ray{h.p + ng * scene.RayEpsilon(), d, 0.f, INFINITY});
     out->weights.push_back(w * Ft);
-    out->tints.push_back(tr);
+    out->tints.push_back(tr * tint);
+    out->depths.push_back(uint8_t(depth));
 }
 
 /// The pixel's spp eye rays (stratified x, rotated radical inverse y), traced as one batch.
@@ -140,13 +151,17 @@ void TraceEyeRays(const HostScene &scene, int x, int y, int spp, HostRng &rng, R
     eye->Trace(scene);
 }
 
-/// An eye ray's hit on a translucent surface (smooth dielectric boundary): queues the
-/// Fresnel-weighted mirror bounce in *mirror and, with `transmission`, the refracted eye ray in
-/// *inside (both traced after the pixel's eye rays); adds the hit to the pixel's camera sample
-/// of its object (one per pixel and object, coverage counted) for multiple scattering.
-void ShadeSubsurfaceHit(const HostScene &scene, const SurfaceHit &hit, Vec3f wo, const Material &m,
-                        float invSpp, bool transmission, RayScratch *mirror, RayScratch *inside,
-                        PixelWork *pw) {
+/// Specular events (mirror reflections and refractions into an object) a chain of secondary
+/// rays follows from the eye: a ray that has undergone this many ends at the next translucent
+/// surface (black there). 4 carries the eye ray through both walls of a thin shell (a cup) and
+/// out, or through two objects, which the earlier one-bounce chain saw as black.
+constexpr int kMaxSpecularDepth = 4;
+
+/// A ray (weight w, tint, `depth` specular events so far) arriving along -wo at a translucent
+/// surface (smooth dielectric boundary): queues the Fresnel-weighted mirror bounce in *mirror
+/// and, with `transmission`, the refracted ray in *inside, both with depth + 1.
+void SpawnSpecular(const HostScene &scene, const SurfaceHit &hit, Vec3f wo, const Material &m, float w,
+                   RGB tint, int depth, bool transmission, RayScratch *mirror, RayScratch *inside) {
     const float eps = scene.RayEpsilon();
     float eta = scene.Media()[size_t(m.medium)].Eta();
     float cosO = Dot(hit.ns, wo);
@@ -156,12 +171,13 @@ void ShadeSubsurfaceHit(const HostScene &scene, const SurfaceHit &hit, Vec3f wo,
     Vec3f ng = FaceForward(hit.ng, r);
     if (F > 0 && Dot(ng, r) > 0) {
         mirror->rays.push_back(Ray{hit.p + ng * eps, Normalize(r), 0.f, INFINITY});
-        mirror->weights.push_back(F * invSpp);
-        mirror->tints.push_back(RGB(1.f));
+        mirror->weights.push_back(F * w);
+        mirror->tints.push_back(tint);
+        mirror->depths.push_back(uint8_t(depth + 1));
     }
     int obj = scene.ObjectIndex(hit);
     if (obj < 0) return;
-    // Unscattered transmission: the refracted eye ray to the far side.
+    // Unscattered transmission: the refracted ray to the far side.
     if (transmission && F < 1 && cosO > 0) {
         float sin2 = (1 - cosO * cosO) / (eta * eta);
         if (sin2 < 1) {
@@ -169,11 +185,24 @@ void ShadeSubsurfaceHit(const HostScene &scene, const SurfaceHit &hit, Vec3f wo,
             Vec3f d = Normalize(-wo / eta + n * (cosO / eta - cosT));
             Vec3f ngIn = -FaceForward(hit.ng, wo);
             inside->rays.push_back(Ray{hit.p + ngIn * eps, d, 0.f, INFINITY});
-            inside->weights.push_back((1 - F) * invSpp);
+            inside->weights.push_back((1 - F) * w);
+            inside->tints.push_back(tint);
+            inside->depths.push_back(uint8_t(depth + 1));
             inside->objects.push_back(uint32_t(obj));
             inside->entries.push_back(hit.p);
         }
     }
+}
+
+/// An eye ray's hit on a translucent surface: its specular chain (SpawnSpecular, traced after
+/// the pixel's eye rays); adds the hit to the pixel's camera sample of its object (one per pixel
+/// and object, coverage counted) for multiple scattering.
+void ShadeSubsurfaceHit(const HostScene &scene, const SurfaceHit &hit, Vec3f wo, const Material &m,
+                        float invSpp, bool transmission, RayScratch *mirror, RayScratch *inside,
+                        PixelWork *pw) {
+    SpawnSpecular(scene, hit, wo, m, invSpp, RGB(1.f), 0, transmission, mirror, inside);
+    int obj = scene.ObjectIndex(hit);
+    if (obj < 0) return;
     // Multiple scattering: one camera sample per (pixel, object), coverage counted.
     auto it = std::find_if(pw->cameraSamples.begin(), pw->cameraSamples.end(),
                            [&](const PixelCameraSample &c) { return c.cs.object == uint32_t(obj); });
@@ -184,18 +213,14 @@ void ShadeSubsurfaceHit(const HostScene &scene, const SurfaceHit &hit, Vec3f wo,
 }
 
 void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, bool transmission,
-                RayScratch *eye, RayScratch *mirror, RayScratch *inside, PixelWork *pw) {
+                RayScratch *eye, RayScratch *mirror, RayScratch *inside, RayScratch *nextMirror,
+                RayScratch *nextInside, PixelWork *pw) {
     const Film &film = scene.GetFilm();
     HostRng rng(seed, RngStream::Pixel, uint64_t(y) * uint64_t(film.FullWidth()) + uint64_t(x));
     const float invSpp = 1.f / float(spp);
     TraceEyeRays(scene, x, y, spp, rng, eye);
-    mirror->rays.clear();
-    mirror->weights.clear();
-    mirror->tints.clear();
-    inside->rays.clear();
-    inside->weights.clear();
-    inside->objects.clear();
-    inside->entries.clear();
+    mirror->Clear();
+    inside->Clear();
     for (int s = 0; s < spp; ++s) {
         const Ray &ray = eye->rays[size_t(s)];
         if (!eye->found[size_t(s)]) {
@@ -215,21 +240,38 @@ void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, bo
         if (m.kind == MaterialKind::Subsurface)
             ShadeSubsurfaceHit(scene, hit, wo, m, invSpp, transmission, mirror, inside, pw);
     }
-    const size_t nMirror = mirror->rays.size();
-    if (!inside->rays.empty()) {
-        inside->Trace(scene);
-        for (size_t k = 0; k < inside->rays.size(); ++k)
-            if (inside->found[k])
-                ContinueTransmission(scene, inside->rays[k], inside->entries[k], inside->hits[k],
-                                     inside->objects[k], inside->weights[k], rng, mirror);
-        pw->transmissionRays += int64_t(inside->rays.size() + mirror->rays.size() - nMirror);
+    // The specular chain, one generation at a time: the rays inside objects reach the far side
+    // and leave (appended to *mirror), then every outside ray is shaded; those that meet a
+    // translucent surface spawn the next generation (its mirror and refracted rays).
+    while (!mirror->rays.empty() || !inside->rays.empty()) {
+        const size_t nMirror = mirror->rays.size();
+        if (!inside->rays.empty()) {
+            inside->Trace(scene);
+            for (size_t k = 0; k < inside->rays.size(); ++k)
+                if (inside->found[k])
+                    ContinueTransmission(scene, inside->rays[k], inside->entries[k], inside->hits[k],
+                                         inside->objects[k], inside->weights[k], inside->tints[k],
+                                         inside->depths[k], rng, mirror);
+            pw->transmissionRays += int64_t(inside->rays.size() + mirror->rays.size() - nMirror);
+        }
+        pw->mirrorRays += int64_t(nMirror);
+        nextMirror->Clear();
+        nextInside->Clear();
+        if (!mirror->rays.empty()) {
+            mirror->Trace(scene);
+            for (size_t k = 0; k < mirror->rays.size(); ++k) {
+                const SurfaceHit *h = mirror->found[k] ? &mirror->hits[k] : nullptr;
+                ShadeMirror(scene, mirror->rays[k], h, mirror->weights[k], mirror->tints[k], pw);
+                if (!h || mirror->depths[k] >= kMaxSpecularDepth) continue;
+                const Material &hm = scene.MaterialOf(*h);
+                if (hm.kind == MaterialKind::Subsurface)
+                    SpawnSpecular(scene, *h, -mirror->rays[k].d, hm, mirror->weights[k], mirror->tints[k],
+                                  mirror->depths[k], transmission, nextMirror, nextInside);
+            }
+        }
+        std::swap(*mirror, *nextMirror);
+        std::swap(*inside, *nextInside);
     }
-    if (mirror->rays.empty()) return;
-    mirror->Trace(scene);
-    for (size_t k = 0; k < mirror->rays.size(); ++k)
-        ShadeMirror(scene, mirror->rays[k], mirror->found[k] ? &mirror->hits[k] : nullptr,
-                    mirror->weights[k], mirror->tints[k], pw);
-    pw->mirrorRays += int64_t(nMirror);
 }
 
 struct GlobalCameraSample {
@@ -359,11 +401,11 @@ RenderOutput RenderImage(const HostScene &scene, std::span<const Vpl> vpls, floa
             std::vector<PixelWork> work(n);
             Timer stage;
             tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 64), [&](const tbb::blocked_range<size_t> &r) {
-                RayScratch eye, mirror, inside;
+                RayScratch eye, mirror, inside, nextMirror, nextInside;
                 for (size_t i = r.begin(); i < r.end(); ++i) {
                     int x = film.x0 + int(i % size_t(W)), y = film.y0 + band + int(i / size_t(W));
                     ShadePixel(scene, x, y, spp, settings.seed, settings.transmission, &eye, &mirror,
-                               &inside, &work[i]);
+                               &inside, &nextMirror, &nextInside, &work[i]);
                 }
             });
             DiffuseBand d = GatherBand(work, size_t(band) * size_t(W), spp, &out, &cameraSamples,

@@ -11,7 +11,9 @@
 //  - eye rays (a pixel's spp) and mirror rays go to the geometry in batches (Embree packets);
 //  - translucent surfaces get the Fresnel-weighted mirror reflection of their smooth boundary,
 //    F_r(eta, cos) * (radiance along the mirror direction: environment, emitter, or a diffuse
-//    surface shaded from the VPLs; one bounce, translucent surfaces seen in the mirror are black),
+//    surface shaded from the VPLs; a translucent surface met by a mirror or transmitted ray
+//    continues the chain with its own mirror and transmission rays, up to 4 specular events
+//    from the eye, but its multiple scattering is not evaluated),
 //    plus (RenderSettings::transmission, integrator "bool transmission", default true) the
 //    unscattered light through the object: the eye ray refracted in, attenuated by
 //    exp(-sigma_t T) (unreduced sigma_t of DiffusionProfile::Scattering(); media without it

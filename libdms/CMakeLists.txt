@@ -100,8 +100,11 @@ set_target_properties(dms PROPERTIES EXPORT_NAME dms OUTPUT_NAME dms
 # Export headers for shared builds (BUILD_SHARED_LIBS=ON): dms/export.h (DMS_EXPORT) and
 # dms/diffusion/export.h (DMS_DIFFUSION_EXPORT), generated and installed with the headers. Static
 # builds define DMS_STATIC_DEFINE / DMS_DIFFUSION_STATIC_DEFINE for themselves and their
-# consumers (the CMake package and the pkg-config files carry them). Symbols keep the default
-# visibility: the front door (dms.h) is marked; the research API is not yet.
+# consumers (the CMake package and the pkg-config files carry them). A shared build hides every
+# symbol (-fvisibility=hidden, inline functions too) except what the installed headers mark:
+# each non-inline function, and each class with out-of-line or virtual members, carries
+# DMS_EXPORT (dms::dms) or DMS_DIFFUSION_EXPORT (dms::diffusion, whose headers are geometry.h,
+# spectrum.h and diffusion/). Internal code under src/ is not reachable from outside.
 include(GenerateExportHeader)
 generate_export_header(dms BASE_NAME DMS
   EXPORT_FILE_NAME "${CMAKE_CURRENT_BINARY_DIR}/include/dms/export.h")
@@ -110,7 +113,10 @@ generate_export_header(dms_diffusion BASE_NAME DMS_DIFFUSION
 target_include_directories(dms_diffusion PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
 # Installed shared libdms finds libdms_diffusion beside itself.
 set_target_properties(dms PROPERTIES INSTALL_RPATH "$ORIGIN")
-if(NOT BUILD_SHARED_LIBS)
+if(BUILD_SHARED_LIBS)
+  set_target_properties(dms dms_diffusion PROPERTIES
+    CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+else()
   target_compile_definitions(dms PUBLIC DMS_STATIC_DEFINE)
   target_compile_definitions(dms_diffusion PUBLIC DMS_DIFFUSION_STATIC_DEFINE)
   set(DMS_PC_CFLAGS "-DDMS_STATIC_DEFINE" PARENT_SCOPE)

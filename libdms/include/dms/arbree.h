@@ -75,15 +75,16 @@
 #include <string>
 #include <vector>
 
+#include <dms/diffusion/profile.h>
+#include <dms/export.h>
 #include <dms/lights/light_tree.h>
 #include <dms/multiple_scattering.h>
-#include <dms/diffusion/profile.h>
 #include <dms/sampling/sample_hierarchy.h>
 #include <dms/sampling/surface_samples.h>
 
 namespace dms {
 
-struct ArbreeOptions {
+struct DMS_EXPORT ArbreeOptions {
     /// Relative error: refinement stops when half the root-sum-square of the Eq. 6 bounds in the
     /// cut (a bound on the standard deviation of the pixel's error) is at most relativeError *
     /// (max channel of the running estimate). >= 0; 0 refines until every
@@ -102,7 +103,8 @@ struct ArbreeOptions {
 
 /// Renders with the Arbree et al. baseline: generates the surface samples (GenerateSurfaceSamples
 /// with `common`) and calls the overload below.
-Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const ArbreeOptions &options);
+DMS_EXPORT Result RenderArbree(const SceneInput &scene, const CommonOptions &common,
+                               const ArbreeOptions &options);
 
 /// The same on prebuilt surface samples (so that every method runs on identical samples).
 /// Result::radiance[i] belongs to scene.cameraSamples[i], W/(m^2 sr) (VPL units).
@@ -118,13 +120,13 @@ Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const 
 /// radiance is bit-identical for any thread count with the same seed. Throws
 /// std::invalid_argument on invalid options or input (missing visibility, unknown object or
 /// medium, sample set not matching the scene).
-Result RenderArbree(const SceneInput &scene, const CommonOptions &common, const ArbreeOptions &options,
-                    const SurfaceSampleSet &samples);
+DMS_EXPORT Result RenderArbree(const SceneInput &scene, const CommonOptions &common,
+                               const ArbreeOptions &options, const SurfaceSampleSet &samples);
 
 /// Normal cone of every node of `hierarchy` over the normals of its samples (`samples` is the set
 /// it was built on). Parallel, deterministic.
-std::vector<DirectionCone> SampleNormalCones(const SampleHierarchy &hierarchy,
-                                             std::span<const SurfaceSample> samples);
+DMS_EXPORT std::vector<DirectionCone> SampleNormalCones(const SampleHierarchy &hierarchy,
+                                                        std::span<const SurfaceSample> samples);
 
 /// The Eq. 6 bound of one triple without the exit factor (per channel):
 /// KernelUpperBound(KernelPairRangeOf(xo, no, surfaceBox, normals, thickness)) *
@@ -134,14 +136,16 @@ std::vector<DirectionCone> SampleNormalCones(const SampleHierarchy &hierarchy,
 /// node's samples, +inf if unknown). Zero if any factor is zero (also when the factor bound is
 /// infinite). Bounds sum_{j in S, l in L} K(x_o - x_j, n_j, n_o) A_j Ft_j I_l G(l -> j) (every
 /// pair, unoccluded) and therefore |exact - estimate| of the triple.
-RGB ArbreeTripleBound(const DiffusionProfile &profile, Vec3f xo, Vec3f no, const Bounds3f &surfaceBox,
-                      const DirectionCone &normals, float surfaceArea, const LightNode &light,
-                      float clampDistance2, float thickness = std::numeric_limits<float>::infinity());
+DMS_EXPORT RGB ArbreeTripleBound(const DiffusionProfile &profile, Vec3f xo, Vec3f no,
+                                 const Bounds3f &surfaceBox, const DirectionCone &normals,
+                                 float surfaceArea, const LightNode &light, float clampDistance2,
+                                 float thickness = std::numeric_limits<float>::infinity());
 
 /// Per node of `hierarchy`: the largest |(x_j - centre(box)) . cones[node].axis| over its samples
 /// (the node's extent along its normal cone's axis), rounded up; the `thickness` of
 /// ArbreeTripleBound. Parallel, deterministic.
-std::vector<float> SampleNodeThickness(const SampleHierarchy &hierarchy, std::span<const SurfaceSample> samples,
-                                       std::span<const DirectionCone> cones);
+DMS_EXPORT std::vector<float> SampleNodeThickness(const SampleHierarchy &hierarchy,
+                                                  std::span<const SurfaceSample> samples,
+                                                  std::span<const DirectionCone> cones);
 
 }  // namespace dms

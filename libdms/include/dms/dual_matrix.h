@@ -53,12 +53,13 @@
 
 #include <string>
 
+#include <dms/export.h>
 #include <dms/multiple_scattering.h>
 #include <dms/sampling/surface_samples.h>
 
 namespace dms {
 
-struct DualMatrixOptions {
+struct DMS_EXPORT DualMatrixOptions {
     /// Fewest surface clusters of pass 1 (cut of the sample hierarchy). Paper: 4,096 ("makes only
     /// slight difference"). > 0. The count used is
     ///   S = max(surfaceClusters, ceil(N / surfaceClusterSamples)),
@@ -140,12 +141,13 @@ struct DualMatrixOptions {
 /// cameraSamples, shadowRays, gatherNodes (nodes visited plus samples summed in pass 2),
 /// nonfinite. Throws std::invalid_argument on invalid options or input (missing visibility,
 /// camera sample on an unknown object, ...).
-Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
-                        const DualMatrixOptions &options);
+DMS_EXPORT Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
+                                   const DualMatrixOptions &options);
 
 /// The same on prebuilt surface samples (shared with the other methods for comparisons).
 /// Stats::seconds.surfaceSamples then only counts the hierarchy build.
-Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
-                        const DualMatrixOptions &options, const SurfaceSampleSet &samples);
+DMS_EXPORT Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
+                                   const DualMatrixOptions &options,
+                                   const SurfaceSampleSet &samples);
 
 }  // namespace dms

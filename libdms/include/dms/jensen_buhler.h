@@ -15,12 +15,13 @@
 
 #include <string>
 
+#include <dms/export.h>
 #include <dms/multiple_scattering.h>
 #include <dms/sampling/surface_samples.h>
 
 namespace dms {
 
-struct JensenBuhlerOptions {
+struct DMS_EXPORT JensenBuhlerOptions {
     /// MSA threshold of Eq. 5 (pbrt-v2 `maxerror`; the paper's JB runs use 0.05). >= 0; 0
     /// refines every node to its leaves (exact gather).
     float maxError = 0.05f;
@@ -45,10 +46,11 @@ struct JensenBuhlerOptions {
 /// (LightSlice preparation), irradiance (every sample), rendering (pass 2), rays per stage;
 /// counts.irradianceFull = number of surface samples (all are computed), gatherNodes, shadowRays.
 /// Throws std::invalid_argument on invalid options or input.
-Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,
-                          const JensenBuhlerOptions &options);
+DMS_EXPORT Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,
+                                     const JensenBuhlerOptions &options);
 /// The same on prebuilt surface samples.
-Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,
-                          const JensenBuhlerOptions &options, const SurfaceSampleSet &samples);
+DMS_EXPORT Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,
+                                     const JensenBuhlerOptions &options,
+                                     const SurfaceSampleSet &samples);
 
 }  // namespace dms

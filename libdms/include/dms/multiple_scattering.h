@@ -23,11 +23,12 @@
 #include <string>
 #include <vector>
 
-#include <dms/light_samples.h>
 #include <dms/diffusion/profile.h>
+#include <dms/export.h>
+#include <dms/light_samples.h>
+#include <dms/sampling/surface_samples.h>
 #include <dms/scene_input.h>
 #include <dms/spectrum.h>
-#include <dms/sampling/surface_samples.h>
 
 namespace dms {
 
@@ -56,8 +57,8 @@ inline const DiffusionProfile &CameraProfile(const SceneInput &scene, const Came
 enum class Method { DualMatrix, JensenBuhler, Arbree, Reference };
 
 /// Parses "dms", "jb", "arbree", "reference"; returns false on anything else.
-bool ParseMethod(std::string_view name, Method *method);
-const char *MethodName(Method m);
+DMS_EXPORT bool ParseMethod(std::string_view name, Method *method);
+DMS_EXPORT const char *MethodName(Method m);
 
 /// Reports progress of long stages: `stage` is a short name ("irradiance", "rendering"),
 /// `done`/`total` count work items. Called from one thread at a time; must be cheap.
@@ -106,7 +107,7 @@ struct Stats {
 
 /// Options shared by every method, so that all of them run on identical surface samples, VPLs,
 /// clamping and Fresnel conventions (otherwise comparisons mean nothing).
-struct CommonOptions {
+struct DMS_EXPORT CommonOptions {
     /// Poisson-disk radius of the surface samples, scene units. 0: derived per object from its
     /// medium, radiusPerMfp * (smallest mean free path 1/sigma_t' over channels).
     float sampleRadius = 0;

@@ -14,6 +14,7 @@
 // out of the sums (0 * Rd == 0 since Rd is finite).
 #pragma once
 
+#include <dms/export.h>
 #include <dms/multiple_scattering.h>
 #include <dms/sampling/surface_samples.h>
 
@@ -30,12 +31,12 @@ namespace dms {
 /// replaced by 0). Runs in a TBB arena of options.nthreads threads; bit-identical results for any
 /// thread count with the same seed. Throws std::invalid_argument on invalid options or input
 /// (missing visibility, out-of-range medium/object indices, too many samples).
-Result RenderReference(const SceneInput &scene, const CommonOptions &options);
+DMS_EXPORT Result RenderReference(const SceneInput &scene, const CommonOptions &options);
 
 /// The same on prebuilt samples (so that every method can run on identical samples). `samples`
 /// must have one ObjectSampleRange per scene object (sample-generation options in `options` are
 /// then ignored; counts.surfaceSamples reports samples.size()).
-Result RenderReference(const SceneInput &scene, const CommonOptions &options,
-                       const SurfaceSampleSet &samples);
+DMS_EXPORT Result RenderReference(const SceneInput &scene, const CommonOptions &options,
+                                  const SurfaceSampleSet &samples);
 
 }  // namespace dms

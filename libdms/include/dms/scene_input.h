@@ -9,6 +9,7 @@
 #include <limits>
 #include <span>
 
+#include <dms/export.h>
 #include <dms/geometry.h>
 #include <dms/spectrum.h>
 
@@ -66,7 +67,7 @@ struct ExitHit {
 /// skipped and counted in Stats::counts::singleScatteringSkipped).
 /// Implementations must be thread-safe (libdms calls them from several threads at once)
 /// and must not throw.
-class Visibility {
+class DMS_EXPORT Visibility {
   public:
     virtual ~Visibility() = default;
     /// For every ray i, sets occluded[i] to 1 if anything blocks the segment, else 0.

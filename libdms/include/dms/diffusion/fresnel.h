@@ -14,6 +14,7 @@
 //    hemispherical (diffuse) internal reflectance F_dr. C_n(1/eta) are the external moments (light
 //    from outside), used by the normalised exit factor 1 - 2 C1(1/eta).
 #pragma once
+#include <dms/diffusion/export.h>
 
 namespace dms {
 
@@ -23,11 +24,11 @@ namespace dms {
 /// side, see the header comment. eta = n_t/n_i > 0 (finite). Returns a value in [0, 1]; 1 under
 /// total internal reflection (sin theta_t >= 1). eta == 1 gives 0 (except at grazing
 /// cosTheta_i == 0, where it is 1 by continuity of the TIR limit). eta <= 0 or NaN: NaN.
-double FrDielectric(double cosTheta_i, double eta);
+DMS_DIFFUSION_EXPORT double FrDielectric(double cosTheta_i, double eta);
 
 /// Fresnel transmittance 1 - FrDielectric(cosTheta_i, eta) (energy, not radiance: no eta^2
 /// factor). By reciprocity it is the same for the refracted direction traversed backwards.
-double FtDielectric(double cosTheta_i, double eta);
+DMS_DIFFUSION_EXPORT double FtDielectric(double cosTheta_i, double eta);
 
 /// How the Fresnel moments (and thereby the boundary conditions) are obtained.
 enum class MomentsMode {
@@ -49,12 +50,12 @@ struct FresnelMoments {
 /// (as pbrt/appleseed select them). The fits are accurate to ~4e-5 below 1, ~1e-3 (2C1) / ~5e-3
 /// (3C2) on [1.1, 2.5], discontinuous at 1 and diverge above ~2.5 (2C1 > 1 at eta = 3).
 /// Throws std::invalid_argument if eta is not finite or <= 0.
-FresnelMoments ComputeFresnelMoments(double eta, MomentsMode mode);
+DMS_DIFFUSION_EXPORT FresnelMoments ComputeFresnelMoments(double eta, MomentsMode mode);
 
 /// Jensen et al. 2001's diffuse Fresnel reflectance fit (3-digit Egan-Hilgeman coefficients):
 /// F_dr = -1.440/eta^2 + 0.710/eta + 0.668 + 0.0636 eta, for eta >= 1. That form is invalid below 1
 /// (F_dr(0.75) = -0.898), so for eta < 1 this returns the Egan-Hilgeman eta < 1 form that pbrt-v2
 /// uses there: -0.4399 + 0.7099/eta - 0.3319/eta^2 + 0.0636/eta^3. eta = n_medium/n_outside > 0.
-double JensenFdr(double eta);
+DMS_DIFFUSION_EXPORT double JensenFdr(double eta);
 
 }  // namespace dms

@@ -12,6 +12,7 @@
 #include <span>
 #include <string_view>
 
+#include <dms/diffusion/export.h>
 #include <dms/diffusion/profile.h>
 #include <dms/spectrum.h>
 
@@ -30,22 +31,24 @@ struct MeasuredMedium {
 };
 
 /// Looks up a medium by its exact (case-sensitive) pbrt-v4 name; nullopt if unknown.
-std::optional<MeasuredMedium> FindMeasuredMedium(std::string_view name);
+DMS_DIFFUSION_EXPORT std::optional<MeasuredMedium> FindMeasuredMedium(std::string_view name);
 /// All rows: the 12 Jensen 2001 media, then the 35 Narasimhan 2006 media (pbrt-v4 values).
-std::span<const MeasuredMedium> MeasuredMedia();
+DMS_DIFFUSION_EXPORT std::span<const MeasuredMedium> MeasuredMedia();
 
 /// Coefficients in 1/scene-unit: sigma * scale (scale = 1 for a scene in mm, 1000 for metres),
 /// eta of the row. Throws std::invalid_argument if scale is not
 /// finite or <= 0.
-MediumCoefficients ScaleCoefficients(const MeasuredMedium &m, float scale);
+DMS_DIFFUSION_EXPORT MediumCoefficients ScaleCoefficients(const MeasuredMedium &m, float scale);
 /// The same in double from the table's decimal values.
-MediumCoefficientsDouble ScaleCoefficientsDouble(const MeasuredMedium &m, double scale);
+DMS_DIFFUSION_EXPORT MediumCoefficientsDouble ScaleCoefficientsDouble(const MeasuredMedium &m,
+                                                                      double scale);
 
 /// sigma_s' = sigma_s (1 - g) per channel (g in (-1, 1)).
-RGB ReducedScattering(RGB sigma_s, RGB g);
+DMS_DIFFUSION_EXPORT RGB ReducedScattering(RGB sigma_s, RGB g);
 /// (sigma_a, sigma_s, g) -> reduced coefficients. Throws std::invalid_argument for |g| >= 1,
 /// negative or non-finite inputs.
-MediumCoefficients FromScatteringAndAnisotropy(RGB sigma_a, RGB sigma_s, RGB g, float eta);
+DMS_DIFFUSION_EXPORT MediumCoefficients FromScatteringAndAnisotropy(RGB sigma_a, RGB sigma_s, RGB g,
+                                                                    float eta);
 
 /// Which length "mean free path" means in the appearance parametrisation.
 enum class MeanFreePathKind {
@@ -54,7 +57,7 @@ enum class MeanFreePathKind {
 };
 
 /// Options of the appearance inversion.
-struct DiffuseInversionOptions {
+struct DMS_DIFFUSION_EXPORT DiffuseInversionOptions {
     ProfileModel model = ProfileModel::BetterDipole;  ///< whose total reflectance is inverted
     MomentsMode moments = MomentsMode::Exact;         ///< moments for its boundary condition
     MeanFreePathKind mfpKind = MeanFreePathKind::Transport;  ///< meaning of the given mfp
@@ -63,8 +66,9 @@ struct DiffuseInversionOptions {
 
 /// Total diffuse reflectance of a semi-infinite medium as a function of the reduced albedo alone
 /// (it is scale invariant): the closed-form total of `model` at alpha' in [0, 1], eta > 0.
-double TotalReflectanceFromAlbedo(double alphaPrime, double eta, ProfileModel model,
-                                  MomentsMode moments = MomentsMode::Exact);
+DMS_DIFFUSION_EXPORT double TotalReflectanceFromAlbedo(double alphaPrime, double eta,
+                                                       ProfileModel model,
+                                                       MomentsMode moments = MomentsMode::Exact);
 
 /// Inverts (diffuse albedo = total reflectance R_d in [0, 1], mean free path > 0) per channel to
 /// coefficients, by bisection (64 steps) in u = sqrt(1 - alpha') on the model's closed-form total,
@@ -73,9 +77,9 @@ double TotalReflectanceFromAlbedo(double alphaPrime, double eta, ProfileModel mo
 /// Diffuse, alpha' is capped at 1 - 1e-12 so that sigma_tr stays > 0. Albedo 0 gives alpha' = 0.
 /// Throws std::invalid_argument on albedo outside [0, 1], mfp <= 0, non-finite input or invalid
 /// options.
-MediumCoefficientsDouble CoefficientsFromDiffuse(const std::array<double, 3> &albedo,
-                                                 const std::array<double, 3> &mfp, double eta,
-                                                 const DiffuseInversionOptions &options = {});
+DMS_DIFFUSION_EXPORT MediumCoefficientsDouble CoefficientsFromDiffuse(
+    const std::array<double, 3> &albedo, const std::array<double, 3> &mfp, double eta,
+    const DiffuseInversionOptions &options = {});
 
 /// The forward direction: per channel the model's total reflectance and the mean free path of the
 /// requested kind (Diffuse: 1/sigma_tr, +inf if sigma_a = 0). Throws like DiffusionProfile::Create.
@@ -83,7 +87,7 @@ struct DiffuseAppearance {
     std::array<double, 3> albedo{};  ///< total diffuse reflectance
     std::array<double, 3> mfp{};     ///< mean free path of the requested kind, scene units
 };
-DiffuseAppearance DiffuseFromCoefficients(const MediumCoefficientsDouble &c,
-                                          const DiffuseInversionOptions &options = {});
+DMS_DIFFUSION_EXPORT DiffuseAppearance DiffuseFromCoefficients(
+    const MediumCoefficientsDouble &c, const DiffuseInversionOptions &options = {});
 
 }  // namespace dms

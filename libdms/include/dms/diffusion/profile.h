@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include <dms/diffusion/export.h>
 #include <dms/diffusion/fresnel.h>
 #include <dms/geometry.h>
 #include <dms/spectrum.h>
@@ -48,7 +49,7 @@ enum class KernelGeometry {
 };
 
 /// Reduced medium coefficients in float, as a renderer stores them. All per channel.
-struct MediumCoefficients {
+struct DMS_DIFFUSION_EXPORT MediumCoefficients {
     RGB sigma_a;        ///< absorption coefficient, 1/scene-unit, >= 0
     RGB sigma_s_prime;  ///< reduced scattering sigma_s (1 - g), 1/scene-unit, >= 0
     float eta = 1.33f;  ///< n_medium / n_outside, > 0
@@ -57,7 +58,7 @@ struct MediumCoefficients {
 
 /// The same in double: use it when inputs are known to more than float precision (tables, tests,
 /// the dms_fit tool). Create() on this type is the accurate entry point.
-struct MediumCoefficientsDouble {
+struct DMS_DIFFUSION_EXPORT MediumCoefficientsDouble {
     std::array<double, 3> sigma_a{};        ///< absorption, 1/scene-unit, >= 0
     std::array<double, 3> sigma_s_prime{};  ///< reduced scattering, 1/scene-unit, >= 0
     double eta = 1.33;                      ///< n_medium / n_outside, > 0
@@ -67,7 +68,7 @@ struct MediumCoefficientsDouble {
 /// Unreduced coefficients of a medium, for its single-scattering term (dms/methods/single_scattering.h):
 /// the Henyey-Greenstein phase function with asymmetry g (one value for all channels, as
 /// pbrt-v4's subsurface material). All per channel, 1/scene-unit.
-struct ScatteringCoefficients {
+struct DMS_DIFFUSION_EXPORT ScatteringCoefficients {
     RGB sigma_a;    ///< absorption, >= 0
     RGB sigma_s;    ///< scattering (not reduced), >= 0
     float g = 0;    ///< mean cosine of the phase function, in (-1, 1)
@@ -91,7 +92,7 @@ struct FittedChannel {
 enum class FittedModel { Burley, ExpSum, GaussSum };
 
 /// Parameters of a fitted profile (produced by `dms_fit fit`).
-struct FittedProfileParams {
+struct DMS_DIFFUSION_EXPORT FittedProfileParams {
     FittedModel model = FittedModel::GaussSum;  ///< functional form
     std::array<FittedChannel, 3> channels;      ///< R, G, B
     float eta = 1.33f;                          ///< n_medium / n_outside of the fitted material
@@ -134,7 +135,7 @@ struct FootprintData;  ///< defined in profile_footprint.cpp
 
 /// A radial diffusion profile for three channels. Value type, cheap to copy (fitted data is
 /// shared, immutable); all const methods are thread-safe. Dispatch is a kind tag (no virtuals).
-class DiffusionProfile {
+class DMS_DIFFUSION_EXPORT DiffusionProfile {
   public:
     /// Builds a dipole profile. model: Dipole or BetterDipole. moments: Exact (quadrature, the
     /// default) or Fit (d'Eon-Irving moments for the better dipole, Jensen's F_dr for the dipole).
@@ -315,10 +316,11 @@ class DiffusionProfile {
 /// The exit factor of Eq. (3), shared by all methods: (1/pi) F_t(eta, cosThetaO), divided by
 /// p.ExitNormalizationConstant() if norm == Normalized. cosThetaO: cosine of the outgoing direction
 /// with the surface normal (outside, |cos| is used). Units 1/sr.
-float ExitFactor(const DiffusionProfile &p, float cosThetaO, ExitNormalization norm);
+DMS_DIFFUSION_EXPORT float ExitFactor(const DiffusionProfile &p, float cosThetaO,
+                                      ExitNormalization norm);
 
 /// Entry transmittance F_t(eta, w_i) = 1 - F_r for light arriving from outside at cosThetaI
 /// (|cos| is used); eta = n_medium / n_outside. Dimensionless, in [0, 1].
-float EntryTransmittance(float eta, float cosThetaI);
+DMS_DIFFUSION_EXPORT float EntryTransmittance(float eta, float cosThetaI);
 
 }  // namespace dms

@@ -25,6 +25,7 @@
 #include <string_view>
 #include <vector>
 
+#include <dms/diffusion/export.h>
 #include <dms/diffusion/profile.h>
 
 namespace dms {
@@ -56,7 +57,7 @@ struct ProfileFileChannel {
 };
 
 /// The content of a profile file.
-struct ProfileFile {
+struct DMS_DIFFUSION_EXPORT ProfileFile {
     int version = kProfileFileVersion;
     FittedModel model = FittedModel::GaussSum;
     double eta = 1.33;                      ///< n_medium / n_outside, > 0
@@ -75,22 +76,23 @@ struct ProfileFile {
 };
 
 /// "burley", "exp-sum", "gauss-sum".
-const char *FittedModelName(FittedModel m);
+DMS_DIFFUSION_EXPORT const char *FittedModelName(FittedModel m);
 /// Parses a FittedModelName; returns false (and leaves *m alone) for anything else.
-bool ParseFittedModel(std::string_view name, FittedModel *m);
+DMS_DIFFUSION_EXPORT bool ParseFittedModel(std::string_view name, FittedModel *m);
 
 /// Serialises to the JSON text described above (2-space indented, doubles round-trip exactly).
 /// Throws std::invalid_argument if !f.IsValid().
-std::string ProfileFileToJson(const ProfileFile &f);
+DMS_DIFFUSION_EXPORT std::string ProfileFileToJson(const ProfileFile &f);
 /// Parses JSON text. `origin` names the source in error messages. Throws std::runtime_error
 /// ("<origin>: <what is wrong>") on malformed JSON, a missing/ill-typed required key, a wrong
 /// "format", a version newer than kProfileFileVersion, or invalid parameters.
-ProfileFile ProfileFileFromJson(std::string_view json, std::string_view origin = "<string>");
+DMS_DIFFUSION_EXPORT ProfileFile ProfileFileFromJson(std::string_view json,
+                                                     std::string_view origin = "<string>");
 /// Writes ProfileFileToJson(f) to path. Throws std::runtime_error if the file cannot be written.
-void WriteProfileFile(const std::string &path, const ProfileFile &f);
+DMS_DIFFUSION_EXPORT void WriteProfileFile(const std::string &path, const ProfileFile &f);
 /// Reads and parses a file. Throws std::runtime_error (with the path) on any failure.
-ProfileFile ReadProfileFile(const std::string &path);
+DMS_DIFFUSION_EXPORT ProfileFile ReadProfileFile(const std::string &path);
 /// Convenience for renderers: ReadProfileFile(path).Params().
-FittedProfileParams LoadFittedProfile(const std::string &path);
+DMS_DIFFUSION_EXPORT FittedProfileParams LoadFittedProfile(const std::string &path);
 
 }  // namespace dms

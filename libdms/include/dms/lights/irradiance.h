@@ -14,15 +14,16 @@
 #include <string>
 #include <vector>
 
+#include <dms/export.h>
 #include <dms/light_samples.h>
 #include <dms/multiple_scattering.h>
+#include <dms/sampling/surface_samples.h>
 #include <dms/scene_input.h>
 #include <dms/spectrum.h>
-#include <dms/sampling/surface_samples.h>
 
 namespace dms {
 
-struct IrradianceOptions {
+struct DMS_EXPORT IrradianceOptions {
     /// Distance clamp of the VPL 1/d^2 singularity, scene units (0: off); CommonOptions::
     /// vplClampDistance.
     float vplClampDistance = 0;
@@ -46,11 +47,12 @@ struct IrradianceOptions {
 /// sample with a NaN/Inf value) is dropped, as in every estimator. `shadowRays` (optional) receives
 /// the number of rays traced. Throws std::invalid_argument on an out-of-range index or object, or
 /// invalid options.
-std::vector<RGB> ComputeIrradianceExact(std::span<const SurfaceSample> samples,
-                                        std::span<const uint32_t> indices,
-                                        std::span<const float> etaPerObject,
-                                        std::span<const Vpl> lights, const Visibility &visibility,
-                                        const IrradianceOptions &options,
-                                        int64_t *shadowRays = nullptr);
+DMS_EXPORT std::vector<RGB> ComputeIrradianceExact(std::span<const SurfaceSample> samples,
+                                                   std::span<const uint32_t> indices,
+                                                   std::span<const float> etaPerObject,
+                                                   std::span<const Vpl> lights,
+                                                   const Visibility &visibility,
+                                                   const IrradianceOptions &options,
+                                                   int64_t *shadowRays = nullptr);
 
 }  // namespace dms

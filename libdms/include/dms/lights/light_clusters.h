@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include <dms/export.h>
 #include <dms/geometry.h>
 #include <dms/light_samples.h>
 #include <dms/scene_input.h>
@@ -31,7 +32,7 @@ namespace dms {
 /// the side light arrives from) and the relative IOR of the Fresnel entry factor. All spans have
 /// the same length, except `eta`, which may be empty (eta = 1 everywhere: no Fresnel factor,
 /// plain irradiance). The host owns the memory.
-struct ReceiverSet {
+struct DMS_EXPORT ReceiverSet {
     std::span<const Vec3f> p;
     std::span<const Vec3f> n;
     std::span<const float> eta;  ///< empty or p.size(); eta > 0 (medium IOR / outside IOR)
@@ -75,7 +76,7 @@ struct IrradiancePrepareStats {
 /// Per-scene light sampler for irradiance at receivers. Prepare once, then Estimate from any
 /// number of threads (Estimate is const and thread-safe; it may itself run a parallel loop).
 /// The lights span and the Visibility given to Prepare must outlive all Estimate calls.
-class IrradianceEstimator {
+class DMS_EXPORT IrradianceEstimator {
   public:
     virtual ~IrradianceEstimator();
 
@@ -103,7 +104,7 @@ class IrradianceEstimator {
 };
 
 /// Options of ExactIrradianceEstimator.
-struct ExactIrradianceOptions {
+struct DMS_EXPORT ExactIrradianceOptions {
     /// Squared distance clamp of the VPL 1/d^2 singularity, scene units^2 (0: none).
     float clampDistance2 = 0;
     /// Shadow-ray start/end offset, scene units.
@@ -114,7 +115,7 @@ struct ExactIrradianceOptions {
 /// Every light at every point with one shadow ray per visible-side light: the exact row sums of
 /// the Light-to-Surface matrix (the "exactlights" switch of the DMS pass). Slices only matter
 /// for validating the slice index.
-class ExactIrradianceEstimator final : public IrradianceEstimator {
+class DMS_EXPORT ExactIrradianceEstimator final : public IrradianceEstimator {
   public:
     /// Throws std::invalid_argument if `options` is invalid.
     explicit ExactIrradianceEstimator(const ExactIrradianceOptions &options = {});
@@ -134,7 +135,7 @@ class ExactIrradianceEstimator final : public IrradianceEstimator {
 
 /// Options of LightSliceEstimator (defaults: the LightSlice authors' code, budget as the
 /// paper's Table 2 "Num. LC" range).
-struct LightSliceOptions {
+struct DMS_EXPORT LightSliceOptions {
     /// Light clusters per slice (= shadow rays per estimated receiver). Table 2: 190-1200.
     /// With budget >= number of lights every light is its own cluster (exact).
     int budget = 300;
@@ -178,7 +179,7 @@ struct LightSliceOptions {
 /// Cost: Prepare traces rows x lights shadow rays and holds the reduced matrix (16 bytes per
 /// entry) until it returns; slice neighbours are found by brute force (O(slices^2)).
 /// Deterministic for a seed and independent of the number of threads.
-class LightSliceEstimator final : public IrradianceEstimator {
+class DMS_EXPORT LightSliceEstimator final : public IrradianceEstimator {
   public:
     /// Throws std::invalid_argument if `options` is invalid.
     explicit LightSliceEstimator(const LightSliceOptions &options = {});

@@ -28,6 +28,7 @@
 #include <span>
 #include <vector>
 
+#include <dms/export.h>
 #include <dms/geometry.h>
 #include <dms/light_samples.h>
 #include <dms/spectrum.h>
@@ -44,21 +45,21 @@ struct DirectionCone {
 /// The cone of a set of unit directions: axis = normalised mean (any direction, halfAngle = pi,
 /// if the mean nearly vanishes), halfAngle = the largest angle to the axis, rounded up slightly.
 /// An empty set gives {+z, 0}.
-DirectionCone ConeOfDirections(std::span<const Vec3f> directions);
+DMS_EXPORT DirectionCone ConeOfDirections(std::span<const Vec3f> directions);
 
 /// The smallest cone (up to rounding, halfAngle rounded up) containing both cones.
-DirectionCone ConeUnion(const DirectionCone &a, const DirectionCone &b);
+DMS_EXPORT DirectionCone ConeUnion(const DirectionCone &a, const DirectionCone &b);
 
 /// Lower bound (radians, in [0, pi]) of the angle between any direction of `cone` and any non-zero
 /// vector of the box `vectors`; 0 if the box contains the origin. Lightcuts' box-cosine trick: the
 /// box is re-bounded in a frame whose z axis is the cone axis.
-float MinAngle(const DirectionCone &cone, const Bounds3f &vectors);
+DMS_EXPORT float MinAngle(const DirectionCone &cone, const Bounds3f &vectors);
 
 /// Upper bound of max(0, cos angle(d, v)) over d in `cone`, v != 0 in `vectors`.
-float CosineUpperBound(const DirectionCone &cone, const Bounds3f &vectors);
+DMS_EXPORT float CosineUpperBound(const DirectionCone &cone, const Bounds3f &vectors);
 
 /// Upper bound of max(0, Dot(a_i, b_j)) over unit directions a_i in `a` and b_j in `b`.
-float CosineUpperBound(const DirectionCone &a, const DirectionCone &b);
+DMS_EXPORT float CosineUpperBound(const DirectionCone &a, const DirectionCone &b);
 
 /// Box of the vectors a - b for a in `a`, b in `b` (the Minkowski difference).
 inline Bounds3f DifferenceBox(const Bounds3f &a, const Bounds3f &b) {
@@ -80,7 +81,7 @@ struct LightNode {
     bool IsLeaf() const { return right == 0; }
 };
 
-class LightTree {
+class DMS_EXPORT LightTree {
   public:
     LightTree() = default;
 
@@ -112,7 +113,7 @@ class LightTree {
 /// cosines by the cone/box bounds above. The Fresnel entry factor is <= 1 and not included. No
 /// visibility (Arbree et al. 2008 / lightcuts). +infinity for point lights whose box touches the
 /// receiver box when clamp2 == 0. Rounded up by a relative 1e-4 against float error.
-float IrradianceFactorUpperBound(const LightNode &node, const Bounds3f &receivers,
-                                 const DirectionCone &normals, float clampDistance2);
+DMS_EXPORT float IrradianceFactorUpperBound(const LightNode &node, const Bounds3f &receivers,
+                                            const DirectionCone &normals, float clampDistance2);
 
 }  // namespace dms

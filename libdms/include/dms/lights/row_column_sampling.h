@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include <dms/export.h>
 #include <dms/geometry.h>
 #include <dms/light_samples.h>
 #include <dms/scene_input.h>
@@ -39,7 +40,7 @@ struct ShadingPoint {
 };
 
 /// Options of ShadeDiffuseMrcs.
-struct MrcsOptions {
+struct DMS_EXPORT MrcsOptions {
     /// Sampled rows r (stratified over the shading points' order: one per block of N/r).
     int rows = 300;
     /// Light clusters c (= shadow rays per shading point). With c >= #VPLs the result is exact.
@@ -70,9 +71,11 @@ struct MrcsStats {
 /// `lights` with visibility, by matrix row-column sampling. Deterministic for options.seed and
 /// independent of the number of threads. Throws std::invalid_argument on invalid options.
 /// `stats` is optional.
-std::vector<RGB> ShadeDiffuseMrcs(std::span<const ShadingPoint> points, std::span<const Vpl> lights,
-                                  const Visibility &visibility, const MrcsOptions &options,
-                                  MrcsStats *stats = nullptr);
+DMS_EXPORT std::vector<RGB> ShadeDiffuseMrcs(std::span<const ShadingPoint> points,
+                                             std::span<const Vpl> lights,
+                                             const Visibility &visibility,
+                                             const MrcsOptions &options,
+                                             MrcsStats *stats = nullptr);
 
 /// Points whose radiance is only needed as a weighted sum per group: group g is the points
 /// [offsets[g], offsets[g + 1]), its sum is S_g = sum_p weights[p] * L_p (a pixel: its diffuse
@@ -84,7 +87,7 @@ std::vector<RGB> ShadeDiffuseMrcs(std::span<const ShadingPoint> points, std::spa
 /// stratified over its points). The result for p is (W / weights[p]) * reflectance_p / pi * (the
 /// weighted representatives sent to p), so E[result_p] = the MRCS radiance of p and the weighted
 /// group sum contains every cluster exactly once.
-struct ShadingGroups {
+struct DMS_EXPORT ShadingGroups {
     std::span<const uint32_t> offsets;  ///< groups + 1 entries: 0, ..., points.size(), non-decreasing
     std::span<const float> weights;     ///< one per point, finite and > 0; empty: all 1
     /// Checks the spans against `numPoints`.
@@ -99,16 +102,19 @@ struct ShadingGroups {
 /// Shadow rays go to the visibility service light by light over blocks of consecutive groups
 /// (coherent batches). Deterministic for options.seed and independent of the number of threads.
 /// Throws std::invalid_argument on invalid options or groups.
-std::vector<RGB> ShadeDiffuseMrcsInterleaved(std::span<const ShadingPoint> points,
-                                             const ShadingGroups &groups,
-                                             std::span<const Vpl> lights,
-                                             const Visibility &visibility,
-                                             const MrcsOptions &options, MrcsStats *stats = nullptr);
+DMS_EXPORT std::vector<RGB> ShadeDiffuseMrcsInterleaved(std::span<const ShadingPoint> points,
+                                                        const ShadingGroups &groups,
+                                                        std::span<const Vpl> lights,
+                                                        const Visibility &visibility,
+                                                        const MrcsOptions &options,
+                                                        MrcsStats *stats = nullptr);
 
 /// The same radiance with every VPL at every point (one shadow ray per lit entry): the
 /// reference for ShadeDiffuseMrcs. Uses options.clampDistance2 and options.rayEpsilon only.
-std::vector<RGB> ShadeDiffuseExact(std::span<const ShadingPoint> points, std::span<const Vpl> lights,
-                                   const Visibility &visibility, const MrcsOptions &options,
-                                   MrcsStats *stats = nullptr);
+DMS_EXPORT std::vector<RGB> ShadeDiffuseExact(std::span<const ShadingPoint> points,
+                                              std::span<const Vpl> lights,
+                                              const Visibility &visibility,
+                                              const MrcsOptions &options,
+                                              MrcsStats *stats = nullptr);
 
 }  // namespace dms

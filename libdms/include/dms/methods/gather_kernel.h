@@ -7,8 +7,9 @@
 #include <dms/geometry.h>
 #include <dms/lights/light_tree.h>
 
-#include <dms/multiple_scattering.h>
 #include <dms/diffusion/profile.h>
+#include <dms/export.h>
+#include <dms/multiple_scattering.h>
 #include <dms/sampling/surface_samples.h>
 
 namespace dms {
@@ -22,8 +23,9 @@ namespace dms {
 /// evaluate them with Kernel(x_o - x_i, n_i, n_o) (Rd(|x_o - x_i|) is the planar kernel).
 /// For hosts and tests that evaluate the sum of Eq. 3 themselves. Throws std::invalid_argument
 /// on an object with an unknown medium.
-std::vector<DiffusionProfile> GatherKernels(const SceneInput &scene, const SurfaceSampleSet &samples,
-                                            const CommonOptions &options);
+DMS_EXPORT std::vector<DiffusionProfile> GatherKernels(const SceneInput &scene,
+                                                       const SurfaceSampleSet &samples,
+                                                       const CommonOptions &options);
 
 /// The KernelPairRange of every incident sample in `box` with its normal in `normals` against the
 /// exit point xo with unit normal no (for DiffusionProfile::KernelUpperBound(const
@@ -34,7 +36,8 @@ std::vector<DiffusionProfile> GatherKernels(const SceneInput &scene, const Surfa
 /// box's extent along the normals, d.n_o and n_i.n_o exactly over the box and the cone; every
 /// bound is widened by float rounding of the inputs. A cone with halfAngle >= pi, or non-finite
 /// input, gives the all-normals range (distance only).
-KernelPairRange KernelPairRangeOf(Vec3f xo, Vec3f no, const Bounds3f &box, const DirectionCone &normals,
-                                  float thickness = std::numeric_limits<float>::infinity());
+DMS_EXPORT KernelPairRange KernelPairRangeOf(
+    Vec3f xo, Vec3f no, const Bounds3f &box, const DirectionCone &normals,
+    float thickness = std::numeric_limits<float>::infinity());
 
 }  // namespace dms

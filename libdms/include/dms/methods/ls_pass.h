@@ -24,10 +24,11 @@
 #include <span>
 #include <vector>
 
-#include <dms/sampling/camera_clusters.h>
+#include <dms/export.h>
 #include <dms/geometry.h>
 #include <dms/lights/light_clusters.h>
 #include <dms/multiple_scattering.h>
+#include <dms/sampling/camera_clusters.h>
 #include <dms/spectrum.h>
 
 namespace dms {
@@ -64,30 +65,33 @@ struct SparseLsResult {
 /// slice c of `estimator` (which must have been prepared with slices == clusters.range).
 /// Inactive clusters get zero max/mean and no samples. Throws std::invalid_argument on
 /// sparseSamples < 1 or mismatched sizes.
-SparseLsResult SparseLsSampling(const IrradianceEstimator &estimator, const ReceiverSet &receivers,
-                                const SurfaceClusterView &clusters,
-                                std::span<const uint8_t> active, int sparseSamples,
-                                uint64_t seed);
+DMS_EXPORT SparseLsResult SparseLsSampling(const IrradianceEstimator &estimator,
+                                           const ReceiverSet &receivers,
+                                           const SurfaceClusterView &clusters,
+                                           std::span<const uint8_t> active, int sparseSamples,
+                                           uint64_t seed);
 
 /// The same with a count per cluster: min(counts[c], size of c) samples of cluster c (0: none,
 /// as an inactive cluster), estimated with slice clusters.SliceIndex(c). `progress` (optional) is
 /// called with stage "ls_sampling", counted in clusters, from one thread at a time.
-SparseLsResult SparseLsSampling(const IrradianceEstimator &estimator, const ReceiverSet &receivers,
-                                const SurfaceClusterView &clusters,
-                                std::span<const uint32_t> counts, uint64_t seed,
-                                const ProgressCallback &progress = {});
+DMS_EXPORT SparseLsResult SparseLsSampling(const IrradianceEstimator &estimator,
+                                           const ReceiverSet &receivers,
+                                           const SurfaceClusterView &clusters,
+                                           std::span<const uint32_t> counts, uint64_t seed,
+                                           const ProgressCallback &progress = {});
 
 /// Sparse samples of a cluster of n samples (the rule DMS uses, see dms/dual_matrix.h):
 ///   k(n) = clamp(ceil(density * n), min(2, n), maxSamples)
 /// so a cluster keeps about the same fraction of sparse samples whatever its size, never fewer
 /// than two (a maximum needs more than one value) and never more than the paper's maxSamples.
-uint32_t SparseSampleCount(uint32_t n, int maxSamples, float density);
+DMS_EXPORT uint32_t SparseSampleCount(uint32_t n, int maxSamples, float density);
 
 /// Upper bound of the irradiance any point of `box` can receive from `lights` (W/m^2, RGB, no
 /// occlusion, cosines and Fresnel transmittance taken as 1): directional lights give their
 /// intensity, point lights intensity / max(dmin^2, clampDistance2) with dmin the distance from
 /// the light to the box. +inf if a point light lies inside the box and there is no clamp.
-RGB IrradianceUpperBound(std::span<const Vpl> lights, const Bounds3f &box, float clampDistance2);
+DMS_EXPORT RGB IrradianceUpperBound(std::span<const Vpl> lights, const Bounds3f &box,
+                                    float clampDistance2);
 
 /// Camera-first culling (before any light work). Cluster c of object o can matter when
 ///   relative:  MaxComponent(maxBssrdf_c * A_c / TotalReflectance_o)            >= cull
@@ -98,10 +102,10 @@ RGB IrradianceUpperBound(std::span<const Vpl> lights, const Bounds3f &box, float
 /// Ebound_o = IrradianceUpperBound over o's box. `cull` is the caller's threshold (DMS:
 /// cullFraction * epsilon, or that in radiance units); cull <= 0 keeps every cluster whose
 /// MaxBssrdf is not 0. Returns one flag per cluster.
-std::vector<uint8_t> RelevantClusters(const SurfaceClusterView &clusters,
-                                      std::span<const RGB> maxBssrdf, const SceneInput &scene,
-                                      ExitNormalization norm, bool relative, float cull,
-                                      float clampDistance2);
+DMS_EXPORT std::vector<uint8_t> RelevantClusters(const SurfaceClusterView &clusters,
+                                                 std::span<const RGB> maxBssrdf,
+                                                 const SceneInput &scene, ExitNormalization norm,
+                                                 bool relative, float cull, float clampDistance2);
 
 /// Step 4 (paper Fig. 4). For each surface cluster C on object o: the `knn` camera clusters of
 /// object o whose centres are nearest to the centre of C's box (CGAL Orthogonal_k_neighbor_search
@@ -110,8 +114,9 @@ std::vector<uint8_t> RelevantClusters(const SurfaceClusterView &clusters,
 /// object without camera samples gives MaxBssrdf 0 (its clusters can reach no camera sample).
 /// The profile of object o is scene.media[scene.objects[o].medium]. Units 1/scene-unit^2.
 /// Throws std::invalid_argument on knn < 1 or an object index out of range.
-std::vector<RGB> MaxBssrdf(const SurfaceClusterView &clusters, const CameraClusters &cameraClusters,
-                           const SceneInput &scene, int knn);
+DMS_EXPORT std::vector<RGB> MaxBssrdf(const SurfaceClusterView &clusters,
+                                      const CameraClusters &cameraClusters, const SceneInput &scene,
+                                      int knn);
 
 /// Importance of the clusters (step 5), the exact form used by DMS:
 ///   M_C = ExitFactor_max(o) * MaxComponent(MaxBssrdf_C * MaxIrradiance_C) * A_C
@@ -129,10 +134,11 @@ struct ClusterImportance {
     std::vector<float> importance;  ///< M_C
     std::vector<float> scale;       ///< L_scale of the cluster's object
 };
-ClusterImportance ComputeClusterImportance(const SurfaceClusterView &clusters,
-                                           std::span<const RGB> maxBssrdf,
-                                           const SparseLsResult &sparse, const SceneInput &scene,
-                                           ExitNormalization norm);
+DMS_EXPORT ClusterImportance ComputeClusterImportance(const SurfaceClusterView &clusters,
+                                                      std::span<const RGB> maxBssrdf,
+                                                      const SparseLsResult &sparse,
+                                                      const SceneInput &scene,
+                                                      ExitNormalization norm);
 
 /// Output of SelectiveReconstruction.
 struct SelectiveReconstructionStats {
@@ -154,7 +160,7 @@ struct SelectiveReconstructionStats {
 /// samples of every cluster (others are left untouched). `important` (optional, size clusters)
 /// receives the decision per cluster. `progress` (optional): stage "irradiance", counted
 /// in clusters.
-SelectiveReconstructionStats SelectiveReconstruction(
+DMS_EXPORT SelectiveReconstructionStats SelectiveReconstruction(
     const IrradianceEstimator &estimator, const ReceiverSet &receivers,
     const SurfaceClusterView &clusters, std::span<const uint8_t> active,
     const SparseLsResult &sparse, std::span<const float> importance,

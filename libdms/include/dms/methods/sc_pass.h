@@ -21,11 +21,12 @@
 #include <span>
 #include <vector>
 
+#include <dms/export.h>
 #include <dms/geometry.h>
 #include <dms/multiple_scattering.h>
 #include <dms/sampling/sample_hierarchy.h>
-#include <dms/spectrum.h>
 #include <dms/sampling/surface_samples.h>
+#include <dms/spectrum.h>
 
 namespace dms {
 
@@ -60,10 +61,11 @@ struct GatherSettings {
 /// samples[j]; the hierarchy must have been refitted with it (node flux and representatives).
 /// `exitFactor` is only used to turn an absolute Eq4 delta (radiance) into the units of Mo.
 /// `visited` (optional) accumulates nodes visited plus samples summed at leaves. Thread-safe.
-RGB GatherIrradiance(const SampleHierarchy &hierarchy, std::span<const SurfaceSample> samples,
-                     std::span<const RGB> irradiance, uint32_t root,
-                     const DiffusionProfile &profile, Vec3f x, Vec3f n, float exitFactor,
-                     const GatherSettings &settings, int64_t *visited = nullptr);
+DMS_EXPORT RGB GatherIrradiance(const SampleHierarchy &hierarchy,
+                                std::span<const SurfaceSample> samples,
+                                std::span<const RGB> irradiance, uint32_t root,
+                                const DiffusionProfile &profile, Vec3f x, Vec3f n, float exitFactor,
+                                const GatherSettings &settings, int64_t *visited = nullptr);
 
 /// Pass 2 over every camera sample of `scene`: radiance[i] = ExitFactor(profile, cos(n_i, wo_i),
 /// norm) * GatherIrradiance(...) from the root of the sample's object (no samples on the
@@ -72,11 +74,13 @@ RGB GatherIrradiance(const SampleHierarchy &hierarchy, std::span<const SurfaceSa
 /// "rendering", counted in camera samples. Throws
 /// std::invalid_argument on a camera sample of an unknown object, mismatched sizes or an invalid
 /// threshold.
-std::vector<RGB> SurfaceToCamera(const SampleHierarchy &hierarchy,
-                                 std::span<const SurfaceSample> samples,
-                                 std::span<const RGB> irradiance, const SceneInput &scene,
-                                 ExitNormalization norm, const GatherSettings &settings,
-                                 int64_t *gatherNodes = nullptr, int64_t *nonfinite = nullptr,
-                                 const ProgressCallback &progress = {});
+DMS_EXPORT std::vector<RGB> SurfaceToCamera(const SampleHierarchy &hierarchy,
+                                            std::span<const SurfaceSample> samples,
+                                            std::span<const RGB> irradiance,
+                                            const SceneInput &scene, ExitNormalization norm,
+                                            const GatherSettings &settings,
+                                            int64_t *gatherNodes = nullptr,
+                                            int64_t *nonfinite = nullptr,
+                                            const ProgressCallback &progress = {});
 
 }  // namespace dms

@@ -39,6 +39,7 @@
 #include <cmath>
 #include <numbers>
 
+#include <dms/export.h>
 #include <dms/multiple_scattering.h>
 
 namespace dms {
@@ -58,6 +59,6 @@ inline float HenyeyGreenstein(float cosTheta, float g) {
 /// queries, get 0 and are counted in Stats::counts.singleScatteringSkipped. Non-finite results
 /// are replaced by 0 (Stats::counts.nonfinite). Throws std::invalid_argument on invalid options
 /// or a scene without visibility.
-Result RenderSingleScattering(const SceneInput &scene, const CommonOptions &common);
+DMS_EXPORT Result RenderSingleScattering(const SceneInput &scene, const CommonOptions &common);
 
 }  // namespace dms

@@ -15,13 +15,14 @@
 #include <string>
 #include <vector>
 
+#include <dms/export.h>
 #include <dms/geometry.h>
 #include <dms/scene_input.h>
 
 namespace dms {
 
 /// Options of BuildCameraClusters.
-struct CameraClusterOptions {
+struct DMS_EXPORT CameraClusterOptions {
     /// Target number of clusters over all camera samples (paper: 4,096). > 0.
     int count = 4096;
     /// Length s that multiplies unit normals in the 6D split, scene units. 0: LightSlice's
@@ -49,7 +50,7 @@ struct CameraClusters {
 /// Clusters `samples` (positions, normals, objects of SceneInput::cameraSamples). An empty span
 /// gives no clusters. Throws std::invalid_argument if !options.IsValid() or a sample has a
 /// non-finite position or normal.
-CameraClusters BuildCameraClusters(std::span<const CameraSample> samples,
-                                   const CameraClusterOptions &options = {});
+DMS_EXPORT CameraClusters BuildCameraClusters(std::span<const CameraSample> samples,
+                                              const CameraClusterOptions &options = {});
 
 }  // namespace dms

@@ -28,9 +28,10 @@
 #include <string>
 #include <vector>
 
+#include <dms/export.h>
 #include <dms/geometry.h>
-#include <dms/spectrum.h>
 #include <dms/sampling/surface_samples.h>
+#include <dms/spectrum.h>
 
 namespace dms {
 
@@ -55,12 +56,12 @@ struct SampleNode {
     float Extent() const { return Length(bounds.Diagonal()); }
 };
 
-struct SampleHierarchyOptions {
+struct DMS_EXPORT SampleHierarchyOptions {
     int maxLeafSize = 4;  ///< leaves hold 1..maxLeafSize samples (>= 1)
     bool IsValid(std::string *why) const;
 };
 
-class SampleHierarchy {
+class DMS_EXPORT SampleHierarchy {
   public:
     static constexpr uint32_t kNoNode = ~0u;
 

@@ -39,6 +39,7 @@
 #include <string>
 #include <vector>
 
+#include <dms/export.h>
 #include <dms/geometry.h>
 #include <dms/scene_input.h>
 
@@ -100,7 +101,7 @@ enum class SampleAreas {
     MonteCarlo
 };
 
-struct SurfaceSamplerOptions {
+struct DMS_EXPORT SurfaceSamplerOptions {
     /// Candidate density: expected number of area-uniform candidates per disk of area pi r^2
     /// (Mitsuba uses 15). Higher: closer to a truly maximal set, more memory and time. The chance
     /// that a disk of radius r holds no candidate (a possible hole of diameter > 2r) is
@@ -115,25 +116,26 @@ struct SurfaceSamplerOptions {
 };
 
 /// Surface area of a mesh (sum of triangle areas, computed in double).
-double MeshArea(const TriangleMeshView &mesh);
+DMS_EXPORT double MeshArea(const TriangleMeshView &mesh);
 /// World-space bounds of a mesh's referenced vertices.
-Bounds3f MeshBounds(const TriangleMeshView &mesh);
+DMS_EXPORT Bounds3f MeshBounds(const TriangleMeshView &mesh);
 
 /// Poisson-disk samples on one mesh with radius `radius` (> 0, scene units). The samples get
 /// `object` as their object index. Deterministic for (mesh, radius, object, options), independent
 /// of the number of threads (runs in the caller's TBB arena). Throws std::invalid_argument on a
 /// non-positive or non-finite radius, invalid options, bad indices, or a grid too fine to index
 /// (an object extent of more than ~5e5 r along one axis).
-std::vector<SurfaceSample> SampleMeshPoissonDisk(const TriangleMeshView &mesh, float radius,
-                                                 uint32_t object,
-                                                 const SurfaceSamplerOptions &options);
+DMS_EXPORT std::vector<SurfaceSample> SampleMeshPoissonDisk(const TriangleMeshView &mesh,
+                                                            float radius, uint32_t object,
+                                                            const SurfaceSamplerOptions &options);
 
 /// The Poisson-disk radius of an object under CommonOptions (paper Sec. 3):
 /// surfaceSamplesPerObject > 0 gives r = sqrt(area / (kAreaPerSampleFactor * target));
 /// else sampleRadius > 0 is used as is; else radiusPerMfp * the smallest mean free path over the
 /// channels of `meanFreePath` (DiffusionProfile::MeanFreePath() of the object's medium).
 /// Returns 0 for an object of zero area.
-float ResolveSampleRadius(double objectArea, float minMeanFreePath, const CommonOptions &options);
+DMS_EXPORT float ResolveSampleRadius(double objectArea, float minMeanFreePath,
+                                     const CommonOptions &options);
 
 /// Generates the samples of every translucent object of a scene (CommonOptions: radius/count,
 /// seed, maxSurfaceSamples, nthreads). Objects whose bounds lie entirely outside
@@ -141,8 +143,9 @@ float ResolveSampleRadius(double objectArea, float minMeanFreePath, const Common
 /// `stats` (optional) also receives seconds.surfaceSamples and counts.surfaceSamples.
 /// Throws std::invalid_argument if the expected total exceeds options.maxSurfaceSamples (the
 /// message gives the expected count and the memory it would need), or on invalid input.
-SurfaceSampleSet GenerateSurfaceSamples(const SceneInput &scene, const CommonOptions &options,
-                                        Stats *stats = nullptr);
+DMS_EXPORT SurfaceSampleSet GenerateSurfaceSamples(const SceneInput &scene,
+                                                   const CommonOptions &options,
+                                                   Stats *stats = nullptr);
 
 /// Result of VerifyPoissonDisk.
 struct PoissonDiskCheck {
@@ -154,15 +157,15 @@ struct PoissonDiskCheck {
 /// Checks the Poisson-disk property with CGAL (Point_set_3 with normal/area/object property maps,
 /// Kd_tree with Fuzzy_sphere range queries): counts sample pairs of the same object closer than
 /// `minAllowed`. For tests and debugging; O(N log N).
-PoissonDiskCheck VerifyPoissonDisk(const SurfaceSampleSet &set, float minAllowed);
+DMS_EXPORT PoissonDiskCheck VerifyPoissonDisk(const SurfaceSampleSet &set, float minAllowed);
 
 /// For every query point, the distance to the nearest sample of object `object` (CGAL Kd_tree
 /// nearest-neighbour search); +infinity if the object has no samples. For coverage tests.
-std::vector<float> NearestSampleDistances(const SurfaceSampleSet &set, uint32_t object,
-                                          std::span<const Vec3f> queries);
+DMS_EXPORT std::vector<float> NearestSampleDistances(const SurfaceSampleSet &set, uint32_t object,
+                                                     std::span<const Vec3f> queries);
 
 /// Writes the samples as a binary PLY point cloud (CGAL Point_set_3 with normal, "area" and
 /// "object" properties) for inspection. Returns false if the file cannot be written.
-bool WriteSurfaceSamplesPly(const SurfaceSampleSet &set, const std::string &path);
+DMS_EXPORT bool WriteSurfaceSamplesPly(const SurfaceSampleSet &set, const std::string &path);
 
 }  // namespace dms

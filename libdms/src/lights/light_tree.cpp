@@ -392,8 +392,8 @@ void FillNodes(std::span<const Vpl> lights, std::span<const uint32_t> order, uin
 LightTree LightTree::Build(std::span<const Vpl> lights, uint64_t seed) {
     ValidateLights(lights);
     LightTree tree;
-    tree.order_.reserve(lights.size());
-    tree.nodes_.reserve(2 * lights.size());
+    tree.order.reserve(lights.size());
+    tree.nodes.reserve(2 * lights.size());
     const VplType types[] = {VplType::Directional, VplType::Oriented, VplType::Omni, VplType::Spot};
     for (VplType type : types) {
         std::vector<uint32_t> members;
@@ -404,13 +404,13 @@ LightTree LightTree::Build(std::span<const Vpl> lights, uint64_t seed) {
         Bounds3f rootBox;
         for (uint32_t li : members) rootBox.Extend(lights[li].p);
         const float c = usesAxis ? Length(rootBox.Diagonal()) : 0.f;
-        const uint32_t rootIndex = uint32_t(tree.nodes_.size());
-        tree.roots_.push_back(rootIndex);
+        const uint32_t rootIndex = uint32_t(tree.nodes.size());
+        tree.roots.push_back(rootIndex);
         float weightFloor = 1;
         std::vector<BuildCluster> cl = LeafClusters(lights, members, usesAxis, &weightFloor);
         const int32_t root = ClusterAll(&cl, members.size(), usesAxis, c, weightFloor);
-        LayOut(cl, root, type, &tree.nodes_, &tree.order_);
-        FillNodes(lights, tree.order_, rootIndex, seed, &tree.nodes_);
+        LayOut(cl, root, type, &tree.nodes, &tree.order);
+        FillNodes(lights, tree.order, rootIndex, seed, &tree.nodes);
     }
     return tree;
 }

@@ -168,24 +168,24 @@ SampleHierarchy SampleHierarchy::Build(SurfaceSampleSet *set, const SampleHierar
     for (const ObjectSampleRange &o : set->objects)
         Partition(items.data() + o.first, items.data() + o.first + o.count, leaf);
     std::vector<SurfaceSample> reordered(s.size());
-    h.permutation_.resize(s.size());
+    h.permutation.resize(s.size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, s.size(), 65536), [&](auto r) {
         for (size_t i = r.begin(); i < r.end(); ++i) {
             reordered[i] = s[items[i].index];
-            h.permutation_[i] = items[i].index;
+            h.permutation[i] = items[i].index;
         }
     });
     s = std::move(reordered);
-    h.nodes_.reserve(s.size() / 2 + set->objects.size());
-    h.roots_.assign(set->objects.size(), kNoNode);
+    h.nodes.reserve(s.size() / 2 + set->objects.size());
+    h.roots.assign(set->objects.size(), kNoNode);
     for (size_t k = 0; k < set->objects.size(); ++k) {
         const ObjectSampleRange &o = set->objects[k];
-        if (o.count > 0) h.roots_[k] = EmitNodes(s, o.first, o.count, leaf, &h.nodes_);
+        if (o.count > 0) h.roots[k] = EmitNodes(s, o.first, o.count, leaf, &h.nodes);
     }
     // Area-weighted mean normals, bottom-up (children follow their parent in the array).
-    std::vector<std::array<double, 3>> nsum(h.nodes_.size());
-    for (size_t i = h.nodes_.size(); i-- > 0;) {
-        SampleNode &node = h.nodes_[i];
+    std::vector<std::array<double, 3>> nsum(h.nodes.size());
+    for (size_t i = h.nodes.size(); i-- > 0;) {
+        SampleNode &node = h.nodes[i];
         std::array<double, 3> &acc = nsum[i];
         if (node.IsLeaf()) {
             acc = {0, 0, 0};
@@ -199,18 +199,18 @@ SampleHierarchy SampleHierarchy::Build(SurfaceSampleSet *set, const SampleHierar
         }
         node.n = MeanNormal(acc.data());
         node.coneCos = node.IsLeaf() ? LeafConeCos(node, s)
-                                     : InnerConeCos(node, h.nodes_[i + 1], h.nodes_[node.right]);
+                                     : InnerConeCos(node, h.nodes[i + 1], h.nodes[node.right]);
     }
     return h;
 }
 
 void SampleHierarchy::Refit(std::span<const SurfaceSample> samples, std::span<const RGB> irradiance) {
-    if (samples.size() != permutation_.size() || irradiance.size() != samples.size())
+    if (samples.size() != permutation.size() || irradiance.size() != samples.size())
         throw std::invalid_argument("SampleHierarchy::Refit: " + std::to_string(irradiance.size()) +
                                     " irradiance values for " + std::to_string(samples.size()) +
-                                    " samples; the hierarchy has " + std::to_string(permutation_.size()));
+                                    " samples; the hierarchy has " + std::to_string(permutation.size()));
     auto refit = [&](auto &&self, uint32_t ni) -> Aggregate {
-        SampleNode &node = nodes_[ni];
+        SampleNode &node = nodes[ni];
         Aggregate agg;
         if (node.IsLeaf()) {
             for (uint32_t i = node.first; i < node.first + node.count; ++i) {
@@ -247,13 +247,13 @@ void SampleHierarchy::Refit(std::span<const SurfaceSample> samples, std::span<co
             node.p = node.bounds.Centroid();
         node.n = MeanNormal(agg.w > 0 ? agg.wn : agg.an);
         node.coneCos = node.IsLeaf() ? LeafConeCos(node, samples)
-                                     : InnerConeCos(node, nodes_[ni + 1], nodes_[node.right]);
+                                     : InnerConeCos(node, nodes[ni + 1], nodes[node.right]);
         return agg;
     };
-    std::vector<uint32_t> roots;
-    for (uint32_t r : roots_)
-        if (r != kNoNode) roots.push_back(r);
-    tbb::parallel_for(size_t(0), roots.size(), [&](size_t i) { refit(refit, roots[i]); });
+    std::vector<uint32_t> liveRoots;
+    for (uint32_t r : roots)
+        if (r != kNoNode) liveRoots.push_back(r);
+    tbb::parallel_for(size_t(0), liveRoots.size(), [&](size_t i) { refit(refit, liveRoots[i]); });
 }
 
 std::vector<uint32_t> SampleHierarchy::SurfaceClusters(int count) const {
@@ -266,17 +266,17 @@ std::vector<uint32_t> SampleHierarchy::SurfaceClusters(int count) const {
     };
     std::priority_queue<Entry> queue;
     std::vector<uint32_t> cut;
-    for (uint32_t r : roots_)
-        if (r != kNoNode) queue.push({nodes_[r].Extent(), r});
+    for (uint32_t r : roots)
+        if (r != kNoNode) queue.push({nodes[r].Extent(), r});
     while (!queue.empty() && queue.size() + cut.size() < size_t(std::max(count, 0))) {
         Entry e = queue.top();
         queue.pop();
-        if (nodes_[e.node].IsLeaf()) {
+        if (nodes[e.node].IsLeaf()) {
             cut.push_back(e.node);
             continue;
         }
-        queue.push({nodes_[e.node + 1].Extent(), e.node + 1});
-        queue.push({nodes_[nodes_[e.node].right].Extent(), nodes_[e.node].right});
+        queue.push({nodes[e.node + 1].Extent(), e.node + 1});
+        queue.push({nodes[nodes[e.node].right].Extent(), nodes[e.node].right});
     }
     while (!queue.empty()) {
         cut.push_back(queue.top().node);

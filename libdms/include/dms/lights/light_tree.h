@@ -90,19 +90,19 @@ class DMS_EXPORT LightTree {
     /// 2^31 or more lights.
     static LightTree Build(std::span<const Vpl> lights, uint64_t seed);
 
-    std::span<const LightNode> Nodes() const { return nodes_; }
-    const LightNode &Node(uint32_t i) const { return nodes_[i]; }
+    std::span<const LightNode> Nodes() const { return nodes; }
+    const LightNode &Node(uint32_t i) const { return nodes[i]; }
     uint32_t LeftChild(uint32_t i) const { return i + 1; }
-    uint32_t RightChild(uint32_t i) const { return nodes_[i].right; }
+    uint32_t RightChild(uint32_t i) const { return nodes[i].right; }
     /// Roots of the non-empty per-type trees, in VplType order (empty if there are no lights).
-    std::span<const uint32_t> Roots() const { return roots_; }
+    std::span<const uint32_t> Roots() const { return roots; }
     /// VPL indices (into the span given to Build); node i covers Order()[first, first + count).
-    std::span<const uint32_t> Order() const { return order_; }
+    std::span<const uint32_t> Order() const { return order; }
 
   private:
-    std::vector<LightNode> nodes_;
-    std::vector<uint32_t> roots_;
-    std::vector<uint32_t> order_;
+    std::vector<LightNode> nodes;
+    std::vector<uint32_t> roots;
+    std::vector<uint32_t> order;
 };
 
 /// Upper bound, over every light l of `node` and every receiver point p in `receivers` with unit

@@ -87,21 +87,21 @@ class DMS_EXPORT SampleHierarchy {
     /// sorted by node index (so by object, then by sample range).
     std::vector<uint32_t> SurfaceClusters(int count) const;
 
-    std::span<const SampleNode> Nodes() const { return nodes_; }
-    const SampleNode &Node(uint32_t i) const { return nodes_[i]; }
+    std::span<const SampleNode> Nodes() const { return nodes; }
+    const SampleNode &Node(uint32_t i) const { return nodes[i]; }
     uint32_t LeftChild(uint32_t i) const { return i + 1; }
-    uint32_t RightChild(uint32_t i) const { return nodes_[i].right; }
+    uint32_t RightChild(uint32_t i) const { return nodes[i].right; }
     /// Root node of an object's tree, or kNoNode if the object has no samples.
-    uint32_t Root(uint32_t object) const { return roots_[object]; }
-    std::span<const uint32_t> Roots() const { return roots_; }
+    uint32_t Root(uint32_t object) const { return roots[object]; }
+    std::span<const uint32_t> Roots() const { return roots; }
     /// permutation[i] = index before Build of the sample now at index i.
-    std::span<const uint32_t> Permutation() const { return permutation_; }
-    size_t NumSamples() const { return permutation_.size(); }
+    std::span<const uint32_t> Permutation() const { return permutation; }
+    size_t NumSamples() const { return permutation.size(); }
 
   private:
-    std::vector<SampleNode> nodes_;
-    std::vector<uint32_t> roots_;
-    std::vector<uint32_t> permutation_;
+    std::vector<SampleNode> nodes;
+    std::vector<uint32_t> roots;
+    std::vector<uint32_t> permutation;
 };
 
 }  // namespace dms

@@ -17,8 +17,8 @@ set(DMS_DIFFUSION_HEADERS
   diffusion/fresnel.h diffusion/media.h diffusion/profile.h diffusion/profile_io.h)
 set(DMS_DIFFUSION_SOURCES
   diffusion/fresnel.cpp diffusion/media.cpp diffusion/profile.cpp diffusion/profile_fitted.cpp
-  diffusion/profile_fitted.h diffusion/profile_footprint.cpp diffusion/profile_footprint.h
-  diffusion/profile_io.cpp)
+  diffusion/profile_access.h diffusion/profile_fitted.h diffusion/profile_footprint.cpp
+  diffusion/profile_footprint.h diffusion/profile_io.cpp)
 set(DMS_HEADERS
   arbree.h dms.h dual_matrix.h jensen_buhler.h light_samples.h multiple_scattering.h reference.h
   scene_input.h
@@ -96,6 +96,12 @@ target_link_libraries(dms PRIVATE TBB::tbb $<BUILD_INTERFACE:CGAL::CGAL> $<BUILD
 # CGAL's kernels want strict IEEE rounding; keep -ffast-math out of this target.
 set_target_properties(dms PROPERTIES EXPORT_NAME dms OUTPUT_NAME dms
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+
+# White-box tests only (never installed or exported): the internal header-only accessors under
+# src/ (diffusion/profile_access.h: a dipole profile's constants).
+add_library(dms_internal INTERFACE)
+target_include_directories(dms_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(dms_internal INTERFACE dms_diffusion)
 
 # Export headers for shared builds (BUILD_SHARED_LIBS=ON): dms/export.h (DMS_EXPORT) and
 # dms/diffusion/export.h (DMS_DIFFUSION_EXPORT), generated and installed with the headers. Static

@@ -37,7 +37,7 @@ endfunction()
 # Geometry, diffusion profiles, Fresnel moments, measured media, the oriented kernel.
 dms_add_test(test_geometry SOURCES test_geometry.cpp LIBS dms::dms LABELS core)
 dms_add_test(test_fresnel SOURCES test_fresnel.cpp LIBS dms::dms LABELS core)
-dms_add_test(test_profiles SOURCES test_profiles.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_profiles SOURCES test_profiles.cpp LIBS dms::dms dms_internal LABELS core)
 dms_add_test(test_media SOURCES test_media.cpp LIBS dms::dms LABELS core)
 dms_add_test(test_kernel_geometry SOURCES test_kernel_geometry.cpp LIBS dms::dms LABELS core)
 # Surface samples, sample hierarchy, exact reference; smooth reconstruction (footprint kernel,
@@ -45,7 +45,7 @@ dms_add_test(test_kernel_geometry SOURCES test_kernel_geometry.cpp LIBS dms::dms
 dms_add_test(test_surface_samples SOURCES test_surface_samples.cpp LIBS dms::dms TBB::tbb LABELS core)
 dms_add_test(test_hierarchy SOURCES test_hierarchy.cpp LIBS dms::dms TBB::tbb LABELS core)
 dms_add_test(test_reference SOURCES test_reference.cpp LIBS dms::dms LABELS core)
-dms_add_test(test_footprint SOURCES test_footprint.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_footprint SOURCES test_footprint.cpp LIBS dms::dms dms_internal LABELS core)
 dms_add_test(test_sample_areas SOURCES test_sample_areas.cpp LIBS dms::dms LABELS core)
 dms_add_test(test_grain SOURCES test_grain.cpp LIBS dms::dms LABELS core)
 # Light clustering: LightSlice / exact irradiance estimators, matrix row-column sampling (TBB

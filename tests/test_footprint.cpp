@@ -11,6 +11,8 @@
 
 #include <dms/diffusion/profile.h>
 
+#include "diffusion/profile_access.h"
+
 namespace {
 
 using namespace dms;
@@ -66,7 +68,8 @@ TEST(Footprint, CentreEqualsClosedFormDiskIntegral) {
             const RGB v = f.Rd(0);
             const auto vd = f.RdDouble(0);
             for (int c = 0; c < 3; ++c) {
-                const double want = DiskIntegralClosedForm(p.DipoleChannel(c), a) / (kPi * double(a) * a);
+                const double want = DiskIntegralClosedForm(detail::ProfileAccess::DipoleChannel(p, c), a) /
+                                    (kPi * double(a) * a);
                 EXPECT_NEAR(vd[c], want, 1e-7 * want) << "a " << a << " channel " << c;
                 EXPECT_NEAR(v[c], want, 2e-6 * want) << "a " << a << " channel " << c;
             }

@@ -14,6 +14,8 @@
 
 #include <dms/diffusion/profile.h>
 
+#include "diffusion/profile_access.h"
+
 #include "diffusion_reference_values.h"
 
 namespace {
@@ -92,7 +94,7 @@ TEST(DipoleReference, ClassicalWithJensenFdrMatches) {
             const auto &ref = m.ch[c];
             EXPECT_LT(RelErr(p.TotalReflectanceDouble()[c], ref.classicalTotal), 1e-9) << m.name;
             dev.Add(p.TotalReflectanceDouble()[c], ref.classicalTotal);
-            const auto &k = p.DipoleChannel(c);
+            const auto &k = detail::ProfileAccess::DipoleChannel(p, c);
             EXPECT_LT(RelErr(k.sigma_tr, ref.classical[1]), 1e-12);
             EXPECT_LT(RelErr(k.zr, ref.classical[3]), 1e-12);
             EXPECT_LT(RelErr(k.zv, ref.classical[4]), 1e-12);  // height above the surface
@@ -120,7 +122,7 @@ TEST(DipoleReference, BetterDipoleWithFitMomentsMatches) {
             const auto &ref = m.ch[c];
             EXPECT_LT(RelErr(p.TotalReflectanceDouble()[c], ref.betterTotal), 1e-9) << m.name;
             dev.Add(p.TotalReflectanceDouble()[c], ref.betterTotal);
-            const auto &k = p.DipoleChannel(c);
+            const auto &k = detail::ProfileAccess::DipoleChannel(p, c);
             EXPECT_LT(RelErr(k.sigma_tr, ref.better[1]), 1e-12);
             EXPECT_LT(RelErr(k.zr, ref.better[4]), 1e-12);
             EXPECT_LT(RelErr(-k.zv, ref.better[5]), 1e-12);  // reference stores z_v < 0
@@ -393,7 +395,7 @@ TEST(Profile, ClassicalExactUsesTheExactDiffuseReflectance) {
     double A = (1 + twoC1) / (1 - twoC1);
     for (int c = 0; c < 3; ++c) {
         double zr = 1 / m.ch[c].sigma_tp, D = zr / 3;
-        EXPECT_LT(RelErr(p.DipoleChannel(c).zv, zr + 4 * A * D), 1e-9);
+        EXPECT_LT(RelErr(detail::ProfileAccess::DipoleChannel(p, c).zv, zr + 4 * A * D), 1e-9);
         // closed form total (alpha'/2)(1 + e^{-(4/3) A sqrt(3(1-a))}) e^{-sqrt(3(1-a))}
         double a = m.ch[c].alpha_p, s = std::sqrt(3 * (1 - a));
         double total = a / 2 * (1 + std::exp(-4.0 / 3 * A * s)) * std::exp(-s);

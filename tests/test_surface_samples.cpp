@@ -9,14 +9,18 @@
 #include <dms/multiple_scattering.h>
 #include <dms/sampling/surface_samples.h>
 
+#include "sample_checks.h"
 #include "samples_test_meshes.h"
 
 namespace dms {
 namespace {
 
 using test::MakeIcosphere;
+using test::NearestSampleDistances;
+using test::PoissonDiskCheck;
 using test::MakeSquare;
 using test::OwnedMesh;
+using test::VerifyPoissonDisk;
 
 std::vector<SurfaceSample> SampleIn(int threads, const OwnedMesh &m, float r, uint64_t seed) {
     SurfaceSamplerOptions o;

@@ -41,6 +41,7 @@ struct SceneInput {
     const Visibility *visibility = nullptr;     ///< required
     const ViewFrustum *frustum = nullptr;       ///< optional: cull objects outside it
     float sceneRadius = 1;                      ///< bounding-sphere radius of the whole scene
+                                                ///< (single scattering: distances >= 1e-3 of it)
     float rayEpsilon = 1e-4f;                   ///< shadow-ray offset, scene units
 };
 

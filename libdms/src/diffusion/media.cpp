@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "diffusion/profile_access.h"
+
 namespace dms {
 namespace {
 
@@ -223,7 +225,8 @@ MediumCoefficientsDouble CoefficientsFromDiffuse(const std::array<double, 3> &al
         if (options.mfpKind == MeanFreePathKind::Diffuse) {
             u = std::max(u, 1e-6);  // alpha' <= 1 - 1e-12 keeps sigma_tr > 0
             const double trOverT =
-                OpticalProfile(u, eta, options.model, options.moments).DipoleChannel(0).sigma_tr;
+                detail::ProfileAccess::DipoleChannel(
+                    OpticalProfile(u, eta, options.model, options.moments), 0).sigma_tr;
             sigma_tp = (1 / mfp[c]) / trOverT;
         }
         out.sigma_a[c] = u * u * sigma_tp;
@@ -241,7 +244,7 @@ DiffuseAppearance DiffuseFromCoefficients(const MediumCoefficientsDouble &c,
     a.albedo = p.TotalReflectanceDouble();
     for (int i = 0; i < 3; ++i) {
         const double st = c.sigma_a[i] + c.sigma_s_prime[i];
-        const double tr = p.DipoleChannel(i).sigma_tr;
+        const double tr = detail::ProfileAccess::DipoleChannel(p, i).sigma_tr;
         a.mfp[i] = options.mfpKind == MeanFreePathKind::Transport
                        ? 1 / st
                        : (tr > 0 ? 1 / tr : std::numeric_limits<double>::infinity());

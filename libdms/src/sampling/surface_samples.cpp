@@ -17,13 +17,8 @@
 #include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
 
-#include <CGAL/Fuzzy_sphere.h>
-#include <CGAL/Kd_tree.h>
-#include <CGAL/Orthogonal_k_neighbor_search.h>
 #include <CGAL/Point_set_3.h>
 #include <CGAL/Point_set_3/IO.h>
-#include <CGAL/Search_traits_3.h>
-#include <CGAL/Search_traits_adapter.h>
 #include <CGAL/Simple_cartesian.h>
 
 #include <dms/multiple_scattering.h>
@@ -487,7 +482,7 @@ double ExpectedSampleCount(double area, float radius) {
     return radius > 0 ? area / (kAreaPerSampleFactor * double(radius) * radius) : 0.0;
 }
 
-// ---- CGAL point-set tools (verification / inspection) -------------------------------------------
+// ---- CGAL point set (inspection) ----------------------------------------------------------------
 
 using Kernel = CGAL::Simple_cartesian<double>;
 using Point3 = Kernel::Point_3;
@@ -625,56 +620,6 @@ SurfaceSampleSet GenerateSurfaceSamples(const SceneInput &scene, const CommonOpt
         stats->seconds.surfaceSamples = timer.Seconds();
     }
     return set;
-}
-
-PoissonDiskCheck VerifyPoissonDisk(const SurfaceSampleSet &set, float minAllowed) {
-    using Traits = CGAL::Search_traits_adapter<PointSet::Index, PointSet::Point_map, CGAL::Search_traits_3<Kernel>>;
-    using Tree = CGAL::Kd_tree<Traits>;
-    using Sphere = CGAL::Fuzzy_sphere<Traits>;
-    using Knn = CGAL::Orthogonal_k_neighbor_search<Traits>;
-    using Distance = Knn::Distance;
-
-    PoissonDiskCheck check;
-    for (const SurfaceSample &s : set.samples) check.areaSum += s.area;
-    check.minDistance = std::numeric_limits<double>::infinity();
-    if (set.samples.size() < 2) return check;
-    SamplePointSet sps;
-    FillPointSet(set.samples, &sps);
-    const PointSet &ps = sps.ps;
-    Traits traits(ps.point_map());
-    Tree tree(ps.begin(), ps.end(), Tree::Splitter(), traits);
-    tree.build();
-    Distance dist(ps.point_map());
-    std::vector<PointSet::Index> found;
-    for (PointSet::Index i : ps) {
-        const Point3 &p = ps.point(i);
-        found.clear();
-        tree.search(std::back_inserter(found), Sphere(p, double(minAllowed), 0.0, traits));
-        for (PointSet::Index j : found)
-            if (j > i && sps.object[j] == sps.object[i]) ++check.violations;
-        // Nearest other sample of the same object (a few neighbours suffice for the minimum).
-        Knn knn(tree, p, 8, 0, true, dist);
-        for (const auto &[j, d2] : knn)
-            if (j != i && sps.object[j] == sps.object[i]) check.minDistance = std::min(check.minDistance, std::sqrt(d2));
-    }
-    return check;
-}
-
-std::vector<float> NearestSampleDistances(const SurfaceSampleSet &set, uint32_t object,
-                                          std::span<const Vec3f> queries) {
-    using Traits = CGAL::Search_traits_3<Kernel>;
-    using Knn = CGAL::Orthogonal_k_neighbor_search<Traits>;
-    std::vector<float> out(queries.size(), std::numeric_limits<float>::infinity());
-    if (object >= set.objects.size() || set.objects[object].count == 0) return out;
-    std::vector<Point3> pts;
-    for (const SurfaceSample &s : set.ObjectSamples(object)) pts.emplace_back(s.p.x, s.p.y, s.p.z);
-    Knn::Tree tree(pts.begin(), pts.end());
-    tree.build();
-    for (size_t i = 0; i < queries.size(); ++i) {
-        Knn knn(tree, Point3(queries[i].x, queries[i].y, queries[i].z), 1);
-        out[i] = float(std::sqrt(knn.begin()->second));
-    }
-    return out;
 }
 
 bool WriteSurfaceSamplesPly(const SurfaceSampleSet &set, const std::string &path) {

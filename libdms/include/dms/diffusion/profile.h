@@ -131,6 +131,7 @@ struct DipoleChannelD {
 };
 struct FittedData;     ///< defined in profile_fitted.cpp
 struct FootprintData;  ///< defined in profile_footprint.cpp
+struct ProfileAccess;  ///< internal (src/diffusion/profile_access.h): the dipole constants
 }  // namespace detail
 
 /// A radial diffusion profile for three channels. Value type, cheap to copy (fitted data is
@@ -286,10 +287,8 @@ class DMS_DIFFUSION_EXPORT DiffusionProfile {
     /// switchTolerance); 0 for the point kernel.
     RGB FootprintSwitchError() const;
 
-    /// Internal constants of a dipole channel (tests / diagnostics). Undefined for fitted.
-    const detail::DipoleChannelD &DipoleChannel(int c) const { return dipoleD[c]; }
-
   private:
+    friend struct detail::ProfileAccess;
     DiffusionProfile() = default;
     float RdChannelFloat(int c, float r) const;
     double RdChannelDouble(int c, double r) const;

@@ -25,9 +25,9 @@
 //
 // CGAL (5.5 has no Poisson-disk sampler): CGAL::Kd_tree is a static tree (an insertion invalidates
 // it), so it cannot serve as the conflict structure of incremental dart throwing at millions of
-// samples; the grid does that. CGAL's Point_set_3 (normal / area / object property maps), Kd_tree
-// and Fuzzy_sphere range queries verify the result (VerifyPoissonDisk, NearestSampleDistances) and
-// export it (WriteSurfaceSamplesPly).
+// samples; the grid does that. CGAL's Point_set_3 (normal / area / object property maps) exports
+// the result (WriteSurfaceSamplesPly); the tests check it with CGAL's Kd_tree and Fuzzy_sphere
+// range queries (support/sample_checks.h).
 //
 // Known limitation (documented, shared by Mitsuba's sampler): the conflict test is Euclidean, so on
 // parts thinner than r the two sides suppress each other; their area still goes to the nearest
@@ -146,23 +146,6 @@ DMS_EXPORT float ResolveSampleRadius(double objectArea, float minMeanFreePath,
 DMS_EXPORT SurfaceSampleSet GenerateSurfaceSamples(const SceneInput &scene,
                                                    const CommonOptions &options,
                                                    Stats *stats = nullptr);
-
-/// Result of VerifyPoissonDisk.
-struct PoissonDiskCheck {
-    double minDistance = 0;       ///< smallest distance between two samples of one object
-    int64_t violations = 0;       ///< pairs of one object closer than minAllowed
-    double areaSum = 0;           ///< sum of A_j over all samples
-};
-
-/// Checks the Poisson-disk property with CGAL (Point_set_3 with normal/area/object property maps,
-/// Kd_tree with Fuzzy_sphere range queries): counts sample pairs of the same object closer than
-/// `minAllowed`. For tests and debugging; O(N log N).
-DMS_EXPORT PoissonDiskCheck VerifyPoissonDisk(const SurfaceSampleSet &set, float minAllowed);
-
-/// For every query point, the distance to the nearest sample of object `object` (CGAL Kd_tree
-/// nearest-neighbour search); +infinity if the object has no samples. For coverage tests.
-DMS_EXPORT std::vector<float> NearestSampleDistances(const SurfaceSampleSet &set, uint32_t object,
-                                                     std::span<const Vec3f> queries);
 
 /// Writes the samples as a binary PLY point cloud (CGAL Point_set_3 with normal, "area" and
 /// "object" properties) for inspection. Returns false if the file cannot be written.

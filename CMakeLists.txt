@@ -25,6 +25,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(DmsWarnings)
 include(DmsSanitizers)
+include(DmsSourceLists)
 
 # ---- dependencies: each one belongs to the module that needs it ------------------------------
 find_package(TBB CONFIG REQUIRED)

@@ -39,33 +39,14 @@ set(DMS_SOURCES
   methods/single_scattering_internal.h
   util/progress_internal.h util/shadow_ray_batch.h)
 
-# A file under src/ or include/dms/ that no list names would silently not be built or installed.
-file(GLOB_RECURSE _dms_on_disk RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" CONFIGURE_DEPENDS
-  "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp" "${CMAKE_CURRENT_SOURCE_DIR}/src/*.h"
-  "${CMAKE_CURRENT_SOURCE_DIR}/include/dms/*.h")
-foreach(f ${_dms_on_disk})
-  if(f MATCHES "^include/dms/(.*)$")
-    set(_lists DMS_DIFFUSION_HEADERS DMS_HEADERS)
-  else()
-    string(REGEX MATCH "^src/(.*)$" _ "${f}")
-    set(_lists DMS_DIFFUSION_SOURCES DMS_SOURCES)
-  endif()
-  set(_name "${CMAKE_MATCH_1}")
-  set(_listed FALSE)
-  foreach(l ${_lists})
-    if(_name IN_LIST ${l})
-      set(_listed TRUE)
-    endif()
-  endforeach()
-  if(NOT _listed)
-    message(FATAL_ERROR "libdms/${f} is in no file list: add it to one of ${_lists} in "
-                        "libdms/CMakeLists.txt")
-  endif()
-endforeach()
 list(TRANSFORM DMS_DIFFUSION_HEADERS PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/include/dms/")
 list(TRANSFORM DMS_DIFFUSION_SOURCES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/src/")
 list(TRANSFORM DMS_HEADERS PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/include/dms/")
 list(TRANSFORM DMS_SOURCES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/src/")
+# A file under src/ or include/dms/ that no list names fails the configuration (it would silently
+# not be built or installed).
+dms_require_listed(DIR "${CMAKE_CURRENT_SOURCE_DIR}" GLOBS src/*.cpp src/*.h include/dms/*.h
+  FILES ${DMS_DIFFUSION_HEADERS} ${DMS_DIFFUSION_SOURCES} ${DMS_HEADERS} ${DMS_SOURCES})
 
 add_library(dms_diffusion ${DMS_DIFFUSION_SOURCES} ${DMS_DIFFUSION_HEADERS})
 add_library(dms::diffusion ALIAS dms_diffusion)

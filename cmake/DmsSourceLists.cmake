@@ -1,0 +1,25 @@
+# dms_require_listed(DIR <dir> GLOBS <pattern>... FILES <file>...)
+# Every file under <dir> that matches one of the GLOBS (relative to <dir>, searched recursively)
+# must be one of FILES (absolute paths, or relative to <dir>): a source or header that no list
+# names would otherwise silently not be built or installed. Source lists stay explicit; this glob
+# only checks them (CONFIGURE_DEPENDS: a new file re-runs the check at the next build).
+function(dms_require_listed)
+  cmake_parse_arguments(A "" "DIR" "GLOBS;FILES" ${ARGN})
+  set(_listed "")
+  foreach(f ${A_FILES})
+    get_filename_component(f "${f}" ABSOLUTE BASE_DIR "${A_DIR}")
+    list(APPEND _listed "${f}")
+  endforeach()
+  set(_patterns "")
+  foreach(g ${A_GLOBS})
+    list(APPEND _patterns "${A_DIR}/${g}")
+  endforeach()
+  file(GLOB_RECURSE _on_disk CONFIGURE_DEPENDS ${_patterns})
+  foreach(f ${_on_disk})
+    if(NOT f IN_LIST _listed)
+      file(RELATIVE_PATH _rel "${PROJECT_SOURCE_DIR}" "${f}")
+      message(FATAL_ERROR "${_rel} is in no file list: add it to the list in "
+                          "${CMAKE_CURRENT_LIST_FILE}")
+    endif()
+  endforeach()
+endfunction()

@@ -189,13 +189,17 @@ add_test(NAME install_consumer
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(install_consumer PROPERTIES LABELS "install" TIMEOUT 600)
 
-# ---- the source tree embedded with add_subdirectory needs only the library's dependencies ----
-# Configure only (a few seconds): the host's, the apps' and the tests' packages are disabled, so
-# the configuration fails if any optional part is still on for a subproject.
-add_test(NAME subproject_configure
-  COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/subproject
-    -B ${CMAKE_CURRENT_BINARY_DIR}/subproject_work -G ${CMAKE_GENERATOR}
+# ---- the source tree embedded with add_subdirectory builds with only the library's dependencies ----
+# Configures tests/subproject with the host's, the apps' and the tests' packages unfindable (and
+# CGAL without GMP), builds libdms and two programs in it and runs them
+# (tests/subproject/run_subproject_test.cmake says what is left: TBB, and CGAL and nlohmann_json
+# as headers). The first run compiles libdms once (~2-5 min on 2 busy cores); the build
+# directory is kept, so later runs are incremental.
+add_test(NAME subproject_build
+  COMMAND ${CMAKE_COMMAND}
     -DDMS_SOURCE_DIR=${PROJECT_SOURCE_DIR}
-    -DCMAKE_DISABLE_FIND_PACKAGE_embree=ON -DCMAKE_DISABLE_FIND_PACKAGE_OpenEXR=ON
-    -DCMAKE_DISABLE_FIND_PACKAGE_Ceres=ON -DCMAKE_DISABLE_FIND_PACKAGE_GTest=ON)
-set_tests_properties(subproject_configure PROPERTIES LABELS "install" TIMEOUT 120)
+    -DDMS_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/subproject_work
+    -DDMS_GENERATOR=${CMAKE_GENERATOR}
+    -DDMS_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/subproject/run_subproject_test.cmake)
+set_tests_properties(subproject_build PROPERTIES LABELS "install" TIMEOUT 900)

@@ -39,7 +39,9 @@ if(DMS_BUILD_HOST)
 endif()
 if(DMS_BUILD_APPS)
   find_package(Ceres 2.1 CONFIG REQUIRED)
-  find_package(CLI11 2 CONFIG REQUIRED)
+endif()
+if(DMS_BUILD_APPS OR DMS_BUILD_BENCHMARKS)
+  find_package(CLI11 2 CONFIG REQUIRED)  # the apps' and the bench programs' command lines
 endif()
 
 if(DMS_BUILD_TESTS)

@@ -106,3 +106,12 @@ endif()
 # Heap memory of pass 1 per stage vs the sample set's size (issue 11's memory target), 1M samples.
 add_executable(bench_pass1_memory bench_pass1_memory.cpp)
 target_link_libraries(bench_pass1_memory PRIVATE dms::support dms::dms dms_warnings)
+
+# One command-line convention for every bench program (support/bench_cli.h: CLI11, --name=value,
+# --csv, --threads): each links the support library and CLI11.
+get_property(_dms_bench_targets DIRECTORY PROPERTY BUILDSYSTEM_TARGETS)
+foreach(t ${_dms_bench_targets})
+  if(t MATCHES "^bench_")
+    target_link_libraries(${t} PRIVATE dms::support CLI11::CLI11)
+  endif()
+endforeach()

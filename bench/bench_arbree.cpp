@@ -1,10 +1,9 @@
 // Arbree et al. 2008 subsurface lightcuts vs the reference on the synthetic sphere scene of the
 // tests (dms_test_scene.h): time, relative RMSE, triples per camera sample, form-factor cache hit
-// rate and shadow rays for several relative errors and cache sizes. Prints a table and writes
-// bench_arbree.csv (or argv[1]).
+// rate and shadow rays for several relative errors and cache sizes. Prints a table and writes CSV.
 //
-// usage: bench_arbree [out.csv] [surface samples (20000)] [camera samples (4000)] [threads (2)]
-//                     [occluder 0|1 (1)]
+// usage: bench_arbree [--csv=bench_arbree.csv] [--samples=20000] [--camera-samples=4000]
+//                     [--threads=2] [--occluder=1]   (support/bench_cli.h: the convention)
 #include <dms/arbree.h>
 #include <dms/reference.h>
 #include <dms/sampling/surface_samples.h>
@@ -14,17 +13,26 @@
 #include <cstdlib>
 #include <string>
 
+#include "bench_cli.h"
 #include "dms_test_scene.h"
 
 using namespace dms;
 using namespace dms_test;
 
 int main(int argc, char **argv) {
-    const std::string csv = argc > 1 ? argv[1] : "bench_arbree.csv";
-    const int64_t nSamples = argc > 2 ? std::atoll(argv[2]) : 20000;
-    const int nCamera = argc > 3 ? std::atoi(argv[3]) : 4000;
-    const int threads = argc > 4 ? std::atoi(argv[4]) : 2;
-    const bool occluder = argc > 5 ? std::atoi(argv[5]) != 0 : true;
+    std::string csv = "bench_arbree.csv";
+    int64_t nSamples = 20000;
+    int nCamera = 4000, threads = 2;
+    bool occluder = true;
+    CLI::App app{"Arbree et al. 2008 against the reference on the synthetic sphere scene.",
+                 "bench_arbree"};
+    dms_bench::AddCsvOption(app, &csv);
+    app.add_option("--samples", nSamples, "surface samples")->capture_default_str();
+    app.add_option("--camera-samples", nCamera, "camera samples")->capture_default_str();
+    dms_bench::AddThreadsOption(app, &threads);
+    app.add_option("--occluder", occluder, "a sphere occluder in front of the object (0|1)")
+        ->capture_default_str();
+    if (int rc = dms_bench::ParseCommandLine(app, argc, argv); rc >= 0) return rc;
 
     TestScene ts = MakeSphereScene(4, 0.03f, 512, 256, 0.2f, nCamera, Normalize(Vec3f(0.3f, 0, 1)), 0.2f, occluder, 2);
     SceneInput scene = ts.Input();

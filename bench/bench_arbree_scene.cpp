@@ -7,7 +7,8 @@
 //
 // usage: bench_arbree_scene SCENE.pbrt [--spp N] [--threads N] [--refcache FILE]
 //                           [--relerrors 0.05,0.02,0.01] [--maxcut N] [--cache N]
-//                           [--treeseeds 0,1,2] [--methods arbree,dms,jb] [--set name=value]... [--csv out.csv]
+//                           [--treeseeds 0,1,2] [--methods arbree,dms,jb] [--set name=value]...
+//                           [--csv out.csv]   (support/bench_cli.h: --name=value works too)
 //   --refcache stores the reference radiance (binary) and reuses it only when its key matches: a
 //   hash of everything the reference depends on (the scene file's text, the --set values, the
 //   camera samples, surface samples, VPLs, media (Rd and eta), the common options and the version
@@ -38,6 +39,7 @@
 #include <dms_pbrt/render.h>
 #include <dms_pbrt/vpls.h>
 
+#include "bench_cli.h"
 #include "reference_code_hash.h"
 
 using namespace dms;
@@ -123,57 +125,31 @@ uint64_t ReferenceKey(const std::string &sceneText, const std::vector<std::pair<
     return k.h;
 }
 
-std::vector<std::string> Split(const std::string &s) {
-    std::vector<std::string> out;
-    std::stringstream ss(s);
-    for (std::string x; std::getline(ss, x, ',');) out.push_back(x);
-    return out;
-}
-
 }  // namespace
 
 int main(int argc, char **argv) {
-    if (argc < 2) {
-        std::fprintf(stderr, "usage: bench_arbree_scene SCENE.pbrt [options] (see the source)\n");
-        return 1;
-    }
-    const std::string scenePath = argv[1];
+    std::string scenePath;
     int spp = 0, threads = 2, maxCut = 0;
     std::vector<std::string> treeSeeds = {"0"};
     long long cache = -1;
     std::string refCache, csv = "bench_arbree_scene.csv";
     std::vector<std::string> relErrors = {"0.05", "0.02", "0.01"}, methods = {"arbree", "dms", "jb"};
     std::vector<std::pair<std::string, std::string>> sets;
-    for (int i = 2; i < argc; ++i) {
-        auto next = [&]() -> std::string {
-            if (i + 1 >= argc) {
-                std::fprintf(stderr, "bench_arbree_scene: %s needs a value\n", argv[i]);
-                std::exit(1);
-            }
-            return argv[++i];
-        };
-        if (!std::strcmp(argv[i], "--spp")) spp = std::atoi(next().c_str());
-        else if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(next().c_str());
-        else if (!std::strcmp(argv[i], "--refcache")) refCache = next();
-        else if (!std::strcmp(argv[i], "--relerrors")) relErrors = Split(next());
-        else if (!std::strcmp(argv[i], "--treeseeds")) treeSeeds = Split(next());
-        else if (!std::strcmp(argv[i], "--maxcut")) maxCut = std::atoi(next().c_str());
-        else if (!std::strcmp(argv[i], "--cache")) cache = std::atoll(next().c_str());
-        else if (!std::strcmp(argv[i], "--methods")) methods = Split(next());
-        else if (!std::strcmp(argv[i], "--csv")) csv = next();
-        else if (!std::strcmp(argv[i], "--set")) {
-            const std::string kv = next();
-            const size_t eq = kv.find('=');
-            if (eq == std::string::npos) {
-                std::fprintf(stderr, "bench_arbree_scene: --set needs name=value\n");
-                return 1;
-            }
-            sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
-        } else {
-            std::fprintf(stderr, "bench_arbree_scene: unknown argument %s\n", argv[i]);
-            return 1;
-        }
-    }
+    CLI::App app{"Arbree et al. 2008 on a scene file against the exact reference on the same "
+                 "samples, with dms and jb for comparison.",
+                 "bench_arbree_scene"};
+    app.add_option("scene", scenePath, "pbrt-v4 scene file")->required();
+    app.add_option("--spp", spp, "pixel samples (0: the scene's)");
+    dms_bench::AddThreadsOption(app, &threads);
+    app.add_option("--refcache", refCache, "file that caches the reference radiance");
+    dms_bench::AddListOption(app, "--relerrors", &relErrors, "Arbree relative errors");
+    app.add_option("--maxcut", maxCut, "Arbree maximal cut (0: default)");
+    app.add_option("--cache", cache, "form-factor cache entries (-1: default)");
+    dms_bench::AddListOption(app, "--treeseeds", &treeSeeds, "light-tree seeds");
+    dms_bench::AddListOption(app, "--methods", &methods, "methods besides the reference");
+    dms_bench::AddSetOption(app, &sets);
+    dms_bench::AddCsvOption(app, &csv);
+    if (int rc = dms_bench::ParseCommandLine(app, argc, argv); rc >= 0) return rc;
 
     std::string sceneText;
     {

@@ -4,9 +4,9 @@
 // occluder. Compares DMS (defaults), DMS without selective reconstruction, the Jensen-Buhler
 // baseline (MSA 0.05, same LightSlice budget) and the exact reference: wall time, RMSE and
 // RMSE/mean against the reference, the fraction of surface samples given accurate irradiance,
-// and Table 2's breakdown. Prints a table and writes CSV (argv[1], default bench_dms.csv).
+// and Table 2's breakdown. Prints a table and writes CSV.
 //
-// Usage: bench_dms [out.csv] [surfaceSamples=100000] [threads=0]
+// Usage: bench_dms [--csv=bench_dms.csv] [--samples=100000] [--threads=0]   (support/bench_cli.h)
 #include <dms/dual_matrix.h>
 #include <dms/jensen_buhler.h>
 #include <dms/lights/light_clusters.h>
@@ -23,6 +23,7 @@
 #include <fstream>
 #include <string>
 
+#include "bench_cli.h"
 #include "dms_test_scene.h"
 
 using namespace dms;
@@ -43,9 +44,16 @@ double Now() {
 }  // namespace
 
 int main(int argc, char **argv) {
-    const std::string csv = argc > 1 ? argv[1] : "bench_dms.csv";
-    const int64_t nSamples = argc > 2 ? std::atoll(argv[2]) : 100000;
-    const int threads = argc > 3 ? std::atoi(argv[3]) : 0;
+    std::string csv = "bench_dms.csv";
+    int64_t nSamples = 100000;
+    int threads = 0;
+    CLI::App app{"Dual-Matrix Sampling, its variants, Jensen-Buhler and the reference on the "
+                 "close-up sphere scene.",
+                 "bench_dms"};
+    dms_bench::AddCsvOption(app, &csv);
+    app.add_option("--samples", nSamples, "surface samples")->capture_default_str();
+    dms_bench::AddThreadsOption(app, &threads);
+    if (int rc = dms_bench::ParseCommandLine(app, argc, argv); rc >= 0) return rc;
 
     // Close-up (dms_test_scene.h): camera samples on ~2.5% of the sphere, 3000 VPLs, an occluder.
     TestScene ts = CloseUpSphereScene();

@@ -2,7 +2,8 @@
 // Cornell box + dragon scene (shared data), 1 and all threads. Prints rays/s, writes CSV.
 // Shadow rays twice: 4 random VPLs per hit in pixel order (incoherent packets) and the same
 // count ordered light by light over blocks of 32 neighbouring hits (as interleaved MRCS).
-//   bench_embree [scene.pbrt] [out.csv]
+//   bench_embree [scene.pbrt] [out.csv] [--csv=out.csv]   (support/bench_cli.h; scripts/bench.py
+//   passes scene and CSV positionally)
 #include <chrono>
 #include <ctime>
 #include <cstdio>
@@ -18,17 +19,26 @@
 #include <dms_pbrt/parser.h>
 #include <dms_pbrt/vpls.h>
 
+#include "bench_cli.h"
+
 using namespace dms;
 using namespace dms::pbrt;
 using Clock = std::chrono::steady_clock;
 
 int main(int argc, char **argv) {
-    if (argc < 2 && std::string(DMS_SHARED_DATA_DIR).empty()) {
+    std::string path, csv = "bench_embree.csv";
+    CLI::App app{"Embree host throughput: occlusion and closest-hit queries, 1 and all threads.",
+                 "bench_embree"};
+    app.add_option("scene", path,
+                   "pbrt-v4 scene (default: DMS_SHARED_DATA_DIR's cornell_box_sss_dragon.pbrt)");
+    app.add_option("csvfile", csv, "CSV file to write (as --csv)");
+    dms_bench::AddCsvOption(app, &csv);
+    if (int rc = dms_bench::ParseCommandLine(app, argc, argv); rc >= 0) return rc;
+    if (path.empty() && std::string(DMS_SHARED_DATA_DIR).empty()) {
         std::printf("bench_embree: no scene given and DMS_SHARED_DATA_DIR not set: skipped\n");
         return 0;
     }
-    std::string path = argc > 1 ? argv[1] : std::string(DMS_SHARED_DATA_DIR) + "/scenes/cornell_box_sss_dragon.pbrt";
-    std::string csv = argc > 2 ? argv[2] : "bench_embree.csv";
+    if (path.empty()) path = std::string(DMS_SHARED_DATA_DIR) + "/scenes/cornell_box_sss_dragon.pbrt";
     SceneDescription desc;
     try {
         desc = ParseSceneFile(path);

@@ -2,7 +2,7 @@
 // against the better dipole they were fitted to, in ns per RGB evaluation, for the float fast
 // path DiffusionProfile::Rd(float) (the gathers' inner loop) and the double path RdDouble.
 //
-// usage: bench_fitted_profile [PROFILE.json ...] [--csv out.csv]
+// usage: bench_fitted_profile [PROFILE.json ...] [--csv out.csv]   (support/bench_cli.h)
 // Default profiles: data/profiles/marble.json (gauss-sum, 8 terms, shipped) plus an exp-sum
 // (6 terms) and a Burley profile with representative Marble-like parameters (the cost of an
 // evaluation does not depend on the parameter values, only on the number of terms). The better
@@ -18,6 +18,8 @@
 #include <dms/diffusion/media.h>
 #include <dms/diffusion/profile.h>
 #include <dms/diffusion/profile_io.h>
+
+#include "bench_cli.h"
 
 namespace {
 
@@ -71,11 +73,11 @@ dms::FittedProfileParams Synthetic(dms::FittedModel model, int terms) {
 int main(int argc, char **argv) {
     std::vector<std::string> files;
     std::string csv = "bench_fitted_profile.csv";
-    for (int i = 1; i < argc; ++i) {
-        std::string a = argv[i];
-        if (a == "--csv" && i + 1 < argc) csv = argv[++i];
-        else files.push_back(a);
-    }
+    CLI::App app{"Fitted profiles against the better dipole: ns per RGB evaluation.",
+                 "bench_fitted_profile"};
+    app.add_option("profiles", files, "profile files (default: data/profiles/marble.json)");
+    dms_bench::AddCsvOption(app, &csv);
+    if (int rc = dms_bench::ParseCommandLine(app, argc, argv); rc >= 0) return rc;
     if (files.empty()) files.push_back(std::string(DMS_SOURCE_DIR) + "/data/profiles/marble.json");
 
     const auto marble = dms::FindMeasuredMedium("Marble");

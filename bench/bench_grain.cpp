@@ -10,6 +10,7 @@
 // image), with --res and --spp.
 //
 // usage: bench_grain [--methods reference,dms,jb,arbree] [--spacings 0.5,0.25,0.2] [--inline]
+//                    [--res N] [--spp N] [--csv F] [--set name=value]...   (support/bench_cli.h)
 //                    [--res 64] [--spp 4] [--csv out.csv] [--set name=value]...
 #include <chrono>
 #include <cmath>
@@ -27,6 +28,8 @@
 
 #include <dms_pbrt/image.h>
 #include <dms_pbrt/render_job.h>
+
+#include "bench_cli.h"
 
 namespace fs = std::filesystem;
 
@@ -55,14 +58,6 @@ std::string SlabScene(int res, int spp) {
     return s.str();
 }
 
-std::vector<std::string> Split(const std::string &s) {
-    std::vector<std::string> out;
-    std::stringstream ss(s);
-    std::string item;
-    while (std::getline(ss, item, ',')) out.push_back(item);
-    return out;
-}
-
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -72,35 +67,16 @@ int main(int argc, char **argv) {
     int res = 64, spp = 4;
     bool inlineScene = false;
     std::string csv;
-    for (int i = 1; i < argc; ++i) {
-        std::string a = argv[i];
-        auto next = [&]() -> std::string {
-            if (i + 1 >= argc) {
-                std::fprintf(stderr, "bench_grain: %s needs a value\n", a.c_str());
-                std::exit(1);
-            }
-            return argv[++i];
-        };
-        if (a == "--methods") methods = Split(next());
-        else if (a == "--spacings") spacings = Split(next());
-        else if (a == "--res") res = std::stoi(next());
-        else if (a == "--spp") spp = std::stoi(next());
-        else if (a == "--csv") csv = next();
-        else if (a == "--inline") inlineScene = true;
-        else if (a == "--set") {
-            std::string kv = next();
-            size_t eq = kv.find('=');
-            if (eq == std::string::npos) {
-                std::fprintf(stderr, "bench_grain: --set needs name=value\n");
-                return 1;
-            }
-            sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
-        } else {
-            std::fprintf(stderr, "usage: bench_grain [--methods m,..] [--spacings s,..] [--res N] "
-                                 "[--spp N] [--csv F] [--set name=value]...\n");
-            return 1;
-        }
-    }
+    CLI::App app{"Reconstruction grain of the validation slab through the whole host.",
+                 "bench_grain"};
+    dms_bench::AddListOption(app, "--methods", &methods, "methods");
+    dms_bench::AddListOption(app, "--spacings", &spacings, "sample spacings (radiuspermfp)");
+    app.add_option("--res", res, "--inline: image resolution")->capture_default_str();
+    app.add_option("--spp", spp, "--inline: pixel samples")->capture_default_str();
+    app.add_option("--csv", csv, "CSV file to write (default: none)");
+    app.add_flag("--inline", inlineScene, "a built-in variant of the slab scene");
+    dms_bench::AddSetOption(app, &sets);
+    if (int rc = dms_bench::ParseCommandLine(app, argc, argv); rc >= 0) return rc;
     const fs::path dir = fs::temp_directory_path() / ("bench_grain_" + std::to_string(::getpid()));
     fs::create_directories(dir);
     fs::path scene = fs::path(DMS_SOURCE_DIR) / "data/scenes/validation/slab.pbrt";

@@ -1,7 +1,7 @@
 // bench_light_clusters: LightSlice irradiance at DMS scale (4096 slices of 25 receivers, 3000
 // VPLs, a sphere occluder) for several budgets, and MRCS shading of 256^2 diffuse points;
 // timings, shadow rays and relative RMSE against the exact sums. Prints a table, writes CSV.
-//   usage: bench_light_clusters [out.csv] [--quick]
+//   usage: bench_light_clusters [--csv=bench_light_clusters.csv] [--quick]   (support/bench_cli.h)
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +14,7 @@
 #include <dms/lights/light_clusters.h>
 #include <dms/lights/row_column_sampling.h>
 
+#include "bench_cli.h"
 #include "lights_test_scene.h"
 
 using namespace dms;
@@ -55,10 +56,11 @@ std::vector<RGB> EstimateSlices(const IrradianceEstimator &est, const Receivers 
 int main(int argc, char **argv) {
     std::string csvPath = "bench_light_clusters.csv";
     bool quick = false;
-    for (int i = 1; i < argc; ++i) {
-        if (std::strcmp(argv[i], "--quick") == 0) quick = true;
-        else csvPath = argv[i];
-    }
+    CLI::App app{"LightSlice irradiance at DMS scale and MRCS shading of diffuse points.",
+                 "bench_light_clusters"};
+    dms_bench::AddCsvOption(app, &csvPath);
+    app.add_flag("--quick", quick, "a smaller problem");
+    if (int rc = dms_bench::ParseCommandLine(app, argc, argv); rc >= 0) return rc;
     std::ofstream csv(csvPath);
     csv << "method,budget,receivers,lights,prepare_s,reduced_s,global_s,refine_s,estimate_s,"
            "prepare_rays,estimate_rays_per_receiver,rays_per_s,rel_rmse\n";

@@ -1,6 +1,7 @@
 // Scene-format parser speed: PLY meshes (binary/ASCII) from the shared data and a large
-// generated trianglemesh scene. Prints a table and writes bench_parser.csv in the working dir.
-//   bench_parser [MESH_DIR]   (default: DMS_SHARED_DATA_DIR/meshes)
+// generated trianglemesh scene. Prints a table and writes CSV.
+//   bench_parser [MESH_DIR] [--csv=bench_parser.csv]   (MESH_DIR default: DMS_SHARED_DATA_DIR/meshes;
+//   support/bench_cli.h)
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +13,8 @@
 
 #include <dms_pbrt/parser.h>
 #include <dms_pbrt/ply.h>
+
+#include "bench_cli.h"
 
 namespace fs = std::filesystem;
 using namespace dms::pbrt;
@@ -31,10 +34,19 @@ double BestSeconds(int reps, F f) {
 }  // namespace
 
 int main(int argc, char **argv) {
-    std::string dir = argc > 1 ? argv[1] : std::string(DMS_SHARED_DATA_DIR) + "/meshes";
-    if (argc < 2 && std::string(DMS_SHARED_DATA_DIR).empty())
-        std::printf("bench_parser: DMS_SHARED_DATA_DIR not set: the shared meshes are skipped\n");
-    std::ofstream csv("bench_parser.csv");
+    std::string dir, csvPath = "bench_parser.csv";
+    CLI::App app{"Scene-format parser speed: PLY meshes and a generated trianglemesh scene.",
+                 "bench_parser"};
+    app.add_option("meshdir", dir, "directory of .ply meshes (default: DMS_SHARED_DATA_DIR/meshes)");
+    dms_bench::AddCsvOption(app, &csvPath);
+    if (int rc = dms_bench::ParseCommandLine(app, argc, argv); rc >= 0) return rc;
+    if (dir.empty()) {
+        if (std::string(DMS_SHARED_DATA_DIR).empty())
+            std::printf("bench_parser: DMS_SHARED_DATA_DIR not set: the shared meshes are skipped\n");
+        else
+            dir = std::string(DMS_SHARED_DATA_DIR) + "/meshes";
+    }
+    std::ofstream csv(csvPath);
     csv << "input,bytes,triangles,seconds,mtriangles_per_s,mb_per_s\n";
     std::printf("%-40s %10s %10s %10s %10s\n", "input", "MB", "triangles", "ms", "Mtri/s");
     std::vector<fs::path> files;

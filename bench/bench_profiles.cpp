@@ -2,7 +2,7 @@
 // path and the upper bound, per profile kind, on radii a gather would see (uniform in
 // [0, MaxRadius(1e-4)]) and on tail radii (up to 30x MaxRadius, which exercises the double
 // fallback). Times are thread CPU time (min of 3 runs).
-// Usage: bench_profiles [out.csv] [evaluations per run]  (default bench_profiles.csv, 2e6)
+// Usage: bench_profiles [--csv=bench_profiles.csv] [--evaluations=2000000]   (support/bench_cli.h)
 #include <algorithm>
 #include <ctime>
 #include <cstdio>
@@ -13,6 +13,8 @@
 
 #include <dms/diffusion/media.h>
 #include <dms/diffusion/profile.h>
+
+#include "bench_cli.h"
 
 namespace {
 
@@ -76,8 +78,13 @@ double TimeNs(const Body &body, size_t n, float *sink) {
 }  // namespace
 
 int main(int argc, char **argv) {
-    const std::string csvPath = argc > 1 ? argv[1] : "bench_profiles.csv";
-    const size_t n = argc > 2 ? size_t(std::atol(argv[2])) : 2000000;
+    std::string csvPath = "bench_profiles.csv";
+    size_t n = 2000000;
+    CLI::App app{"ns per R_d evaluation per profile kind: float path, double path, upper bound.",
+                 "bench_profiles"};
+    dms_bench::AddCsvOption(app, &csvPath);
+    app.add_option("--evaluations", n, "evaluations per run")->capture_default_str();
+    if (int rc = dms_bench::ParseCommandLine(app, argc, argv); rc >= 0) return rc;
     std::FILE *csv = std::fopen(csvPath.c_str(), "w");
     if (!csv) {
         std::fprintf(stderr, "bench_profiles: error: cannot write %s\n", csvPath.c_str());

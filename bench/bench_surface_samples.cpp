@@ -3,7 +3,8 @@
 // (the CPU time tells the cost when the machine is shared) and writes CSV.
 // Also times the sample hierarchy (build, refit) on the 1M set and the exact reference method for a
 // few sample / VPL / camera-sample counts (all-visible visibility: the host's ray tracing is not
-// part of libdms). usage: bench_surface_samples [out.csv] [--quick] [--areas]
+// part of libdms). usage: bench_surface_samples [--csv=bench_surface_samples.csv] [--quick]
+// [--areas]   (support/bench_cli.h)
 // --areas: only the cost of the area modes (Monte Carlo, uniform, exact Voronoi).
 #include <chrono>
 #include <ctime>
@@ -20,6 +21,7 @@
 #include <dms/sampling/sample_hierarchy.h>
 #include <dms/sampling/surface_samples.h>
 
+#include "bench_cli.h"
 #include "samples_test_meshes.h"
 
 namespace {
@@ -132,11 +134,12 @@ void BenchAreas(std::ofstream &csv) {
 int main(int argc, char **argv) {
     std::string csvPath = "bench_surface_samples.csv";
     bool quick = false, areasOnly = false;
-    for (int i = 1; i < argc; ++i) {
-        if (std::strcmp(argv[i], "--quick") == 0) quick = true;
-        else if (std::strcmp(argv[i], "--areas") == 0) areasOnly = true;
-        else csvPath = argv[i];
-    }
+    CLI::App app{"Poisson-disk surface samples, sample hierarchy and exact reference: time.",
+                 "bench_surface_samples"};
+    dms_bench::AddCsvOption(app, &csvPath);
+    app.add_flag("--quick", quick, "smaller problems");
+    app.add_flag("--areas", areasOnly, "only the cost of the area modes");
+    if (int rc = dms_bench::ParseCommandLine(app, argc, argv); rc >= 0) return rc;
     if (areasOnly) {
         std::ofstream csv(csvPath);
         csv << "mode,mesh,samples,cpu_seconds\n";

@@ -20,6 +20,7 @@
 //   0.15 0.85 0.6 1 (the floor in front of the sphere, its shadow). --clusters overrides
 //   mrcsclusters; --exact-cache reads the exact crop from F.exr if it exists, else writes it;
 //   --interleaved-only skips the per-sample variant (it costs mrcsclusters rays per sample).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -36,6 +37,8 @@
 #include <dms_pbrt/parser.h>
 #include <dms_pbrt/render.h>
 #include <dms_pbrt/vpls.h>
+
+#include "bench_cli.h"
 
 using namespace dms;
 using namespace dms::pbrt;
@@ -56,36 +59,24 @@ struct Args {
     bool interleavedOnly = false;
 };
 
-Args Parse(int argc, char **argv) {
-    Args a;
-    for (int i = 1; i < argc; ++i) {
-        std::string s = argv[i];
-        auto next = [&]() -> const char * {
-            if (i + 1 >= argc) {
-                std::fprintf(stderr, "bench_whole_image: %s needs a value\n", s.c_str());
-                std::exit(2);
-            }
-            return argv[++i];
-        };
-        if (s == "--spp") a.spp = std::atoi(next());
-        else if (s == "--res") a.res = std::atoi(next());
-        else if (s == "--clusters") a.clusters = std::atoi(next());
-        else if (s == "--exact-cache") a.exactCache = next();
-        else if (s == "--nthreads") a.nthreads = std::atoi(next());
-        else if (s == "--csv") a.csv = next();
-        else if (s == "--no-exact") a.exact = false;
-        else if (s == "--interleaved-only") a.interleavedOnly = true;
-        else if (s == "--crop")
-            for (float &c : a.crop) c = float(std::atof(next()));
-        else if (!s.empty() && s[0] != '-') a.scene = s;
-        else {
-            std::fprintf(stderr, "usage: bench_whole_image [scene.pbrt] [--res N] [--spp N] [--clusters N] "
-                                 "[--crop x0 x1 y0 y1] [--nthreads N] [--csv out.csv] [--no-exact] "
-                                 "[--exact-cache F.exr] [--interleaved-only]\n");
-            std::exit(2);
-        }
-    }
-    return a;
+/// Parses the command line (support/bench_cli.h); returns -1 to go on, else the exit code.
+int Parse(int argc, char **argv, Args *a) {
+    CLI::App app{"Where the time of a whole image goes; the diffuse shading's cost and error.",
+                 "bench_whole_image"};
+    app.add_option("scene", a->scene, "pbrt-v4 scene file")->capture_default_str();
+    app.add_option("--res", a->res, "image resolution")->capture_default_str();
+    app.add_option("--spp", a->spp, "pixel samples")->capture_default_str();
+    app.add_option("--clusters", a->clusters, "MRCS light clusters (0: the scene's)");
+    std::vector<float> crop;
+    app.add_option("--crop", crop, "crop window of the exact shading: x0 x1 y0 y1")->expected(4);
+    dms_bench::AddThreadsOption(app, &a->nthreads);
+    dms_bench::AddCsvOption(app, &a->csv);
+    app.add_flag("!--no-exact", a->exact, "skip the exact diffuse shading");
+    app.add_option("--exact-cache", a->exactCache, "EXR that caches the exact shading");
+    app.add_flag("--interleaved-only", a->interleavedOnly, "only the interleaved MRCS variant");
+    const int rc = dms_bench::ParseCommandLine(app, argc, argv);
+    if (crop.size() == 4) std::copy(crop.begin(), crop.end(), a->crop.begin());
+    return rc;
 }
 
 std::unique_ptr<SubsurfaceIntegrator> MakeIntegrator(const SceneDescription &desc, const std::string &shading) {
@@ -147,7 +138,8 @@ Error CropError(const Image &img, const Image &ref, const Film &crop, const Film
 }  // namespace
 
 int main(int argc, char **argv) {
-    Args args = Parse(argc, argv);
+    Args args;
+    if (int rc = Parse(argc, argv, &args); rc >= 0) return rc;
     SceneDescription desc;
     try {
         desc = ParseSceneFile(args.scene);

@@ -11,6 +11,8 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include <dms/util/random.h>
+
 namespace dms::detail {
 namespace {
 
@@ -93,13 +95,7 @@ class PointGrid {
         uint64_t key = 0;
         uint32_t begin = 0, end = 0;  ///< end == 0: empty (a used slot has end >= 1)
     };
-    static uint64_t Hash(uint64_t x) {
-        x ^= x >> 31;
-        x *= 0x7fb5d329728ea185ull;
-        x ^= x >> 27;
-        x *= 0x81dadef4bc2dd44dull;
-        return x ^ (x >> 33);
-    }
+    static uint64_t Hash(uint64_t x) { return MixBits(x); }
     std::span<const V3> pts_;
     double cell_;
     V3 origin_;

@@ -7,12 +7,7 @@
 #  - checks that the installed programs find their data under <prefix>/share/dms.
 set(prefix "${DMS_WORK_DIR}/prefix")
 file(REMOVE_RECURSE "${DMS_WORK_DIR}")
-function(run)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "failed (${rc}): ${ARGN}")
-  endif()
-endfunction()
+include("${CMAKE_CURRENT_LIST_DIR}/../run_checked.cmake")
 run(${CMAKE_COMMAND} --install "${DMS_BUILD_DIR}" --prefix "${prefix}")
 # CGAL and nlohmann_json made unfindable: the package must need TBB alone.
 run(${CMAKE_COMMAND} -S "${DMS_CONSUMER_SRC}" -B "${DMS_WORK_DIR}/build" -G "${DMS_GENERATOR}"

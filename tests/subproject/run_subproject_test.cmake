@@ -6,12 +6,7 @@
 # (with the Boost headers it includes) and nlohmann_json are header-only build dependencies.
 # The programs must not link anything else (checked with readelf where it exists).
 # Arguments: DMS_SOURCE_DIR, DMS_WORK_DIR, DMS_GENERATOR, optional DMS_LAUNCHER (ccache).
-function(run)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "failed (${rc}): ${ARGN}")
-  endif()
-endfunction()
+include("${CMAKE_CURRENT_LIST_DIR}/../run_checked.cmake")
 set(args -DDMS_SOURCE_DIR=${DMS_SOURCE_DIR} -DCMAKE_BUILD_TYPE=Release -DCGAL_DISABLE_GMP=ON)
 foreach(p embree OpenEXR PNG ZLIB Ceres Eigen3 CLI11 GTest)
   list(APPEND args -DCMAKE_DISABLE_FIND_PACKAGE_${p}=ON)

@@ -39,7 +39,8 @@ dms_add_test(test_geometry SOURCES test_geometry.cpp LIBS dms::dms LABELS core)
 dms_add_test(test_fresnel SOURCES test_fresnel.cpp LIBS dms::dms LABELS core)
 dms_add_test(test_profiles SOURCES test_profiles.cpp LIBS dms::dms dms_internal LABELS core)
 dms_add_test(test_media SOURCES test_media.cpp LIBS dms::dms LABELS core)
-dms_add_test(test_kernel_geometry SOURCES test_kernel_geometry.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_kernel_geometry SOURCES test_kernel_geometry.cpp LIBS dms::dms dms_internal
+             LABELS core)
 # Surface samples, sample hierarchy, exact reference; smooth reconstruction (footprint kernel,
 # Voronoi areas, slab grain).
 dms_add_test(test_surface_samples SOURCES test_surface_samples.cpp LIBS dms::dms TBB::tbb LABELS core)
@@ -197,11 +198,14 @@ set_tests_properties(install_consumer PROPERTIES LABELS "install" TIMEOUT 600)
 # (tests/subproject/run_subproject_test.cmake says what is left: TBB, and CGAL and nlohmann_json
 # as headers). The first run compiles libdms once (~2-5 min on 2 busy cores); the build
 # directory is kept, so later runs are incremental.
-add_test(NAME subproject_build
-  COMMAND ${CMAKE_COMMAND}
-    -DDMS_SOURCE_DIR=${PROJECT_SOURCE_DIR}
-    -DDMS_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/subproject_work
-    -DDMS_GENERATOR=${CMAKE_GENERATOR}
-    -DDMS_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/subproject/run_subproject_test.cmake)
-set_tests_properties(subproject_build PROPERTIES LABELS "install" TIMEOUT 900)
+# Not in the sanitizer suite (it tests the build, and its own build is an ordinary Release one).
+if(NOT DMS_SANITIZE)
+  add_test(NAME subproject_build
+    COMMAND ${CMAKE_COMMAND}
+      -DDMS_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+      -DDMS_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/subproject_work
+      -DDMS_GENERATOR=${CMAKE_GENERATOR}
+      -DDMS_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/subproject/run_subproject_test.cmake)
+  set_tests_properties(subproject_build PROPERTIES LABELS "install" TIMEOUT 900)
+endif()

@@ -15,6 +15,8 @@
 #include <dms/methods/gather_kernel.h>
 #include <dms/diffusion/profile.h>
 
+#include "diffusion/profile_access.h"
+
 using namespace dms;
 
 namespace {
@@ -446,7 +448,8 @@ TEST(KernelGeometry, FloatPathAndPairBoundAtTheEdgesOfTheRange) {
     int64_t checked = 0;
     for (const DiffusionProfile &p : Media()) {
         for (int c = 0; c < 3; ++c) {
-            const double zr = p.DipoleChannel(c).zr, s = p.DipoleChannel(c).sigma_tr;
+            const detail::DipoleChannelD &dc = detail::ProfileAccess::DipoleChannel(p, c);
+            const double zr = dc.zr, s = dc.sigma_tr;
             std::vector<double> lengths{0.0, 1e-7 * zr, 1e-4 * zr, 1e-2 * zr, 0.5 * zr, zr};
             for (double x : {20.0, 39.0, 39.99, 40.01, 41.0, 60.0}) lengths.push_back(zr + x / s);
             for (double len : lengths) {
@@ -469,7 +472,7 @@ TEST(KernelGeometry, FloatPathAndPairBoundAtTheEdgesOfTheRange) {
                         // Float rounding of the direct differences e_r - e_v and of the flux terms:
                         // the allowance the range bound itself adds, ~1e-6 (3 + 2 s |d|) of the
                         // terms' size (each at most the bound over every normal).
-                        const double sk = p.DipoleChannel(k).sigma_tr;
+                        const double sk = detail::ProfileAccess::DipoleChannel(p, k).sigma_tr;
                         // (Values below FLT_MIN round to denormals or 0.)
                         ASSERT_NEAR(kf[k], kd[k],
                                     1e-4 * kd[k] + 1e-6 * (3 + 2 * sk * len) * double(all[k]) + 1.2e-38)

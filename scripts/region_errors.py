@@ -158,5 +158,5 @@ for tp in a.test:
         m = np.vectorize(lambda v: v is not None and str(v) == k)(shapeOf)
         st = img[m].sum(axis=0); sr = ref[m].sum(axis=0)
         mfp = next(v[1] for kk, v in info.items() if str(kk) == k)
-        print(f"  {k:8s} n={m.sum():5d} mfp={mfp or float('nan'):.3f} median thick={np.nanmedian(thick[m]):.2f} mfp lit={100*(vis[m]>0.1).mean():.0f}% rel [{' '.join(f'{100*v:+6.1f}%' for v in st/sr-1)}]")
+        print(f"  {k:8s} n={m.sum():5d} mfp={mfp or float('nan'):.3f} median thick={np.nanmedian(thick[m]):.2f} mfp lit={100*(vis[m]>0.1).mean():.0f}% ref [{' '.join(f'{v:.4f}' for v in sr/m.sum())}] rel [{' '.join(f'{100*v:+6.1f}%' for v in st/sr-1)}]")
 np.save(os.path.splitext(a.ref)[0] + "-labels.npy", labels.astype(str))

@@ -17,8 +17,8 @@ set(DMS_DIFFUSION_HEADERS
   diffusion/fresnel.h diffusion/media.h diffusion/profile.h diffusion/profile_io.h)
 set(DMS_DIFFUSION_SOURCES
   diffusion/fresnel.cpp diffusion/media.cpp diffusion/profile.cpp diffusion/profile_fitted.cpp
-  diffusion/profile_fitted.h diffusion/profile_footprint.cpp diffusion/profile_footprint.h
-  diffusion/profile_io.cpp)
+  diffusion/profile_access.h diffusion/profile_fitted.h diffusion/profile_footprint.cpp
+  diffusion/profile_footprint.h diffusion/profile_io.cpp)
 set(DMS_HEADERS
   arbree.h dms.h dual_matrix.h jensen_buhler.h light_samples.h multiple_scattering.h reference.h
   scene_input.h
@@ -39,33 +39,14 @@ set(DMS_SOURCES
   methods/single_scattering_internal.h
   util/progress_internal.h util/shadow_ray_batch.h)
 
-# A file under src/ or include/dms/ that no list names would silently not be built or installed.
-file(GLOB_RECURSE _dms_on_disk RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" CONFIGURE_DEPENDS
-  "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp" "${CMAKE_CURRENT_SOURCE_DIR}/src/*.h"
-  "${CMAKE_CURRENT_SOURCE_DIR}/include/dms/*.h")
-foreach(f ${_dms_on_disk})
-  if(f MATCHES "^include/dms/(.*)$")
-    set(_lists DMS_DIFFUSION_HEADERS DMS_HEADERS)
-  else()
-    string(REGEX MATCH "^src/(.*)$" _ "${f}")
-    set(_lists DMS_DIFFUSION_SOURCES DMS_SOURCES)
-  endif()
-  set(_name "${CMAKE_MATCH_1}")
-  set(_listed FALSE)
-  foreach(l ${_lists})
-    if(_name IN_LIST ${l})
-      set(_listed TRUE)
-    endif()
-  endforeach()
-  if(NOT _listed)
-    message(FATAL_ERROR "libdms/${f} is in no file list: add it to one of ${_lists} in "
-                        "libdms/CMakeLists.txt")
-  endif()
-endforeach()
 list(TRANSFORM DMS_DIFFUSION_HEADERS PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/include/dms/")
 list(TRANSFORM DMS_DIFFUSION_SOURCES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/src/")
 list(TRANSFORM DMS_HEADERS PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/include/dms/")
 list(TRANSFORM DMS_SOURCES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/src/")
+# A file under src/ or include/dms/ that no list names fails the configuration (it would silently
+# not be built or installed).
+dms_require_listed(DIR "${CMAKE_CURRENT_SOURCE_DIR}" GLOBS src/*.cpp src/*.h include/dms/*.h
+  FILES ${DMS_DIFFUSION_HEADERS} ${DMS_DIFFUSION_SOURCES} ${DMS_HEADERS} ${DMS_SOURCES})
 
 add_library(dms_diffusion ${DMS_DIFFUSION_SOURCES} ${DMS_DIFFUSION_HEADERS})
 add_library(dms::diffusion ALIAS dms_diffusion)
@@ -97,11 +78,20 @@ target_link_libraries(dms PRIVATE TBB::tbb $<BUILD_INTERFACE:CGAL::CGAL> $<BUILD
 set_target_properties(dms PROPERTIES EXPORT_NAME dms OUTPUT_NAME dms
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 
+# White-box tests only (never installed or exported): the internal header-only accessors under
+# src/ (diffusion/profile_access.h: a dipole profile's constants).
+add_library(dms_internal INTERFACE)
+target_include_directories(dms_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(dms_internal INTERFACE dms_diffusion)
+
 # Export headers for shared builds (BUILD_SHARED_LIBS=ON): dms/export.h (DMS_EXPORT) and
 # dms/diffusion/export.h (DMS_DIFFUSION_EXPORT), generated and installed with the headers. Static
 # builds define DMS_STATIC_DEFINE / DMS_DIFFUSION_STATIC_DEFINE for themselves and their
-# consumers (the CMake package and the pkg-config files carry them). Symbols keep the default
-# visibility: the front door (dms.h) is marked; the research API is not yet.
+# consumers (the CMake package and the pkg-config files carry them). A shared build hides every
+# symbol (-fvisibility=hidden, inline functions too) except what the installed headers mark:
+# each non-inline function, and each class with out-of-line or virtual members, carries
+# DMS_EXPORT (dms::dms) or DMS_DIFFUSION_EXPORT (dms::diffusion, whose headers are geometry.h,
+# spectrum.h and diffusion/). Internal code under src/ is not reachable from outside.
 include(GenerateExportHeader)
 generate_export_header(dms BASE_NAME DMS
   EXPORT_FILE_NAME "${CMAKE_CURRENT_BINARY_DIR}/include/dms/export.h")
@@ -110,7 +100,10 @@ generate_export_header(dms_diffusion BASE_NAME DMS_DIFFUSION
 target_include_directories(dms_diffusion PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
 # Installed shared libdms finds libdms_diffusion beside itself.
 set_target_properties(dms PROPERTIES INSTALL_RPATH "$ORIGIN")
-if(NOT BUILD_SHARED_LIBS)
+if(BUILD_SHARED_LIBS)
+  set_target_properties(dms dms_diffusion PROPERTIES
+    CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+else()
   target_compile_definitions(dms PUBLIC DMS_STATIC_DEFINE)
   target_compile_definitions(dms_diffusion PUBLIC DMS_DIFFUSION_STATIC_DEFINE)
   set(DMS_PC_CFLAGS "-DDMS_STATIC_DEFINE" PARENT_SCOPE)

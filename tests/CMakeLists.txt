@@ -37,15 +37,16 @@ endfunction()
 # Geometry, diffusion profiles, Fresnel moments, measured media, the oriented kernel.
 dms_add_test(test_geometry SOURCES test_geometry.cpp LIBS dms::dms LABELS core)
 dms_add_test(test_fresnel SOURCES test_fresnel.cpp LIBS dms::dms LABELS core)
-dms_add_test(test_profiles SOURCES test_profiles.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_profiles SOURCES test_profiles.cpp LIBS dms::dms dms_internal LABELS core)
 dms_add_test(test_media SOURCES test_media.cpp LIBS dms::dms LABELS core)
-dms_add_test(test_kernel_geometry SOURCES test_kernel_geometry.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_kernel_geometry SOURCES test_kernel_geometry.cpp LIBS dms::dms dms_internal
+             LABELS core)
 # Surface samples, sample hierarchy, exact reference; smooth reconstruction (footprint kernel,
 # Voronoi areas, slab grain).
 dms_add_test(test_surface_samples SOURCES test_surface_samples.cpp LIBS dms::dms TBB::tbb LABELS core)
 dms_add_test(test_hierarchy SOURCES test_hierarchy.cpp LIBS dms::dms TBB::tbb LABELS core)
 dms_add_test(test_reference SOURCES test_reference.cpp LIBS dms::dms LABELS core)
-dms_add_test(test_footprint SOURCES test_footprint.cpp LIBS dms::dms LABELS core)
+dms_add_test(test_footprint SOURCES test_footprint.cpp LIBS dms::dms dms_internal LABELS core)
 dms_add_test(test_sample_areas SOURCES test_sample_areas.cpp LIBS dms::dms LABELS core)
 dms_add_test(test_grain SOURCES test_grain.cpp LIBS dms::dms LABELS core)
 # Light clustering: LightSlice / exact irradiance estimators, matrix row-column sampling (TBB
@@ -191,13 +192,20 @@ add_test(NAME install_consumer
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(install_consumer PROPERTIES LABELS "install" TIMEOUT 600)
 
-# ---- the source tree embedded with add_subdirectory needs only the library's dependencies ----
-# Configure only (a few seconds): the host's, the apps' and the tests' packages are disabled, so
-# the configuration fails if any optional part is still on for a subproject.
-add_test(NAME subproject_configure
-  COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/subproject
-    -B ${CMAKE_CURRENT_BINARY_DIR}/subproject_work -G ${CMAKE_GENERATOR}
-    -DDMS_SOURCE_DIR=${PROJECT_SOURCE_DIR}
-    -DCMAKE_DISABLE_FIND_PACKAGE_embree=ON -DCMAKE_DISABLE_FIND_PACKAGE_OpenEXR=ON
-    -DCMAKE_DISABLE_FIND_PACKAGE_Ceres=ON -DCMAKE_DISABLE_FIND_PACKAGE_GTest=ON)
-set_tests_properties(subproject_configure PROPERTIES LABELS "install" TIMEOUT 120)
+# ---- the source tree embedded with add_subdirectory builds with only the library's dependencies ----
+# Configures tests/subproject with the host's, the apps' and the tests' packages unfindable (and
+# CGAL without GMP), builds libdms and two programs in it and runs them
+# (tests/subproject/run_subproject_test.cmake says what is left: TBB, and CGAL and nlohmann_json
+# as headers). The first run compiles libdms once (~2-5 min on 2 busy cores); the build
+# directory is kept, so later runs are incremental.
+# Not in the sanitizer suite (it tests the build, and its own build is an ordinary Release one).
+if(NOT DMS_SANITIZE)
+  add_test(NAME subproject_build
+    COMMAND ${CMAKE_COMMAND}
+      -DDMS_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+      -DDMS_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/subproject_work
+      -DDMS_GENERATOR=${CMAKE_GENERATOR}
+      -DDMS_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/subproject/run_subproject_test.cmake)
+  set_tests_properties(subproject_build PROPERTIES LABELS "install" TIMEOUT 900)
+endif()

@@ -14,8 +14,9 @@
 // Scene: the close-up of bench_dms (icosphere, camera samples on ~2.5% of it, 2000 directional +
 // 1000 omni VPLs, an occluder sphere), at N surface samples (default 1M).
 //
-// usage: bench_pass1_memory [surfaceSamples=1000000] [threads=0] [runs=dms,dmsall,jb]
-//   runs: dms (defaults), dmsall (selective false: every sample gets light, nothing culled;
+// usage: bench_pass1_memory [surfaceSamples=1000000] [threads=0] [runs=dms,dmsmoved,dmsall,jb]
+//   runs: dms (defaults, on a private copy of the set), dmsmoved (defaults, the set handed over:
+//   RenderDualMatrix(..., SurfaceSampleSet &&), as the overload without prebuilt samples does), dmsall (selective false: every sample gets light, nothing culled;
 //   lightclusters 30 so that its irradiance stage stays short - the setup's reduced matrix is
 //   the same rows x L), jb.
 #include <atomic>
@@ -129,7 +130,7 @@ using namespace dms_test;
 int main(int argc, char **argv) {
     const int64_t nSamples = argc > 1 ? std::atoll(argv[1]) : 1000000;
     const int threads = argc > 2 ? std::atoi(argv[2]) : 0;
-    const std::string runs = argc > 3 ? argv[3] : "dms,dmsall,jb";
+    const std::string runs = argc > 3 ? argv[3] : "dms,dmsmoved,dmsall,jb";
     auto wanted = [&](const std::string &r) {
         return ("," + runs + ",").find("," + r + ",") != std::string::npos;
     };
@@ -153,12 +154,25 @@ int main(int argc, char **argv) {
         gPeak.store(base);
         SurfaceSampleSet copy = set;
         SampleHierarchy h = SampleHierarchy::Build(&copy);
-        std::printf("hierarchy (copy + nodes): live %.1f MB (%.2f x), peak while built %.1f MB\n",
+        std::printf("hierarchy (copy + nodes): live %.1f MB (%.2f x), peak while built %.1f MB (%.2f x)\n",
                     Mb(gLive.load() - base), double(gLive.load() - base) / double(sampleBytes),
-                    Mb(gPeak.load() - base));
+                    Mb(gPeak.load() - base), double(gPeak.load() - base) / double(sampleBytes));
+    }
+    {  // The same built in place on the caller's set (the overloads taking the samples over).
+        SurfaceSampleSet own = set;
+        int64_t base = gLive.load();
+        gPeak.store(base);
+        SampleHierarchy h = SampleHierarchy::Build(&own);
+        std::printf("hierarchy in place (nodes + permutation): live %.1f MB (%.2f x), peak while "
+                    "built %.1f MB (%.2f x), %zu nodes of %zu bytes\n",
+                    Mb(gLive.load() - base), double(gLive.load() - base) / double(sampleBytes),
+                    Mb(gPeak.load() - base), double(gPeak.load() - base) / double(sampleBytes),
+                    h.Nodes().size(), sizeof(SampleNode));
     }
 
-    auto measure = [&](const char *who, auto render) {
+    auto measure = [&](const char *who, auto render, SurfaceSampleSet *moved = nullptr) {
+        SurfaceSampleSet own;
+        if (moved) own = set;  // the caller's set, handed over (made before the base)
         StageMemory m;
         m.base = gLive.load();
         m.Begin("hierarchy +");
@@ -166,23 +180,29 @@ int main(int argc, char **argv) {
         c.progress = [&](const char *stage, int64_t done, int64_t total) {
             m.OnProgress(stage, done, total);
         };
-        Result r = render(c);
+        Result r = moved ? render(c, std::move(own)) : render(c, SurfaceSampleSet());
         PrintStages(who, m, sampleBytes);
         std::printf("  irradiance_full %lld of %lld samples, shadow rays %lld\n",
                     (long long)r.stats.counts.irradianceFull,
                     (long long)r.stats.counts.surfaceSamples, (long long)r.stats.counts.shadowRays);
         std::fflush(stdout);
     };
-    if (wanted("dms")) measure("dms (defaults)", [&](const CommonOptions &c) {
+    if (wanted("dms")) measure("dms (defaults)", [&](const CommonOptions &c, SurfaceSampleSet &&) {
         return RenderDualMatrix(scene, c, DualMatrixOptions{}, set);
     });
-    if (wanted("dmsall")) measure("dms selective=false lightclusters=30 (every sample gets light)", [&](const CommonOptions &c) {
+    SurfaceSampleSet handedOver;
+    if (wanted("dmsmoved"))
+        measure("dms (defaults), the sample set handed over (reordered in place, no copy)",
+                [&](const CommonOptions &c, SurfaceSampleSet &&own) {
+                    return RenderDualMatrix(scene, c, DualMatrixOptions{}, std::move(own));
+                }, &handedOver);
+    if (wanted("dmsall")) measure("dms selective=false lightclusters=30 (every sample gets light)", [&](const CommonOptions &c, SurfaceSampleSet &&) {
         DualMatrixOptions o;
         o.selective = false;
         o.lightClusters = 30;
         return RenderDualMatrix(scene, c, o, set);
     });
-    if (wanted("jb")) measure("jb (defaults)", [&](const CommonOptions &c) {
+    if (wanted("jb")) measure("jb (defaults)", [&](const CommonOptions &c, SurfaceSampleSet &&) {
         return RenderJensenBuhler(scene, c, JensenBuhlerOptions{}, set);
     });
     return 0;

@@ -185,6 +185,11 @@ TEST(DualMatrix, DefaultsAreAccurateAndDeterministicAcrossThreads) {
     EXPECT_EQ(a.stats.counts.gatherNodes, b.stats.counts.gatherNodes);
     EXPECT_EQ(a.stats.counts.shadowRays, b.stats.counts.shadowRays);
     EXPECT_LT(Rmse(a.radiance, f.ref) / f.mean, 0.05);
+    // The samples handed over (reordered in place, no private copy): the same result.
+    SurfaceSampleSet own = set;
+    Result m = RenderDualMatrix(scene, c2, o, std::move(own));
+    ASSERT_EQ(m.radiance.size(), a.radiance.size());
+    for (size_t i = 0; i < a.radiance.size(); ++i) ASSERT_EQ(a.radiance[i], m.radiance[i]) << i;
     // Also the whole pipeline including sample generation.
     Result g1 = RenderDualMatrix(scene, c1, o), g2 = RenderDualMatrix(scene, c2, o);
     for (size_t i = 0; i < g1.radiance.size(); ++i) ASSERT_EQ(g1.radiance[i], g2.radiance[i]) << i;

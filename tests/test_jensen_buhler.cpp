@@ -90,6 +90,10 @@ TEST(JensenBuhler, LightSliceDeterministicAcrossThreads) {
     Result b = RenderJensenBuhler(f.scene, Common(2), o, f.set);
     for (size_t i = 0; i < a.radiance.size(); ++i) ASSERT_EQ(a.radiance[i], b.radiance[i]) << i;
     EXPECT_EQ(a.stats.counts.shadowRays, b.stats.counts.shadowRays);
+    // The samples handed over (reordered in place, no private copy): the same result.
+    SurfaceSampleSet own = f.set;
+    Result m = RenderJensenBuhler(f.scene, Common(2), o, std::move(own));
+    for (size_t i = 0; i < a.radiance.size(); ++i) ASSERT_EQ(a.radiance[i], m.radiance[i]) << i;
     EXPECT_LT(Rmse(a.radiance, f.ref) / Mean(f.ref), 0.1);
     EXPECT_GT(a.stats.seconds.irradiance, 0);
     EXPECT_GT(a.stats.seconds.rendering, 0);

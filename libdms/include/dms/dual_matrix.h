@@ -144,8 +144,14 @@ Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
                         const DualMatrixOptions &options);
 
 /// The same on prebuilt surface samples (shared with the other methods for comparisons).
-/// Stats::seconds.surfaceSamples then only counts the hierarchy build.
+/// Stats::seconds.surfaceSamples then only counts the hierarchy build. The hierarchy reorders a
+/// private copy of the samples.
 Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
                         const DualMatrixOptions &options, const SurfaceSampleSet &samples);
+
+/// The same, taking the samples over: the hierarchy reorders them in place, so no second copy
+/// of the sample set exists (the overload without prebuilt samples uses it). Identical results.
+Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
+                        const DualMatrixOptions &options, SurfaceSampleSet &&samples);
 
 }  // namespace dms

@@ -47,8 +47,12 @@ struct JensenBuhlerOptions {
 /// Throws std::invalid_argument on invalid options or input.
 Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,
                           const JensenBuhlerOptions &options);
-/// The same on prebuilt surface samples.
+/// The same on prebuilt surface samples (the hierarchy reorders a private copy of them).
 Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,
                           const JensenBuhlerOptions &options, const SurfaceSampleSet &samples);
+/// The same, taking the samples over (reordered in place, no second copy; the overload without
+/// prebuilt samples uses it). Identical results.
+Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,
+                          const JensenBuhlerOptions &options, SurfaceSampleSet &&samples);
 
 }  // namespace dms

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include <dms/methods/ls_pass.h>
 #include <dms/methods/sc_pass.h>
@@ -48,19 +49,25 @@ bool DualMatrixOptions::IsValid(std::string *why) const {
 Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
                         const DualMatrixOptions &options) {
     return detail::RenderOnOwnSamples(scene, common, options, "RenderDualMatrix",
-                                      [&](const SurfaceSampleSet &samples) {
-                                          return RenderDualMatrix(scene, common, options, samples);
+                                      [&](SurfaceSampleSet &&samples) {
+                                          return RenderDualMatrix(scene, common, options,
+                                                                  std::move(samples));
                                       });
 }
 
-Result RenderDualMatrix(const SceneInput &sceneIn, const CommonOptions &common,
-                        const DualMatrixOptions &options, const SurfaceSampleSet &samples) {
+namespace {
+
+/// Both overloads on prebuilt samples: `owned` (the caller's set, reordered in place) or a copy
+/// of `samples`.
+Result RenderDualMatrixOn(const SceneInput &sceneIn, const CommonOptions &common,
+                          const DualMatrixOptions &options, const SurfaceSampleSet &samples,
+                          SurfaceSampleSet *owned) {
     return detail::RenderOnSamples(sceneIn, common, options, samples, "RenderDualMatrix",
                                    [&](Result &res, const SceneInput &scene) {
         Stats &st = res.stats;
-        // The hierarchy, shared by both passes (a private reordered copy of the samples).
+        // The hierarchy, shared by both passes, over the reordered samples.
         Timer tHier;
-        detail::SamplesAndHierarchy sh(samples);
+        detail::SamplesAndHierarchy sh = detail::SamplesAndHierarchy::Of(samples, owned);
         st.seconds.surfaceSamples = tHier.Seconds();
 
         // Pass 1, Light-to-Surface (Sec. 4.1), then the hierarchy's flux from its irradiance.
@@ -83,6 +90,18 @@ Result RenderDualMatrix(const SceneInput &sceneIn, const CommonOptions &common,
         st.seconds.rendering = tRender.Seconds();
         if (common.progress) common.progress("rendering", 1, 1);
     });
+}
+
+}  // namespace
+
+Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
+                        const DualMatrixOptions &options, const SurfaceSampleSet &samples) {
+    return RenderDualMatrixOn(scene, common, options, samples, nullptr);
+}
+
+Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
+                        const DualMatrixOptions &options, SurfaceSampleSet &&samples) {
+    return RenderDualMatrixOn(scene, common, options, samples, &samples);
 }
 
 }  // namespace dms

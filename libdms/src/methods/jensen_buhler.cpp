@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include <tbb/parallel_for.h>
 
@@ -31,18 +32,23 @@ bool JensenBuhlerOptions::IsValid(std::string *why) const {
 Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,
                         const JensenBuhlerOptions &options) {
     return detail::RenderOnOwnSamples(scene, common, options, "RenderJensenBuhler",
-                                      [&](const SurfaceSampleSet &samples) {
-                                          return RenderJensenBuhler(scene, common, options, samples);
+                                      [&](SurfaceSampleSet &&samples) {
+                                          return RenderJensenBuhler(scene, common, options,
+                                                                    std::move(samples));
                                       });
 }
 
-Result RenderJensenBuhler(const SceneInput &sceneIn, const CommonOptions &common,
-                          const JensenBuhlerOptions &options, const SurfaceSampleSet &samples) {
+namespace {
+
+/// Both overloads on prebuilt samples: `owned` (reordered in place) or a copy of `samples`.
+Result RenderJensenBuhlerOn(const SceneInput &sceneIn, const CommonOptions &common,
+                            const JensenBuhlerOptions &options, const SurfaceSampleSet &samples,
+                            SurfaceSampleSet *owned) {
     return detail::RenderOnSamples(sceneIn, common, options, samples, "RenderJensenBuhler", [&](Result &res, const SceneInput &scene) {
         Stats &st = res.stats;
 
         Timer tHier;
-        detail::SamplesAndHierarchy sh(samples);
+        detail::SamplesAndHierarchy sh = detail::SamplesAndHierarchy::Of(samples, owned);
         const SampleHierarchy &h = sh.hierarchy;
         std::span<const SurfaceSample> ss = sh.set.samples;
         st.seconds.surfaceSamples = tHier.Seconds();
@@ -111,6 +117,18 @@ Result RenderJensenBuhler(const SceneInput &sceneIn, const CommonOptions &common
                                        common.progress);
         st.seconds.rendering = tRender.Seconds();
     });
+}
+
+}  // namespace
+
+Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,
+                          const JensenBuhlerOptions &options, const SurfaceSampleSet &samples) {
+    return RenderJensenBuhlerOn(scene, common, options, samples, nullptr);
+}
+
+Result RenderJensenBuhler(const SceneInput &scene, const CommonOptions &common,
+                          const JensenBuhlerOptions &options, SurfaceSampleSet &&samples) {
+    return RenderJensenBuhlerOn(scene, common, options, samples, &samples);
 }
 
 }  // namespace dms

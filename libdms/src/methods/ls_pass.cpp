@@ -545,7 +545,6 @@ LightToSurfaceResult LightToSurface(const SampleHierarchy &h, const SurfaceSampl
         if (common.progress) common.progress(stage, 1, 1);
     };
     LightToSurfaceResult out;
-    out.irradiance.assign(set.samples.size(), RGB());
 
     // Steps 1-2, camera first: surface clusters, camera clusters, maximal BSSRDF, culling.
     Timer tSc;
@@ -588,8 +587,10 @@ LightToSurfaceResult LightToSurface(const SampleHierarchy &h, const SurfaceSampl
     }
     st->seconds.lsSampling = tLs.Seconds();
 
-    // Step 5: importance and selective reconstruction.
+    // Step 5: importance and selective reconstruction. The irradiance of every sample exists from
+    // here on only (pass 1's peak, the LightSlice setup, does not hold it).
     Timer tIrr;
+    out.irradiance.assign(set.samples.size(), RGB());
     if (clusters.size() > 0) {
         const ClusterImportance imp = ComputeClusterImportance(
             clusters, kept.maxBssrdf, sparse, scene, common.exitNormalization);

@@ -157,12 +157,20 @@ inline std::vector<Slice> GroupIntoSlices(std::span<const Slice> clusters,
     return slices;
 }
 
-/// A private copy of the samples, reordered by the hierarchy built over it.
+/// The samples reordered by the hierarchy built over them: a private copy, or the caller's set
+/// itself, moved in (no second copy of the samples exists then).
 struct SamplesAndHierarchy {
     SurfaceSampleSet set;
     SampleHierarchy hierarchy;
     explicit SamplesAndHierarchy(const SurfaceSampleSet &s) : set(s) {
         hierarchy = SampleHierarchy::Build(&set);
+    }
+    explicit SamplesAndHierarchy(SurfaceSampleSet &&s) : set(std::move(s)) {
+        hierarchy = SampleHierarchy::Build(&set);
+    }
+    /// From `*owned` (moved) if given, else a copy of `view`.
+    static SamplesAndHierarchy Of(const SurfaceSampleSet &view, SurfaceSampleSet *owned) {
+        return owned ? SamplesAndHierarchy(std::move(*owned)) : SamplesAndHierarchy(view);
     }
 };
 
@@ -205,7 +213,8 @@ namespace dms::detail {
 
 /// The body of every entry point that generates its own surface samples: validates the options
 /// and the scene, generates the samples (in the caller's arena), renders on them with
-/// `renderOnSamples(samples)` and folds the sampling stage into the statistics.
+/// `renderOnSamples(std::move(samples))` (a method may take them over) and folds the sampling
+/// stage into the statistics.
 template <class Options, class F>
 Result RenderOnOwnSamples(const SceneInput &scene, const CommonOptions &common,
                           const Options &options, const char *who, F &&renderOnSamples) {
@@ -215,7 +224,7 @@ Result RenderOnOwnSamples(const SceneInput &scene, const CommonOptions &common,
     Stats sampling;
     SurfaceSampleSet samples =
         RunInArena(common, [&] { return GenerateSurfaceSamples(scene, common, &sampling); });
-    Result r = renderOnSamples(samples);
+    Result r = renderOnSamples(std::move(samples));
     r.stats.seconds.surfaceSamples += sampling.seconds.surfaceSamples;
     r.stats.counts.culledObjects = sampling.counts.culledObjects;
     return r;

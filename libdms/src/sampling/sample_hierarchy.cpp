@@ -47,37 +47,81 @@ void Partition(Item *b, Item *e, uint32_t leafSize) {
     }
 }
 
-/// Creates the nodes of range [first, first + count) depth first (same split rule as Partition).
+/// Nodes of the tree over `count` samples (same split rule as Partition and EmitNodes), so that
+/// the node array is allocated once at its exact size.
+size_t CountNodes(uint32_t count, uint32_t leafSize) {
+    if (count <= leafSize) return 1;
+    const uint32_t nl = count / 2;
+    return 1 + CountNodes(nl, leafSize) + CountNodes(count - nl, leafSize);
+}
+
+float LeafConeCos(const SampleNode &node, std::span<const SurfaceSample> s);
+float InnerConeCos(const SampleNode &node, const SampleNode &l, const SampleNode &r);
+Vec3f MeanNormal(const double n[3]);
+
+/// Creates the nodes of range [first, first + count) depth first (same split rule as Partition),
+/// with their area-weighted mean normals and cones; *nsum receives the area-weighted normal sum
+/// of the range. `nodes` must have the capacity for every node (no reallocation: references
+/// to children stay valid).
 uint32_t EmitNodes(const std::vector<SurfaceSample> &s, uint32_t first, uint32_t count,
-                   uint32_t leafSize, std::vector<SampleNode> *nodes) {
+                   uint32_t leafSize, std::vector<SampleNode> *nodes, std::array<double, 3> *nsum) {
     uint32_t me = uint32_t(nodes->size());
     nodes->emplace_back();
     SampleNode node;
     node.first = first;
     node.count = count;
+    std::array<double, 3> &acc = *nsum;
     if (count <= leafSize) {
         double area = 0, cx = 0, cy = 0, cz = 0;
+        acc = {0, 0, 0};
         for (uint32_t i = first; i < first + count; ++i) {
             node.bounds.Extend(s[i].p);
             area += s[i].area;
             cx += double(s[i].area) * s[i].p.x;
             cy += double(s[i].area) * s[i].p.y;
             cz += double(s[i].area) * s[i].p.z;
+            acc[0] += double(s[i].area) * s[i].n.x;
+            acc[1] += double(s[i].area) * s[i].n.y;
+            acc[2] += double(s[i].area) * s[i].n.z;
         }
         node.area = float(area);
         node.p = area > 0 ? Vec3f(float(cx / area), float(cy / area), float(cz / area)) : node.bounds.Centroid();
+        node.n = MeanNormal(acc.data());
+        node.coneCos = LeafConeCos(node, s);
     } else {
         uint32_t nl = count / 2;
-        uint32_t l = EmitNodes(s, first, nl, leafSize, nodes);
-        uint32_t r = EmitNodes(s, first + nl, count - nl, leafSize, nodes);
+        std::array<double, 3> ls, rs;
+        uint32_t l = EmitNodes(s, first, nl, leafSize, nodes, &ls);
+        uint32_t r = EmitNodes(s, first + nl, count - nl, leafSize, nodes, &rs);
         const SampleNode &L = (*nodes)[l], &R = (*nodes)[r];
         node.bounds = Union(L.bounds, R.bounds);
         node.area = L.area + R.area;
         node.p = node.area > 0 ? (L.p * L.area + R.p * R.area) / node.area : node.bounds.Centroid();
         node.right = r;
+        for (int k = 0; k < 3; ++k) acc[k] = ls[k] + rs[k];
+        node.n = MeanNormal(acc.data());
+        node.coneCos = InnerConeCos(node, L, R);
     }
     (*nodes)[me] = node;
     return me;
+}
+
+/// Reorders samples in place so that sample i becomes the old samples[order[i]] (a permutation),
+/// following its cycles: one sample of scratch and one bit per sample instead of a second array.
+void ApplyOrderInPlace(std::vector<SurfaceSample> &s, std::span<const uint32_t> order) {
+    std::vector<bool> done(s.size(), false);
+    for (size_t i = 0; i < s.size(); ++i) {
+        if (done[i] || order[i] == i) continue;
+        const SurfaceSample first = s[i];
+        size_t j = i;
+        while (order[j] != i) {
+            s[j] = s[order[j]];
+            done[j] = true;
+            j = order[j];
+        }
+        s[j] = first;
+        done[j] = true;
+    }
 }
 
 struct Aggregate {
@@ -161,45 +205,30 @@ SampleHierarchy SampleHierarchy::Build(SurfaceSampleSet *set, const SampleHierar
                                             " is not in the range of its object");
     }
     SampleHierarchy h;
-    std::vector<Item> items(s.size());
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, s.size(), 65536), [&](auto r) {
-        for (size_t i = r.begin(); i < r.end(); ++i) items[i] = {s[i].p, uint32_t(i)};
-    });
+    {
+        // The split order, on positions and old indices (16 bytes a sample, freed before the
+        // nodes exist); then the samples are permuted in place.
+        std::vector<Item> items(s.size());
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, s.size(), 65536), [&](auto r) {
+            for (size_t i = r.begin(); i < r.end(); ++i) items[i] = {s[i].p, uint32_t(i)};
+        });
+        for (const ObjectSampleRange &o : set->objects)
+            Partition(items.data() + o.first, items.data() + o.first + o.count, leaf);
+        h.permutation_.resize(s.size());
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, s.size(), 65536), [&](auto r) {
+            for (size_t i = r.begin(); i < r.end(); ++i) h.permutation_[i] = items[i].index;
+        });
+    }
+    ApplyOrderInPlace(s, h.permutation_);
+    size_t nodeCount = 0;
     for (const ObjectSampleRange &o : set->objects)
-        Partition(items.data() + o.first, items.data() + o.first + o.count, leaf);
-    std::vector<SurfaceSample> reordered(s.size());
-    h.permutation_.resize(s.size());
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, s.size(), 65536), [&](auto r) {
-        for (size_t i = r.begin(); i < r.end(); ++i) {
-            reordered[i] = s[items[i].index];
-            h.permutation_[i] = items[i].index;
-        }
-    });
-    s = std::move(reordered);
-    h.nodes_.reserve(s.size() / 2 + set->objects.size());
+        if (o.count > 0) nodeCount += CountNodes(o.count, leaf);
+    h.nodes_.reserve(nodeCount);
     h.roots_.assign(set->objects.size(), kNoNode);
     for (size_t k = 0; k < set->objects.size(); ++k) {
         const ObjectSampleRange &o = set->objects[k];
-        if (o.count > 0) h.roots_[k] = EmitNodes(s, o.first, o.count, leaf, &h.nodes_);
-    }
-    // Area-weighted mean normals, bottom-up (children follow their parent in the array).
-    std::vector<std::array<double, 3>> nsum(h.nodes_.size());
-    for (size_t i = h.nodes_.size(); i-- > 0;) {
-        SampleNode &node = h.nodes_[i];
-        std::array<double, 3> &acc = nsum[i];
-        if (node.IsLeaf()) {
-            acc = {0, 0, 0};
-            for (uint32_t j = node.first; j < node.first + node.count; ++j) {
-                acc[0] += double(s[j].area) * s[j].n.x;
-                acc[1] += double(s[j].area) * s[j].n.y;
-                acc[2] += double(s[j].area) * s[j].n.z;
-            }
-        } else {
-            for (int k = 0; k < 3; ++k) acc[k] = nsum[i + 1][k] + nsum[node.right][k];
-        }
-        node.n = MeanNormal(acc.data());
-        node.coneCos = node.IsLeaf() ? LeafConeCos(node, s)
-                                     : InnerConeCos(node, h.nodes_[i + 1], h.nodes_[node.right]);
+        std::array<double, 3> nsum;
+        if (o.count > 0) h.roots_[k] = EmitNodes(s, o.first, o.count, leaf, &h.nodes_, &nsum);
     }
     return h;
 }

@@ -16,8 +16,11 @@
 // node's estimate with it) with the cone around it that holds the samples' normals (coneCos; the
 // bounds of the oriented kernel use it). Before the first Refit, flux is 0 and P, n area-weighted.
 //
-// Memory: 80 bytes per node, ~0.65 nodes per sample at the default leaf size 4 (~52 bytes per
-// sample), plus 4 bytes per sample for the permutation.
+// Memory: 80 bytes per node, ~0.53 nodes per sample at the default leaf size 4 (524,287 nodes for
+// 989,931 samples: ~42 bytes per sample), plus 4 bytes per sample for the permutation. Build
+// reorders the samples in place (one bit per sample of scratch) and allocates the nodes once at
+// their exact count; its peak is its result (plus 16 bytes per sample for the split order, freed
+// before the nodes are allocated).
 //
 // Thread safety: const methods are safe to call concurrently. Build and Refit run parallel loops
 // in the caller's TBB arena; their results do not depend on the thread count.

@@ -106,8 +106,12 @@ struct DualMatrixOptions {
     /// Pass-1 threshold (see the header comment for the exact form). >= 0. Default 0.005 (the
     /// paper gives no value; bench_closeup: about the error of Jensen-Buhler at maxerror 0.05).
     float epsilon = 0.005f;
-    /// Pass-2 threshold (see the header comment). >= 0. Default 0.005 (as epsilon).
-    float delta = 0.005f;
+    /// Pass-2 threshold (see the header comment). >= 0. Default 0.01: on bench_closeup (bunny)
+    /// pass 2 takes 0.7x the time of 0.005 at the same RMSE/mean at 100k samples (0.394% vs
+    /// 0.391%, LightSlice's error dominates) and 0.707% vs 0.649% at 400k (JB: 0.778%); at 0.02
+    /// the 400k error passes JB's (0.842%), and from there on the error is pass 2's own, a
+    /// systematic underestimate by the node representatives (docs/integrator.md).
+    float delta = 0.01f;
     /// Pass 2 with the oriented kernel: a node the distance-only bound (over every normal) would
     /// refine is first re-bounded with its normal cone and the camera sample's normal
     /// (GatherSettings::normalCones). Off by default: on the bunny close-up at 100k samples it

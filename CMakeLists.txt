@@ -25,6 +25,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(DmsWarnings)
 include(DmsSanitizers)
+include(DmsSourceLists)
 
 # ---- dependencies: each one belongs to the module that needs it ------------------------------
 find_package(TBB CONFIG REQUIRED)
@@ -38,7 +39,9 @@ if(DMS_BUILD_HOST)
 endif()
 if(DMS_BUILD_APPS)
   find_package(Ceres 2.1 CONFIG REQUIRED)
-  find_package(CLI11 2 CONFIG REQUIRED)
+endif()
+if(DMS_BUILD_APPS OR DMS_BUILD_BENCHMARKS)
+  find_package(CLI11 2 CONFIG REQUIRED)  # the apps' and the bench programs' command lines
 endif()
 
 if(DMS_BUILD_TESTS)

@@ -53,12 +53,13 @@
 
 #include <string>
 
+#include <dms/export.h>
 #include <dms/multiple_scattering.h>
 #include <dms/sampling/surface_samples.h>
 
 namespace dms {
 
-struct DualMatrixOptions {
+struct DMS_EXPORT DualMatrixOptions {
     /// Fewest surface clusters of pass 1 (cut of the sample hierarchy). Paper: 4,096 ("makes only
     /// slight difference"). > 0. The count used is
     ///   S = max(surfaceClusters, ceil(N / surfaceClusterSamples)),
@@ -144,18 +145,19 @@ struct DualMatrixOptions {
 /// cameraSamples, shadowRays, gatherNodes (nodes visited plus samples summed in pass 2),
 /// nonfinite. Throws std::invalid_argument on invalid options or input (missing visibility,
 /// camera sample on an unknown object, ...).
-Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
-                        const DualMatrixOptions &options);
+DMS_EXPORT Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
+                                   const DualMatrixOptions &options);
 
 /// The same on prebuilt surface samples (shared with the other methods for comparisons).
 /// Stats::seconds.surfaceSamples then only counts the hierarchy build. The hierarchy reorders a
 /// private copy of the samples.
-Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
-                        const DualMatrixOptions &options, const SurfaceSampleSet &samples);
+DMS_EXPORT Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
+                                   const DualMatrixOptions &options,
+                                   const SurfaceSampleSet &samples);
 
 /// The same, taking the samples over: the hierarchy reorders them in place, so no second copy
 /// of the sample set exists (the overload without prebuilt samples uses it). Identical results.
-Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
-                        const DualMatrixOptions &options, SurfaceSampleSet &&samples);
+DMS_EXPORT Result RenderDualMatrix(const SceneInput &scene, const CommonOptions &common,
+                                   const DualMatrixOptions &options, SurfaceSampleSet &&samples);
 
 }  // namespace dms

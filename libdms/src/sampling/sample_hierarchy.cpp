@@ -214,32 +214,32 @@ SampleHierarchy SampleHierarchy::Build(SurfaceSampleSet *set, const SampleHierar
         });
         for (const ObjectSampleRange &o : set->objects)
             Partition(items.data() + o.first, items.data() + o.first + o.count, leaf);
-        h.permutation_.resize(s.size());
+        h.permutation.resize(s.size());
         tbb::parallel_for(tbb::blocked_range<size_t>(0, s.size(), 65536), [&](auto r) {
-            for (size_t i = r.begin(); i < r.end(); ++i) h.permutation_[i] = items[i].index;
+            for (size_t i = r.begin(); i < r.end(); ++i) h.permutation[i] = items[i].index;
         });
     }
-    ApplyOrderInPlace(s, h.permutation_);
+    ApplyOrderInPlace(s, h.permutation);
     size_t nodeCount = 0;
     for (const ObjectSampleRange &o : set->objects)
         if (o.count > 0) nodeCount += CountNodes(o.count, leaf);
-    h.nodes_.reserve(nodeCount);
-    h.roots_.assign(set->objects.size(), kNoNode);
+    h.nodes.reserve(nodeCount);
+    h.roots.assign(set->objects.size(), kNoNode);
     for (size_t k = 0; k < set->objects.size(); ++k) {
         const ObjectSampleRange &o = set->objects[k];
         std::array<double, 3> nsum;
-        if (o.count > 0) h.roots_[k] = EmitNodes(s, o.first, o.count, leaf, &h.nodes_, &nsum);
+        if (o.count > 0) h.roots[k] = EmitNodes(s, o.first, o.count, leaf, &h.nodes, &nsum);
     }
     return h;
 }
 
 void SampleHierarchy::Refit(std::span<const SurfaceSample> samples, std::span<const RGB> irradiance) {
-    if (samples.size() != permutation_.size() || irradiance.size() != samples.size())
+    if (samples.size() != permutation.size() || irradiance.size() != samples.size())
         throw std::invalid_argument("SampleHierarchy::Refit: " + std::to_string(irradiance.size()) +
                                     " irradiance values for " + std::to_string(samples.size()) +
-                                    " samples; the hierarchy has " + std::to_string(permutation_.size()));
+                                    " samples; the hierarchy has " + std::to_string(permutation.size()));
     auto refit = [&](auto &&self, uint32_t ni) -> Aggregate {
-        SampleNode &node = nodes_[ni];
+        SampleNode &node = nodes[ni];
         Aggregate agg;
         if (node.IsLeaf()) {
             for (uint32_t i = node.first; i < node.first + node.count; ++i) {
@@ -276,13 +276,13 @@ void SampleHierarchy::Refit(std::span<const SurfaceSample> samples, std::span<co
             node.p = node.bounds.Centroid();
         node.n = MeanNormal(agg.w > 0 ? agg.wn : agg.an);
         node.coneCos = node.IsLeaf() ? LeafConeCos(node, samples)
-                                     : InnerConeCos(node, nodes_[ni + 1], nodes_[node.right]);
+                                     : InnerConeCos(node, nodes[ni + 1], nodes[node.right]);
         return agg;
     };
-    std::vector<uint32_t> roots;
-    for (uint32_t r : roots_)
-        if (r != kNoNode) roots.push_back(r);
-    tbb::parallel_for(size_t(0), roots.size(), [&](size_t i) { refit(refit, roots[i]); });
+    std::vector<uint32_t> liveRoots;
+    for (uint32_t r : roots)
+        if (r != kNoNode) liveRoots.push_back(r);
+    tbb::parallel_for(size_t(0), liveRoots.size(), [&](size_t i) { refit(refit, liveRoots[i]); });
 }
 
 std::vector<uint32_t> SampleHierarchy::SurfaceClusters(int count) const {
@@ -295,17 +295,17 @@ std::vector<uint32_t> SampleHierarchy::SurfaceClusters(int count) const {
     };
     std::priority_queue<Entry> queue;
     std::vector<uint32_t> cut;
-    for (uint32_t r : roots_)
-        if (r != kNoNode) queue.push({nodes_[r].Extent(), r});
+    for (uint32_t r : roots)
+        if (r != kNoNode) queue.push({nodes[r].Extent(), r});
     while (!queue.empty() && queue.size() + cut.size() < size_t(std::max(count, 0))) {
         Entry e = queue.top();
         queue.pop();
-        if (nodes_[e.node].IsLeaf()) {
+        if (nodes[e.node].IsLeaf()) {
             cut.push_back(e.node);
             continue;
         }
-        queue.push({nodes_[e.node + 1].Extent(), e.node + 1});
-        queue.push({nodes_[nodes_[e.node].right].Extent(), nodes_[e.node].right});
+        queue.push({nodes[e.node + 1].Extent(), e.node + 1});
+        queue.push({nodes[nodes[e.node].right].Extent(), nodes[e.node].right});
     }
     while (!queue.empty()) {
         cut.push_back(queue.top().node);

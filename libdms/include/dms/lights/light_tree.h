@@ -28,6 +28,7 @@
 #include <span>
 #include <vector>
 
+#include <dms/export.h>
 #include <dms/geometry.h>
 #include <dms/light_samples.h>
 #include <dms/spectrum.h>
@@ -44,21 +45,21 @@ struct DirectionCone {
 /// The cone of a set of unit directions: axis = normalised mean (any direction, halfAngle = pi,
 /// if the mean nearly vanishes), halfAngle = the largest angle to the axis, rounded up slightly.
 /// An empty set gives {+z, 0}.
-DirectionCone ConeOfDirections(std::span<const Vec3f> directions);
+DMS_EXPORT DirectionCone ConeOfDirections(std::span<const Vec3f> directions);
 
 /// The smallest cone (up to rounding, halfAngle rounded up) containing both cones.
-DirectionCone ConeUnion(const DirectionCone &a, const DirectionCone &b);
+DMS_EXPORT DirectionCone ConeUnion(const DirectionCone &a, const DirectionCone &b);
 
 /// Lower bound (radians, in [0, pi]) of the angle between any direction of `cone` and any non-zero
 /// vector of the box `vectors`; 0 if the box contains the origin. Lightcuts' box-cosine trick: the
 /// box is re-bounded in a frame whose z axis is the cone axis.
-float MinAngle(const DirectionCone &cone, const Bounds3f &vectors);
+DMS_EXPORT float MinAngle(const DirectionCone &cone, const Bounds3f &vectors);
 
 /// Upper bound of max(0, cos angle(d, v)) over d in `cone`, v != 0 in `vectors`.
-float CosineUpperBound(const DirectionCone &cone, const Bounds3f &vectors);
+DMS_EXPORT float CosineUpperBound(const DirectionCone &cone, const Bounds3f &vectors);
 
 /// Upper bound of max(0, Dot(a_i, b_j)) over unit directions a_i in `a` and b_j in `b`.
-float CosineUpperBound(const DirectionCone &a, const DirectionCone &b);
+DMS_EXPORT float CosineUpperBound(const DirectionCone &a, const DirectionCone &b);
 
 /// Box of the vectors a - b for a in `a`, b in `b` (the Minkowski difference).
 inline Bounds3f DifferenceBox(const Bounds3f &a, const Bounds3f &b) {
@@ -80,7 +81,7 @@ struct LightNode {
     bool IsLeaf() const { return right == 0; }
 };
 
-class LightTree {
+class DMS_EXPORT LightTree {
   public:
     LightTree() = default;
 
@@ -89,19 +90,19 @@ class LightTree {
     /// 2^31 or more lights.
     static LightTree Build(std::span<const Vpl> lights, uint64_t seed);
 
-    std::span<const LightNode> Nodes() const { return nodes_; }
-    const LightNode &Node(uint32_t i) const { return nodes_[i]; }
+    std::span<const LightNode> Nodes() const { return nodes; }
+    const LightNode &Node(uint32_t i) const { return nodes[i]; }
     uint32_t LeftChild(uint32_t i) const { return i + 1; }
-    uint32_t RightChild(uint32_t i) const { return nodes_[i].right; }
+    uint32_t RightChild(uint32_t i) const { return nodes[i].right; }
     /// Roots of the non-empty per-type trees, in VplType order (empty if there are no lights).
-    std::span<const uint32_t> Roots() const { return roots_; }
+    std::span<const uint32_t> Roots() const { return roots; }
     /// VPL indices (into the span given to Build); node i covers Order()[first, first + count).
-    std::span<const uint32_t> Order() const { return order_; }
+    std::span<const uint32_t> Order() const { return order; }
 
   private:
-    std::vector<LightNode> nodes_;
-    std::vector<uint32_t> roots_;
-    std::vector<uint32_t> order_;
+    std::vector<LightNode> nodes;
+    std::vector<uint32_t> roots;
+    std::vector<uint32_t> order;
 };
 
 /// Upper bound, over every light l of `node` and every receiver point p in `receivers` with unit
@@ -112,7 +113,7 @@ class LightTree {
 /// cosines by the cone/box bounds above. The Fresnel entry factor is <= 1 and not included. No
 /// visibility (Arbree et al. 2008 / lightcuts). +infinity for point lights whose box touches the
 /// receiver box when clamp2 == 0. Rounded up by a relative 1e-4 against float error.
-float IrradianceFactorUpperBound(const LightNode &node, const Bounds3f &receivers,
-                                 const DirectionCone &normals, float clampDistance2);
+DMS_EXPORT float IrradianceFactorUpperBound(const LightNode &node, const Bounds3f &receivers,
+                                            const DirectionCone &normals, float clampDistance2);
 
 }  // namespace dms

@@ -6,12 +6,14 @@ set(DMS_PBRT_SOURCES
   beam_diffusion.cpp build_info.cpp camera.cpp color.cpp embree_scene.cpp envmap.cpp filter.cpp
   host_rng.h host_scene.cpp image.cpp image_exr.cpp image_hdr.cpp image_internal.h image_png.cpp
   integrator.cpp lights.cpp materials.cpp paramdict.cpp parser.cpp ply.cpp progress.cpp render.cpp
-  render_job.cpp sampling.cpp shapes.cpp textures.cpp tokenizer.cpp transform.cpp vpls.cpp)
+  render_job.cpp sampling.cpp shapes.cpp textures.cpp tokenizer.cpp transform.cpp vpls.cpp
+  caustics.cpp)
 set(DMS_PBRT_HEADERS
   beam_diffusion.h build_info.h camera.h color.h embree_scene.h envmap.h file_loc.h filter.h
   host_scene.h image.h integrator.h lights.h materials.h paramdict.h parser.h ply.h progress.h
   render.h render_job.h sampling.h scene_description.h shapes.h textures.h tokenizer.h transform.h
-  vpls.h)
+  vpls.h
+  caustics.h)
 list(TRANSFORM DMS_PBRT_SOURCES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/src/")
 list(TRANSFORM DMS_PBRT_HEADERS PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/include/dms_pbrt/")
 dms_require_listed(DIR "${CMAKE_CURRENT_SOURCE_DIR}"

@@ -18,6 +18,7 @@ enum class RngStream : uint64_t {
     EnvVpl = 0x486f7374'0002ull,
     AreaVpl = 0x486f7374'0003ull,
     Photon = 0x486f7374'0004ull,
+    CausticPhoton = 0x486f7374'0005ull,
 };
 
 /// The generator of item `item` of stream `stream`.

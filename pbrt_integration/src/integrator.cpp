@@ -118,17 +118,20 @@ const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
         "lightclusters", "epsilon", "delta", "relativethresholds", "selective", "exactlights",
         "maxerror", "slices", "relerror", "maxcut", "cachesize", "sparsedensity", "cullfraction",
         "lightslicesamples", "lightslicereps", "thresholdfloor", "footprintkernel",
-        "sampleareas", "transmission", "normalcones", "surfaceclustersamples"};
+        "sampleareas", "transmission", "normalcones", "surfaceclustersamples",
+        "caustics", "causticphotons", "causticknn", "causticradius"};
     return names;
 }
 
 std::string SubsurfaceIntegrator::ParameterType(const std::string &name) {
     static const std::set<std::string> floats = {"vplclamp", "sampleradius", "radiuspermfp",
                                                  "epsilon", "delta", "maxerror", "relerror",
-                                                 "sparsedensity", "cullfraction", "thresholdfloor"};
+                                                 "sparsedensity", "cullfraction", "thresholdfloor",
+                                                 "causticradius"};
     static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights",
                                                 "singlescattering", "translucentlight",
-                                                "footprintkernel", "transmission", "normalcones"};
+                                                "footprintkernel", "transmission", "normalcones",
+                                                "caustics"};
     static const std::set<std::string> strings = {"envsampling", "exitnormalization", "kernel",
                                                   "diffuseshading", "sampleareas"};
     const auto &names = ParameterNames();
@@ -167,6 +170,7 @@ std::unique_ptr<SubsurfaceIntegrator> SubsurfaceIntegrator::Create(
                                          "pbrt-v4's: \"volpath\", \"path\", \"bdpt\", ...)");
     if (!pbrtNote.empty() && warnings) warnings->push_back(pbrtNote);
     s.vpl = VplOptionsFromParameters(p);
+    s.caustics = CausticOptionsFromParameters(p);
     ReadCommon(p, &s);
     // Every method's parameters are read, so that a scene written for one method renders with
     // another (--method); only names no method knows are reported.
@@ -182,6 +186,7 @@ std::unique_ptr<SubsurfaceIntegrator> SubsurfaceIntegrator::Create(
     Validate(s.jensenBuhler, p, entity.loc);
     Validate(s.arbree, p, entity.loc);
     Validate(s.vpl, p, entity.loc);
+    Validate(s.caustics, p, entity.loc);
     return std::make_unique<SubsurfaceIntegrator>(std::move(s));
 }
 
@@ -210,6 +215,12 @@ IntegratorStats SubsurfaceIntegrator::Render(HostScene &scene, const RenderSetti
     stats.vpls = int64_t(vpls.vpls.size());
     stats.vplCounts = vpls.counts;
     stats.clampDistance = vpls.clampDistance;
+    CausticOptions causticOptions = settings_.caustics;
+    causticOptions.seed = render.seed;
+    const CausticMap caustics = CausticMap::Build(scene, causticOptions);
+    stats.causticPhotons = int64_t(caustics.Size());
+    stats.causticPaths = caustics.paths;
+    stats.causticSeconds = caustics.seconds;
 
     CommonOptions common = settings_.common;
     common.seed = render.seed;
@@ -229,6 +240,7 @@ IntegratorStats SubsurfaceIntegrator::Render(HostScene &scene, const RenderSetti
     DiffuseShadingFn diffuse;
     RenderSettings rs = render;
     rs.transmission = settings_.transmission;
+    rs.caustics = caustics.Empty() ? nullptr : &caustics;
     if (settings_.mrcsDiffuse) {
         diffuse = MrcsDiffuseShading(scene, vpls.vpls, vpls.clampDistance, settings_.mrcs,
                                      settings_.mrcsInterleaved);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <numbers>
 #include <stdexcept>
 
 #include <tbb/blocked_range.h>
@@ -14,6 +15,7 @@
 
 #include <dms/diffusion/fresnel.h>
 #include <dms/util/timer.h>
+#include <dms_pbrt/caustics.h>
 #include <dms_pbrt/sampling.h>
 
 #include "host_rng.h"
@@ -85,8 +87,14 @@ ShadingPoint DiffusePoint(const SurfaceHit &hit, Vec3f wo, RGB rho) {
     return ShadingPoint{OffsetRayOrigin(hit.p, hit.pError, hit.ng, wo), FaceForward(hit.ns, wo), rho};
 }
 
+/// The caustic photon map's radiance at a diffuse hit seen along -wo (reflectance rho).
+RGB CausticRadiance(const CausticMap *cm, const SurfaceHit &hit, Vec3f wo, RGB rho) {
+    if (!cm || cm->Empty()) return RGB();
+    return rho * cm->Irradiance(hit.p, FaceForward(hit.ng, wo)) * (1 / std::numbers::pi_v<float>);
+}
+
 void ShadeMirror(const HostScene &scene, const Ray &ray, const SurfaceHit *hit, float w,
-                 RGB tint, PixelWork *pw) {
+                 RGB tint, const CausticMap *cm, PixelWork *pw) {
     if (!hit) {
         pw->direct += scene.Lights().EscapedRadiance(ray.d) * tint * w;
         return;
@@ -97,7 +105,9 @@ void ShadeMirror(const HostScene &scene, const Ray &ray, const SurfaceHit *hit, 
     const Material &m = scene.MaterialOf(*hit);
     if (m.kind != MaterialKind::Diffuse) return;
     RGB rho = scene.Reflectance(*hit) * tint;  // textures evaluated at the hit
-    if (!IsBlack(rho)) pw->points.push_back({DiffusePoint(*hit, wo, rho), w});
+    if (IsBlack(rho)) return;
+    pw->points.push_back({DiffusePoint(*hit, wo, rho), w});
+    pw->direct += CausticRadiance(cm, *hit, wo, rho) * w;
 }
 
 /// Transmittances below this (max over the channels) continue by Russian roulette.
@@ -221,7 +231,7 @@ void ShadeSubsurfaceHit(const HostScene &scene, const SurfaceHit &hit, Vec3f wo,
 }
 
 void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, bool transmission,
-                RayScratch *eye, RayScratch *mirror, RayScratch *inside, RayScratch *nextMirror,
+                const CausticMap *cm, RayScratch *eye, RayScratch *mirror, RayScratch *inside, RayScratch *nextMirror,
                 RayScratch *nextInside, PixelWork *pw) {
     const Film &film = scene.GetFilm();
     Rng rng = HostRng(seed, RngStream::Pixel, uint64_t(y) * uint64_t(film.FullWidth()) + uint64_t(x));
@@ -242,7 +252,10 @@ void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, bo
         const Material &m = scene.MaterialOf(hit);
         if (m.kind == MaterialKind::Diffuse) {
             RGB rho = scene.Reflectance(hit);  // textures evaluated at the hit
-            if (!IsBlack(rho)) pw->points.push_back({DiffusePoint(hit, wo, rho), invSpp});
+            if (!IsBlack(rho)) {
+                pw->points.push_back({DiffusePoint(hit, wo, rho), invSpp});
+                pw->direct += CausticRadiance(cm, hit, wo, rho) * invSpp;
+            }
             continue;
         }
         if (m.kind == MaterialKind::Subsurface)
@@ -269,7 +282,7 @@ void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, bo
             mirror->Trace(scene);
             for (size_t k = 0; k < mirror->rays.size(); ++k) {
                 const SurfaceHit *h = mirror->found[k] ? &mirror->hits[k] : nullptr;
-                ShadeMirror(scene, mirror->rays[k], h, mirror->weights[k], mirror->tints[k], pw);
+                ShadeMirror(scene, mirror->rays[k], h, mirror->weights[k], mirror->tints[k], cm, pw);
                 if (!h || mirror->depths[k] >= kMaxSpecularDepth) continue;
                 const Material &hm = scene.MaterialOf(*h);
                 if (hm.kind == MaterialKind::Subsurface)
@@ -412,8 +425,8 @@ RenderOutput RenderImage(const HostScene &scene, std::span<const Vpl> vpls, floa
                 RayScratch eye, mirror, inside, nextMirror, nextInside;
                 for (size_t i = r.begin(); i < r.end(); ++i) {
                     int x = film.x0 + int(i % size_t(W)), y = film.y0 + band + int(i / size_t(W));
-                    ShadePixel(scene, x, y, spp, settings.seed, settings.transmission, &eye, &mirror,
-                               &inside, &nextMirror, &nextInside, &work[i]);
+                    ShadePixel(scene, x, y, spp, settings.seed, settings.transmission, settings.caustics,
+                               &eye, &mirror, &inside, &nextMirror, &nextInside, &work[i]);
                 }
             });
             DiffuseBand d = GatherBand(work, size_t(band) * size_t(W), spp, &out, &cameraSamples,

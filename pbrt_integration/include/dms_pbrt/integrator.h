@@ -30,6 +30,7 @@
 #include <dms/jensen_buhler.h>
 #include <dms/multiple_scattering.h>
 #include <dms/lights/row_column_sampling.h>
+#include <dms_pbrt/caustics.h>
 #include <dms_pbrt/host_scene.h>
 #include <dms_pbrt/render.h>
 #include <dms_pbrt/scene_description.h>
@@ -50,6 +51,7 @@ struct IntegratorSettings {
     JensenBuhlerOptions jensenBuhler;
     ArbreeOptions arbree;
     VplOptions vpl;
+    CausticOptions caustics;  ///< the caustic photon map (caustics.h)
     bool mrcsDiffuse = true;  ///< shade non-translucent surfaces with MRCS (else every VPL)
     bool mrcsInterleaved = true;  ///< MRCS clusters shared by a pixel's samples (else per sample)
     bool transmission = true;  ///< "transmission": RenderSettings::transmission
@@ -62,6 +64,9 @@ struct IntegratorStats {
     VplSet::Counts vplCounts;
     int64_t vpls = 0;
     double vplSeconds = 0;
+    int64_t causticPhotons = 0;  ///< photons stored in the caustic map
+    int64_t causticPaths = 0;    ///< caustic photon paths traced
+    double causticSeconds = 0;
     float clampDistance = 0;  ///< absolute VPL distance clamp used, scene units
     RenderOutput render;     ///< image, counters and seconds of the image loop
     int64_t shadowRays = 0;  ///< all occlusion queries (libdms + diffuse shading)

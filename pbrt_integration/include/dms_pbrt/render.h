@@ -47,6 +47,8 @@
 
 namespace dms::pbrt {
 
+class CausticMap;
+
 /// Multiple-scattering radiance of each camera sample (W/m^2/sr, RGB), one result per input.
 using MultipleScatteringFn = std::function<std::vector<RGB>(std::span<const CameraSample>)>;
 /// Outgoing radiance of each diffuse shading point (reflectance/pi * irradiance), one per input;
@@ -75,6 +77,9 @@ struct RenderSettings {
                         ///< the callbacks included)
     int bandRows = 16;  ///< image rows per diffuse-shading call (bounds memory)
     bool transmission = true;  ///< unscattered light through translucent objects (see above)
+    /// Optional caustic photon map (caustics.h): its estimate rho / pi E is added at every
+    /// diffuse hit of the eye rays and of their specular chain. Not owned; null: none.
+    const CausticMap *caustics = nullptr;
     ProgressCallback progress;  ///< optional: ("rendering", rows done, rows)
     bool IsValid(std::string *why) const;
 };

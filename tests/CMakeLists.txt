@@ -80,6 +80,7 @@ if(TARGET dms_pbrt)
   dms_add_test(test_embree SOURCES test_embree.cpp LIBS dms::pbrt LABELS host TIMEOUT 120)
   dms_add_test(test_lights SOURCES test_lights.cpp LIBS dms::pbrt LABELS host TIMEOUT 120)
   dms_add_test(test_vpls SOURCES test_vpls.cpp LIBS dms::pbrt LABELS host TIMEOUT 120)
+  dms_add_test(test_caustics SOURCES test_caustics.cpp LIBS dms::pbrt LABELS host TIMEOUT 120)
   dms_add_test(test_render SOURCES test_render.cpp LIBS dms::pbrt LABELS host TIMEOUT 120)
   # Image I/O (decoded with libpng and OpenEXR themselves), environment maps, sampling warps.
   dms_add_test(test_images SOURCES test_images.cpp LIBS dms::pbrt PNG::PNG OpenEXR::OpenEXR

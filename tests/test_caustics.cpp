@@ -170,6 +170,7 @@ TEST(Caustics, OptionOffRendersWithoutTheMapAndOnBrightensTheFloor) {
         VplOptions vo = integ->Settings().vpl;
         vo.exitNormalization = integ->Settings().common.exitNormalization;
         vo.kernelGeometry = integ->Settings().common.kernelGeometry;
+        vo.specularBranches = false;  // the photon paths of before
         VplSet v = GenerateVpls(*scene, vo);
         RenderSettings plain;
         plain.nthreads = 2;
@@ -191,5 +192,46 @@ TEST(Caustics, OptionOffRendersWithoutTheMapAndOnBrightensTheFloor) {
         sumOn += onImage.pixels[i].g;
     }
     EXPECT_GT(sumOn, sumOff * 2);
-    EXPECT_NEAR(sumOnPlain, sumOff, 1e-6 * sumOff);  // the VPLs do not depend on the option
+    EXPECT_NEAR(sumOnPlain, sumOff, 1e-6 * sumOff);  // the scene and the old VPLs are the same
+}
+
+TEST(Caustics, SpecularBranchesOfPhotonPathsCarryTheMirroredPowerAsVpls) {
+    // The ceiling of the first test: with specular branches the photon paths add, on top of the
+    // VPLs of the paths without them (the same ones), the floor's VPLs of the Fresnel-reflected
+    // light: with vpldepth 2 (light -> ceiling -> floor) their power is rho times the mirrored
+    // flux that lands on the floor, the integral of the first test.
+    const float I = 10, eta = 1.33f, rho = 0.5f;
+    auto s = Build(std::string("LightSource \"point\" \"rgb I\" [10 10 10] \"point3 from\" [0 1 0]\n") + kFloor +
+                   "AttributeBegin\n" + Absorbing(400, eta) + Box({-8, 2, -8}, {8, 2.5f, 8}) + "AttributeEnd\n");
+    VplOptions o;
+    o.envVpls = 0;
+    o.areaVpls = 0;
+    o.indirectVpls = 100000;
+    o.maxDepth = 2;
+    o.translucentHits = 0;
+    VplSet off = GenerateVpls(*s, o);
+    o.specularBranches = true;
+    VplSet on = GenerateVpls(*s, o);
+    EXPECT_EQ(off.counts.specularBranch, 0);
+    ASSERT_GT(on.counts.specularBranch, 1000);
+    EXPECT_EQ(on.vpls.size(), off.vpls.size() + size_t(on.counts.specularBranch));
+    EXPECT_EQ(on.counts.photonPaths, off.counts.photonPaths);
+    auto power = [](const VplSet &v) {
+        double p = 0;
+        for (const Vpl &x : v.vpls)
+            if (x.type == VplType::Oriented) p += VplPower(x).g;
+        return p;
+    };
+    double expect = 0;
+    const int n = 400;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            double x = -8 + 16 * (i + 0.5) / n, z = -8 + 16 * (j + 0.5) / n, d2 = x * x + z * z + 1;
+            double c = 1 / std::sqrt(d2);
+            if (std::abs(3 * x) > 10 || std::abs(3 * z) > 10) continue;
+            expect += I * FrDielectric(c, eta) * c / d2 * (16.0 / n) * (16.0 / n);
+        }
+    const double added = power(on) - power(off);
+    // ~ on.counts.specularBranch (~2800) equal-weight VPLs: a relative error of 1/sqrt(count), ~2%.
+    EXPECT_NEAR(added / (rho * expect), 1, 0.06) << on.counts.specularBranch;
 }

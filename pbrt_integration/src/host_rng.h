@@ -19,6 +19,7 @@ enum class RngStream : uint64_t {
     AreaVpl = 0x486f7374'0003ull,
     Photon = 0x486f7374'0004ull,
     CausticPhoton = 0x486f7374'0005ull,
+    PhotonBranch = 0x486f7374'0006ull,
 };
 
 /// The generator of item `item` of stream `stream`.

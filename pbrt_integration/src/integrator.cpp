@@ -119,7 +119,7 @@ const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
         "maxerror", "slices", "relerror", "maxcut", "cachesize", "sparsedensity", "cullfraction",
         "lightslicesamples", "lightslicereps", "thresholdfloor", "footprintkernel",
         "sampleareas", "transmission", "normalcones", "surfaceclustersamples",
-        "caustics", "causticphotons", "causticknn", "causticradius"};
+        "caustics", "causticphotons", "causticknn", "causticradius", "specularvpls"};
     return names;
 }
 
@@ -131,7 +131,7 @@ std::string SubsurfaceIntegrator::ParameterType(const std::string &name) {
     static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights",
                                                 "singlescattering", "translucentlight",
                                                 "footprintkernel", "transmission", "normalcones",
-                                                "caustics"};
+                                                "caustics", "specularvpls"};
     static const std::set<std::string> strings = {"envsampling", "exitnormalization", "kernel",
                                                   "diffuseshading", "sampleareas"};
     const auto &names = ParameterNames();
@@ -210,6 +210,7 @@ IntegratorStats SubsurfaceIntegrator::Render(HostScene &scene, const RenderSetti
     vplOptions.seed = render.seed;
     vplOptions.exitNormalization = settings_.common.exitNormalization;
     vplOptions.kernelGeometry = settings_.common.kernelGeometry;
+    vplOptions.specularBranches = settings_.vpl.specularBranches && settings_.caustics.enabled;
     VplSet vpls = GenerateVpls(scene, vplOptions);
     stats.vplSeconds = timer.Seconds();
     stats.vpls = int64_t(vpls.vpls.size());

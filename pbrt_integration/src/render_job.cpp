@@ -150,6 +150,7 @@ nlohmann::json StatsJson(const IntegratorSettings &s, const HostScene &scene, in
                    {"translucent_vpls", st.vplCounts.translucent},
                    {"translucent_hits", st.vplCounts.translucentHits},
                    {"photon_paths", st.vplCounts.photonPaths},
+                   {"specular_branch_vpls", st.vplCounts.specularBranch},
                    {"caustic_photons", st.causticPhotons},
                    {"caustic_paths", st.causticPaths},
                    {"surface_samples", d.counts.surfaceSamples},

@@ -140,6 +140,7 @@ struct TranslucentContext {
     /// The media with the render's kernel geometry (VplOptions::kernelGeometry), indexed alike:
     /// the exits are weighted with the kernel the gathers use.
     std::vector<DiffusionProfile> kernels;
+    bool specular = false;  ///< VplOptions::specularBranches
 };
 
 /// A sampled diffusion exit of a photon that arrived at a translucent surface.
@@ -241,29 +242,111 @@ struct PathCounts {
     int hits = 0;    ///< translucent hits that stored exits
 };
 
-/// Traces one photon path; appends unnormalised VPLs (intensity alpha * rho / pi, or the
-/// translucent exits') to `out` and, per VPL, whether it is a translucent exit to `isExit`.
-PathCounts TracePhotonPath(const HostScene &scene, const std::vector<float> &lum, int maxDepth,
-                           const TranslucentContext &tc, Rng &rng, std::vector<Vpl> *out,
-                           std::vector<uint8_t> *isExit) {
-    PathCounts counts;
-    Photon ph = EmitPhoton(scene.Lights(), lum, scene.SceneCenter(), scene.SceneRadius(), rng);
-    if (!ph.valid) return counts;
-    Ray ray = ph.ray;
-    RGB alpha = ph.alpha;
-    for (int depth = 0; depth < maxDepth; ++depth) {
+/// A specular branch of a photon path waiting to be traced (vpls.h, "caustics").
+struct PendingBranch {
+    Ray ray;
+    RGB alpha;
+    int depth;
+};
+
+Vec3f Reflect(Vec3f d, Vec3f n) { return d - n * (2 * Dot(d, n)); }
+
+/// Specular events of one branch's refracted part inside an object (internal reflections).
+constexpr int kMaxInternal = 8;
+/// The reflected branch is spawned with probability min(1, kBranchBoost F), weight F / that:
+/// more, dimmer branch VPLs than with probability F (one full-weight VPL near a surface was a
+/// visible blotch on the benchmark scene "massive").
+constexpr float kBranchBoost = 4;
+
+/// The specular branches of a photon arriving along `d` at translucent `hit` (vpls.h): the
+/// Fresnel reflection with probability F (weight alpha), the unscattered transmission with
+/// probability 1 - F (weight alpha exp(-sigma_t T) / p by roulette on the transmittance, the
+/// exit Fresnel and internal reflections by their probabilities). Every choice draws from
+/// `brng`, the path's branch generator, never from the path's own.
+void SpawnSpecularBranches(const HostScene &scene, const SurfaceHit &hit, Vec3f d, RGB alpha, int depth,
+                           Rng &brng, std::vector<PendingBranch> *pending) {
+    const Material &m = scene.MaterialOf(hit);
+    const int obj = scene.ObjectIndex(hit);
+    if (obj < 0) return;
+    const DiffusionProfile &prof = scene.Media()[size_t(m.medium)];
+    const float eta = prof.Eta();
+    const Vec3f wo = -d;
+    const Vec3f n = Dot(hit.ns, wo) > 0 ? hit.ns : -hit.ns;
+    const Vec3f ngO = Dot(hit.ng, wo) > 0 ? hit.ng : -hit.ng;
+    const float cosO = std::min(Dot(n, wo), 1.f);
+    if (!(cosO > 0)) return;
+    const float F = float(FrDielectric(double(cosO), double(eta)));
+    const float qr = std::min(1.f, kBranchBoost * F);
+    if (qr > 0 && brng.UniformFloat() < qr) {
+        const Vec3f r = Normalize(Reflect(d, n));
+        if (Dot(ngO, r) > 0)
+            pending->push_back(
+                {Ray{OffsetRayOrigin(hit.p, hit.pError, ngO, r), r, 0.f, INFINITY}, alpha * (F / qr), depth + 1});
+    }
+    const ScatteringCoefficients *sc = prof.Scattering();
+    if (!sc || !(F < 1)) return;
+    const float sin2 = (1 - cosO * cosO) / (eta * eta);
+    if (!(sin2 < 1)) return;
+    const float cosT = std::sqrt(1 - sin2);
+    Vec3f dir = Normalize(-wo / eta + n * (cosO / eta - cosT));
+    Ray ray{OffsetRayOrigin(hit.p, hit.pError, -ngO, dir), dir, 0.f, INFINITY};
+    Vec3f entry = hit.p;
+    RGB a = alpha * (1 - F);
+    const RGB st = sc->SigmaT();
+    for (int k = 0; k < kMaxInternal; ++k) {
+        SurfaceHit h;
+        if (!scene.Geometry().Intersect(ray, &h)) return;
+        if (scene.ObjectIndex(h) != obj || scene.MaterialOf(h).kind != MaterialKind::Subsurface) return;
+        const float T = Length(h.p - entry);
+        RGB tr;
+        for (int c = 0; c < 3; ++c) tr[c] = std::exp(-st[c] * T);
+        const float q = std::min(1.f, std::max({tr.r, tr.g, tr.b}));
+        if (!(q > 0) || !(brng.UniformFloat() < q)) return;
+        a = a * tr / q;
+        const Vec3f nOut = Dot(h.ns, ray.d) > 0 ? h.ns : -h.ns;
+        const float cosIn = std::min(Dot(nOut, ray.d), 1.f);
+        if (!(cosIn > 0)) return;
+        const float Fr = float(FrDielectric(double(cosIn), 1.0 / double(eta)));
+        if (brng.UniformFloat() < Fr) {  // internal reflection (1 under total internal reflection)
+            dir = Normalize(Reflect(ray.d, nOut));
+            const Vec3f ngIn = Dot(h.ng, dir) > 0 ? h.ng : -h.ng;
+            ray = Ray{OffsetRayOrigin(h.p, h.pError, ngIn, dir), dir, 0.f, INFINITY};
+            entry = h.p;
+            continue;
+        }
+        const float sin2Out = eta * eta * (1 - cosIn * cosIn);
+        if (!(sin2Out < 1)) return;
+        const float cosOut = std::sqrt(1 - sin2Out);
+        dir = Normalize(ray.d * eta + nOut * (cosOut - eta * cosIn));
+        const Vec3f ng = Dot(h.ng, dir) > 0 ? h.ng : -h.ng;
+        pending->push_back({Ray{OffsetRayOrigin(h.p, h.pError, ng, dir), dir, 0.f, INFINITY}, a, depth + 1});
+        return;
+    }
+}
+
+/// Traces a photon path (or one of its specular branches, `branch`) from `ray` with flux weight
+/// alpha after `depth` bounces; appends unnormalised VPLs (intensity alpha * rho / pi, or the
+/// translucent exits') to `out` and, per VPL, to `isExit` bit 0 if it is a translucent exit,
+/// bit 1 if `branch`. With `pending` (tc.specular) the specular branches of its translucent hits are queued there.
+void TraceFrom(const HostScene &scene, int maxDepth, const TranslucentContext &tc, Rng &rng, Rng *brng,
+               Ray ray, RGB alpha, int depth, bool branch, std::vector<Vpl> *out,
+               std::vector<uint8_t> *isExit, PathCounts *counts, std::vector<PendingBranch> *pending) {
+    const uint8_t flag = branch ? 2 : 0;  // isExit: bit 0 translucent exit, bit 1 specular branch
+    for (; depth < maxDepth; ++depth) {
         SurfaceHit hit;
-        if (!scene.Geometry().Intersect(ray, &hit)) return counts;
+        if (!scene.Geometry().Intersect(ray, &hit)) return;
         const Material &m = scene.MaterialOf(hit);
         if (m.kind == MaterialKind::Subsurface) {
+            if (pending && brng && depth + 1 < maxDepth)
+                SpawnSpecularBranches(scene, hit, ray.d, alpha, depth, *brng, pending);
             int obj = scene.ObjectIndex(hit);
-            if (!tc.enabled || obj < 0) return counts;
+            if (!tc.enabled || obj < 0) return;
             uint32_t medium = scene.Objects()[size_t(obj)].medium;
-            if (medium >= tc.samplers.size() || !tc.samplers[medium]) return counts;
+            if (medium >= tc.samplers.size() || !tc.samplers[medium]) return;
             const DiffusionProfile &prof = tc.kernels[medium];
             const float exitNorm = prof.ExitNormalizationConstant();
             const float K = tc.norm == ExitNormalization::Jensen ? exitNorm : 1.f;
-            if (!(exitNorm > 0)) return counts;
+            if (!(exitNorm > 0)) return;
             // "translucentsplit" exits, each storing 1/split of its estimate; the path goes on
             // from one of them, picked uniformly beforehand, with its whole estimate.
             const int pick = std::min(int(rng.UniformFloat() * float(tc.split)), tc.split - 1);
@@ -280,20 +363,22 @@ PathCounts TracePhotonPath(const HostScene &scene, const std::vector<float> &lum
                     picked = true;
                 }
             }
-            counts.exits += int(out->size() - before);
-            isExit->resize(out->size(), 1);
-            if (out->size() > before) {
-                counts.budget++;
-                counts.hits++;
+            isExit->resize(out->size(), uint8_t(1 | flag));
+            if (!branch) {
+                counts->exits += int(out->size() - before);
+                if (out->size() > before) {
+                    counts->budget++;
+                    counts->hits++;
+                }
             }
-            if (!picked) return counts;
+            if (!picked) return;
             // Continue from the exit: cosine sampling, exit Fresnel, Russian roulette.
             float q = std::min(1.f, Luminance(ex.weight));
-            if (!(rng.UniformFloat() < q)) return counts;
+            if (!(rng.UniformFloat() < q)) return;
             Vec3f wl = SampleCosineHemisphere(rng.UniformFloat(), rng.UniformFloat());
             float FtO = EntryTransmittance(prof.Eta(), wl.z);
             alpha = alpha * ex.weight * (FtO / (exitNorm * q));
-            if (IsBlack(alpha)) return counts;
+            if (IsBlack(alpha)) return;
             // Continued rays leave their point by its own error bound (OffsetRayOrigin), not by
             // RayEpsilon(): that grows with the scene and, in a large one, jumped over geometry
             // near a small object (a sliver 0.05 above a 0.2 sphere got 4% of its light).
@@ -301,9 +386,9 @@ PathCounts TracePhotonPath(const HostScene &scene, const std::vector<float> &lum
             ray = Ray{OffsetRayOrigin(ex.p, ex.pError, ex.n, wo), wo, 0.f, INFINITY};
             continue;
         }
-        if (m.kind != MaterialKind::Diffuse) return counts;
+        if (m.kind != MaterialKind::Diffuse) return;
         RGB rho = scene.Reflectance(hit);  // textures evaluated at the hit
-        if (IsBlack(rho)) return counts;
+        if (IsBlack(rho)) return;
         Vec3f n = Dot(hit.ns, ray.d) > 0 ? -hit.ns : hit.ns;  // side the photon arrives from
         Vpl v;
         v.type = VplType::Oriented;
@@ -311,16 +396,39 @@ PathCounts TracePhotonPath(const HostScene &scene, const std::vector<float> &lum
         v.n = n;
         v.intensity = alpha * rho / kPi;
         out->push_back(v);
-        isExit->push_back(0);
-        counts.budget++;
+        isExit->push_back(flag);
+        if (!branch) counts->budget++;
         // Continue: cosine sampling about n, throughput rho, Russian roulette.
         float q = std::min(1.f, Luminance(rho));
-        if (rng.UniformFloat() >= q) return counts;
+        if (rng.UniformFloat() >= q) return;
         alpha = alpha * rho / q;
         Vec3f w = ToWorld(SampleCosineHemisphere(rng.UniformFloat(), rng.UniformFloat()), n);
         Vec3f ng = Dot(hit.ng, w) > 0 ? hit.ng : -hit.ng;
-        if (Dot(ng, w) <= 0) return counts;
+        if (Dot(ng, w) <= 0) return;
         ray = Ray{OffsetRayOrigin(hit.p, hit.pError, ng, w), w, 0.f, INFINITY};
+    }
+}
+
+/// Traces photon path `index`: the path itself with its generator `rng`, then (tc.specular) its
+/// specular branches, depth first, from the path's branch generator; the branches' VPLs follow
+/// the path's own, which are those of the path without branches, draw for draw.
+PathCounts TracePhotonPath(const HostScene &scene, const std::vector<float> &lum, int maxDepth,
+                           const TranslucentContext &tc, uint64_t seed, uint64_t index, Rng &rng,
+                           std::vector<Vpl> *out, std::vector<uint8_t> *isExit) {
+    PathCounts counts;
+    Photon ph = EmitPhoton(scene.Lights(), lum, scene.SceneCenter(), scene.SceneRadius(), rng);
+    if (!ph.valid) return counts;
+    if (!tc.specular) {
+        TraceFrom(scene, maxDepth, tc, rng, nullptr, ph.ray, ph.alpha, 0, false, out, isExit, &counts, nullptr);
+        return counts;
+    }
+    Rng brng = HostRng(seed, RngStream::PhotonBranch, index);
+    std::vector<PendingBranch> pending;
+    TraceFrom(scene, maxDepth, tc, rng, &brng, ph.ray, ph.alpha, 0, false, out, isExit, &counts, &pending);
+    for (int guard = 0; !pending.empty() && guard < 64; ++guard) {
+        PendingBranch b = pending.back();
+        pending.pop_back();
+        TraceFrom(scene, maxDepth, tc, brng, &brng, b.ray, b.alpha, b.depth, true, out, isExit, &counts, &pending);
     }
     return counts;
 }
@@ -330,6 +438,7 @@ TranslucentContext MakeTranslucentContext(const HostScene &scene, const VplOptio
     tc.enabled = o.translucentLight;
     tc.split = o.translucentSplit;
     tc.norm = o.exitNormalization;
+    tc.specular = o.specularBranches && !scene.Objects().empty();
     if (!tc.enabled) return tc;
     tc.samplers.resize(scene.Media().size());
     for (const DiffusionProfile &m : scene.Media()) tc.kernels.push_back(m.WithGeometry(o.kernelGeometry));
@@ -361,22 +470,25 @@ void IndirectVpls(const HostScene &scene, const VplOptions &o, VplSet *set) {
     // further paths. Diffuse VPLs are normalised by N1, exits by all N paths traced: each class
     // is the mean of i.i.d. per-path contributions.
     std::vector<Vpl> diffuse, exitVpls;
-    int64_t paths = 0, diffusePaths = 0, exits = 0, hits = 0, budget = 0;
+    int64_t paths = 0, diffusePaths = 0, exits = 0, hits = 0, budget = 0, branchVpls = 0;
     while ((budget < o.indirectVpls || hits < minHits) && paths < maxPaths) {
         std::vector<std::vector<Vpl>> per(static_cast<size_t>(batch));
         std::vector<std::vector<uint8_t>> perExit(static_cast<size_t>(batch));
         std::vector<PathCounts> perCounts(static_cast<size_t>(batch));
         tbb::parallel_for(int64_t(0), batch, [&](int64_t k) {
             Rng rng = HostRng(o.seed, RngStream::Photon, uint64_t(paths + k));
-            perCounts[size_t(k)] =
-                TracePhotonPath(scene, lum, o.maxDepth, tc, rng, &per[size_t(k)], &perExit[size_t(k)]);
+            perCounts[size_t(k)] = TracePhotonPath(scene, lum, o.maxDepth, tc, o.seed, uint64_t(paths + k), rng,
+                                                   &per[size_t(k)], &perExit[size_t(k)]);
         });
         for (int64_t k = 0; k < batch && (budget < o.indirectVpls || hits < minHits); ++k) {
             const bool phase1 = budget < o.indirectVpls;
             const std::vector<Vpl> &pv = per[size_t(k)];
             for (size_t j = 0; j < pv.size(); ++j) {
-                if (perExit[size_t(k)][j]) exitVpls.push_back(pv[j]);
+                const uint8_t f = perExit[size_t(k)][j];
+                if (f & 1) exitVpls.push_back(pv[j]);
                 else if (phase1) diffuse.push_back(pv[j]);
+                else continue;
+                if (f & 2) ++branchVpls;
             }
             exits += perCounts[size_t(k)].exits;
             hits += perCounts[size_t(k)].hits;
@@ -393,6 +505,7 @@ void IndirectVpls(const HostScene &scene, const VplOptions &o, VplSet *set) {
     set->counts.photonPaths = paths;
     set->counts.diffusePhotonPaths = diffusePaths;
     set->counts.translucent = exits;
+    set->counts.specularBranch = branchVpls;
     set->counts.translucentHits = hits;
     set->vpls.insert(set->vpls.end(), diffuse.begin(), diffuse.end());
     set->vpls.insert(set->vpls.end(), exitVpls.begin(), exitVpls.end());
@@ -480,6 +593,7 @@ VplOptions VplOptionsFromParameters(const ParameterDictionary &pd) {
     o.translucentLight = pd.GetOneBool("translucentlight", o.translucentLight);
     o.translucentSplit = pd.GetIntInRange("translucentsplit", o.translucentSplit, 1, 64);
     o.translucentHits = pd.GetIntInRange("translucenthits", o.translucentHits, 0, 1'000'000);
+    o.specularBranches = pd.GetOneBool("specularvpls", true);  // the integrator ANDs "caustics"
     std::string s = pd.GetOneString("envsampling", "uniform");
     if (s == "importance") o.envImportance = true;
     else if (s != "uniform")

@@ -53,6 +53,17 @@
 //    contributions. 0: no second phase (every VPL normalised by N);
 //  - the path continues from one of the S exits (picked uniformly), in a cosine-sampled direction w with throughput weight *
 //    K * F_t(eta, cos w) / (1 - 2C1(1/eta)) (exit Fresnel), Russian roulette as for diffuse.
+// Specular branches (VplOptions::specularBranches; the integrator's "caustics", default on): a
+// photon at a translucent surface also spawns, with its own generator (the path's draws, VPLs
+// and counts stay those of the path without branches), a Fresnel-reflected branch with
+// probability F(eta, cos theta_i) and an unscattered one with probability 1 - F (refracted in,
+// to the far side with roulette on exp(-sigma_t T): weight exp(-sigma_t T) / p, internal
+// reflection with probability F_r(1/eta), refracted out), each with the arriving alpha and one
+// bounce more; a branch goes on as a path (diffuse VPLs, translucent exits, more branches) and
+// its VPLs count towards neither "indirectvpls" nor "translucenthits". They carry L S D D...;
+// the light of a specular chain seen directly at its first diffuse surface (L S D E) is the
+// caustic photon map's (caustics.h). The energy is split once: the exits carry F_t times the
+// diffusion kernel, the branches F and the unscattered F_t exp(-sigma_t T) F_t(out).
 // Exit VPLs light everything, including their own object: on a convex (tessellated) surface
 // the cosine at an exit VPL on the geometric normal vanishes for every other point of the
 // object, so only real exit-air-re-entry paths in concavities remain; the kernel itself
@@ -86,6 +97,10 @@ struct VplOptions {
                                    ///< translucent objects (false: they end there)
     int translucentSplit = 1;  ///< "translucentsplit": exit VPLs per translucent hit, [1, 64]
     int translucentHits = 256;  ///< "translucenthits": least translucent hits, [0, 1e6] (above)
+    /// Specular branches at translucent surfaces (see the file comment). False here (the paths
+    /// of before, draw for draw); "specularvpls" (default true) and the integrator's "caustics"
+    /// (both must be on) set it for a render.
+    bool specularBranches = false;
     /// The exit factor convention of the render (the integrator copies CommonOptions's): sets
     /// the energy K a translucent exit lets out (see the file comment).
     ExitNormalization exitNormalization = CommonOptions{}.exitNormalization;
@@ -110,6 +125,7 @@ struct VplSet {
         int64_t diffusePhotonPaths = 0;  ///< paths whose diffuse VPLs are kept (N1 <= N_paths)
         int64_t translucent = 0;  ///< indirect VPLs at translucent exits (part of `indirect`)
         int64_t translucentHits = 0;  ///< translucent hits that stored exits
+        int64_t specularBranch = 0;  ///< indirect VPLs of specular branches (part of `indirect`)
     } counts;
 };
 

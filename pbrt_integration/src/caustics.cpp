@@ -312,7 +312,7 @@ bool CausticOptions::IsValid(std::string *why) const {
         if (why) *why = m;
         return false;
     };
-    if (photons < 0 || photons > 100'000'000) return fail("causticphotons must be in [0, 1e8]");
+    if (photons < -1 || photons > 100'000'000) return fail("causticphotons must be -1 (auto) or in [0, 1e8]");
     if (knn < 1 || knn > 4096) return fail("causticknn must be in [1, 4096]");
     if (!(maxRadius > 0) || !(maxRadius <= 1)) return fail("causticradius must be in (0, 1]");
     if (maxSpecular < 1 || maxSpecular > 64) return fail("the caustic specular depth must be in [1, 64]");
@@ -322,7 +322,7 @@ bool CausticOptions::IsValid(std::string *why) const {
 CausticOptions CausticOptionsFromParameters(const ParameterDictionary &pd) {
     CausticOptions o;
     o.enabled = pd.GetOneBool("caustics", o.enabled);
-    o.photons = pd.GetIntInRange("causticphotons", o.photons, 0, 100'000'000);
+    o.photons = pd.GetIntInRange("causticphotons", o.photons, -1, 100'000'000);
     o.knn = pd.GetIntInRange("causticknn", o.knn, 1, 4096);
     o.maxRadius = pd.GetFloatInRange("causticradius", o.maxRadius, 1e-6f, 1.f);
     return o;
@@ -341,7 +341,9 @@ CausticMap CausticMap::Build(const HostScene &scene, const CausticOptions &o) {
     CausticMap map;
     map.knn_ = o.knn;
     map.maxRadius_ = o.maxRadius * scene.SceneRadius();
-    if (!o.enabled || o.photons == 0 || scene.Objects().empty()) return map;
+    const int64_t pixels = int64_t(scene.GetFilm().FullWidth()) * scene.GetFilm().FullHeight();
+    const int64_t target = o.photons >= 0 ? o.photons : std::clamp<int64_t>(4 * pixels, 5000, 200000);
+    if (!o.enabled || target == 0 || scene.Objects().empty()) return map;
     const std::vector<Sphere> spheres = ObjectSpheres(scene);
     if (spheres.empty()) return map;
     const LightSet &L = scene.Lights();
@@ -355,19 +357,20 @@ CausticMap CausticMap::Build(const HostScene &scene, const CausticOptions &o) {
     double total = 0;
     for (float x : lum) total += x;
     if (!(total > 0)) return map;
-    // Batches of paths in a fixed order until the target is stored (or 16x as many paths).
+    // Batches of paths in a fixed order until the target is stored (or 4x as many paths + 10000:
+    // objects whose mirror images mostly miss every diffuse surface store few photons).
     const int64_t batch = 4096;
-    const int64_t maxPaths = 16 * int64_t(o.photons) + 100000;
+    const int64_t maxPaths = 4 * target + 10000;
     std::vector<CausticPhoton> photons;
     int64_t paths = 0;
-    while (int64_t(photons.size()) < o.photons && paths < maxPaths) {
+    while (int64_t(photons.size()) < target && paths < maxPaths) {
         std::vector<std::vector<CausticPhoton>> per(static_cast<size_t>(batch));
         tbb::parallel_for(int64_t(0), batch, [&](int64_t k) {
             Rng rng = HostRng(o.seed, RngStream::CausticPhoton, uint64_t(paths + k));
             Emitted e = EmitTargeted(scene, lum, spheres, rng);
             if (e.valid) TracePhoton(scene, o, e, rng, &per[size_t(k)]);
         });
-        for (int64_t k = 0; k < batch && int64_t(photons.size()) < o.photons; ++k) {
+        for (int64_t k = 0; k < batch && int64_t(photons.size()) < target && paths < maxPaths; ++k) {
             photons.insert(photons.end(), per[size_t(k)].begin(), per[size_t(k)].end());
             ++paths;
         }

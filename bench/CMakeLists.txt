@@ -1,6 +1,11 @@
 # Benchmarks: programs that print timings and write CSV (never timed unit tests).
 add_executable(bench_surface_samples bench_surface_samples.cpp)
 target_link_libraries(bench_surface_samples PRIVATE dms::support dms::dms TBB::tbb dms_warnings)
+target_compile_definitions(bench_surface_samples PRIVATE DMS_SHARED_DATA_DIR="${DMS_SHARED_DATA_DIR}")
+if(TARGET dms_pbrt)  # --bunny / --mesh read PLY through the host
+  target_link_libraries(bench_surface_samples PRIVATE dms::pbrt)
+  target_compile_definitions(bench_surface_samples PRIVATE DMS_BENCH_HAVE_PLY)
+endif()
 
 # Light clustering (LightSlice, MRCS) at DMS scale; reuses the test scene header.
 add_executable(bench_light_clusters bench_light_clusters.cpp)

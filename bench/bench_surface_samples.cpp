@@ -6,6 +6,10 @@
 // part of libdms). usage: bench_surface_samples [--csv=bench_surface_samples.csv] [--quick]
 // [--areas]   (support/bench_cli.h)
 // --areas: only the cost of the area modes (Monte Carlo, uniform, exact Voronoi).
+// --bunny / --mesh=F.ply [--samples=N] [--threads=T]: only the sampler on that mesh (the Stanford
+// bunny of DMS_SHARED_DATA_DIR, the issue-11 close-up's object; skipped if absent), N samples
+// (default 1e5) with the uniform and the Voronoi areas (their difference is the Voronoi cost),
+// wall and process CPU seconds, best of 3 (needs the host's PLY reader).
 #include <chrono>
 #include <ctime>
 #include <cmath>
@@ -23,6 +27,10 @@
 
 #include "bench_cli.h"
 #include "samples_test_meshes.h"
+#include "shared_data.h"
+#ifdef DMS_BENCH_HAVE_PLY
+#include <dms_pbrt/ply.h>
+#endif
 
 namespace {
 
@@ -129,6 +137,42 @@ void BenchAreas(std::ofstream &csv) {
     }
 }
 
+/// The sampler alone on one mesh: uniform areas (Poisson disk only) and Voronoi areas.
+int BenchMesh(const std::string &path, double target, int threads, std::ofstream &csv) {
+#ifdef DMS_BENCH_HAVE_PLY
+    dms::pbrt::PlyMesh ply = dms::pbrt::ReadPly(path);
+    const dms::TriangleMeshView view{ply.p, ply.indices, ply.n};
+    const double area = dms::MeshArea(view);
+    const float r = float(std::sqrt(area / (dms::kAreaPerSampleFactor * target)));
+    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+    std::printf("%s: %zu triangles, radius %g, %d threads\n", path.c_str(), ply.indices.size() / 3, r,
+                arena.max_concurrency());
+    csv << "mode,triangles,samples,threads,seconds,cpu_seconds\n";
+    for (auto [mode, name] : {std::pair{dms::SampleAreas::Uniform, "uniform"},
+                              std::pair{dms::SampleAreas::Voronoi, "voronoi"}}) {
+        dms::SurfaceSamplerOptions o;
+        o.areas = mode;
+        size_t n = 0;
+        double best = 1e30, cpu = 0;
+        for (int rep = 0; rep < 3; ++rep) {
+            std::clock_t c0 = std::clock();
+            auto t0 = std::chrono::steady_clock::now();
+            arena.execute([&] { n = dms::SampleMeshPoissonDisk(view, r, 0, o).size(); });
+            const double wall = Seconds(t0);
+            if (wall < best) { best = wall; cpu = Cpu(c0); }
+        }
+        std::printf("%-8s %zu samples: %.3f s (cpu %.3f)\n", name, n, best, cpu);
+        csv << name << ',' << ply.indices.size() / 3 << ',' << n << ',' << arena.max_concurrency() << ','
+            << best << ',' << cpu << '\n';
+    }
+    return 0;
+#else
+    (void)target; (void)threads; (void)csv;
+    std::printf("bench_surface_samples: built without the host's PLY reader; %s skipped\n", path.c_str());
+    return 0;
+#endif
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -139,7 +183,28 @@ int main(int argc, char **argv) {
     dms_bench::AddCsvOption(app, &csvPath);
     app.add_flag("--quick", quick, "smaller problems");
     app.add_flag("--areas", areasOnly, "only the cost of the area modes");
+    bool bunny = false;
+    std::string meshPath;
+    double meshTarget = 1e5;
+    int meshThreads = 0;
+    app.add_flag("--bunny", bunny, "only the sampler on the Stanford bunny (shared data)");
+    app.add_option("--mesh", meshPath, "only the sampler on this PLY mesh");
+    app.add_option("--samples", meshTarget, "target sample count of --bunny / --mesh")->capture_default_str();
+    dms_bench::AddThreadsOption(app, &meshThreads);
     if (int rc = dms_bench::ParseCommandLine(app, argc, argv); rc >= 0) return rc;
+    if (bunny && meshPath.empty()) {
+        const std::filesystem::path p = dms_test::SharedData("meshes/stanford_bunny.ply");
+        if (p.empty()) {
+            std::printf("bench_surface_samples: %s\n",
+                        dms_test::SharedDataMissing("meshes/stanford_bunny.ply").c_str());
+            return 0;
+        }
+        meshPath = p.string();
+    }
+    if (!meshPath.empty()) {
+        std::ofstream csv(csvPath);
+        return BenchMesh(meshPath, meshTarget, meshThreads, csv);
+    }
     if (areasOnly) {
         std::ofstream csv(csvPath);
         csv << "mode,mesh,samples,cpu_seconds\n";

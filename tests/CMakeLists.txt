@@ -44,6 +44,7 @@ dms_add_test(test_kernel_geometry SOURCES test_kernel_geometry.cpp LIBS dms::dms
 # Surface samples, sample hierarchy, exact reference; smooth reconstruction (footprint kernel,
 # Voronoi areas, slab grain).
 dms_add_test(test_surface_samples SOURCES test_surface_samples.cpp LIBS dms::dms TBB::tbb LABELS core)
+dms_add_test(test_surface_samples_exact SOURCES test_surface_samples_exact.cpp LIBS dms::dms TBB::tbb LABELS core)
 dms_add_test(test_hierarchy SOURCES test_hierarchy.cpp LIBS dms::dms TBB::tbb LABELS core)
 dms_add_test(test_reference SOURCES test_reference.cpp LIBS dms::dms LABELS core)
 dms_add_test(test_footprint SOURCES test_footprint.cpp LIBS dms::dms dms_internal LABELS core)

@@ -104,40 +104,6 @@ struct Cell {
     int PhaseGroup() const { return int((x & 1) | ((y & 1) << 1) | ((z & 1) << 2)); }
 };
 
-/// Open-addressing map from a cell's Morton code to its index in the cell array.
-class CellTable {
-  public:
-    explicit CellTable(std::span<const uint64_t> keys) {
-        size_t cap = 16;
-        while (cap < 2 * keys.size()) cap *= 2;
-        mask_ = cap - 1;
-        keys_.assign(cap, kEmpty);
-        cells_.resize(cap);
-        for (size_t i = 0; i < keys.size(); ++i) {
-            size_t h = Mix64(keys[i]) & mask_;
-            while (keys_[h] != kEmpty) h = (h + 1) & mask_;
-            keys_[h] = keys[i];
-            cells_[h] = uint32_t(i);
-        }
-    }
-    /// Cell index of `key`, or -1.
-    int64_t Find(uint64_t key) const {
-        size_t h = Mix64(key) & mask_;
-        while (true) {
-            uint64_t k = keys_[h];
-            if (k == key) return cells_[h];
-            if (k == kEmpty) return -1;
-            h = (h + 1) & mask_;
-        }
-    }
-
-  private:
-    static constexpr uint64_t kEmpty = ~uint64_t(0);
-    size_t mask_ = 0;
-    std::vector<uint64_t> keys_;
-    std::vector<uint32_t> cells_;
-};
-
 struct TriangleRef {
     Vec3f p0, p1, p2;
 };
@@ -202,7 +168,7 @@ class PoissonDiskSampler {
         SetupGrid();
         GenerateCandidates(nTri);
         if (cands_.empty()) return {};
-        tbb::parallel_sort(cands_.begin(), cands_.end(), CandidateLess);
+        SortCandidates();
         BuildCells();
         FindNeighbours();
         ThrowDarts();
@@ -278,12 +244,85 @@ class PoissonDiskSampler {
         });
     }
 
+    /// Sorts the candidates by (key, tri, position bits) (CandidateLess): a stable LSD radix
+    /// sort of (key, generation index) packed in 64 bits when they fit (ties of the key, i.e. the
+    /// same cell and priority, then in generation order, are re-sorted with CandidateLess), else
+    /// a comparison sort. Same order for any thread count.
+    void SortCandidates() {
+        const size_t n = cands_.size();
+        uint64_t maxKey = 0;
+        for (const Candidate &c : cands_) maxKey |= c.key;
+        const int keyBits = std::bit_width(maxKey);
+        const int idxBits = std::bit_width(uint64_t(n - 1));
+        if (keyBits + idxBits > 64) {
+            tbb::parallel_sort(cands_.begin(), cands_.end(), CandidateLess);
+            return;
+        }
+        std::vector<uint64_t> packed(n);
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 14), [&](auto range) {
+            for (size_t i = range.begin(); i < range.end(); ++i) packed[i] = (cands_[i].key << idxBits) | i;
+        });
+        RadixSort(packed, idxBits, keyBits + idxBits);  // stable: ties stay in index order
+        std::vector<Candidate> sorted(n);
+        const uint64_t idxMask = (uint64_t(1) << idxBits) - 1;
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 14), [&](auto range) {
+            for (size_t i = range.begin(); i < range.end(); ++i) sorted[i] = cands_[packed[i] & idxMask];
+        });
+        cands_ = std::move(sorted);
+        // Equal keys (rare: same cell, same 10-bit priority) get CandidateLess's tie-break.
+        for (size_t i = 0; i < n;) {
+            size_t j = i + 1;
+            while (j < n && cands_[j].key == cands_[i].key) ++j;
+            if (j - i > 1) std::sort(cands_.begin() + i, cands_.begin() + j, CandidateLess);
+            i = j;
+        }
+    }
+
+    /// Stable LSD radix sort of a by bits [lo, hi) (digits of <= 11 bits, fixed blocks).
+    static void RadixSort(std::vector<uint64_t> &a, int lo, int hi) {
+        const int passes = (hi - lo + 10) / 11;
+        if (passes == 0) return;
+        const int kDigit = (hi - lo + passes - 1) / passes;
+        const size_t kBuckets = size_t(1) << kDigit;
+        const size_t n = a.size();
+        const size_t nBlocks = std::clamp<size_t>(n >> 15, 1, 64);
+        const size_t blockSize = (n + nBlocks - 1) / nBlocks;
+        std::vector<uint64_t> tmp(n);
+        std::vector<uint32_t> hist(nBlocks * kBuckets);
+        for (int shift = lo; shift < hi; shift += kDigit) {
+            std::fill(hist.begin(), hist.end(), 0u);
+            tbb::parallel_for(size_t(0), nBlocks, [&](size_t b) {
+                uint32_t *h = &hist[b * kBuckets];
+                for (size_t i = b * blockSize; i < std::min(n, (b + 1) * blockSize); ++i)
+                    ++h[(a[i] >> shift) & (kBuckets - 1)];
+            });
+            // Exclusive prefix in (digit, block) order; a digit shared by all: nothing to do.
+            uint32_t total = 0;
+            bool trivial = false;
+            for (size_t d = 0; d < kBuckets; ++d) {
+                uint32_t digitTotal = 0;
+                for (size_t b = 0; b < nBlocks; ++b) {
+                    uint32_t c = hist[b * kBuckets + d];
+                    hist[b * kBuckets + d] = total;
+                    total += c;
+                    digitTotal += c;
+                }
+                if (digitTotal == n) trivial = true;
+            }
+            if (trivial) continue;
+            tbb::parallel_for(size_t(0), nBlocks, [&](size_t b) {
+                uint32_t *h = &hist[b * kBuckets];
+                for (size_t i = b * blockSize; i < std::min(n, (b + 1) * blockSize); ++i)
+                    tmp[h[(a[i] >> shift) & (kBuckets - 1)]++] = a[i];
+            });
+            a.swap(tmp);
+        }
+    }
+
     void BuildCells() {
-        std::vector<uint64_t> keys;
         for (uint32_t i = 0; i < cands_.size(); ++i) {
             uint64_t key = cands_[i].key >> kPriorityBits;
-            if (keys.empty() || key != keys.back()) {
-                keys.push_back(key);
+            if (i == 0 || key != (cands_[i - 1].key >> kPriorityBits)) {
                 Cell c;
                 c.begin = c.next = i;
                 Vec3f p = cands_[i].p;
@@ -294,35 +333,44 @@ class PoissonDiskSampler {
             }
             cells_.back().end = i + 1;
         }
-        table_ = std::make_unique<CellTable>(keys);
     }
 
-    /// Fills neighbours_: for every cell, the existing cells of the 3x3x3 block around it
-    /// (itself first). Cells of size 2r: every point within r of a point of the cell is in it.
+    /// Fills neighbours_: for every cell, the index of each existing cell of the 3x3x3 block
+    /// around it (kNoCell where there is none), by offset code (dx + 1) + 3 (dy + 1) + 9 (dz + 1).
+    /// Cells of size 2r: every point within r of a point of the cell is in the block. By merge
+    /// joins: in the order of the linear index x + X (y + Y z), a fixed offset keeps the order,
+    /// so each of the 26 offsets is one pass of two pointers over the sorted cells.
     void FindNeighbours() {
-        neighbours_.resize(cells_.size());
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, cells_.size(), 1024), [&](auto range) {
+        const size_t nc = cells_.size();
+        neighbours_.assign(nc, Neighbours{});
+        const uint64_t X = grid_.dims[0], Y = grid_.dims[1];
+        std::vector<std::pair<uint64_t, uint32_t>> lin(nc);
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, nc, 4096), [&](auto range) {
             for (size_t ci = range.begin(); ci < range.end(); ++ci) {
                 const Cell &c = cells_[ci];
-                Neighbours &nb = neighbours_[ci];
-                nb.offset[nb.count] = 13;
-                nb.cell[nb.count++] = uint32_t(ci);
-                for (int dz = -1; dz <= 1; ++dz)
-                    for (int dy = -1; dy <= 1; ++dy)
-                        for (int dx = -1; dx <= 1; ++dx) {
-                            if (dx == 0 && dy == 0 && dz == 0) continue;
-                            int64_t x = int64_t(c.x) + dx, y = int64_t(c.y) + dy, z = int64_t(c.z) + dz;
-                            if (x < 0 || y < 0 || z < 0 || x >= int64_t(grid_.dims[0]) ||
-                                y >= int64_t(grid_.dims[1]) || z >= int64_t(grid_.dims[2]))
-                                continue;
-                            int64_t n = table_->Find(Morton3(uint32_t(x), uint32_t(y), uint32_t(z)));
-                            if (n < 0) continue;
-                            nb.offset[nb.count] = uint8_t((dx + 1) + 3 * (dy + 1) + 9 * (dz + 1));
-                            nb.cell[nb.count++] = uint32_t(n);
-                        }
+                lin[ci] = {c.x + X * (c.y + Y * uint64_t(c.z)), uint32_t(ci)};
             }
         });
-        table_.reset();
+        tbb::parallel_sort(lin.begin(), lin.end());
+        tbb::parallel_for(0, 27, [&](int code) {
+            const int dx = code % 3 - 1, dy = code / 3 % 3 - 1, dz = code / 9 - 1;
+            if (code == 13) {
+                for (size_t ci = 0; ci < nc; ++ci) neighbours_[ci].cell[13] = uint32_t(ci);
+                return;
+            }
+            const int64_t off = dx + int64_t(X) * (dy + int64_t(Y) * dz);
+            size_t j = 0;
+            for (size_t i = 0; i < nc; ++i) {
+                const Cell &c = cells_[lin[i].second];
+                const int64_t x = int64_t(c.x) + dx, y = int64_t(c.y) + dy, z = int64_t(c.z) + dz;
+                if (x < 0 || y < 0 || z < 0 || x >= int64_t(grid_.dims[0]) || y >= int64_t(grid_.dims[1]) ||
+                    z >= int64_t(grid_.dims[2]))
+                    continue;
+                const uint64_t target = uint64_t(int64_t(lin[i].first) + off);
+                while (j < nc && lin[j].first < target) ++j;
+                if (j < nc && lin[j].first == target) neighbours_[lin[i].second].cell[code] = lin[j].second;
+            }
+        });
     }
 
     /// Squared distances from p (in cell c) to the boxes of the 27 cells around c, per axis:
@@ -345,17 +393,38 @@ class PoissonDiskSampler {
         return d;
     }
 
-    /// True if an accepted sample lies closer than r to p (p belongs to cell ci).
+    /// True if an accepted sample lies closer than r to p (p belongs to cell ci). Cells have
+    /// size 2r: along each axis only the neighbour on the side of p's half of the cell can hold
+    /// a point within r (both when p is within rounding of the middle), so at most 8 of the 27
+    /// cells are visited, and the edge / corner ones only if their box is within r.
     bool Conflicts(Vec3f p, uint32_t ci) const {
         const float r2 = r_ * r_;
         const Neighbours &nb = neighbours_[ci];
-        const OffsetDistances box = CellOffsets(p, cells_[ci]);
-        for (uint32_t k = 0; k < nb.count; ++k) {
-            const Cell &c = cells_[nb.cell[k]];
-            if (c.accepted == 0 || box(nb.offset[k]) >= r2 * kBoxMargin) continue;
-            for (uint32_t i = c.begin; i < c.begin + c.accepted; ++i)
-                if (DistanceSquared(p, cands_[i].p) < r2) return true;
+        const Cell &own = cells_[ci];
+        for (uint32_t i = own.begin; i < own.begin + own.accepted; ++i)
+            if (DistanceSquared(p, pos_[i]) < r2) return true;
+        const OffsetDistances box = CellOffsets(p, own);
+        const float lim = r2 * kBoxMargin;
+        int side[3][3], ns[3];
+        for (int a = 0; a < 3; ++a) {
+            ns[a] = 0;
+            side[a][ns[a]++] = 1;
+            if (box.t[a][0] < lim) side[a][ns[a]++] = 0;
+            if (box.t[a][2] < lim) side[a][ns[a]++] = 2;
         }
+        for (int iz = 0; iz < ns[2]; ++iz)
+            for (int iy = 0; iy < ns[1]; ++iy)
+                for (int ix = 0; ix < ns[0]; ++ix) {
+                    const int ox = side[0][ix], oy = side[1][iy], oz = side[2][iz];
+                    const int code = ox + 3 * oy + 9 * oz;
+                    if (code == 13) continue;
+                    const uint32_t n = nb.cell[code];
+                    if (n == kNoCell) continue;
+                    const Occupancy c = occupancy_[n];
+                    if (c.accepted == 0 || box.t[0][ox] + box.t[1][oy] + box.t[2][oz] >= lim) continue;
+                    for (uint32_t i = c.begin; i < c.begin + c.accepted; ++i)
+                        if (DistanceSquared(p, pos_[i]) < r2) return true;
+                }
         return false;
     }
 
@@ -364,10 +433,12 @@ class PoissonDiskSampler {
     void TryAccept(uint32_t ci) {
         Cell &c = cells_[ci];
         while (c.next < c.end) {
-            bool ok = !Conflicts(cands_[c.next].p, ci);
+            bool ok = !Conflicts(pos_[c.next], ci);
             if (ok) {
                 std::swap(cands_[c.begin + c.accepted], cands_[c.next]);
+                std::swap(pos_[c.begin + c.accepted], pos_[c.next]);
                 ++c.accepted;
+                occupancy_[ci].accepted = c.accepted;
                 ++c.next;
                 return;
             }
@@ -376,6 +447,14 @@ class PoissonDiskSampler {
     }
 
     void ThrowDarts() {
+        // The conflict tests read positions and occupancy only: compact copies (12 and 8 bytes
+        // instead of 24 and 28) halve the memory they sweep in every round.
+        pos_.resize(cands_.size());
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, cands_.size(), 1 << 14), [&](auto range) {
+            for (size_t i = range.begin(); i < range.end(); ++i) pos_[i] = cands_[i].p;
+        });
+        occupancy_.resize(cells_.size());
+        for (size_t ci = 0; ci < cells_.size(); ++ci) occupancy_[ci] = {cells_[ci].begin, 0};
         std::vector<uint32_t> active[8];
         for (uint32_t i = 0; i < cells_.size(); ++i) active[cells_[i].PhaseGroup()].push_back(i);
         bool any = true;
@@ -410,12 +489,15 @@ class PoissonDiskSampler {
                     const OffsetDistances box = CellOffsets(p, cells_[ci]);
                     float best = std::numeric_limits<float>::infinity();
                     uint32_t who = ~0u;
-                    for (uint32_t k = 0; k < nb.count; ++k) {  // own cell first: prunes the rest
-                        const Cell &c = cells_[nb.cell[k]];
-                        if (c.accepted == 0 || box(nb.offset[k]) > best * kBoxMargin) continue;
+                    for (int k = 0; k < 27; ++k) {  // own cell first: prunes the rest
+                        const uint8_t code = uint8_t(k == 0 ? 13 : k == 13 ? 0 : k);
+                        const uint32_t nc = nb.cell[code];
+                        if (nc == kNoCell) continue;
+                        const Cell &c = cells_[nc];
+                        if (c.accepted == 0 || box(code) > best * kBoxMargin) continue;
                         for (uint32_t q = 0; q < c.accepted; ++q) {
                             float d2 = DistanceSquared(p, cands_[c.begin + q].p);
-                            uint32_t sample = base[nb.cell[k]] + q;
+                            uint32_t sample = base[nc] + q;
                             if (d2 < best || (d2 == best && sample < who)) { best = d2; who = sample; }
                         }
                     }
@@ -432,9 +514,13 @@ class PoissonDiskSampler {
         double scale = assigned > 0 ? candidateArea_ * double(cands_.size()) / assigned : 1.0;
         if (opt_.areas == SampleAreas::Voronoi && n > 0) {
             std::vector<Vec3f> pos(n);
+            std::vector<uint32_t> tri(n);
             for (size_t ci = 0; ci < cells_.size(); ++ci)
-                for (uint32_t q = 0; q < cells_[ci].accepted; ++q) pos[base[ci] + q] = cands_[cells_[ci].begin + q].p;
-            area = detail::RestrictedVoronoiAreas(mesh_, pos, r_);
+                for (uint32_t q = 0; q < cells_[ci].accepted; ++q) {
+                    pos[base[ci] + q] = cands_[cells_[ci].begin + q].p;
+                    tri[base[ci] + q] = cands_[cells_[ci].begin + q].tri;
+                }
+            area = detail::RestrictedVoronoiAreas(mesh_, pos, r_, tri);
             double sum = 0;
             for (double a : area) sum += a;
             // The diagram partitions the surface: sum = mesh area up to rounding; normalise it
@@ -469,11 +555,16 @@ class PoissonDiskSampler {
     double candidateArea_ = 0;
     std::vector<Candidate> cands_;
     std::vector<Cell> cells_;
-    std::unique_ptr<CellTable> table_;
+    std::vector<Vec3f> pos_;  ///< cands_[i].p, during ThrowDarts
+    struct Occupancy {
+        uint32_t begin, accepted;  ///< mirrors Cell::begin, Cell::accepted
+    };
+    std::vector<Occupancy> occupancy_;
+    static constexpr uint32_t kNoCell = ~0u;
     struct Neighbours {
+        /// cell[(dx + 1) + 3 (dy + 1) + 9 (dz + 1)]: the neighbour at that offset, or kNoCell.
         uint32_t cell[27];
-        uint8_t offset[27];  ///< (dx + 1) + 3 (dy + 1) + 9 (dz + 1)
-        uint8_t count = 0;
+        Neighbours() { std::fill(std::begin(cell), std::end(cell), kNoCell); }
     };
     std::vector<Neighbours> neighbours_;
 };
@@ -593,7 +684,7 @@ SurfaceSampleSet GenerateSurfaceSamples(const SceneInput &scene, const CommonOpt
         msg << "GenerateSurfaceSamples: about " << int64_t(expected) << " surface samples would be needed ("
             << "~" << int64_t(expected * (sizeof(SurfaceSample) + 64) / (1 << 20))
             << " MiB for samples and hierarchy, plus ~"
-            << int64_t(expected * (15 * kAreaPerSampleFactor / M_PI) * sizeof(Candidate) / (1 << 20))
+            << int64_t(expected * (15 * kAreaPerSampleFactor / M_PI) * (2 * sizeof(Candidate) + 8) / (1 << 20))
             << " MiB transient), more than CommonOptions::maxSurfaceSamples = " << options.maxSurfaceSamples
             << "; check the units of the medium coefficients or raise sampleRadius";
         throw std::invalid_argument(msg.str());

@@ -18,10 +18,20 @@
 // surface area and A_j follows the local density, unlike pbrt-v2's pi (r/2)^2 (~45% dark).
 // Measurement and cost: docs/design.md ("Smooth reconstruction"), bench_surface_samples --areas.
 //
+// Speed: the candidates are ordered by a stable radix sort of (cell, priority) keys; the 26
+// neighbour cells of every cell are found by merge joins in linear-index order (no hashing); a
+// conflict test visits at most 8 of the 27 cells around a candidate (the ones on the side of its
+// half of its cell, pruned by box distance) and reads compact position / occupancy copies. The
+// exact areas clip in each triangle's plane with per-point sorted neighbour lists
+// (voronoi_areas.h). The sample set is the same as the former hashed-grid / comparison-sort
+// implementation's, bit for bit. bench_surface_samples --bunny gives the cost on the issue-11 mesh.
+//
 // Memory: 32 bytes per SurfaceSample. Generation needs, transiently, 24 bytes per candidate of the
 // object being sampled (candidatesPerDisk * kAreaPerSampleFactor / pi ~ 8.6 candidates per sample
-// at the default 15 candidates per disk: ~210 bytes per sample of that object), plus ~30 bytes per
-// grid cell (cells of size 2r, ~0.5 per sample).
+// at the default 15 candidates per disk: ~210 bytes per sample of that object), 56 while they are
+// sorted (a sorted copy and the 8-byte keys: ~480 bytes per sample) and 36 while darts are thrown
+// (the position copy), plus ~150 bytes per grid cell (cells of size 2r, ~0.6 per sample); the exact
+// areas need up to ~170 bytes per sample (neighbour lists within 3r, built per chunk).
 //
 // CGAL (5.5 has no Poisson-disk sampler): CGAL::Kd_tree is a static tree (an insertion invalidates
 // it), so it cannot serve as the conflict structure of incremental dart throwing at millions of

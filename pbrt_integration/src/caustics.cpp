@@ -342,7 +342,7 @@ CausticMap CausticMap::Build(const HostScene &scene, const CausticOptions &o) {
     map.knn_ = o.knn;
     map.maxRadius_ = o.maxRadius * scene.SceneRadius();
     const int64_t pixels = int64_t(scene.GetFilm().FullWidth()) * scene.GetFilm().FullHeight();
-    const int64_t target = o.photons >= 0 ? o.photons : std::clamp<int64_t>(4 * pixels, 5000, 200000);
+    const int64_t target = o.photons >= 0 ? o.photons : std::clamp<int64_t>(4 * pixels, 5000, 100000);
     if (!o.enabled || target == 0 || scene.Objects().empty()) return map;
     const std::vector<Sphere> spheres = ObjectSpheres(scene);
     if (spheres.empty()) return map;

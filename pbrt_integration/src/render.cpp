@@ -231,8 +231,8 @@ void ShadeSubsurfaceHit(const HostScene &scene, const SurfaceHit &hit, Vec3f wo,
 }
 
 void ShadePixel(const HostScene &scene, int x, int y, int spp, uint64_t seed, bool transmission,
-                const CausticMap *cm, RayScratch *eye, RayScratch *mirror, RayScratch *inside, RayScratch *nextMirror,
-                RayScratch *nextInside, PixelWork *pw) {
+                const CausticMap *cm, RayScratch *eye, RayScratch *mirror, RayScratch *inside,
+                RayScratch *nextMirror, RayScratch *nextInside, PixelWork *pw) {
     const Film &film = scene.GetFilm();
     Rng rng = HostRng(seed, RngStream::Pixel, uint64_t(y) * uint64_t(film.FullWidth()) + uint64_t(x));
     const float invSpp = 1.f / float(spp);

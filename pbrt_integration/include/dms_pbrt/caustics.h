@@ -47,7 +47,7 @@ class HostScene;
 struct CausticOptions {
     bool enabled = true;        ///< "caustics"
     /// "causticphotons": photons to store (target), [0, 1e8]; -1 (default): 4 per pixel of the
-    /// full film, within [5000, 200000] (128 x 96: 49152)
+    /// full film, within [5000, 100000] (128 x 96: 49152)
     int photons = -1;
     int knn = 64;               ///< "causticknn": photons per estimate, [1, 4096]
     float maxRadius = 0.02f;    ///< "causticradius": largest estimate radius / scene radius, (0, 1]

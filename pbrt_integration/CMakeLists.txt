@@ -27,6 +27,8 @@ target_include_directories(dms_pbrt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_link_libraries(dms_pbrt
   PUBLIC  dms::dms
   PRIVATE embree OpenEXR::OpenEXR PNG::PNG ZLIB::ZLIB TBB::tbb nlohmann_json::nlohmann_json dms_warnings)
+# CGAL (header-only): the caustic photon map's kd-tree (caustics.cpp), as libdms's.
+target_link_libraries(dms_pbrt PRIVATE $<BUILD_INTERFACE:CGAL::CGAL>)
 target_compile_definitions(dms_pbrt PRIVATE
   DMS_EMBREE_VERSION="${embree_VERSION}" DMS_OPENEXR_VERSION="${OpenEXR_VERSION}"
   DMS_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -5,8 +5,14 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <queue>
 
+#include <CGAL/Orthogonal_k_neighbor_search.h>
+#include <CGAL/Search_traits_3.h>
+#include <CGAL/Search_traits_adapter.h>
+#include <CGAL/Simple_cartesian.h>
+#include <CGAL/property_map.h>
+#include <boost/iterator/zip_iterator.hpp>
+#include <boost/tuple/tuple.hpp>
 #include <tbb/parallel_for.h>
 
 #include <dms/diffusion/fresnel.h>
@@ -18,6 +24,24 @@
 #include "host_rng.h"
 
 namespace dms::pbrt {
+
+namespace {
+// The photons' kd-tree: CGAL's, as libdms's camera-cluster kNN (methods/ls_pass.cpp).
+using Kernel = CGAL::Simple_cartesian<double>;
+using Point3 = Kernel::Point_3;
+using PointAndIndex = boost::tuple<Point3, uint32_t>;
+using BaseTraits = CGAL::Search_traits_3<Kernel>;
+using Traits = CGAL::Search_traits_adapter<PointAndIndex, CGAL::Nth_of_tuple_property_map<0, PointAndIndex>,
+                                           BaseTraits>;
+using KnnSearch = CGAL::Orthogonal_k_neighbor_search<Traits>;
+using KnnDistance = KnnSearch::Distance;
+}  // namespace
+
+struct CausticTree {
+    template <typename It>
+    CausticTree(It begin, It end) : tree(begin, end) {}
+    KnnSearch::Tree tree;
+};
 
 namespace {
 using detail::HostRng;
@@ -387,74 +411,47 @@ CausticMap CausticMap::Build(const HostScene &scene, const CausticOptions &o) {
 }
 
 void CausticMap::BuildTree() {
-    axis_.assign(photons_.size(), 0);
-    // Iterative median splits: each range's median goes to its middle.
-    std::vector<std::pair<size_t, size_t>> todo{{0, photons_.size()}};
-    while (!todo.empty()) {
-        auto [lo, hi] = todo.back();
-        todo.pop_back();
-        if (hi - lo < 2) continue;
-        Vec3f a = photons_[lo].p, b = a;
-        for (size_t i = lo; i < hi; ++i) {
-            const Vec3f p = photons_[i].p;
-            a = Vec3f(std::min(a.x, p.x), std::min(a.y, p.y), std::min(a.z, p.z));
-            b = Vec3f(std::max(b.x, p.x), std::max(b.y, p.y), std::max(b.z, p.z));
-        }
-        Vec3f e = b - a;
-        int ax = e.x >= e.y && e.x >= e.z ? 0 : e.y >= e.z ? 1 : 2;
-        size_t mid = lo + (hi - lo) / 2;
-        std::nth_element(photons_.begin() + ptrdiff_t(lo), photons_.begin() + ptrdiff_t(mid),
-                         photons_.begin() + ptrdiff_t(hi),
-                         [ax](const CausticPhoton &x, const CausticPhoton &y) { return x.p[ax] < y.p[ax]; });
-        axis_[mid] = uint8_t(ax);
-        todo.push_back({lo, mid});
-        todo.push_back({mid + 1, hi});
+    if (photons_.empty()) return;
+    std::vector<Point3> pts;
+    std::vector<uint32_t> ids;
+    pts.reserve(photons_.size());
+    ids.reserve(photons_.size());
+    for (size_t i = 0; i < photons_.size(); ++i) {
+        pts.emplace_back(photons_[i].p.x, photons_[i].p.y, photons_[i].p.z);
+        ids.push_back(uint32_t(i));
     }
+    auto t = std::make_shared<CausticTree>(boost::make_zip_iterator(boost::make_tuple(pts.begin(), ids.begin())),
+                                           boost::make_zip_iterator(boost::make_tuple(pts.end(), ids.end())));
+    t->tree.build();  // once, before the concurrent (const) queries
+    tree_ = std::move(t);
 }
 
 RGB CausticMap::Irradiance(Vec3f p, Vec3f n) const {
-    if (photons_.empty()) return RGB();
-    // k nearest within maxRadius: a max-heap of (distance^2, index).
-    std::priority_queue<std::pair<float, uint32_t>> heap;
-    float r2 = maxRadius_ * maxRadius_;
-    struct Range {
-        size_t lo, hi;
-        float minD2;  ///< squared distance from p to the range's half-space
-    };
-    Range stack[64];
-    int top = 0;
-    stack[top++] = {0, photons_.size(), 0.f};
-    while (top > 0) {
-        Range rg = stack[--top];
-        if (rg.lo >= rg.hi || rg.minD2 >= r2) continue;
-        size_t mid = rg.lo + (rg.hi - rg.lo) / 2;
-        const CausticPhoton &ph = photons_[mid];
-        float d2 = LengthSquared(ph.p - p);
-        if (d2 < r2) {
-            heap.push({d2, uint32_t(mid)});
-            if (int(heap.size()) > knn_) heap.pop();
-            if (int(heap.size()) == knn_) r2 = heap.top().first;
-        }
-        if (rg.hi - rg.lo == 1) continue;
-        int ax = axis_[mid];
-        float delta = p[ax] - ph.p[ax];
-        Range nearR = delta < 0 ? Range{rg.lo, mid, rg.minD2} : Range{mid + 1, rg.hi, rg.minD2};
-        Range farR = delta < 0 ? Range{mid + 1, rg.hi, delta * delta} : Range{rg.lo, mid, delta * delta};
-        // Depth-first, nearer half first; the farther one is skipped when popped if the radius
-        // has shrunk below its distance. The tree's depth (log2 of the photons) bounds the stack.
-        if (delta * delta < r2) stack[top++] = farR;
-        stack[top++] = nearR;
+    if (photons_.empty() || !tree_) return RGB();
+    // The knn nearest; r: the knn-th distance, or maxRadius if that is farther (then the
+    // photons within maxRadius).
+    KnnDistance dist;
+    KnnSearch search(tree_->tree, Point3(p.x, p.y, p.z), unsigned(knn_), 0, true, dist);
+    uint32_t idx[4096];
+    float d2s[4096];
+    int found = 0;
+    float kth = 0;
+    for (auto it = search.begin(); it != search.end() && found < 4096; ++it) {
+        const uint32_t i = boost::get<1>(it->first);
+        const float d2 = LengthSquared(photons_[i].p - p);
+        idx[found] = i;
+        d2s[found++] = d2;
+        kth = std::max(kth, d2);
     }
-    if (heap.empty()) return RGB();
-    const float R2 = int(heap.size()) == knn_ ? heap.top().first : maxRadius_ * maxRadius_;
+    const float rMax2 = maxRadius_ * maxRadius_;
+    const float R2 = found == knn_ && kth < rMax2 ? kth : rMax2;
     if (!(R2 > 0)) return RGB();
     RGB sum;
-    while (!heap.empty()) {
-        auto [d2, i] = heap.top();
-        heap.pop();
-        const CausticPhoton &ph = photons_[i];
+    for (int j = 0; j < found; ++j) {
+        if (!(d2s[j] < R2)) continue;
+        const CausticPhoton &ph = photons_[idx[j]];
         if (Dot(ph.n, n) < 0.5f) continue;
-        sum += ph.flux * (1 - d2 / R2);
+        sum += ph.flux * (1 - d2s[j] / R2);
     }
     return sum * (2 / (kPi * R2));
 }

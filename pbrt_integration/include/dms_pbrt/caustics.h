@@ -33,6 +33,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,7 @@
 namespace dms::pbrt {
 
 class HostScene;
+struct CausticTree;  ///< CGAL's kd-tree over the photons (caustics.cpp)
 
 struct CausticOptions {
     bool enabled = true;        ///< "caustics"
@@ -85,8 +87,8 @@ class CausticMap {
 
   private:
     void BuildTree();
-    std::vector<CausticPhoton> photons_;  ///< in kd-tree order (median of each range at its middle)
-    std::vector<uint8_t> axis_;           ///< split axis of the node at each index
+    std::vector<CausticPhoton> photons_;
+    std::shared_ptr<const CausticTree> tree_;  ///< CGAL::Orthogonal_k_neighbor_search's tree
     int knn_ = 64;
     float maxRadius_ = 0;
 };

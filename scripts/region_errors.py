@@ -33,7 +33,7 @@ a = ap.parse_args()
 
 sc = tm.ParseScene(a.scene)
 d = tm.ToMitsuba(mi, sc, os.path.join(ROOT, ".cache", "mitsuba"), hashlib.sha256())
-scene = mi.load_dict(d)
+scene = mi.load_dict(d, optimize=False)  # no merging: every shape keeps its id (per-shape rows below)
 shapes = scene.shapes()
 # map shape ptr -> info
 info = {}
@@ -115,6 +115,14 @@ for y in range(H):
         else:
             labels[y, x] = "diffuse_direct" if vis[y, x] > 0.1 else "diffuse_shadow"
 
+def MediumName(mat):
+    """The measured medium whose coefficients (times some scale) the material has, or ""."""
+    for nm, (sa, ss, _) in tm.MeasuredMedia().items():
+        k = mat["sigma_s"][0] / ss[0] if ss[0] > 0 else 0
+        if k > 0 and np.allclose(mat["sigma_a"], sa * k) and np.allclose(mat["sigma_s"], ss * k):
+            return f"{nm} x{k:g}"
+    return ""
+
 def Read(p):
     b = mi.Bitmap(p).convert(mi.Bitmap.PixelFormat.RGB, mi.Struct.Type.Float32, False)
     return np.array(b, dtype=np.float64)
@@ -158,5 +166,9 @@ for tp in a.test:
         m = np.vectorize(lambda v: v is not None and str(v) == k)(shapeOf)
         st = img[m].sum(axis=0); sr = ref[m].sum(axis=0)
         mfp = next(v[1] for kk, v in info.items() if str(kk) == k)
-        print(f"  {k:8s} n={m.sum():5d} mfp={mfp or float('nan'):.3f} median thick={np.nanmedian(thick[m]):.2f} mfp lit={100*(vis[m]>0.1).mean():.0f}% ref [{' '.join(f'{v:.4f}' for v in sr/m.sum())}] rel [{' '.join(f'{100*v:+6.1f}%' for v in st/sr-1)}]")
+        desc = ""
+        if k.startswith("shape") and k[5:].isdigit():
+            s0 = sc.shapes[int(k[5:])]; mat = s0["material"]
+            desc = f" ({s0['where'].split('/')[-1]} {MediumName(mat)})"
+        print(f"  {k:8s}{desc} n={m.sum():5d} mfp={mfp or float('nan'):.3f} median thick={np.nanmedian(thick[m]):.2f} mfp lit={100*(vis[m]>0.1).mean():.0f}% ref [{' '.join(f'{v:.4f}' for v in sr/m.sum())}] rel [{' '.join(f'{100*v:+6.1f}%' for v in st/sr-1)}]")
 np.save(os.path.splitext(a.ref)[0] + "-labels.npy", labels.astype(str))

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Translucent bodies in isolation, dms_render against Mitsuba 3 (docs/validation.md, "Translucent
-bodies in isolation"): half-spaces, spheres, the bench scenes' Potato vase and Skin1 statue, thin
+bodies in isolation"): spheres, the bench scenes' Potato vase and Skin1 statue, thin
 Skin1 slabs, each alone under a uniform sky (or, for the thin slabs' transmission, a uniform area
 light below), split into single scattering (SS) and multiple scattering (MS).
 
@@ -53,8 +53,9 @@ def Cases():
     """name -> (scene text, medium, centre-only mask, depth of the 'unscattered' image)."""
     c = {}
     top = "0 100 0   0 0 0   0 0 -1"
-    c["potato-halfspace"] = (Header(top, 10, 32) + "AttributeBegin\n" + Material("Potato", 10) +
-                             Box(30, -20, 30) + "AttributeEnd\n", "Potato", True, 2)
+    # No Potato half-space here: a slab many red diffusion lengths across needs ~1.6M surface
+    # samples, far too many for --method reference; on a plane dms_render is the closed form of
+    # tests/test_validation.cpp (docs/validation.md compares that with Mitsuba's half-space).
     for s in (14, 28, 57):  # radius 1 = 1 / 2 / 4 red diffusion lengths
         c[f"potato-sphere{s}"] = (Header("0 0 10   0 0 0   0 1 0", 3, 32) + "AttributeBegin\n" +
                                   Material("Potato", s) + '  Shape "sphere" "float radius" [ 1 ]\n'

@@ -14,14 +14,19 @@
 // Scene: the close-up of bench_dms (icosphere, camera samples on ~2.5% of it, 2000 directional +
 // 1000 omni VPLs, an occluder sphere), at N surface samples (default 1M).
 //
-// usage: bench_pass1_memory [surfaceSamples=1000000] [threads=0] [runs=dms,dmsmoved,dmsall,jb]
+// usage: bench_pass1_memory [--samples N=1000000] [--threads N=0] [--runs=dms,dmsmoved,dmsall,jb]
+//                           [--csv FILE]  (--help: the options)
 //   runs: dms (defaults, on a private copy of the set), dmsmoved (defaults, the set handed over:
-//   RenderDualMatrix(..., SurfaceSampleSet &&), as the overload without prebuilt samples does), dmsall (selective false: every sample gets light, nothing culled;
-//   lightclusters 30 so that its irradiance stage stays short - the setup's reduced matrix is
-//   the same rows x L), jb.
+//   RenderDualMatrix(..., SurfaceSampleSet &&), as the overload without prebuilt samples does),
+//   dmsall (selective false: every sample gets light, nothing culled; lightclusters 30 so that
+//   its irradiance stage stays short - the setup's reduced matrix is the same rows x L), jb.
+//   The CSV has one row per run and stage: MB at its start and peak, and peak / sample set.
+//   Pass 1 ends with the Refit of the hierarchy (its allocation counts in the last pass-1 stage).
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <new>
 #include <string>
 #include <vector>
@@ -31,6 +36,7 @@
 #include <dms/sampling/sample_hierarchy.h>
 #include <dms/sampling/surface_samples.h>
 
+#include "bench_cli.h"
 #include "dms_test_scene.h"
 
 namespace {
@@ -98,7 +104,8 @@ struct StageMemory {
     }
 };
 
-void PrintStages(const char *who, StageMemory &m, int64_t sampleBytes) {
+void PrintStages(const char *who, StageMemory &m, int64_t sampleBytes, std::ofstream *csv,
+                 const std::string &run) {
     m.Close();
     std::printf("%s: live bytes relative to the call (MB), sample set %.1f MB\n", who,
                 Mb(sampleBytes));
@@ -110,7 +117,13 @@ void PrintStages(const char *who, StageMemory &m, int64_t sampleBytes) {
         std::printf("  %-26s %10.1f %10.1f %14.2f\n", s.name.c_str(), Mb(s.liveAtStart - m.base),
                     Mb(s.peak - m.base), double(s.peak - m.base) / double(sampleBytes));
         if (s.name != "rendering") pass1Peak = std::max(pass1Peak, s.peak - m.base);
+        if (*csv)
+            *csv << run << ',' << s.name << ',' << Mb(s.liveAtStart - m.base) << ','
+                 << Mb(s.peak - m.base) << ',' << double(s.peak - m.base) / double(sampleBytes) << '\n';
     }
+    if (*csv)
+        *csv << run << ",pass1_peak,," << Mb(pass1Peak) << ',' << double(pass1Peak) / double(sampleBytes)
+             << '\n';
     std::printf("  peak before pass 2: %.1f MB = %.2f x the sample set\n", Mb(pass1Peak),
                 double(pass1Peak) / double(sampleBytes));
 }
@@ -128,12 +141,27 @@ using namespace dms;
 using namespace dms_test;
 
 int main(int argc, char **argv) {
-    const int64_t nSamples = argc > 1 ? std::atoll(argv[1]) : 1000000;
-    const int threads = argc > 2 ? std::atoi(argv[2]) : 0;
-    const std::string runs = argc > 3 ? argv[3] : "dms,dmsmoved,dmsall,jb";
-    auto wanted = [&](const std::string &r) {
-        return ("," + runs + ",").find("," + r + ",") != std::string::npos;
-    };
+    int64_t nSamples = 1000000;
+    int threads = 0;
+    std::vector<std::string> runs = {"dms", "dmsmoved", "dmsall", "jb"};
+    std::string csvPath;
+    CLI::App app{"Heap memory of DMS's pass 1 (and JB's irradiance pass) against the size of the "
+                 "surface sample set (every operator new counted).",
+                 "bench_pass1_memory"};
+    app.add_option("--samples", nSamples, "surface samples of the close-up")
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
+    dms_bench::AddThreadsOption(app, &threads);
+    dms_bench::AddListOption(app, "--runs", &runs, "runs: dms, dmsmoved, dmsall, jb")
+        ->check(CLI::IsMember({"dms", "dmsmoved", "dmsall", "jb"}));
+    app.add_option("--csv", csvPath, "CSV file to write (run,stage,start_mb,peak_mb,peak_ratio)");
+    if (int rc = dms_bench::ParseCommandLine(app, argc, argv); rc >= 0) return rc;
+    auto wanted = [&](const std::string &r) { return std::find(runs.begin(), runs.end(), r) != runs.end(); };
+    std::ofstream csv;
+    if (!csvPath.empty()) {
+        csv.open(csvPath);
+        csv << "run,stage,start_mb,peak_mb,peak_ratio\n";
+    }
     TestScene ts = CloseUpSphereScene();
     SceneInput scene = ts.Input();
     CommonOptions common;
@@ -158,19 +186,27 @@ int main(int argc, char **argv) {
                     Mb(gLive.load() - base), double(gLive.load() - base) / double(sampleBytes),
                     Mb(gPeak.load() - base), double(gPeak.load() - base) / double(sampleBytes));
     }
-    {  // The same built in place on the caller's set (the overloads taking the samples over).
+    {  // The same built in place on the caller's set (the overloads taking the samples over),
+       // without the permutation (as the methods build it), then refit (pass 2's gather data).
         SurfaceSampleSet own = set;
         int64_t base = gLive.load();
         gPeak.store(base);
-        SampleHierarchy h = SampleHierarchy::Build(&own);
-        std::printf("hierarchy in place (nodes + permutation): live %.1f MB (%.2f x), peak while "
+        SampleHierarchyOptions ho;
+        ho.keepPermutation = false;
+        SampleHierarchy h = SampleHierarchy::Build(&own, ho);
+        std::printf("hierarchy in place (nodes, no permutation): live %.1f MB (%.2f x), peak while "
                     "built %.1f MB (%.2f x), %zu nodes of %zu bytes\n",
                     Mb(gLive.load() - base), double(gLive.load() - base) / double(sampleBytes),
                     Mb(gPeak.load() - base), double(gPeak.load() - base) / double(sampleBytes),
                     h.Nodes().size(), sizeof(SampleNode));
+        std::vector<RGB> e(own.size(), RGB(1.f));
+        const int64_t beforeRefit = gLive.load();
+        h.Refit(own.samples, e);
+        std::printf("  Refit adds the gather data: %.1f MB (%zu of %zu bytes)\n",
+                    Mb(gLive.load() - beforeRefit), h.GatherNodes().size(), sizeof(GatherNode));
     }
 
-    auto measure = [&](const char *who, auto render, SurfaceSampleSet *moved = nullptr) {
+    auto measure = [&](const char *run, const char *who, auto render, SurfaceSampleSet *moved = nullptr) {
         SurfaceSampleSet own;
         if (moved) own = set;  // the caller's set, handed over (made before the base)
         StageMemory m;
@@ -181,28 +217,28 @@ int main(int argc, char **argv) {
             m.OnProgress(stage, done, total);
         };
         Result r = moved ? render(c, std::move(own)) : render(c, SurfaceSampleSet());
-        PrintStages(who, m, sampleBytes);
+        PrintStages(who, m, sampleBytes, &csv, run);
         std::printf("  irradiance_full %lld of %lld samples, shadow rays %lld\n",
                     (long long)r.stats.counts.irradianceFull,
                     (long long)r.stats.counts.surfaceSamples, (long long)r.stats.counts.shadowRays);
         std::fflush(stdout);
     };
-    if (wanted("dms")) measure("dms (defaults)", [&](const CommonOptions &c, SurfaceSampleSet &&) {
+    if (wanted("dms")) measure("dms", "dms (defaults)", [&](const CommonOptions &c, SurfaceSampleSet &&) {
         return RenderDualMatrix(scene, c, DualMatrixOptions{}, set);
     });
     SurfaceSampleSet handedOver;
     if (wanted("dmsmoved"))
-        measure("dms (defaults), the sample set handed over (reordered in place, no copy)",
+        measure("dmsmoved", "dms (defaults), the sample set handed over (reordered in place, no copy)",
                 [&](const CommonOptions &c, SurfaceSampleSet &&own) {
                     return RenderDualMatrix(scene, c, DualMatrixOptions{}, std::move(own));
                 }, &handedOver);
-    if (wanted("dmsall")) measure("dms selective=false lightclusters=30 (every sample gets light)", [&](const CommonOptions &c, SurfaceSampleSet &&) {
+    if (wanted("dmsall")) measure("dmsall", "dms selective=false lightclusters=30 (every sample gets light)", [&](const CommonOptions &c, SurfaceSampleSet &&) {
         DualMatrixOptions o;
         o.selective = false;
         o.lightClusters = 30;
         return RenderDualMatrix(scene, c, o, set);
     });
-    if (wanted("jb")) measure("jb (defaults)", [&](const CommonOptions &c, SurfaceSampleSet &&) {
+    if (wanted("jb")) measure("jb", "jb (defaults)", [&](const CommonOptions &c, SurfaceSampleSet &&) {
         return RenderJensenBuhler(scene, c, JensenBuhlerOptions{}, set);
     });
     return 0;

@@ -94,6 +94,30 @@ TEST(SampleHierarchy, StructureInvariants) {
     EXPECT_GE(leaves, set.size() / 4);
     EXPECT_EQ(h.Nodes().size(), 2 * leaves - 2);  // two binary trees
     EXPECT_THROW(SampleHierarchy::Build(&set, SampleHierarchyOptions{0}), std::invalid_argument);
+    // No gather data before the first Refit (pass 1 holds only the 40-byte nodes).
+    EXPECT_FALSE(h.IsRefit());
+    EXPECT_TRUE(h.GatherNodes().empty());
+}
+
+// The layout the memory budget counts on (docs/integrator.md, "Pass-1 memory"): pass 1 holds
+// 40 bytes a node, the gather's 40 more exist from Refit on; without keepPermutation nothing
+// per sample is kept, and the tree is the same.
+TEST(SampleHierarchy, NodeSizesAndOptionalPermutation) {
+    EXPECT_EQ(sizeof(SampleNode), 40u);
+    EXPECT_EQ(sizeof(GatherNode), 40u);
+    SurfaceSampleSet a = MakeSet(), b = MakeSet();
+    SampleHierarchyOptions noPerm;
+    noPerm.keepPermutation = false;
+    SampleHierarchy ha = SampleHierarchy::Build(&a), hb = SampleHierarchy::Build(&b, noPerm);
+    EXPECT_EQ(ha.Permutation().size(), a.size());
+    EXPECT_TRUE(hb.Permutation().empty());
+    EXPECT_EQ(hb.NumSamples(), b.size());
+    ASSERT_EQ(ha.Nodes().size(), hb.Nodes().size());
+    EXPECT_EQ(0, std::memcmp(ha.Nodes().data(), hb.Nodes().data(), ha.Nodes().size() * sizeof(SampleNode)));
+    EXPECT_EQ(0, std::memcmp(a.samples.data(), b.samples.data(), a.size() * sizeof(SurfaceSample)));
+    hb.Refit(b.samples, RandomIrradiance(b.size(), 2));
+    EXPECT_TRUE(hb.IsRefit());
+    EXPECT_EQ(hb.GatherNodes().size(), hb.Nodes().size());
 }
 
 TEST(SampleHierarchy, MedianSplitIsAlongLongestAxis) {
@@ -116,6 +140,7 @@ TEST(SampleHierarchy, RefitFluxAndRepresentativePosition) {
     h.Refit(set.samples, e);
     for (uint32_t i = 0; i < h.Nodes().size(); i += 7) {
         const SampleNode &n = h.Node(i);
+        const GatherNode &g = h.Gather(i);
         double f[3] = {0, 0, 0}, w = 0, p[3] = {0, 0, 0};
         for (uint32_t j = n.first; j < n.first + n.count; ++j) {
             RGB ea = e[j] * set.samples[j].area;
@@ -125,33 +150,34 @@ TEST(SampleHierarchy, RefitFluxAndRepresentativePosition) {
             for (int c = 0; c < 3; ++c) p[c] += lw * set.samples[j].p[c];
         }
         for (int c = 0; c < 3; ++c) {
-            EXPECT_NEAR(n.flux[c], f[c], 1e-5 * f[c] + 1e-12);
-            EXPECT_NEAR(n.p[c], p[c] / w, 1e-5);
+            EXPECT_NEAR(g.flux[c], f[c], 1e-5 * f[c] + 1e-12);
+            EXPECT_NEAR(g.p[c], p[c] / w, 1e-5);
         }
     }
     // Root flux = sum over the object.
     double total = 0;
     for (uint32_t j = 0; j < set.objects[0].count; ++j) total += e[j].r * set.samples[j].area;
-    EXPECT_NEAR(h.Node(h.Root(0)).flux.r, total, 1e-5 * total);
+    EXPECT_NEAR(h.Gather(h.Root(0)).flux.r, total, 1e-5 * total);
 
     // Irradiance concentrated on one sample: P of its ancestors is that sample.
     std::vector<RGB> spot(set.size(), RGB());
     spot[123] = RGB(1.f);
     h.Refit(set.samples, spot);
-    EXPECT_EQ(h.Node(h.Root(0)).p, set.samples[123].p);
+    EXPECT_EQ(h.Gather(h.Root(0)).p, set.samples[123].p);
 
     // All dark: P is the area-weighted centroid (sphere centre, approximately), flux 0.
     std::vector<RGB> dark(set.size(), RGB());
     h.Refit(set.samples, dark);
-    const SampleNode &root = h.Node(h.Root(0));
+    const GatherNode &root = h.Gather(h.Root(0));
     EXPECT_TRUE(IsBlack(root.flux));
     EXPECT_LT(Length(root.p), 0.01f);
-    EXPECT_NEAR(Length(h.Node(h.Root(1)).p - Vec3f(3, 0, 0)), 0.f, 0.01f);
+    EXPECT_NEAR(Length(h.Gather(h.Root(1)).p - Vec3f(3, 0, 0)), 0.f, 0.01f);
     EXPECT_THROW(h.Refit(set.samples, std::span<const RGB>(dark).subspan(1)), std::invalid_argument);
 }
 
 TEST(SampleHierarchy, DeterministicAcrossThreadCounts) {
     std::vector<SampleNode> nodes[2];
+    std::vector<GatherNode> gather[2];
     std::vector<SurfaceSample> samples[2];
     for (int t = 0; t < 2; ++t) {
         tbb::task_arena arena(t + 1);
@@ -160,40 +186,47 @@ TEST(SampleHierarchy, DeterministicAcrossThreadCounts) {
             SampleHierarchy h = SampleHierarchy::Build(&set);
             h.Refit(set.samples, RandomIrradiance(set.size(), 3));
             nodes[t].assign(h.Nodes().begin(), h.Nodes().end());
+            gather[t].assign(h.GatherNodes().begin(), h.GatherNodes().end());
             samples[t] = set.samples;
         });
     }
     ASSERT_EQ(nodes[0].size(), nodes[1].size());
     EXPECT_EQ(0, std::memcmp(nodes[0].data(), nodes[1].data(), nodes[0].size() * sizeof(SampleNode)));
+    ASSERT_EQ(gather[0].size(), nodes[0].size());
+    ASSERT_EQ(gather[1].size(), nodes[1].size());
+    EXPECT_EQ(0, std::memcmp(gather[0].data(), gather[1].data(), gather[0].size() * sizeof(GatherNode)));
     EXPECT_EQ(0, std::memcmp(samples[0].data(), samples[1].data(), samples[0].size() * sizeof(SurfaceSample)));
 }
 
 // Every node's normal cone (mean normal n, coneCos) holds the normal of every sample below it,
-// after Build and after a Refit that moves the axes (the oriented kernel's bounds rely on it);
-// on a sphere the cones of small nodes are narrow (the bound gains from them).
+// after a dark Refit (area-weighted axes) and after one that moves the axes (the oriented
+// kernel's bounds rely on it); on a sphere the cones of small nodes are narrow (the bound gains
+// from them).
 TEST(SampleHierarchy, NormalConesHoldEverySampleNormal) {
     SurfaceSampleSet set = MakeSet();
     SampleHierarchy h = SampleHierarchy::Build(&set);
     for (int pass = 0; pass < 2; ++pass) {
-        if (pass == 1) h.Refit(set.samples, RandomIrradiance(set.size(), 9));
+        h.Refit(set.samples, pass == 0 ? std::vector<RGB>(set.size(), RGB()) : RandomIrradiance(set.size(), 9));
         int narrow = 0, leaves = 0;
-        for (const SampleNode &n : h.Nodes()) {
+        for (uint32_t i = 0; i < h.Nodes().size(); ++i) {
+            const SampleNode &nd = h.Node(i);
+            const GatherNode &n = h.Gather(i);
             ASSERT_GE(n.coneCos, -1.f);
             ASSERT_LE(n.coneCos, 1.f);
-            for (uint32_t j = n.first; j < n.first + n.count; ++j) {
+            for (uint32_t j = nd.first; j < nd.first + nd.count; ++j) {
                 const Vec3f &m = set.samples[j].n;
                 const double d = double(n.n.x) * m.x + double(n.n.y) * m.y + double(n.n.z) * m.z;
                 const double len = std::sqrt(double(m.x) * m.x + double(m.y) * m.y + double(m.z) * m.z);
                 ASSERT_GE(d / len, double(n.coneCos)) << "pass " << pass;
             }
-            if (n.IsLeaf()) {
+            if (nd.IsLeaf()) {
                 ++leaves;
                 if (n.coneCos > 0.99f) ++narrow;
             }
         }
         EXPECT_GT(narrow, leaves * 9 / 10);
         // The root of a closed sphere sees every direction.
-        EXPECT_EQ(h.Node(h.Root(0)).coneCos, -1.f);
+        EXPECT_EQ(h.Gather(h.Root(0)).coneCos, -1.f);
     }
 }
 

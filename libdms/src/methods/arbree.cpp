@@ -136,6 +136,7 @@ struct SurfaceTree {
     SurfaceTree(const SurfaceSampleSet &samples, uint64_t seed) : set(samples) {
         SampleHierarchyOptions ho;
         ho.maxLeafSize = 1;
+        ho.keepPermutation = false;
         h = SampleHierarchy::Build(&set, ho);
         cones = SampleNormalCones(h, set.samples);
         thickness = SampleNodeThickness(h, set.samples, cones);

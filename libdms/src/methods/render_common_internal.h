@@ -163,10 +163,16 @@ struct SamplesAndHierarchy {
     SurfaceSampleSet set;
     SampleHierarchy hierarchy;
     explicit SamplesAndHierarchy(const SurfaceSampleSet &s) : set(s) {
-        hierarchy = SampleHierarchy::Build(&set);
+        hierarchy = SampleHierarchy::Build(&set, Options());
     }
     explicit SamplesAndHierarchy(SurfaceSampleSet &&s) : set(std::move(s)) {
-        hierarchy = SampleHierarchy::Build(&set);
+        hierarchy = SampleHierarchy::Build(&set, Options());
+    }
+    /// The defaults without the permutation (no method maps samples back).
+    static SampleHierarchyOptions Options() {
+        SampleHierarchyOptions o;
+        o.keepPermutation = false;
+        return o;
     }
     /// From `*owned` (moved) if given, else a copy of `view`.
     static SamplesAndHierarchy Of(const SurfaceSampleSet &view, SurfaceSampleSet *owned) {

@@ -29,6 +29,7 @@ constexpr float kEstimateSlack = 16;
 
 struct TreeAccess {
     std::span<const SampleNode> nodes;
+    std::span<const GatherNode> gather;  ///< Refit's per-node data, indexed as nodes
     std::span<const SurfaceSample> samples;
     std::span<const RGB> irradiance;
     uint32_t root;
@@ -37,11 +38,11 @@ struct TreeAccess {
     uint32_t Child(uint32_t n, int k) const { return k == 0 ? n + 1 : nodes[n].right; }
     const Bounds3f &Bounds(uint32_t n) const { return nodes[n].bounds; }
     float Area(uint32_t n) const { return nodes[n].area; }
-    RGB Phi(uint32_t n) const { return nodes[n].flux; }
-    Vec3f Rep(uint32_t n) const { return nodes[n].p; }
-    Vec3f RepN(uint32_t n) const { return nodes[n].n; }
+    RGB Phi(uint32_t n) const { return gather[n].flux; }
+    Vec3f Rep(uint32_t n) const { return gather[n].p; }
+    Vec3f RepN(uint32_t n) const { return gather[n].n; }
     float ConeAngle(uint32_t n) const {
-        const float c = nodes[n].coneCos;
+        const float c = gather[n].coneCos;
         return c > -1 ? std::acos(c) : std::numbers::pi_v<float>;
     }
     uint32_t Begin(uint32_t n) const { return nodes[n].first; }
@@ -78,6 +79,8 @@ void CheckSizes(const SampleHierarchy &h, std::span<const SurfaceSample> samples
     if (samples.size() != h.NumSamples() || irradiance.size() != samples.size())
         throw std::invalid_argument(std::string(who) +
                                     ": samples/irradiance do not match the hierarchy");
+    if (!h.IsRefit())
+        throw std::invalid_argument(std::string(who) + ": the hierarchy has not been Refit");
 }
 
 }  // namespace
@@ -89,7 +92,7 @@ RGB GatherIrradiance(const SampleHierarchy &hierarchy, std::span<const SurfaceSa
     CheckSizes(hierarchy, samples, irradiance, "GatherIrradiance");
     if (root >= hierarchy.Nodes().size()) throw std::invalid_argument("GatherIrradiance: bad root");
     detail::GatherWork work;
-    TreeAccess t{hierarchy.Nodes(), samples, irradiance, root};
+    TreeAccess t{hierarchy.Nodes(), hierarchy.GatherNodes(), samples, irradiance, root};
     detail::RdBoundTable bound(profile);
     return GatherWith(t, profile, bound, x, n, exitFactor, settings, work, visited);
 }
@@ -140,7 +143,7 @@ std::vector<RGB> SurfaceToCamera(const SampleHierarchy &hierarchy,
             const uint32_t medium = MediumOf(scene, c);
             const DiffusionProfile &prof = scene.media[medium];
             float k = ExitFactor(prof, Dot(c.n, c.wo), norm);
-            TreeAccess t{hierarchy.Nodes(), samples, irradiance, root};
+            TreeAccess t{hierarchy.Nodes(), hierarchy.GatherNodes(), samples, irradiance, root};
             RGB mo = GatherWith(t, prof, *bounds[tableOf[medium]], c.p, c.n, k, settings, work, &nodes[i]);
             RGB L = mo * k;
             if (!IsFinite(L)) {

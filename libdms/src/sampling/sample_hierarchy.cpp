@@ -55,52 +55,31 @@ size_t CountNodes(uint32_t count, uint32_t leafSize) {
     return 1 + CountNodes(nl, leafSize) + CountNodes(count - nl, leafSize);
 }
 
-float LeafConeCos(const SampleNode &node, std::span<const SurfaceSample> s);
-float InnerConeCos(const SampleNode &node, const SampleNode &l, const SampleNode &r);
-Vec3f MeanNormal(const double n[3]);
-
-/// Creates the nodes of range [first, first + count) depth first (same split rule as Partition),
-/// with their area-weighted mean normals and cones; *nsum receives the area-weighted normal sum
-/// of the range. `nodes` must have the capacity for every node (no reallocation: references
-/// to children stay valid).
+/// Creates the nodes of range [first, first + count) depth first (same split rule as Partition):
+/// boxes, areas, ranges. `nodes` must have the capacity for every node (no reallocation:
+/// references to children stay valid).
 uint32_t EmitNodes(const std::vector<SurfaceSample> &s, uint32_t first, uint32_t count,
-                   uint32_t leafSize, std::vector<SampleNode> *nodes, std::array<double, 3> *nsum) {
+                   uint32_t leafSize, std::vector<SampleNode> *nodes) {
     uint32_t me = uint32_t(nodes->size());
     nodes->emplace_back();
     SampleNode node;
     node.first = first;
     node.count = count;
-    std::array<double, 3> &acc = *nsum;
     if (count <= leafSize) {
-        double area = 0, cx = 0, cy = 0, cz = 0;
-        acc = {0, 0, 0};
+        double area = 0;
         for (uint32_t i = first; i < first + count; ++i) {
             node.bounds.Extend(s[i].p);
             area += s[i].area;
-            cx += double(s[i].area) * s[i].p.x;
-            cy += double(s[i].area) * s[i].p.y;
-            cz += double(s[i].area) * s[i].p.z;
-            acc[0] += double(s[i].area) * s[i].n.x;
-            acc[1] += double(s[i].area) * s[i].n.y;
-            acc[2] += double(s[i].area) * s[i].n.z;
         }
         node.area = float(area);
-        node.p = area > 0 ? Vec3f(float(cx / area), float(cy / area), float(cz / area)) : node.bounds.Centroid();
-        node.n = MeanNormal(acc.data());
-        node.coneCos = LeafConeCos(node, s);
     } else {
         uint32_t nl = count / 2;
-        std::array<double, 3> ls, rs;
-        uint32_t l = EmitNodes(s, first, nl, leafSize, nodes, &ls);
-        uint32_t r = EmitNodes(s, first + nl, count - nl, leafSize, nodes, &rs);
+        uint32_t l = EmitNodes(s, first, nl, leafSize, nodes);
+        uint32_t r = EmitNodes(s, first + nl, count - nl, leafSize, nodes);
         const SampleNode &L = (*nodes)[l], &R = (*nodes)[r];
         node.bounds = Union(L.bounds, R.bounds);
         node.area = L.area + R.area;
-        node.p = node.area > 0 ? (L.p * L.area + R.p * R.area) / node.area : node.bounds.Centroid();
         node.right = r;
-        for (int k = 0; k < 3; ++k) acc[k] = ls[k] + rs[k];
-        node.n = MeanNormal(acc.data());
-        node.coneCos = InnerConeCos(node, L, R);
     }
     (*nodes)[me] = node;
     return me;
@@ -158,21 +137,21 @@ Vec3f MeanNormal(const double n[3]) {
 /// The cone of a node around its mean normal n: leaves bound the angle to each sample normal,
 /// inner nodes the angle to each child's axis plus the child's half angle (conservative, one
 /// pass bottom-up). Angles are rounded up by a few float ulps; cos -1 when n or a child is 0.
-float LeafConeCos(const SampleNode &node, std::span<const SurfaceSample> s) {
-    if (node.n.x == 0 && node.n.y == 0 && node.n.z == 0) return -1.f;
+float LeafConeCos(const SampleNode &node, const GatherNode &g, std::span<const SurfaceSample> s) {
+    if (g.n.x == 0 && g.n.y == 0 && g.n.z == 0) return -1.f;
     double mn = 1;
     for (uint32_t j = node.first; j < node.first + node.count; ++j) {
         const Vec3f &m = s[j].n;
         const double len = std::sqrt(double(m.x) * m.x + double(m.y) * m.y + double(m.z) * m.z);
         if (!(len > 0)) return -1.f;
-        mn = std::min(mn, (double(node.n.x) * m.x + double(node.n.y) * m.y + double(node.n.z) * m.z) / len);
+        mn = std::min(mn, (double(g.n.x) * m.x + double(g.n.y) * m.y + double(g.n.z) * m.z) / len);
     }
     return ConeCosOfAngle(std::acos(std::clamp(mn, -1.0, 1.0)));
 }
-float InnerConeCos(const SampleNode &node, const SampleNode &l, const SampleNode &r) {
+float InnerConeCos(const GatherNode &node, const GatherNode &l, const GatherNode &r) {
     if (node.n.x == 0 && node.n.y == 0 && node.n.z == 0) return -1.f;
     double angle = 0;
-    for (const SampleNode *c : {&l, &r}) {
+    for (const GatherNode *c : {&l, &r}) {
         if (!(c->coneCos > -1)) return -1.f;
         const double d = double(node.n.x) * c->n.x + double(node.n.y) * c->n.y + double(node.n.z) * c->n.z;
         angle = std::max(angle, std::acos(std::clamp(d, -1.0, 1.0)) + std::acos(double(c->coneCos)));
@@ -205,6 +184,7 @@ SampleHierarchy SampleHierarchy::Build(SurfaceSampleSet *set, const SampleHierar
                                             " is not in the range of its object");
     }
     SampleHierarchy h;
+    h.numSamples = s.size();
     {
         // The split order, on positions and old indices (16 bytes a sample, freed before the
         // nodes exist); then the samples are permuted in place.
@@ -220,6 +200,7 @@ SampleHierarchy SampleHierarchy::Build(SurfaceSampleSet *set, const SampleHierar
         });
     }
     ApplyOrderInPlace(s, h.permutation);
+    if (!options.keepPermutation) std::vector<uint32_t>().swap(h.permutation);
     size_t nodeCount = 0;
     for (const ObjectSampleRange &o : set->objects)
         if (o.count > 0) nodeCount += CountNodes(o.count, leaf);
@@ -227,19 +208,20 @@ SampleHierarchy SampleHierarchy::Build(SurfaceSampleSet *set, const SampleHierar
     h.roots.assign(set->objects.size(), kNoNode);
     for (size_t k = 0; k < set->objects.size(); ++k) {
         const ObjectSampleRange &o = set->objects[k];
-        std::array<double, 3> nsum;
-        if (o.count > 0) h.roots[k] = EmitNodes(s, o.first, o.count, leaf, &h.nodes, &nsum);
+        if (o.count > 0) h.roots[k] = EmitNodes(s, o.first, o.count, leaf, &h.nodes);
     }
     return h;
 }
 
 void SampleHierarchy::Refit(std::span<const SurfaceSample> samples, std::span<const RGB> irradiance) {
-    if (samples.size() != permutation.size() || irradiance.size() != samples.size())
+    if (samples.size() != numSamples || irradiance.size() != samples.size())
         throw std::invalid_argument("SampleHierarchy::Refit: " + std::to_string(irradiance.size()) +
                                     " irradiance values for " + std::to_string(samples.size()) +
-                                    " samples; the hierarchy has " + std::to_string(permutation.size()));
+                                    " samples; the hierarchy has " + std::to_string(numSamples));
+    if (gather.size() != nodes.size()) gather.assign(nodes.size(), GatherNode{});
     auto refit = [&](auto &&self, uint32_t ni) -> Aggregate {
-        SampleNode &node = nodes[ni];
+        const SampleNode &node = nodes[ni];
+        GatherNode &g = gather[ni];
         Aggregate agg;
         if (node.IsLeaf()) {
             for (uint32_t i = node.first; i < node.first + node.count; ++i) {
@@ -267,16 +249,16 @@ void SampleHierarchy::Refit(std::span<const SurfaceSample> samples, std::span<co
             agg = l;
             agg.Add(r);
         }
-        node.flux = agg.flux;
+        g.flux = agg.flux;
         if (agg.w > 0)
-            node.p = Vec3f(float(agg.wx / agg.w), float(agg.wy / agg.w), float(agg.wz / agg.w));
+            g.p = Vec3f(float(agg.wx / agg.w), float(agg.wy / agg.w), float(agg.wz / agg.w));
         else if (agg.a > 0)
-            node.p = Vec3f(float(agg.ax / agg.a), float(agg.ay / agg.a), float(agg.az / agg.a));
+            g.p = Vec3f(float(agg.ax / agg.a), float(agg.ay / agg.a), float(agg.az / agg.a));
         else
-            node.p = node.bounds.Centroid();
-        node.n = MeanNormal(agg.w > 0 ? agg.wn : agg.an);
-        node.coneCos = node.IsLeaf() ? LeafConeCos(node, samples)
-                                     : InnerConeCos(node, nodes[ni + 1], nodes[node.right]);
+            g.p = node.bounds.Centroid();
+        g.n = MeanNormal(agg.w > 0 ? agg.wn : agg.an);
+        g.coneCos = node.IsLeaf() ? LeafConeCos(node, g, samples)
+                                  : InnerConeCos(g, gather[ni + 1], gather[node.right]);
         return agg;
     };
     std::vector<uint32_t> liveRoots;

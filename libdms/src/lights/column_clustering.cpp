@@ -8,7 +8,6 @@
 #include <limits>
 #include <map>
 #include <queue>
-#include <stdexcept>
 #include <utility>
 
 #include <oneapi/tbb/blocked_range.h>
@@ -29,37 +28,10 @@ float Dot(const float *a, const float *b, size_t n) {
     return ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail;
 }
 
-/// The columns SamplingClustering reads: a ColumnMatrix's own (no copy)...
-struct StoredColumns {
-    const ColumnMatrix &m;
-    size_t NumColumns() const { return m.numColumns; }
-    size_t Dim() const { return m.dim; }
-    const float *Column(size_t i, std::vector<float> &) const { return m.Column(i); }
-};
-
-/// ... or the RGB length of every entry of a 3-channel one, made into `scratch` when read (the
-/// scalar matrix of the LightSlice authors' global step, never stored whole).
-struct RgbLengthColumns {
-    const ColumnMatrix &m;
-    size_t NumColumns() const { return m.numColumns; }
-    size_t Dim() const { return m.dim / 3; }
-    const float *Column(size_t i, std::vector<float> &scratch) const {
-        const size_t rows = m.dim / 3;
-        scratch.resize(rows);
-        const float *c = m.Column(i);
-        for (size_t j = 0; j < rows; ++j) {
-            const float r = c[3 * j], g = c[3 * j + 1], b = c[3 * j + 2];
-            scratch[j] = std::sqrt(r * r + g * g + b * b);
-        }
-        return scratch.data();
-    }
-};
-
-template <class Columns>
-double ScalarNorm(const Columns &m, size_t i, std::vector<float> &scratch) {
-    const float *c = m.Column(i, scratch);
+double ScalarNorm(const ColumnMatrix &m, size_t i) {
+    const float *c = m.Column(i);
     double s = 0;
-    for (size_t k = 0; k < m.Dim(); ++k) s += double(c[k]) * c[k];
+    for (size_t k = 0; k < m.dim; ++k) s += double(c[k]) * c[k];
     return std::sqrt(s);
 }
 
@@ -71,25 +43,21 @@ std::vector<Cluster> Singletons(std::span<const uint32_t> columns) {
 }
 
 /// alpha_i = ||rho_i|| S - rho_i . s for the given columns (S = sum of norms, s = sum of columns).
-template <class Columns>
-std::vector<double> SamplingWeights(const Columns &m, std::span<const uint32_t> columns,
+std::vector<double> SamplingWeights(const ColumnMatrix &m, std::span<const uint32_t> columns,
                                     std::span<const double> norms) {
-    const size_t dim = m.Dim();
     double S = 0;
-    std::vector<double> s(dim, 0.0);
-    std::vector<float> scratch;
+    std::vector<double> s(m.dim, 0.0);
     for (size_t k = 0; k < columns.size(); ++k) {
         S += norms[k];
-        const float *c = m.Column(columns[k], scratch);
-        for (size_t d = 0; d < dim; ++d) s[d] += c[d];
+        const float *c = m.Column(columns[k]);
+        for (size_t d = 0; d < m.dim; ++d) s[d] += c[d];
     }
     std::vector<double> alpha(columns.size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, columns.size()), [&](const auto &r) {
-        std::vector<float> local;
         for (size_t k = r.begin(); k != r.end(); ++k) {
-            const float *c = m.Column(columns[k], local);
+            const float *c = m.Column(columns[k]);
             double dot = 0;
-            for (size_t d = 0; d < dim; ++d) dot += c[d] * s[d];
+            for (size_t d = 0; d < m.dim; ++d) dot += c[d] * s[d];
             alpha[k] = std::max(0.0, norms[k] * S - dot);
         }
     });
@@ -101,16 +69,30 @@ std::vector<double> SamplingWeights(const Columns &m, std::span<const uint32_t> 
     return alpha;
 }
 
-template <class Columns>
-std::vector<Cluster> SamplingClusteringOf(const Columns &m, int numClusters, uint64_t seed,
-                                          Cluster *zeroColumns) {
+}  // namespace
+
+std::vector<float> ChannelNorms(const ColumnMatrix &m) {
+    std::vector<float> out(m.numColumns * m.channels);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, m.numColumns), [&](const auto &r) {
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+            const float *c = m.Column(i);
+            for (int ch = 0; ch < m.channels; ++ch) {
+                double s = 0;
+                for (size_t k = ch; k < m.dim; k += m.channels) s += double(c[k]) * c[k];
+                out[i * m.channels + ch] = float(std::sqrt(s));
+            }
+        }
+    });
+    return out;
+}
+
+std::vector<Cluster> SamplingClustering(const ColumnMatrix &m, int numClusters, uint64_t seed,
+                                        Cluster *zeroColumns) {
     zeroColumns->clear();
-    const size_t dim = m.Dim();
     std::vector<uint32_t> columns;
     std::vector<double> norms;
-    std::vector<float> scratch;
-    for (size_t i = 0; i < m.NumColumns(); ++i) {
-        double nrm = ScalarNorm(m, i, scratch);
+    for (size_t i = 0; i < m.numColumns; ++i) {
+        double nrm = ScalarNorm(m, i);
         if (nrm > 0) {
             columns.push_back(uint32_t(i));
             norms.push_back(nrm);
@@ -141,25 +123,18 @@ std::vector<Cluster> SamplingClusteringOf(const Columns &m, int numClusters, uin
         centres.push_back(k);
         weights.push_back(w);
     }
-    // The centres' columns, read once (numClusters x rows).
-    std::vector<float> centreData(centres.size() * dim);
-    for (size_t c = 0; c < centres.size(); ++c) {
-        const float *src = m.Column(columns[centres[c]], scratch);
-        std::copy(src, src + dim, centreData.begin() + c * dim);
-    }
 
     // Assign every column to the centre minimising w_k (|rho_k||rho_i| - rho_k . rho_i).
     std::vector<uint32_t> owner(columns.size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, columns.size()), [&](const auto &r) {
-        std::vector<float> local;
         for (size_t k = r.begin(); k != r.end(); ++k) {
-            const float *ci = m.Column(columns[k], local);
+            const float *ci = m.Column(columns[k]);
             double best = std::numeric_limits<double>::infinity();
             uint32_t bestC = 0;
             for (size_t c = 0; c < centres.size(); ++c) {
                 size_t kc = centres[c];
                 double d = kc == k ? 0.0
-                                   : norms[kc] * norms[k] - Dot(centreData.data() + c * dim, ci, dim);
+                                   : norms[kc] * norms[k] - Dot(m.Column(columns[kc]), ci, m.dim);
                 d = weights[c] * std::max(0.0, d);
                 if (d < best) {
                     best = d;
@@ -173,68 +148,6 @@ std::vector<Cluster> SamplingClusteringOf(const Columns &m, int numClusters, uin
     for (size_t k = 0; k < columns.size(); ++k) clusters[owner[k]].push_back(columns[k]);
     std::erase_if(clusters, [](const Cluster &c) { return c.empty(); });
     return clusters;
-}
-
-}  // namespace
-
-std::vector<float> ChannelNorms(const ColumnMatrix &m) {
-    std::vector<float> out(m.numColumns * m.channels);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, m.numColumns), [&](const auto &r) {
-        for (size_t i = r.begin(); i != r.end(); ++i) {
-            const float *c = m.Column(i);
-            for (int ch = 0; ch < m.channels; ++ch) {
-                double s = 0;
-                for (size_t k = ch; k < m.dim; k += m.channels) s += double(c[k]) * c[k];
-                out[i * m.channels + ch] = float(std::sqrt(s));
-            }
-        }
-    });
-    return out;
-}
-
-std::vector<Cluster> SamplingClustering(const ColumnMatrix &m, int numClusters, uint64_t seed,
-                                        Cluster *zeroColumns) {
-    return SamplingClusteringOf(StoredColumns{m}, numClusters, seed, zeroColumns);
-}
-
-std::vector<Cluster> SamplingClusteringByLength(const ColumnMatrix &rgb, int numClusters,
-                                                uint64_t seed, Cluster *zeroColumns) {
-    if (rgb.channels != 3) throw std::invalid_argument("SamplingClusteringByLength: 3 channels expected");
-    return SamplingClusteringOf(RgbLengthColumns{rgb}, numClusters, seed, zeroColumns);
-}
-
-/// Per-channel norms of every column of a 3-channel column-major matrix over all its rows
-/// (in row order: the same sums as RowMajorColumnNorms of its row-major original).
-std::vector<RGB> ColumnNormsRgb(const ColumnMatrix &rgb) {
-    std::vector<RGB> norms(rgb.numColumns);
-    const size_t rows = rgb.dim / 3;
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, rgb.numColumns, 64), [&](const auto &r) {
-        for (size_t i = r.begin(); i != r.end(); ++i) {
-            const float *c = rgb.Column(i);
-            double acc[3] = {0, 0, 0};
-            for (size_t j = 0; j < rows; ++j)
-                for (int ch = 0; ch < 3; ++ch) {
-                    double v = c[3 * j + ch];
-                    acc[ch] += v * v;
-                }
-            for (int ch = 0; ch < 3; ++ch) norms[i][ch] = float(std::sqrt(acc[ch]));
-        }
-    });
-    return norms;
-}
-
-void SelectRows(const ColumnMatrix &rgb, std::span<const uint32_t> rowIds, ColumnMatrix *out) {
-    out->numColumns = rgb.numColumns;
-    out->channels = rgb.channels;
-    out->dim = rowIds.size() * size_t(rgb.channels);
-    out->data.resize(out->numColumns * out->dim);
-    const size_t ch = size_t(rgb.channels);
-    for (size_t i = 0; i < rgb.numColumns; ++i) {
-        const float *src = rgb.Column(i);
-        float *dst = out->data.data() + i * out->dim;
-        for (size_t jl = 0; jl < rowIds.size(); ++jl)
-            for (size_t c = 0; c < ch; ++c) dst[jl * ch + c] = src[size_t(rowIds[jl]) * ch + c];
-    }
 }
 
 /// Per-column, per-channel norms over all rows of a row-major matrix.

@@ -97,20 +97,6 @@ using Cluster = std::vector<uint32_t>;
 std::vector<Cluster> SamplingClustering(const ColumnMatrix &m, int numClusters, uint64_t seed,
                                         Cluster *zeroColumns);
 
-/// The same clustering of a 3-channel matrix's columns by the RGB length of each entry (the
-/// LightSlice authors' global step), the scalar columns made when read instead of stored:
-/// identical to SamplingClustering of the 1-channel ToColumns copy.
-std::vector<Cluster> SamplingClusteringByLength(const ColumnMatrix &rgb, int numClusters,
-                                                uint64_t seed, Cluster *zeroColumns);
-
-/// Per-column, per-channel norms of a 3-channel column-major matrix over all its rows (the same
-/// values as RowMajorColumnNorms of its row-major original).
-std::vector<RGB> ColumnNormsRgb(const ColumnMatrix &rgb);
-
-/// The rows `rowIds` of a column-major matrix into *out (same channels; reuses out's buffer):
-/// the same matrix as ToColumns of the row-major original with those rows.
-void SelectRows(const ColumnMatrix &m, std::span<const uint32_t> rowIds, ColumnMatrix *out);
-
 /// Per-column, per-channel norms over all rows of a row-major (numRows x m) RGB matrix.
 std::vector<RGB> RowMajorColumnNorms(const std::vector<RGB> &matrix, size_t numRows, size_t m);
 

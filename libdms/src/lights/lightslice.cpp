@@ -51,30 +51,18 @@ ReducedRows PickRepresentativeReceivers(std::span<const Slice> slices, int reps,
     return rows;
 }
 
-/// The reduced matrix, column-major with RGB channels (column i: light i, entry (row j, channel
-/// c) at j*3 + c), one shadow ray per non-black entry. Rows are evaluated into a per-thread row
-/// and scattered into the columns: the only rows x lights array of the setup.
-ColumnMatrix ReducedMatrix(const ReceiverSet &receivers, const ReducedRows &rows,
-                           const EvalParams &params, int64_t *rays) {
-    const size_t m = params.lights.size(), numRows = rows.receiver.size();
-    ColumnMatrix matrix;
-    matrix.numColumns = m;
-    matrix.channels = 3;
-    matrix.dim = numRows * 3;
-    matrix.data.resize(m * matrix.dim);
+/// The reduced matrix, row-major (rows x lights), one shadow ray per non-black entry.
+std::vector<RGB> ReducedMatrix(const ReceiverSet &receivers, const ReducedRows &rows,
+                               const EvalParams &params, int64_t *rays) {
+    size_t m = params.lights.size();
+    std::vector<RGB> matrix(rows.receiver.size() * m);
     std::atomic<int64_t> count{0};
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, numRows), [&](const auto &r) {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, rows.receiver.size()), [&](const auto &r) {
         ShadowBatch batch;
-        std::vector<RGB> row(m);
         for (size_t j = r.begin(); j != r.end(); ++j) {
             uint32_t i = rows.receiver[j];
-            count += EvaluateRow(receivers.p[i], receivers.n[i], receivers.Eta(i), params, row, &batch);
-            for (size_t k = 0; k < m; ++k) {
-                float *dst = matrix.data.data() + k * matrix.dim + j * 3;
-                dst[0] = row[k].r;
-                dst[1] = row[k].g;
-                dst[2] = row[k].b;
-            }
+            count += EvaluateRow(receivers.p[i], receivers.n[i], receivers.Eta(i), params,
+                                 std::span<RGB>(matrix.data() + j * m, m), &batch);
         }
     });
     *rays += count.load();
@@ -154,33 +142,36 @@ void LightSliceEstimator::Prepare(const ReceiverSet &receivers, std::span<const 
         Timer timer;
         ReducedRows rows = PickRepresentativeReceivers(slices, options.repsPerSlice, options.seed);
         EvalParams params{lights, visibility, options.clampDistance2, options.rayEpsilon};
-        const ColumnMatrix matrix = ReducedMatrix(receivers, rows, params, &st.shadowRays);
+        std::vector<RGB> matrix = ReducedMatrix(receivers, rows, params, &st.shadowRays);
         size_t numRows = rows.receiver.size();
         st.reducedRows = int64_t(numRows);
         st.seconds.reducedMatrix = timer.Lap();
-        std::vector<RGB> globalNorms = ColumnNormsRgb(matrix);
+        std::vector<RGB> globalNorms = RowMajorColumnNorms(matrix, numRows, m);
 
-        // 2. Global clustering (RGB length per entry, made when read), zero columns kept apart.
+        // 2. Global clustering (RGB length per entry), zero columns kept apart.
         Cluster zero;
-        const int numGlobal = std::max(1, int(std::lround(options.globalFraction * options.budget)));
-        std::vector<Cluster> global = SamplingClusteringByLength(
-            matrix, numGlobal, MixBits(options.seed ^ (kStreamGlobal << 56)), &zero);
+        std::vector<Cluster> global;
+        {
+            std::vector<uint32_t> allRows(numRows);
+            for (size_t j = 0; j < numRows; ++j) allRows[j] = uint32_t(j);
+            ColumnMatrix scalar = ToColumns(matrix, m, allRows, 1);
+            int numGlobal = std::max(1, int(std::lround(options.globalFraction * options.budget)));
+            global = SamplingClustering(scalar, numGlobal,
+                                        MixBits(options.seed ^ (kStreamGlobal << 56)), &zero);
+        }
         st.globalClusters = int64_t(global.size() + (zero.empty() ? 0 : 1));
         st.seconds.globalClustering = timer.Lap();
 
-        // 3. + 4. Per-slice refinement over the neighbours' rows, then representatives (the
-        // local matrix and row list reused per thread).
+        // 3. + 4. Per-slice refinement over the neighbours' rows, then representatives.
         std::vector<std::vector<uint32_t>> neighbours =
             SliceNeighbours(receivers, slices, options.neighbours);
         tbb::parallel_for(tbb::blocked_range<size_t>(0, S), [&](const auto &r) {
-            std::vector<uint32_t> localRows;
-            ColumnMatrix local;
             for (size_t s = r.begin(); s != r.end(); ++s) {
-                localRows.clear();
+                std::vector<uint32_t> localRows;
                 for (uint32_t t : neighbours[s])
                     for (uint32_t j = rows.rowBegin[t]; j < rows.rowBegin[t + 1]; ++j)
                         localRows.push_back(j);
-                SelectRows(matrix, localRows, &local);
+                ColumnMatrix local = ToColumns(matrix, m, localRows, 3);
                 std::vector<Cluster> refined =
                     RefineClusters(local, global, size_t(options.budget), zero.empty() ? 0 : 1);
                 size_t spare = size_t(options.budget) - std::min(size_t(options.budget), refined.size());

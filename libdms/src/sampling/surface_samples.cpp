@@ -446,6 +446,7 @@ class PoissonDiskSampler {
         }
     }
 
+    static constexpr size_t kSerialGroup = 2048;
     void ThrowDarts() {
         // The conflict tests read positions and occupancy only: compact copies (12 and 8 bytes
         // instead of 24 and 28) halve the memory they sweep in every round.
@@ -463,9 +464,15 @@ class PoissonDiskSampler {
             for (auto &group : active) {
                 // Cells of one parity group are >= 2 cells (>= 4r) apart: no two of them read or
                 // write a common cell, so the order inside the group does not matter.
-                tbb::parallel_for(tbb::blocked_range<size_t>(0, group.size(), 256), [&](auto range) {
-                    for (size_t i = range.begin(); i < range.end(); ++i) TryAccept(group[i]);
-                });
+                // Small groups (the later rounds) run on the calling thread: a parallel loop's
+                // synchronisation costs more than their work, most of all on a loaded machine.
+                if (group.size() < kSerialGroup) {
+                    for (uint32_t ci : group) TryAccept(ci);
+                } else {
+                    tbb::parallel_for(tbb::blocked_range<size_t>(0, group.size(), 512), [&](auto range) {
+                        for (size_t i = range.begin(); i < range.end(); ++i) TryAccept(group[i]);
+                    });
+                }
                 std::erase_if(group, [&](uint32_t ci) { return cells_[ci].next >= cells_[ci].end; });
                 any |= !group.empty();
             }

@@ -10,6 +10,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <dms/util/random.h>
 
@@ -44,8 +45,10 @@ class PointGrid {
         // Two cells of margin so that query cells of points slightly outside stay valid.
         origin_ = origin_ - V3{cell, cell, cell} * 2;
         std::vector<std::pair<uint64_t, uint32_t>> entries(pts.size());
-        for (uint32_t i = 0; i < pts.size(); ++i) entries[i] = {Key(Coord(pts[i])), i};
-        std::sort(entries.begin(), entries.end());
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, pts.size(), 1 << 14), [&](auto r) {
+            for (size_t i = r.begin(); i < r.end(); ++i) entries[i] = {Key(Coord(pts[i])), uint32_t(i)};
+        });
+        tbb::parallel_sort(entries.begin(), entries.end());  // (key, index): a total order
         order_.resize(entries.size());
         for (size_t i = 0; i < entries.size(); ++i) order_[i] = entries[i].second;
         for (size_t i = 0; i < entries.size();) {
@@ -372,10 +375,13 @@ class VoronoiClipper {
         return Nearest(x, sc);
     }
 
-    /// The pieces (point, area) of the cells meeting triangle (a, b, c), appended to sc.pieces;
-    /// `start` is a point near the triangle (or kNone). Returns the point whose cell holds the
-    /// centroid (kNone if none).
-    uint32_t Triangle(V3 a, V3 b, V3 c, uint32_t start, Scratch &sc) const {
+    /// The pieces (point, area) of the cells meeting triangle (a, b, c), appended to sc.pieces.
+    /// The walk starts from `hint` (a point lying on the triangle, or kNone), whose cell is then
+    /// used as is (it meets the triangle: it holds the point), else from `start` (a point near the
+    /// triangle, or kNone) to the point nearest to the centroid, whose cell holds it. Should the
+    /// hint's piece be empty (degenerate), the pieces do not add up to the triangle and it is
+    /// redone from the nearest point. Returns the seed used (or `start`).
+    uint32_t Triangle(V3 a, V3 b, V3 c, uint32_t hint, uint32_t start, Scratch &sc) const {
         const V3 nrm = Cross(b - a, c - a);
         const double n2 = Length2(nrm);
         const double total = 0.5 * std::sqrt(n2);
@@ -393,28 +399,38 @@ class VoronoiClipper {
         fr.tri[2][0] = Dot(c - a, fr.e1);
         fr.tri[2][1] = Dot(c - a, fr.e2);
         const double edgeEps2 = 1e-24 * std::max({ab2, Length2(c - b), Length2(a - c)});
-        const uint32_t seed = NearestFrom((a + b + c) * (1.0 / 3), start, sc);
+        const V3 centroid = (a + b + c) * (1.0 / 3);
+        uint32_t seed = hint != kNone ? hint : NearestFrom(centroid, start, sc);
         if (seed == kNone) return start;
-        sc.queue.assign(1, seed);
-        for (size_t qi = 0; qi < sc.queue.size(); ++qi) {
-            const uint32_t s = sc.queue[qi];
-            ClipCell(fr, s, sc);
-            const std::vector<PV> &p = sc.poly;
-            const double area = PolyArea(p);
-            if (!(area > 0)) continue;
-            sc.pieces.emplace_back(s, area);
-            const size_t m = p.size();
-            for (size_t i = 0; i < m; ++i) {
-                const int l = p[i].label;
-                if (l == kNoLabel) continue;
-                const PV &nx = p[i + 1 == m ? 0 : i + 1];
-                const double eu = nx.u - p[i].u, ev = nx.v - p[i].v;
-                if (eu * eu + ev * ev <= edgeEps2) continue;
-                if (std::find(sc.queue.begin(), sc.queue.end(), uint32_t(l)) == sc.queue.end())
-                    sc.queue.push_back(uint32_t(l));
+        const size_t firstPiece = sc.pieces.size();
+        for (;;) {
+            double sum = 0;
+            sc.queue.assign(1, seed);
+            for (size_t qi = 0; qi < sc.queue.size(); ++qi) {
+                const uint32_t s = sc.queue[qi];
+                ClipCell(fr, s, sc);
+                const std::vector<PV> &p = sc.poly;
+                const double area = PolyArea(p);
+                if (!(area > 0)) continue;
+                sc.pieces.emplace_back(s, area);
+                sum += area;
+                const size_t m = p.size();
+                for (size_t i = 0; i < m; ++i) {
+                    const int l = p[i].label;
+                    if (l == kNoLabel) continue;
+                    const PV &nx = p[i + 1 == m ? 0 : i + 1];
+                    const double eu = nx.u - p[i].u, ev = nx.v - p[i].v;
+                    if (eu * eu + ev * ev <= edgeEps2) continue;
+                    if (std::find(sc.queue.begin(), sc.queue.end(), uint32_t(l)) == sc.queue.end())
+                        sc.queue.push_back(uint32_t(l));
+                }
             }
+            if (hint == kNone || std::abs(sum - total) <= 1e-9 * total) return seed;
+            sc.pieces.resize(firstPiece);
+            hint = kNone;
+            seed = NearestFrom(centroid, seed, sc);
+            if (seed == kNone) return start;
         }
-        return seed;
     }
 
   private:
@@ -492,9 +508,8 @@ std::vector<double> RestrictedVoronoiAreas(const TriangleMeshView &mesh, std::sp
                 V3 a = ToV3(mesh.positions[mesh.indices[3 * t]]), b = ToV3(mesh.positions[mesh.indices[3 * t + 1]]),
                    c = ToV3(mesh.positions[mesh.indices[3 * t + 2]]);
                 SubTriangle(a, b, c, it - first[t], levels[t]);
-                uint32_t start = previous;
-                if (levels[t] == 0 && !onTriangle.empty() && onTriangle[t] != kNone) start = onTriangle[t];
-                previous = clipper.Triangle(a, b, c, start, sc);
+                const uint32_t hint = levels[t] == 0 && !onTriangle.empty() ? onTriangle[t] : kNone;
+                previous = clipper.Triangle(a, b, c, hint, previous, sc);
             }
             chunks[ch] = sc.pieces;
         }

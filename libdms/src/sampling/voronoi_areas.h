@@ -23,10 +23,12 @@ namespace dms::detail {
 /// the clipped polygon's bisector edges are visited in turn (the cells on a convex polygon are
 /// connected through their edges), so every cell meeting the sub-triangle is clipped exactly
 /// once. The neighbour lists (sorted, complete within 3 radius) are built once per point, from a
-/// grid of cell size 3 radius looked up once per grid cell. The nearest point to a centroid is
-/// found by a greedy walk over those lists from a point on the triangle (`pointTriangles[i]`:
-/// the triangle points[i] lies on, optional) or from the previous sub-triangle's, accepted only
-/// when it provably is the nearest (it ends within 1.5 radius), else by a grid search.
+/// grid of cell size 3 radius looked up once per grid cell. The first cell of a triangle is that
+/// of a point lying on it (`pointTriangles[i]`: the triangle points[i] lies on, optional), which
+/// meets it; else (and should that piece be degenerate: the pieces then miss part of the
+/// triangle) that of the point nearest to the centroid, found by a greedy walk over the lists
+/// from the previous sub-triangle's seed, accepted only when it provably is the nearest (it ends
+/// within 1.5 radius), else by a grid search.
 /// In double; sum_i area[i] equals the mesh area up to rounding (~1e-12 relative).
 /// Deterministic for any thread count (fixed chunks of 64 sub-triangles; pieces are summed per
 /// point in sub-triangle order). Runs in the caller's TBB arena.

@@ -41,6 +41,7 @@ dms_add_test(test_profiles SOURCES test_profiles.cpp LIBS dms::dms dms_internal 
 dms_add_test(test_media SOURCES test_media.cpp LIBS dms::dms LABELS core)
 dms_add_test(test_kernel_geometry SOURCES test_kernel_geometry.cpp LIBS dms::dms dms_internal
              LABELS core)
+dms_add_test(test_second_order SOURCES test_second_order.cpp LIBS dms::dms dms_internal LABELS core)
 # Surface samples, sample hierarchy, exact reference; smooth reconstruction (footprint kernel,
 # Voronoi areas, slab grain).
 dms_add_test(test_surface_samples SOURCES test_surface_samples.cpp LIBS dms::dms TBB::tbb LABELS core)

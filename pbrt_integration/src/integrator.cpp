@@ -63,6 +63,7 @@ void ReadDualMatrix(const ParameterDictionary &p, DualMatrixOptions *o) {
     o->lightSliceReps = p.GetPositiveInt("lightslicereps", o->lightSliceReps);
     o->thresholdFloor = p.GetNonNegativeFloat("thresholdfloor", o->thresholdFloor);
     o->normalCones = p.GetOneBool("normalcones", o->normalCones);
+    o->secondOrder = p.GetOneBool("secondorder", o->secondOrder);
 }
 
 void ReadJensenBuhler(const ParameterDictionary &p, JensenBuhlerOptions *o) {
@@ -72,6 +73,7 @@ void ReadJensenBuhler(const ParameterDictionary &p, JensenBuhlerOptions *o) {
     o->exactLights = p.GetOneBool("exactlights", o->exactLights);
     o->lightSliceSamples = p.GetPositiveInt("lightslicesamples", o->lightSliceSamples);
     o->lightSliceReps = p.GetPositiveInt("lightslicereps", o->lightSliceReps);
+    o->secondOrder = p.GetOneBool("secondorder", o->secondOrder);
 }
 
 void ReadArbree(const ParameterDictionary &p, ArbreeOptions *o) {
@@ -118,7 +120,8 @@ const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
         "lightclusters", "epsilon", "delta", "relativethresholds", "selective", "exactlights",
         "maxerror", "slices", "relerror", "maxcut", "cachesize", "sparsedensity", "cullfraction",
         "lightslicesamples", "lightslicereps", "thresholdfloor", "footprintkernel",
-        "sampleareas", "transmission", "normalcones", "surfaceclustersamples"};
+        "sampleareas", "transmission", "normalcones", "surfaceclustersamples",
+        "secondorder"};
     return names;
 }
 
@@ -128,7 +131,8 @@ std::string SubsurfaceIntegrator::ParameterType(const std::string &name) {
                                                  "sparsedensity", "cullfraction", "thresholdfloor"};
     static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights",
                                                 "singlescattering", "translucentlight",
-                                                "footprintkernel", "transmission", "normalcones"};
+                                                "footprintkernel", "transmission", "normalcones",
+                                                "secondorder"};
     static const std::set<std::string> strings = {"envsampling", "exitnormalization", "kernel",
                                                   "diffuseshading", "sampleareas"};
     const auto &names = ParameterNames();

@@ -119,6 +119,8 @@ struct DMS_EXPORT DualMatrixOptions {
     /// visits 0.46x the nodes but its bound (KernelUpperBound(KernelPairRange), in double)
     /// costs several kernel evaluations, so pass 2 took 2.5x longer (docs/integrator.md).
     bool normalCones = false;
+    /// Pass 2's second-order node estimate (GatherSettings::secondOrder).
+    bool secondOrder = true;
     /// true: epsilon and delta relative (default); false: absolute radiance.
     bool relativeThresholds = true;
     /// false: every sample gets accurate irradiance (Table 2's "w/o selective").

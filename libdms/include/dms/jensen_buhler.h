@@ -39,6 +39,8 @@ struct DMS_EXPORT JensenBuhlerOptions {
     int lightSliceReps = 1;
     /// true: every light at every sample exactly instead of LightSlice.
     bool exactLights = false;
+    /// The gather's second-order node estimate (GatherSettings::secondOrder), the same as DMS's.
+    bool secondOrder = true;
     bool IsValid(std::string *why) const;
 };
 

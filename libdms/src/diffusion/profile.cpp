@@ -190,6 +190,75 @@ T OrientedDipoleKernel(const K &k, const T d[3], const T ni[3], const T no[3]) {
     return val > T(0) ? val : T(0);
 }
 
+/// The quadratic forms of a covariance S that the second-order terms need (KernelSpread):
+/// a = d^T S d, b = n_i^T S d, c = n_i^T S n_i, e = n_o^T S d, f = n_o^T S n_i, t = tr S.
+template <typename T>
+struct SpreadForms {
+    T a = 0, b = 0, c = 0, e = 0, f = 0, t = 0;
+};
+
+/// 1/2 tr(H S) of the unclamped oriented dipole (profile.h, KernelSpread), H its Hessian with
+/// respect to d. With r = d + z_r n_i: r^T S r = a + z_r (2b + z_r c), r^T S n_o = e + z_r f;
+/// with v = d - z_v n_i: v^T S v = a - z_v (2b - z_v c), v^T S n_o = e - z_v f. A source whose
+/// distance is clamped (|r| <= z_r) is constant there: no term.
+template <typename T, typename K>
+T OrientedDipoleSecond(const K &k, const T d[3], const T ni[3], const T no[3], const SpreadForms<T> &m) {
+    const T zr = T(k.zr), zv = T(k.zv), s = T(k.sigma_tr);
+    T r[3], v[3];
+    for (int a = 0; a < 3; ++a) {
+        r[a] = d[a] + zr * ni[a];
+        v[a] = d[a] - zv * ni[a];
+    }
+    const T lr = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+    const T lv = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    const T cr = r[0] * no[0] + r[1] * no[1] + r[2] * no[2];
+    const T cv = v[0] * no[0] + v[1] * no[1] + v[2] * no[2];
+    // f(x) = e^{-sx}/x, g(x) = (1 + sx) e^{-sx}/x^3; with e = e^{-s rho}/rho, x = s rho:
+    // f'/rho = -e (1 + x)/rho^2, f'' = e (x^2 + 2x + 2)/rho^2, g' = -e (x^2 + 3x + 3)/rho^3,
+    // g'' = e (x^3 + 5x^2 + 12x + 12)/rho^4.
+    auto term = [&](T rho, T c, T sS, T sN) {
+        const T x = s * rho, inv = T(1) / rho, inv2 = inv * inv;
+        const T e = std::exp(-x) * inv;
+        const T f1r = -e * (T(1) + x) * inv2;
+        const T f2 = e * (x * x + T(2) * x + T(2)) * inv2;
+        const T g1r = -e * (x * x + T(3) * x + T(3)) * inv2 * inv2;  // g'/rho
+        const T g2 = e * (((x + T(5)) * x + T(12)) * x + T(12)) * inv2 * inv2;
+        const T q = sS * inv2, rest = m.t - q;
+        const T hf = f2 * q + f1r * rest;
+        const T hg = T(2) * g1r * sN + c * (g2 * q + g1r * rest);
+        return T(k.kPhi) * hf + T(k.kE) * hg;
+    };
+    T out = 0;
+    if (lr > zr) out += term(lr, cr, m.a + zr * (T(2) * m.b + zr * m.c), m.e + zr * m.f);
+    if (lv > zv) out -= term(lv, cv, m.a - zv * (T(2) * m.b - zv * m.c), m.e - zv * m.f);
+    return T(0.5) * out;
+}
+
+/// 1/2 tr(H S) of the planar dipole R_d(|d|): R_d = Psi_r(D_r) + Psi_v(D_v), D = sqrt(rho^2 +
+/// z^2), Psi_r = kPhi f + kE z_r g, Psi_v = -kPhi f + kE z_v g; R_d'/rho = sum Psi'(D)/D,
+/// R_d'' = sum Psi''(D) rho^2/D^2 + Psi'(D) z^2/D^3; 1/2 (R_d'' q + (R_d'/rho)(t - q)),
+/// q = u^T S u (u = d/rho).
+template <typename T, typename K>
+T PlanarDipoleSecond(const K &k, T rho, T q, T t) {
+    const T s = T(k.sigma_tr);
+    T r1 = 0, r2 = 0;
+    auto src = [&](T z, T wf, T wg) {
+        const T D = std::sqrt(rho * rho + z * z);
+        const T x = s * D, inv = T(1) / D, inv2 = inv * inv;
+        const T e = std::exp(-x) * inv;
+        const T f1 = -e * (T(1) + x) * inv;
+        const T f2 = e * (x * x + T(2) * x + T(2)) * inv2;
+        const T g1 = -e * (x * x + T(3) * x + T(3)) * inv2 * inv;
+        const T g2 = e * (((x + T(5)) * x + T(12)) * x + T(12)) * inv2 * inv2;
+        const T p1 = wf * f1 + wg * g1, p2 = wf * f2 + wg * g2;
+        r1 += p1 * inv;
+        r2 += p2 * rho * rho * inv2 + p1 * z * z * inv2 * inv;
+    };
+    src(T(k.zr), T(k.kPhi), T(k.kE) * T(k.zr));
+    src(T(k.zv), -T(k.kPhi), T(k.kE) * T(k.zv));
+    return T(0.5) * (r2 * q + r1 * (t - q));
+}
+
 #if defined(__SSE2__)
 /// e^{-x} in four float lanes for x in [0, 87] (x > 87 or NaN: e^-87; x < 0: 1; callers use
 /// lanes with x <= ~60 only): Cody-Waite reduction x = n ln 2 + r, |r| <= ln 2 / 2, and Cephes'
@@ -244,12 +313,79 @@ inline void OrientedDipoleKernel3(const std::array<detail::DipoleChannelF, 3> &k
     const __m128 val = _mm_add_ps(_mm_mul_ps(kPhi, fluence), _mm_mul_ps(kE, flux));
     _mm_storeu_ps(out, _mm_max_ps(val, _mm_setzero_ps()));  // NaN -> 0, as the scalar clamp
 }
+
+/// OrientedDipoleKernel3 without the clamp (raw[c]) and, per lane, OrientedDipoleSecond<float>
+/// (corr[c]) from the same distances and exponentials.
+inline void OrientedDipoleKernelSpread3(const std::array<detail::DipoleChannelF, 3> &k, Vec3f d, Vec3f ni,
+                                        Vec3f no, const SpreadForms<float> &m, float raw[4], float corr[4]) {
+    auto lanes = [&](float detail::DipoleChannelF::*f) { return _mm_setr_ps(k[0].*f, k[1].*f, k[2].*f, k[2].*f); };
+    const __m128 zr = lanes(&detail::DipoleChannelF::zr), zv = lanes(&detail::DipoleChannelF::zv);
+    const __m128 s = lanes(&detail::DipoleChannelF::sigma_tr);
+    const __m128 kPhi = lanes(&detail::DipoleChannelF::kPhi), kE = lanes(&detail::DipoleChannelF::kE);
+    const __m128 dx = _mm_set1_ps(d.x), dy = _mm_set1_ps(d.y), dz = _mm_set1_ps(d.z);
+    const __m128 nx = _mm_set1_ps(ni.x), ny = _mm_set1_ps(ni.y), nz = _mm_set1_ps(ni.z);
+    const __m128 ox = _mm_set1_ps(no.x), oy = _mm_set1_ps(no.y), oz = _mm_set1_ps(no.z);
+    const __m128 rx = _mm_add_ps(dx, _mm_mul_ps(zr, nx)), ry = _mm_add_ps(dy, _mm_mul_ps(zr, ny)),
+                 rz = _mm_add_ps(dz, _mm_mul_ps(zr, nz));
+    const __m128 vx = _mm_sub_ps(dx, _mm_mul_ps(zv, nx)), vy = _mm_sub_ps(dy, _mm_mul_ps(zv, ny)),
+                 vz = _mm_sub_ps(dz, _mm_mul_ps(zv, nz));
+    const __m128 lr = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(rx, rx), _mm_mul_ps(ry, ry)), _mm_mul_ps(rz, rz)));
+    const __m128 lv = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(vx, vx), _mm_mul_ps(vy, vy)), _mm_mul_ps(vz, vz)));
+    const __m128 dr = _mm_max_ps(lr, zr), dv = _mm_max_ps(lv, zv);
+    const __m128 cr = _mm_add_ps(_mm_add_ps(_mm_mul_ps(rx, ox), _mm_mul_ps(ry, oy)), _mm_mul_ps(rz, oz));
+    const __m128 cv = _mm_add_ps(_mm_add_ps(_mm_mul_ps(vx, ox), _mm_mul_ps(vy, oy)), _mm_mul_ps(vz, oz));
+    const __m128 sdr = _mm_mul_ps(s, dr), sdv = _mm_mul_ps(s, dv);
+    const __m128 er = _mm_div_ps(ExpNegPs(sdr), dr), ev = _mm_div_ps(ExpNegPs(sdv), dv);
+    const __m128 one = _mm_set1_ps(1.f);
+    const __m128 fluence = _mm_sub_ps(er, ev);
+    const __m128 flux = _mm_sub_ps(_mm_mul_ps(_mm_mul_ps(cr, _mm_add_ps(one, sdr)), _mm_div_ps(er, _mm_mul_ps(dr, dr))),
+                                   _mm_mul_ps(_mm_mul_ps(cv, _mm_add_ps(one, sdv)), _mm_div_ps(ev, _mm_mul_ps(dv, dv))));
+    _mm_storeu_ps(raw, _mm_add_ps(_mm_mul_ps(kPhi, fluence), _mm_mul_ps(kE, flux)));
+    // The second-order term (OrientedDipoleSecond): per source, with e, x, rho as above.
+    const __m128 two = _mm_set1_ps(2.f), three = _mm_set1_ps(3.f), five = _mm_set1_ps(5.f),
+                 twelve = _mm_set1_ps(12.f);
+    const __m128 ma = _mm_set1_ps(m.a), mb2 = _mm_set1_ps(2 * m.b), mc = _mm_set1_ps(m.c), me = _mm_set1_ps(m.e),
+                 mf = _mm_set1_ps(m.f), mt = _mm_set1_ps(m.t);
+    auto term = [&](__m128 rho, __m128 x, __m128 e, __m128 c, __m128 sS, __m128 sN) {
+        const __m128 inv = _mm_div_ps(one, rho), inv2 = _mm_mul_ps(inv, inv), inv4 = _mm_mul_ps(inv2, inv2);
+        const __m128 f1r = _mm_mul_ps(_mm_mul_ps(e, _mm_add_ps(one, x)), inv2);  // -(f'/rho)
+        const __m128 x2 = _mm_mul_ps(x, x);
+        const __m128 f2 = _mm_mul_ps(_mm_mul_ps(e, _mm_add_ps(_mm_add_ps(x2, _mm_mul_ps(two, x)), two)), inv2);
+        const __m128 g1r = _mm_mul_ps(_mm_mul_ps(e, _mm_add_ps(_mm_add_ps(x2, _mm_mul_ps(three, x)), three)), inv4);  // -(g'/rho)
+        const __m128 g2 = _mm_mul_ps(
+            _mm_mul_ps(e, _mm_add_ps(_mm_mul_ps(_mm_add_ps(_mm_mul_ps(_mm_add_ps(x, five), x), twelve), x), twelve)), inv4);
+        const __m128 q = _mm_mul_ps(sS, inv2), rest = _mm_sub_ps(mt, q);
+        const __m128 hf = _mm_sub_ps(_mm_mul_ps(f2, q), _mm_mul_ps(f1r, rest));
+        const __m128 hg = _mm_sub_ps(_mm_mul_ps(c, _mm_sub_ps(_mm_mul_ps(g2, q), _mm_mul_ps(g1r, rest))),
+                                     _mm_mul_ps(_mm_mul_ps(two, g1r), sN));
+        return _mm_add_ps(_mm_mul_ps(kPhi, hf), _mm_mul_ps(kE, hg));
+    };
+    const __m128 sr = _mm_add_ps(ma, _mm_mul_ps(zr, _mm_add_ps(mb2, _mm_mul_ps(zr, mc))));
+    const __m128 nr = _mm_add_ps(me, _mm_mul_ps(zr, mf));
+    const __m128 sv = _mm_sub_ps(ma, _mm_mul_ps(zv, _mm_sub_ps(mb2, _mm_mul_ps(zv, mc))));
+    const __m128 nv = _mm_sub_ps(me, _mm_mul_ps(zv, mf));
+    const __m128 tr = _mm_and_ps(_mm_cmpgt_ps(lr, zr), term(dr, sdr, er, cr, sr, nr));
+    const __m128 tv = _mm_and_ps(_mm_cmpgt_ps(lv, zv), term(dv, sdv, ev, cv, sv, nv));
+    _mm_storeu_ps(corr, _mm_mul_ps(_mm_set1_ps(0.5f), _mm_sub_ps(tr, tv)));
+}
 #else
 inline void OrientedDipoleKernel3(const std::array<detail::DipoleChannelF, 3> &k, Vec3f d, Vec3f ni, Vec3f no,
                                   float out[4]) {
     const float df[3] = {d.x, d.y, d.z}, nif[3] = {ni.x, ni.y, ni.z}, nof[3] = {no.x, no.y, no.z};
     for (int c = 0; c < 3; ++c) out[c] = OrientedDipoleKernel<float>(k[c], df, nif, nof);
     out[3] = out[2];
+}
+inline void OrientedDipoleKernelSpread3(const std::array<detail::DipoleChannelF, 3> &k, Vec3f d, Vec3f ni,
+                                        Vec3f no, const SpreadForms<float> &m, float raw[4], float corr[4]) {
+    // The unclamped value: the clamp's input (a value the clamp zeroes counts as 0 here, so the
+    // corrected estimate is max(0, corr) there; the SSE path keeps the negative raw value).
+    const float df[3] = {d.x, d.y, d.z}, nif[3] = {ni.x, ni.y, ni.z}, nof[3] = {no.x, no.y, no.z};
+    for (int c = 0; c < 3; ++c) {
+        raw[c] = OrientedDipoleKernel<float>(k[c], df, nif, nof);
+        corr[c] = OrientedDipoleSecond<float>(k[c], df, nif, nof, m);
+    }
+    raw[3] = raw[2];
+    corr[3] = corr[2];
 }
 #endif
 
@@ -542,6 +678,107 @@ std::array<double, 3> DiffusionProfile::KernelDouble(const std::array<double, 3>
     if (footprint && len < footprint->switchDistance)
         for (int c = 0; c < 3; ++c)
             out[c] = std::max(0.0, RdChannelDouble(c, len) + out[c] - PointRdChannelDouble(c, len));
+    return out;
+}
+
+namespace {
+/// KernelSpread expands only clusters whose rms radius sqrt(tr S) is at most half the distance:
+/// nearer, the series of the kernel's 1/rho factors does not converge (a near cluster's
+/// correction would grow as tr S / rho^3), and the first-order value is kept.
+constexpr float kSpreadSeparation = 4;
+
+template <typename T, typename V>
+SpreadForms<T> FormsOf(const V &d, const V &ni, const V &no, const T cov[6]) {
+    // cov = xx, xy, xz, yy, yz, zz
+    auto mul = [&](const V &a, T out[3]) {
+        out[0] = cov[0] * a[0] + cov[1] * a[1] + cov[2] * a[2];
+        out[1] = cov[1] * a[0] + cov[3] * a[1] + cov[4] * a[2];
+        out[2] = cov[2] * a[0] + cov[4] * a[1] + cov[5] * a[2];
+    };
+    auto dot = [](const V &a, const T b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+    T sd[3], sn[3];
+    mul(d, sd);
+    mul(ni, sn);
+    SpreadForms<T> m;
+    m.a = dot(d, sd);
+    m.b = dot(ni, sd);
+    m.c = dot(ni, sn);
+    m.e = dot(no, sd);
+    m.f = dot(no, sn);
+    m.t = cov[0] + cov[3] + cov[5];
+    return m;
+}
+}  // namespace
+
+RGB DiffusionProfile::KernelSpread(Vec3f d, Vec3f ni, Vec3f no, const SymMat3f &cov) const {
+    const float len = Length(d);
+    const float cv[6] = {cov.xx, cov.xy, cov.xz, cov.yy, cov.yz, cov.zz};
+    if (fitted || (footprint && len < footprint->switchF) || !(len < std::numeric_limits<float>::infinity()) ||
+        !std::isfinite(cv[0] + cv[1] + cv[2] + cv[3] + cv[4] + cv[5]) ||
+        (cv[0] == 0 && cv[1] == 0 && cv[2] == 0 && cv[3] == 0 && cv[4] == 0 && cv[5] == 0))
+        return Kernel(d, ni, no);
+    const float df[3] = {d.x, d.y, d.z}, nif[3] = {ni.x, ni.y, ni.z}, nof[3] = {no.x, no.y, no.z};
+    if (!std::isfinite(nif[0] + nif[1] + nif[2]) || !std::isfinite(nof[0] + nof[1] + nof[2])) return RGB();
+    const SpreadForms<float> m = FormsOf<float>(df, nif, nof, cv);
+    if (!(kSpreadSeparation * m.t <= len * len)) return Kernel(d, ni, no);
+    RGB out;
+    if (geometry == KernelGeometry::Planar) {
+        const RGB v = Rd(len);
+        const float q = len > 0 ? m.a / (len * len) : 0.f;
+        for (int c = 0; c < 3; ++c) {
+            const detail::DipoleChannelF &k = dipoleF[c];
+            const bool fl = k.floatSafe && len <= kFloatMaxRadiusInZr * k.zr && k.sigma_tr * len <= kFloatMaxExponent &&
+                            v[c] >= kFloatMinAccurate;
+            out[c] = fl ? std::max(0.f, v[c] + PlanarDipoleSecond<float>(k, len, q, m.t)) : v[c];
+        }
+        return out;
+    }
+    float raw[4], corr[4];
+    OrientedDipoleKernelSpread3(dipoleF, d, ni, no, m, raw, corr);
+    bool redo = false;
+    for (int c = 0; c < 3; ++c) {
+        const detail::DipoleChannelF &k = dipoleF[c];
+        if (k.kPhi == 0 && k.kE == 0) continue;
+        // The float path where Kernel uses it, with the correction; else Kernel's value alone.
+        if (k.floatSafe && len <= kFloatMaxRadiusInZr * k.zr && k.sigma_tr * (len - k.zr) <= kFloatMaxExponent) {
+            const float v = raw[c] > 0 ? raw[c] : 0.f;
+            if ((v >= kFloatMinAccurate || v == 0) && std::isfinite(corr[c])) {
+                out[c] = std::max(0.f, raw[c] + corr[c]);
+                continue;
+            }
+        }
+        redo = true;
+    }
+    if (redo) {
+        const RGB k = Kernel(d, ni, no);
+        for (int c = 0; c < 3; ++c) {
+            const detail::DipoleChannelF &ch = dipoleF[c];
+            if (ch.kPhi == 0 && ch.kE == 0) continue;
+            const float v = raw[c] > 0 ? raw[c] : 0.f;
+            if (!(ch.floatSafe && len <= kFloatMaxRadiusInZr * ch.zr && ch.sigma_tr * (len - ch.zr) <= kFloatMaxExponent &&
+                  (v >= kFloatMinAccurate || v == 0) && std::isfinite(corr[c])))
+                out[c] = k[c];
+        }
+    }
+    return out;
+}
+
+std::array<double, 3> DiffusionProfile::KernelSecondOrderDouble(const std::array<double, 3> &d,
+                                                                const std::array<double, 3> &ni,
+                                                                const std::array<double, 3> &no,
+                                                                const std::array<double, 6> &cov) const {
+    std::array<double, 3> out{};
+    const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (fitted || (footprint && len < footprint->switchDistance) || !std::isfinite(len)) return out;
+    const SpreadForms<double> m = FormsOf<double>(d, ni, no, cov.data());
+    if (!(double(kSpreadSeparation) * m.t <= len * len)) return out;
+    for (int c = 0; c < 3; ++c) {
+        const detail::DipoleChannelD &k = dipoleD[c];
+        if (k.kPhi == 0 && k.kE == 0) continue;
+        out[c] = geometry == KernelGeometry::Planar
+                     ? PlanarDipoleSecond<double>(k, len, len > 0 ? m.a / (len * len) : 0.0, m.t)
+                     : OrientedDipoleSecond<double>(k, d.data(), ni.data(), no.data(), m);
+    }
     return out;
 }
 

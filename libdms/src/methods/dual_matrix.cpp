@@ -84,6 +84,7 @@ Result RenderDualMatrixOn(const SceneInput &sceneIn, const CommonOptions &common
         gs.relative = options.relativeThresholds;
         gs.floor = ls.gatherFloor;
         gs.normalCones = options.normalCones;
+        gs.secondOrder = options.secondOrder;
         res.radiance = SurfaceToCamera(sh.hierarchy, sh.set.samples, ls.irradiance, scene,
                                        common.exitNormalization, gs, &st.counts.gatherNodes,
                                        &st.counts.nonfinite, common.progress);

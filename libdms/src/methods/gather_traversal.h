@@ -8,7 +8,8 @@
 // accepted; else replace it by its children (a leaf: sum its samples exactly). The result is the
 // sum of the exact leaf sums and the representative estimates K(x - P_C, n_C, n_x) Phi_C of the
 // accepted nodes (K = DiffusionProfile::Kernel, the kernel of the object's geometry setting;
-// n_C the node's mean normal, n_x the camera sample's normal). With a constant threshold the heap order does not change which nodes are
+// n_C the node's mean normal, n_x the camera sample's normal; with the nodes' second moments the
+// second-order estimate, NodeEstimate). With a constant threshold the heap order does not change which nodes are
 // accepted, so this equals the usual depth-first recursion (up to float summation order).
 //
 // Tree concept (all const, by node index):
@@ -16,7 +17,7 @@
 //   float Area(n) ; RGB Phi(n) ; Vec3f Rep(n) ; Vec3f RepN(n) (mean normal) ;
 //   float ConeAngle(n) (half angle of the normal cone around RepN, radians; >= pi: every normal) ;
 //   uint32_t Begin(n), End(n) (leaf sample range) ; Vec3f SampleP(j) ; Vec3f SampleN(j) ;
-//   RGB SampleFlux(j) (= E_j A_j)
+//   RGB SampleFlux(j) (= E_j A_j) ; bool HasSpread() ; const SymMat3f &Spread(n) (NodeEstimate)
 // Criterion concept:
 //   float Score(const Tree &, uint32_t n, Vec3f x, Vec3f nx) ; float Threshold(const RGB &estimate) ;
 //   bool Tightens() ; float TightScore(tree, n, x, nx) (a tighter, costlier bound: a node whose
@@ -68,6 +69,18 @@ struct Eq4Criterion {
         const DirectionCone normals{t.RepN(n), t.ConeAngle(n)};
         return MaxComponent(profile->KernelUpperBound(KernelPairRangeOf(x, nx, t.Bounds(n), normals)) * t.Phi(n));
     }
+    /// The bound of the node's contribution per channel (the cheap bound's, or with `tight` the
+    /// normal-cone bound's): the second-order estimate is capped by it, so an accepted node errs
+    /// by at most its bound as the first-order estimate does (both estimate and sum lie in
+    /// [0, cap]).
+    template <class Tree> RGB Cap(const Tree &t, uint32_t n, Vec3f x, Vec3f nx, bool tight) const {
+        if (tight) {
+            const DirectionCone normals{t.RepN(n), t.ConeAngle(n)};
+            return profile->KernelUpperBound(KernelPairRangeOf(x, nx, t.Bounds(n), normals)) * t.Phi(n);
+        }
+        const float d2 = DistanceSquared(x, t.Bounds(n));
+        return (bound ? bound->AtSquared(d2) : profile->KernelUpperBound(std::sqrt(d2))) * t.Phi(n);
+    }
     float Threshold(const RGB &estimate) const {
         return relativeMode ? delta * std::max(MaxComponent(estimate), floor) : delta;
     }
@@ -93,6 +106,10 @@ struct MsaCriterion {
     template <class Tree> float TightScore(const Tree &t, uint32_t n, Vec3f x, Vec3f nx) const {
         return Score(t, n, x, nx);
     }
+    /// No bound of the contribution: the second-order estimate is not capped.
+    template <class Tree> RGB Cap(const Tree &, uint32_t, Vec3f, Vec3f, bool) const {
+        return RGB(std::numeric_limits<float>::infinity());
+    }
     // Refine while score >= maxError  <=>  accept while score < maxError: expressed as
     // "score <= threshold" with the next float below maxError.
     float Threshold(const RGB &) const {
@@ -112,6 +129,21 @@ struct GatherWork {
     std::vector<Entry> heap;
     std::vector<uint32_t> stack;
 };
+
+/// The estimate of node n for camera point x: K(x - P_n, n_n, nx) Phi_n, or with the tree's
+/// second moments (Tree::HasSpread(), Tree::Spread(n): the flux-weighted covariance of the node's
+/// sample positions about P_n) the second-order estimate KernelSpread(x - P_n, n_n, nx, Sigma_n)
+/// Phi_n, which removes the underestimate of a convex kernel at the centroid, capped by the
+/// criterion's bound of the node's contribution (Criterion::Cap; `tight`: the node was accepted
+/// by the tight bound).
+template <class Tree, class Criterion>
+RGB NodeEstimate(const Tree &tree, const DiffusionProfile &profile, const Criterion &crit, uint32_t n, Vec3f x,
+                 Vec3f nx, bool tight = false) {
+    if (tree.HasSpread())
+        return Min(profile.KernelSpread(x - tree.Rep(n), tree.RepN(n), nx, tree.Spread(n)) * tree.Phi(n),
+                   crit.Cap(tree, n, x, nx, tight));
+    return profile.Kernel(x - tree.Rep(n), tree.RepN(n), nx) * tree.Phi(n);
+}
 
 /// sum_j K(x - x_j, n_j, nx) E_j A_j over the samples of leaf n.
 template <class Tree>
@@ -135,8 +167,10 @@ void RefineDepthFirst(const Tree &tree, const DiffusionProfile &profile, Vec3f x
         const uint32_t n = stack.back();
         stack.pop_back();
         ++*count;
-        if (crit.Score(tree, n, x, nx) <= thr || (crit.Tightens() && crit.TightScore(tree, n, x, nx) <= thr)) {
-            *sum += profile.Kernel(x - tree.Rep(n), tree.RepN(n), nx) * tree.Phi(n);
+        if (crit.Score(tree, n, x, nx) <= thr) {
+            *sum += NodeEstimate(tree, profile, crit, n, x, nx);
+        } else if (crit.Tightens() && crit.TightScore(tree, n, x, nx) <= thr) {
+            *sum += NodeEstimate(tree, profile, crit, n, x, nx, true);
         } else if (tree.IsLeaf(n)) {
             for (uint32_t j = tree.Begin(n); j < tree.End(n); ++j)
                 *sum += profile.Kernel(x - tree.SampleP(j), tree.SampleN(j), nx) * tree.SampleFlux(j);
@@ -166,7 +200,7 @@ RGB CoarseCut(const Tree &tree, const DiffusionProfile &profile, Vec3f x, Vec3f 
         GatherWork::Entry e;
         e.node = n;
         e.score = crit.Score(tree, n, x, nx);
-        e.estimate = profile.Kernel(x - tree.Rep(n), tree.RepN(n), nx) * tree.Phi(n);
+        e.estimate = NodeEstimate(tree, profile, crit, n, x, nx);
         total += e.estimate;
         heap.push_back(e);
         std::push_heap(heap.begin(), heap.end(), less);
@@ -186,6 +220,11 @@ RGB CoarseCut(const Tree &tree, const DiffusionProfile &profile, Vec3f x, Vec3f 
             if (tightScore < e.score) {
                 e.score = tightScore;
                 e.tight = true;
+                if (tree.HasSpread()) {  // the estimate's cap becomes the tight bound
+                    total = total - e.estimate;
+                    e.estimate = Min(e.estimate, crit.Cap(tree, e.node, x, nx, true));
+                    total += e.estimate;
+                }
                 heap.push_back(e);
                 std::push_heap(heap.begin(), heap.end(), less);
                 continue;
@@ -216,8 +255,10 @@ RGB RefineCoarseCut(const Tree &tree, const DiffusionProfile &profile, Vec3f x, 
     RGB result = exact;
     auto &stack = work.stack;
     for (const GatherWork::Entry &e : work.heap) {
-        if (e.score <= thr || (crit.Tightens() && !e.tight && crit.TightScore(tree, e.node, x, nx) <= thr)) {
+        if (e.score <= thr) {
             result += e.estimate;
+        } else if (crit.Tightens() && !e.tight && crit.TightScore(tree, e.node, x, nx) <= thr) {
+            result += tree.HasSpread() ? Min(e.estimate, crit.Cap(tree, e.node, x, nx, true)) : e.estimate;
         } else if (tree.IsLeaf(e.node)) {
             result += LeafSum(tree, profile, e.node, x, nx);
             *count += tree.End(e.node) - tree.Begin(e.node);

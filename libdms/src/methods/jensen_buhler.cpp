@@ -112,6 +112,7 @@ Result RenderJensenBuhlerOn(const SceneInput &sceneIn, const CommonOptions &comm
         GatherSettings gs;
         gs.criterion = GatherCriterion::MaxSolidAngle;
         gs.threshold = options.maxError;
+        gs.secondOrder = options.secondOrder;
         res.radiance = SurfaceToCamera(h, ss, irradiance, scene, common.exitNormalization, gs,
                                        &st.counts.gatherNodes, &st.counts.nonfinite,
                                        common.progress);

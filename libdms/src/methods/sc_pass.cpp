@@ -49,7 +49,86 @@ struct TreeAccess {
     Vec3f SampleP(uint32_t j) const { return samples[j].p; }
     Vec3f SampleN(uint32_t j) const { return samples[j].n; }
     RGB SampleFlux(uint32_t j) const { return irradiance[j] * samples[j].area; }
+    std::span<const SymMat3f> spread;  ///< empty: first-order node estimates
+    bool HasSpread() const { return !spread.empty(); }
+    const SymMat3f &Spread(uint32_t n) const { return spread[n]; }
 };
+
+/// Per node, the covariance of its sample positions about its representative P (SampleNode::p),
+/// weighted as P is (luminance of E_j A_j, clamped at 0; area where that is 0 throughout the
+/// node): the second moments of the second-order node estimate (NodeEstimate). Bottom-up per
+/// root in double (the children's weighted means and covariances combined by the parallel-axis
+/// rule), serial, so independent of the thread count. Only the nodes of live roots are written.
+std::vector<SymMat3f> NodeSpreads(const SampleHierarchy &h, std::span<const SurfaceSample> samples,
+                                  std::span<const RGB> irradiance) {
+    const auto nodes = h.Nodes();
+    std::vector<SymMat3f> out(nodes.size());
+    struct Mom {
+        double w = 0, wa = 0;        // luminance weight, area weight
+        double m[3] = {}, ma[3] = {}; // weighted means
+        double c[6] = {}, ca[6] = {}; // weighted covariances about the means
+    };
+    auto addPoint = [](double &w, double m[3], double c[6], double wi, const double p[3]) {
+        // Welford-style update of mean and (unnormalised) scatter
+        if (!(wi > 0)) return;
+        const double wn = w + wi;
+        double dlt[3];
+        for (int k = 0; k < 3; ++k) dlt[k] = p[k] - m[k];
+        const double f = wi / wn;
+        for (int k = 0; k < 3; ++k) m[k] += dlt[k] * f;
+        const double g = w * f;  // w wi / wn
+        c[0] += g * dlt[0] * dlt[0]; c[1] += g * dlt[0] * dlt[1]; c[2] += g * dlt[0] * dlt[2];
+        c[3] += g * dlt[1] * dlt[1]; c[4] += g * dlt[1] * dlt[2]; c[5] += g * dlt[2] * dlt[2];
+        w = wn;
+    };
+    auto merge = [](double &w, double m[3], double c[6], double w2, const double m2[3], const double c2[6]) {
+        if (!(w2 > 0)) return;
+        const double wn = w + w2;
+        double dlt[3];
+        for (int k = 0; k < 3; ++k) dlt[k] = m2[k] - m[k];
+        const double f = w2 / wn, g = w * f;
+        for (int k = 0; k < 3; ++k) m[k] += dlt[k] * f;
+        for (int k = 0; k < 6; ++k) c[k] += c2[k];
+        c[0] += g * dlt[0] * dlt[0]; c[1] += g * dlt[0] * dlt[1]; c[2] += g * dlt[0] * dlt[2];
+        c[3] += g * dlt[1] * dlt[1]; c[4] += g * dlt[1] * dlt[2]; c[5] += g * dlt[2] * dlt[2];
+        w = wn;
+    };
+    auto rec = [&](auto &&self, uint32_t ni) -> Mom {
+        const SampleNode &node = nodes[ni];
+        Mom a;
+        if (node.IsLeaf()) {
+            for (uint32_t j = node.first; j < node.first + node.count; ++j) {
+                const SurfaceSample &x = samples[j];
+                const double p[3] = {x.p.x, x.p.y, x.p.z};
+                addPoint(a.w, a.m, a.c, std::max(0.0, double(Luminance(irradiance[j] * x.area))), p);
+                addPoint(a.wa, a.ma, a.ca, double(x.area), p);
+            }
+        } else {
+            a = self(self, ni + 1);
+            const Mom b = self(self, node.right);
+            merge(a.w, a.m, a.c, b.w, b.m, b.c);
+            merge(a.wa, a.ma, a.ca, b.wa, b.ma, b.ca);
+        }
+        // About P: scatter / W + (mean - P)(mean - P)^T.
+        const bool lum = a.w > 0;
+        const double W = lum ? a.w : a.wa;
+        if (W > 0) {
+            const double *m = lum ? a.m : a.ma, *c = lum ? a.c : a.ca;
+            const double o[3] = {m[0] - node.p.x, m[1] - node.p.y, m[2] - node.p.z};
+            SymMat3f &s = out[ni];
+            s.xx = float(c[0] / W + o[0] * o[0]);
+            s.xy = float(c[1] / W + o[0] * o[1]);
+            s.xz = float(c[2] / W + o[0] * o[2]);
+            s.yy = float(c[3] / W + o[1] * o[1]);
+            s.yz = float(c[4] / W + o[1] * o[2]);
+            s.zz = float(c[5] / W + o[2] * o[2]);
+        }
+        return a;
+    };
+    for (uint32_t r : h.Roots())
+        if (r != SampleHierarchy::kNoNode) rec(rec, r);
+    return out;
+}
 
 RGB GatherWith(const TreeAccess &t, const DiffusionProfile &profile,
                const detail::RdBoundTable &bound, Vec3f x, Vec3f n, float exitFactor,
@@ -90,6 +169,11 @@ RGB GatherIrradiance(const SampleHierarchy &hierarchy, std::span<const SurfaceSa
     if (root >= hierarchy.Nodes().size()) throw std::invalid_argument("GatherIrradiance: bad root");
     detail::GatherWork work;
     TreeAccess t{hierarchy.Nodes(), samples, irradiance, root};
+    std::vector<SymMat3f> spread;
+    if (settings.secondOrder) {
+        spread = NodeSpreads(hierarchy, samples, irradiance);
+        t.spread = spread;
+    }
     detail::RdBoundTable bound(profile);
     return GatherWith(t, profile, bound, x, n, exitFactor, settings, work, visited);
 }
@@ -125,6 +209,8 @@ std::vector<RGB> SurfaceToCamera(const SampleHierarchy &hierarchy,
     }
     std::vector<std::optional<detail::RdBoundTable>> bounds(used.size());
     tbb::parallel_for(size_t(0), used.size(), [&](size_t i) { bounds[i].emplace(scene.media[used[i]]); });
+    std::vector<SymMat3f> spread;
+    if (settings.secondOrder) spread = NodeSpreads(hierarchy, samples, irradiance);
     std::vector<RGB> out(cams.size());
     std::vector<int64_t> nodes(cams.size(), 0);
     std::vector<uint8_t> bad(cams.size(), 0);
@@ -141,6 +227,7 @@ std::vector<RGB> SurfaceToCamera(const SampleHierarchy &hierarchy,
             const DiffusionProfile &prof = scene.media[medium];
             float k = ExitFactor(prof, Dot(c.n, c.wo), norm);
             TreeAccess t{hierarchy.Nodes(), samples, irradiance, root};
+            t.spread = spread;
             RGB mo = GatherWith(t, prof, *bounds[tableOf[medium]], c.p, c.n, k, settings, work, &nodes[i]);
             RGB L = mo * k;
             if (!IsFinite(L)) {

@@ -116,6 +116,18 @@ struct KernelPairRange {
     float qMax = 1;                                       ///< upper bound of n_i . n_o
 };
 
+/// A symmetric 3x3 matrix: the covariance of a cluster's incident positions about its
+/// representative (DiffusionProfile::KernelSpread). Scene units^2.
+struct SymMat3f {
+    float xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+    float Trace() const { return xx + yy + zz; }
+    /// a^T M b
+    float Form(Vec3f a, Vec3f b) const {
+        return a.x * (xx * b.x + xy * b.y + xz * b.z) + a.y * (xy * b.x + yy * b.y + yz * b.z) +
+               a.z * (xz * b.x + yz * b.y + zz * b.z);
+    }
+};
+
 namespace detail {
 /// Float constants of one dipole channel (computed in double, stored float). Internal.
 struct DipoleChannelF {
@@ -188,6 +200,32 @@ class DMS_DIFFUSION_EXPORT DiffusionProfile {
     /// The same in double (tests, brute-force checks).
     std::array<double, 3> KernelDouble(const std::array<double, 3> &d, const std::array<double, 3> &ni,
                                        const std::array<double, 3> &no) const;
+    /// The kernel averaged over incident positions x_i spread about a representative with
+    /// covariance `cov` (normals fixed at ni), to second order: the Taylor expansion
+    ///     E[K(x_o - x_i)] = K(d) + 1/2 tr(H_K(d) cov) + O(|x_i - P|^3),
+    /// H_K the Hessian of the unclamped kernel with respect to d (d = x_o - P). Pass 2 and the
+    /// Jensen-Buhler gather estimate a cluster C by KernelSpread(x - P_C, n_C, n_x, cov_C) Phi_C:
+    /// K(x - P_C) Phi_C alone underestimates the sum of a convex kernel (Jensen's inequality).
+    /// Oriented dipoles: the Hessian of each source term, with r = d + z_r n_i, rho = |r|,
+    /// c = r.n_o, f(x) = e^{-sx}/x, g(x) = (1 + sx) e^{-sx}/x^3, u = r/rho,
+    ///     H[f(|r|)] = f'' u u^T + (f'/rho)(I - u u^T),
+    ///     H[c g(|r|)] = g' (n_o u^T + u n_o^T) + c (g'' u u^T + (g'/rho)(I - u u^T)),
+    /// (a source whose distance is clamped to its depth contributes no curvature). Planar dipoles:
+    /// the Hessian of the radial R_d(|d|), R_d'' u u^T + (R_d'/|d|)(I - u u^T). Returns
+    /// max(0, K_unclamped + 1/2 tr(H cov)) per channel; Kernel(d, ni, no) itself where the
+    /// expansion is not applied: cov = 0, a cluster not well separated from x_o (4 tr(cov) >
+    /// |d|^2: its rms radius above half the distance, where the series does not converge),
+    /// fitted profiles, within a footprint's switch distance
+    /// (there the footprint-averaged R_d already stands for the sample's neighbourhood, and such
+    /// near clusters are refined), channels evaluated in double by Kernel (their value is below
+    /// ~1e-17 of the peak). Float path in SSE lanes as Kernel's.
+    RGB KernelSpread(Vec3f d, Vec3f ni, Vec3f no, const SymMat3f &cov) const;
+    /// The second-order term 1/2 tr(H_K(d) cov) alone, in double, per channel (tests; 0 where
+    /// KernelSpread does not apply it).
+    std::array<double, 3> KernelSecondOrderDouble(const std::array<double, 3> &d,
+                                                  const std::array<double, 3> &ni,
+                                                  const std::array<double, 3> &no,
+                                                  const std::array<double, 6> &cov) const;
     /// Upper bound of Kernel() over all |d| >= dist and all unit normals: what the passes'
     /// bounds (Eq. 4, Eq. 6, the maximal BSSRDF vector) evaluate. Planar: RdUpperBound(dist).
     /// Oriented: with a = max(z_r, dist - z_r), b = max(z_v, dist - z_v) (so d_r >= a, d_v >= b

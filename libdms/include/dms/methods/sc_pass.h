@@ -52,6 +52,13 @@ struct GatherSettings {
     /// Eq. 6 uses) and refined only if that bound
     /// still exceeds the threshold; false: the distance-only bound. The planar kernel ignores it.
     bool normalCones = false;
+    /// The second-order node estimate: an accepted node C contributes
+    /// KernelSpread(x - P_C, n_C, n_x, Sigma_C) Phi_C (DiffusionProfile::KernelSpread), Sigma_C
+    /// the flux-weighted covariance of its sample positions about P_C (computed per call of
+    /// SurfaceToCamera / GatherIrradiance from the irradiance, a separate array of 24 bytes per
+    /// node), in place of K(x - P_C, n_C, n_x) Phi_C, which underestimates the sum of a convex
+    /// kernel. Both criteria. Exact leaf sums are unchanged, so threshold 0 stays exact.
+    bool secondOrder = true;
 };
 
 /// The gather sum Mo(x) = sum over the final cut (see the header comment), WITHOUT the exit

@@ -31,7 +31,13 @@
 //            coarse cut refined with a priority queue, dms/methods/sc_pass.h). Relative to the pixel's own value
 //            because one setting then serves every scene and every exposure (the error a viewer
 //            sees is relative, Weber's law; lightcuts uses 2%), while an absolute delta must be
-//            retuned whenever lights, units or materials change.
+//            retuned whenever lights, units or materials change. The accepted node's estimate
+//            is second order (secondOrder, sc_pass.h): K(x - P_C) Phi_C plus the Hessian term of
+//            the node's flux-weighted spread, capped by the bound. So delta keeps its meaning (the
+//            bound of an accepted node's contribution relative to the estimate; the bound of its
+//            error too), but a node's actual error is now a small fraction of its bound: the
+//            first-order estimate's systematic underestimate is gone, and the default is 10x the
+//            first-order one's.
 //   epsilon: cluster C is averaged when M_C < epsilon * L_scale(object), with M_C and L_scale as
 //            in ComputeClusterImportance (dms/methods/ls_pass.h): M_C is the Eq. 4 bound of the whole
 //            cluster towards its nearest camera clusters, L_scale the object's typical pixel
@@ -107,12 +113,13 @@ struct DMS_EXPORT DualMatrixOptions {
     /// Pass-1 threshold (see the header comment for the exact form). >= 0. Default 0.005 (the
     /// paper gives no value; bench_closeup: about the error of Jensen-Buhler at maxerror 0.05).
     float epsilon = 0.005f;
-    /// Pass-2 threshold (see the header comment). >= 0. Default 0.01: on bench_closeup (bunny)
-    /// pass 2 takes 0.7x the time of 0.005 at the same RMSE/mean at 100k samples (0.394% vs
-    /// 0.391%, LightSlice's error dominates) and 0.707% vs 0.649% at 400k (JB: 0.778%); at 0.02
-    /// the 400k error passes JB's (0.842%), and from there on the error is pass 2's own, a
-    /// systematic underestimate by the node representatives (docs/integrator.md).
-    float delta = 0.01f;
+    /// Pass-2 threshold (see the header comment). >= 0. Default 0.1 with the second-order node
+    /// estimate (secondOrder): on bench_closeup (bunny, 100k samples) pass 2 visits 0.26x the
+    /// nodes of 0.01 at about the same RMSE/mean (0.544% vs 0.528%; LightSlice's error
+    /// dominates: with exact lights and epsilon 0.01 pass 2's own error is 0.15% at 0.1, where the
+    /// first-order estimate had 0.65% at 0.05); at 0.2 the error doubles (docs/integrator.md).
+    /// First order (secondOrder false) the default was 0.01.
+    float delta = 0.1f;
     /// Pass 2 with the oriented kernel: a node the distance-only bound (over every normal) would
     /// refine is first re-bounded with its normal cone and the camera sample's normal
     /// (GatherSettings::normalCones). Off by default: on the bunny close-up at 100k samples it

@@ -14,7 +14,10 @@
 // then the threshold is frozen at that of the coarse cut's estimate, and every node of the cut is
 // accepted or refined depth-first against it. A node costs one bound; only the accepted ones
 // (and the small coarse cut) cost a kernel evaluation. Leaves whose score exceeds the threshold
-// are summed sample by sample, exactly.
+// are summed sample by sample, exactly. An accepted node's estimate is second order by default
+// (GatherSettings::secondOrder): K(x - P_C) plus 1/2 tr(H_K Sigma_C), Sigma_C the flux-weighted
+// covariance of the node's samples about P_C (DiffusionProfile::KernelSpread), capped by the
+// node's bound.
 #pragma once
 
 #include <cstdint>

@@ -81,9 +81,12 @@ TEST(GatherCost, PassTwoVisitsFewNodes) {
     const Fixture &f = Scene();
     const Result d = RenderDualMatrix(f.scene, Common(), DualMatrixOptions{}, f.set);
     const Result j = RenderJensenBuhler(f.scene, Common(), JensenBuhlerOptions{}, f.set);
-    // Measured: dms 821 nodes per camera sample (RMSE/mean 0.013%), jb 701 (0.064%).
+    // Measured: dms 182 nodes per camera sample (RMSE/mean 0.30%: delta 0.1 with the second-order
+    // node estimate; the first-order delta 0.01 of before: 610, 0.044% - on this small sphere the
+    // oriented kernel's normal spread, which the estimate does not expand, dominates), jb 701
+    // (0.072%; first order 0.064%).
     for (const auto &[name, r, maxNodes, maxRmse] :
-         {std::tuple<const char *, const Result *, double, double>{"dms", &d, 1070, 0.002},
+         {std::tuple<const char *, const Result *, double, double>{"dms", &d, 240, 0.004},
           std::tuple<const char *, const Result *, double, double>{"jb", &j, 910, 0.005}}) {
         const double nodes = double(r->stats.counts.gatherNodes) / double(r->stats.counts.cameraSamples);
         const double rmse = RelativeRmse(r->radiance, f.ref);

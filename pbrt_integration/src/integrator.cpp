@@ -63,6 +63,7 @@ void ReadDualMatrix(const ParameterDictionary &p, DualMatrixOptions *o) {
     o->lightSliceReps = p.GetPositiveInt("lightslicereps", o->lightSliceReps);
     o->thresholdFloor = p.GetNonNegativeFloat("thresholdfloor", o->thresholdFloor);
     o->normalCones = p.GetOneBool("normalcones", o->normalCones);
+    o->secondOrder = p.GetOneBool("secondorder", o->secondOrder);
 }
 
 void ReadJensenBuhler(const ParameterDictionary &p, JensenBuhlerOptions *o) {
@@ -72,6 +73,7 @@ void ReadJensenBuhler(const ParameterDictionary &p, JensenBuhlerOptions *o) {
     o->exactLights = p.GetOneBool("exactlights", o->exactLights);
     o->lightSliceSamples = p.GetPositiveInt("lightslicesamples", o->lightSliceSamples);
     o->lightSliceReps = p.GetPositiveInt("lightslicereps", o->lightSliceReps);
+    o->secondOrder = p.GetOneBool("secondorder", o->secondOrder);
 }
 
 void ReadArbree(const ParameterDictionary &p, ArbreeOptions *o) {
@@ -119,7 +121,7 @@ const std::vector<std::string> &SubsurfaceIntegrator::ParameterNames() {
         "maxerror", "slices", "relerror", "maxcut", "cachesize", "sparsedensity", "cullfraction",
         "lightslicesamples", "lightslicereps", "thresholdfloor", "footprintkernel",
         "sampleareas", "transmission", "normalcones", "surfaceclustersamples",
-        "caustics", "causticphotons", "causticknn", "causticradius", "specularvpls"};
+        "secondorder", "caustics", "causticphotons", "causticknn", "causticradius", "specularvpls"};
     return names;
 }
 
@@ -131,7 +133,7 @@ std::string SubsurfaceIntegrator::ParameterType(const std::string &name) {
     static const std::set<std::string> bools = {"relativethresholds", "selective", "exactlights",
                                                 "singlescattering", "translucentlight",
                                                 "footprintkernel", "transmission", "normalcones",
-                                                "caustics", "specularvpls"};
+                                                "secondorder", "caustics", "specularvpls"};
     static const std::set<std::string> strings = {"envsampling", "exitnormalization", "kernel",
                                                   "diffuseshading", "sampleareas"};
     const auto &names = ParameterNames();

@@ -48,17 +48,6 @@ using detail::HostRng;
 using detail::RngStream;
 constexpr float kPi = std::numbers::pi_v<float>;
 
-void Frame(Vec3f n, Vec3f *s, Vec3f *t) {
-    float sign = std::copysign(1.f, n.z);
-    float a = -1 / (sign + n.z), b = n.x * n.y * a;
-    *s = Vec3f(1 + sign * n.x * n.x * a, sign * b, -sign * n.x);
-    *t = Vec3f(b, sign + n.y * n.y * a, -n.y);
-}
-Vec3f ToWorld(Vec3f local, Vec3f n) {
-    Vec3f s, t;
-    Frame(n, &s, &t);
-    return s * local.x + t * local.y + n * local.z;
-}
 float MaxComp(RGB c) { return std::max({c.r, c.g, c.b}); }
 
 struct Sphere {
@@ -119,7 +108,7 @@ struct ConeMixture {
         int k = SampleDiscrete(w, rng.UniformFloat(), &pmf);
         float u0 = rng.UniformFloat(), u1 = rng.UniformFloat();
         if (cosMax[size_t(k)] <= -1) return SampleUniformSphere(u0, u1);
-        return ToWorld(SampleUniformCone(u0, u1, cosMax[size_t(k)]), axis[size_t(k)]);
+        return FrameToWorld(SampleUniformCone(u0, u1, cosMax[size_t(k)]), axis[size_t(k)]);
     }
     float Pdf(Vec3f d) const {
         float pdf = 0;
@@ -142,7 +131,7 @@ bool DirectionalPhoton(const std::vector<Sphere> &s, Vec3f w, Vec3f center, floa
     float pmf = 0;
     int k = SampleDiscrete(a, rng.UniformFloat(), &pmf);
     Vec3f u, v;
-    Frame(w, &u, &v);
+    CoordinateFrame(w, &u, &v);
     std::array<float, 2> d = SampleUniformDiskConcentric(rng.UniformFloat(), rng.UniformFloat());
     Vec3f q = s[size_t(k)].c + (u * d[0] + v * d[1]) * s[size_t(k)].r;  // on the line
     float density = 0;

@@ -23,18 +23,6 @@ using detail::HostRng;
 using detail::RngStream;
 constexpr float kPi = std::numbers::pi_v<float>;
 
-/// Orthonormal basis with `n` as z (Duff et al. 2017).
-void Frame(Vec3f n, Vec3f *s, Vec3f *t) {
-    float sign = std::copysign(1.f, n.z);
-    float a = -1 / (sign + n.z), b = n.x * n.y * a;
-    *s = Vec3f(1 + sign * n.x * n.x * a, sign * b, -sign * n.x);
-    *t = Vec3f(b, sign + n.y * n.y * a, -n.y);
-}
-Vec3f ToWorld(Vec3f local, Vec3f n) {
-    Vec3f s, t;
-    Frame(n, &s, &t);
-    return s * local.x + t * local.y + n * local.z;
-}
 
 /// Point i of an n-point Hammersley set rotated (Cranley-Patterson) by (r0, r1).
 std::array<float, 2> RotatedHammersley(uint32_t i, uint32_t n, float r0, float r1) {
@@ -85,7 +73,7 @@ Photon EmitPhoton(const LightSet &L, const std::vector<float> &lum, Vec3f center
     auto diskOrigin = [&](Vec3f w) {  // a point on the bounding disk facing w, outside the scene
         std::array<float, 2> d = SampleUniformDiskConcentric(u2, u3);
         Vec3f s, t;
-        Frame(w, &s, &t);
+        CoordinateFrame(w, &s, &t);
         return center + w * (2 * radius) + (s * d[0] + t * d[1]) * radius;
     };
     float diskArea = kPi * radius * radius;
@@ -96,7 +84,7 @@ Photon EmitPhoton(const LightSet &L, const std::vector<float> &lum, Vec3f center
     } else if ((i -= L.points.size()) < L.spots.size()) {
         const SpotLight &l = L.spots[i];
         Vec3f wl = SampleUniformCone(u0, u1, l.cosFalloffEnd);
-        Vec3f w = ToWorld(wl, l.axis);
+        Vec3f w = FrameToWorld(wl, l.axis);
         ph.ray = Ray{l.p, w, 0.f, INFINITY};
         ph.alpha = l.Intensity(w) / (UniformConePdf(l.cosFalloffEnd) * pmf);
     } else if ((i -= L.spots.size()) < L.distant.size()) {
@@ -118,7 +106,7 @@ Photon EmitPhoton(const LightSet &L, const std::vector<float> &lum, Vec3f center
         std::array<float, 3> b = SampleUniformTriangle(u2, u3);
         Vec3f p = t.p0 * b[0] + t.p1 * b[1] + t.p2 * b[2];
         Vec3f n = (l.twoSided && uSide < 0.5f) ? -t.n : t.n;
-        Vec3f w = ToWorld(SampleCosineHemisphere(u1, rng.UniformFloat()), n);
+        Vec3f w = FrameToWorld(SampleCosineHemisphere(u1, rng.UniformFloat()), n);
         // Off the emitter by p's own rounding (the triangle's vertices), not a scene length.
         const float pError = kPointErrorRel * std::max({MaxAbsComponent(t.p0), MaxAbsComponent(t.p1),
                                                         MaxAbsComponent(t.p2)});
@@ -170,7 +158,7 @@ bool SampleTranslucentExit(const HostScene &scene, const RadialSampler &rs, cons
     // The probe frame: entry shading normal (arrival side) and two tangents.
     Vec3f axes[3];
     axes[0] = hit.ns * side;
-    Frame(axes[0], &axes[1], &axes[2]);
+    CoordinateFrame(axes[0], &axes[1], &axes[2]);
     constexpr float axisProb[3] = {0.5f, 0.25f, 0.25f};
     const float ua = rng.UniformFloat();
     const int a = ua < 0.5f ? 0 : ua < 0.75f ? 1 : 2;
@@ -382,7 +370,7 @@ void TraceFrom(const HostScene &scene, int maxDepth, const TranslucentContext &t
             // Continued rays leave their point by its own error bound (OffsetRayOrigin), not by
             // RayEpsilon(): that grows with the scene and, in a large one, jumped over geometry
             // near a small object (a sliver 0.05 above a 0.2 sphere got 4% of its light).
-            const Vec3f wo = ToWorld(wl, ex.n);
+            const Vec3f wo = FrameToWorld(wl, ex.n);
             ray = Ray{OffsetRayOrigin(ex.p, ex.pError, ex.n, wo), wo, 0.f, INFINITY};
             continue;
         }
@@ -402,7 +390,7 @@ void TraceFrom(const HostScene &scene, int maxDepth, const TranslucentContext &t
         float q = std::min(1.f, Luminance(rho));
         if (rng.UniformFloat() >= q) return;
         alpha = alpha * rho / q;
-        Vec3f w = ToWorld(SampleCosineHemisphere(rng.UniformFloat(), rng.UniformFloat()), n);
+        Vec3f w = FrameToWorld(SampleCosineHemisphere(rng.UniformFloat(), rng.UniformFloat()), n);
         Vec3f ng = Dot(hit.ng, w) > 0 ? hit.ng : -hit.ng;
         if (Dot(ng, w) <= 0) return;
         ray = Ray{OffsetRayOrigin(hit.p, hit.pError, ng, w), w, 0.f, INFINITY};

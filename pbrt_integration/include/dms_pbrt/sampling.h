@@ -9,6 +9,7 @@
 #include <dms/geometry.h>
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -89,6 +90,20 @@ int SampleDiscrete(std::span<const float> w, float u, float *pmf = nullptr,
 
 // ---- disks (points in the unit disk; pdf wrt area = 1/pi) ----
 /// Shirley-Chiu concentric map: low distortion, keeps stratification.
+/// Orthonormal basis (s, t) completing the unit normal `n` as z (Duff et al. 2017).
+inline void CoordinateFrame(Vec3f n, Vec3f *s, Vec3f *t) {
+    float sign = std::copysign(1.f, n.z);
+    float a = -1 / (sign + n.z), b = n.x * n.y * a;
+    *s = Vec3f(1 + sign * n.x * n.x * a, sign * b, -sign * n.x);
+    *t = Vec3f(b, sign + n.y * n.y * a, -n.y);
+}
+/// `local` given in the frame of CoordinateFrame(n), in world coordinates.
+inline Vec3f FrameToWorld(Vec3f local, Vec3f n) {
+    Vec3f s, t;
+    CoordinateFrame(n, &s, &t);
+    return s * local.x + t * local.y + n * local.z;
+}
+
 std::array<float, 2> SampleUniformDiskConcentric(float u0, float u1);
 /// Polar map r = sqrt(u0), phi = 2 pi u1.
 std::array<float, 2> SampleUniformDiskPolar(float u0, float u1);
